@@ -1,0 +1,44 @@
+# NeuroGlow: real-time fMRI as light emission in a volume rendering of the patient's T1.
+# One project: host-neutral Logic libraries, Qt widgets, the ParaView plugin, tests.
+cmake_minimum_required(VERSION 3.16)
+project(NeuroGlow VERSION 0.1.0 LANGUAGES C CXX) # C: ParaView's config looks for MPI_C
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON) # Logic libraries are static and linked into the plugin
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs) # before paraview_plugin_build
+option(NEUROGLOW_BUILD_PLUGIN "Build the ParaView plugin" ON)
+option(NEUROGLOW_BUILD_TESTING "Build the tests" ON)
+set(NEUROGLOW_DATA_DIR "$ENV{HOME}/.cache/neuroglow/data" CACHE PATH
+  "Cache of real test data (filled by Testing/Data/fetch-data.sh)")
+
+find_package(ParaView 5.11 REQUIRED)            # brings ParaView's bundled VTK (VTK::*)
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Qt5 REQUIRED COMPONENTS Widgets)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(ZLIB REQUIRED)
+
+# Warnings on for our code only (third-party headers are included as SYSTEM).
+set(NEUROGLOW_WARNINGS -Wall -Wextra)
+
+if(NEUROGLOW_BUILD_TESTING)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+
+add_subdirectory(Logic)
+add_subdirectory(Widgets)
+if(NEUROGLOW_BUILD_PLUGIN)
+  add_subdirectory(Plugin)
+endif()
+if(NEUROGLOW_BUILD_TESTING)
+  add_subdirectory(Testing)
+endif()

@@ -1,0 +1,14 @@
+#pragma once
+// The `neuroglow` subcommands. Each Add*Command registers its options on the app and a
+// callback that runs it; the callback throws InputError on bad input, which main() turns
+// into one line on stderr and exit code 2.
+
+#include <CLI/CLI.hpp>
+
+namespace neuroglow::cli
+{
+
+void AddInfoCommand(CLI::App& app);
+void AddSimulateCommand(CLI::App& app);
+
+} // namespace neuroglow::cli

@@ -1,0 +1,107 @@
+// neuroglow simulate: a realistic task-fMRI run from a real T1 and atlas, with ground truth.
+#include "Commands.h"
+
+#include "AtlasLabels.h"
+#include "InputError.h"
+#include "NiftiIO.h"
+#include "RunSimulator.h"
+#include "SimulatedRunWriter.h"
+#include "TissueContrast.h"
+
+#include <iostream>
+
+namespace neuroglow::cli
+{
+namespace
+{
+struct SimulateOptions
+{
+  std::string t1, atlas, labels, out;
+  std::vector<int> matrix{ 64, 64, 22 };
+  std::vector<double> voxel{ 3.75 };
+  std::vector<double> offset{ 0, 0, 0, 0, 0, 0 };
+  bool restFirst = false;
+  bool quiet = false;
+  SimulationSettings settings;
+};
+} // namespace
+
+void AddSimulateCommand(CLI::App& app)
+{
+  auto* cmd = app.add_subcommand("simulate",
+    "Make a realistic EPI run from a real T1 with activation in atlas labels, plus ground truth");
+  auto o = std::make_shared<SimulateOptions>();
+  SimulationSettings& s = o->settings;
+  cmd->add_option("--t1", o->t1, "T1 NIfTI (3D)")->required();
+  cmd->add_option("--atlas", o->atlas, "label atlas NIfTI (3D), e.g. aal.nii.gz")->required();
+  cmd->add_option("--labels", o->labels,
+    "activated labels: numbers or names from the atlas's .txt sidecar, comma-separated "
+    "(none: a null run)");
+  cmd->add_option("--out", o->out, "output folder")->required();
+  cmd->add_option("--volumes", s.volumes, "acquisitions (dropped ones included)")->capture_default_str();
+  cmd->add_option("--tr", s.trS, "repetition time, s")->capture_default_str();
+  cmd->add_option("--period", s.paradigm.periodS, "task + rest period, s (blocks of half each)")
+    ->capture_default_str();
+  cmd->add_flag("--rest-first", o->restFirst, "start with a rest block (default: task first)");
+  cmd->add_option("--matrix", o->matrix, "EPI matrix nx,ny,nz")->delimiter(',')->expected(3)
+    ->capture_default_str();
+  cmd->add_option("--voxel", o->voxel, "EPI voxel size, mm (one value, or three: x,y,z)")
+    ->delimiter(',')->expected(1, 3)->capture_default_str();
+  cmd->add_option("--cnr", s.cnr, "BOLD plateau over noise sigma")->capture_default_str();
+  cmd->add_option("--snr", s.snr, "mean brain signal over noise sigma")->capture_default_str();
+  cmd->add_option("--motion-mm", s.motionMm, "peak head translation, mm")->capture_default_str();
+  cmd->add_option("--motion-deg", s.motionDeg, "peak head rotation per axis, degrees")->capture_default_str();
+  cmd->add_option("--drift", s.driftPerMinute, "linear signal drift, fraction per minute")->capture_default_str();
+  cmd->add_option("--ar", s.ar, "AR(1) coefficient of the noise")->capture_default_str();
+  cmd->add_option("--seed", s.seed, "random seed (same seed, same output)")->capture_default_str();
+  cmd->add_option("--fmri-offset", o->offset,
+       "fMRI->T1 offset tx,ty,tz (mm), rx,ry,rz (degrees) about the EPI grid centre")
+    ->delimiter(',')->expected(6);
+  cmd->add_option("--spikes", s.spikes, "volumes with a spike (one slice brightened)")->capture_default_str();
+  cmd->add_option("--drop", s.dropped, "acquisitions dropped from the output")->capture_default_str();
+  cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
+  cmd->callback([o]() {
+    SimulationSettings& s = o->settings;
+    s.paradigm.taskFirst = !o->restFirst;
+    s.paradigm.taskS = 0.5 * s.paradigm.periodS;
+    for (int a = 0; a < 3; ++a)
+    {
+      s.matrix[a] = o->matrix[a];
+      s.voxelMm[a] = o->voxel.size() == 3 ? o->voxel[a] : o->voxel.front();
+    }
+    const double degree = 3.14159265358979323846 / 180.0;
+    for (int a = 0; a < 3; ++a)
+    {
+      s.fmriOffset.translationMm[a] = o->offset[a];
+      s.fmriOffset.rotationRad[a] = o->offset[3 + a] * degree;
+    }
+    const Volume t1 = ReadNiftiVolume(o->t1);
+    const Volume atlas = ReadNiftiVolume(o->atlas);
+    const std::vector<int> labels = ResolveLabels(o->labels, o->atlas, LabelsPresent(atlas));
+    const Volume mask = LabelMask(atlas, labels);
+    const RunSimulator simulator(t1, mask, s);
+    if (!o->quiet)
+    {
+      const TissueClasses& c = simulator.GetTissueClasses();
+      std::cerr << "simulate: T1 tissue classes: background < " << c.backgroundThreshold
+                << ", CSF " << c.centres[0] << ", grey " << c.centres[1] << ", white "
+                << c.centres[2] << "\n";
+    }
+    const SimulatedRun run = simulator.Run([o](int done, int total) {
+      if (!o->quiet && (done % 10 == 0 || done == total))
+      {
+        std::cerr << "\rsimulate: " << done << "/" << total << " volumes" << std::flush;
+      }
+    });
+    if (!o->quiet)
+    {
+      std::cerr << "\n";
+    }
+    WriteSimulatedRun(o->out, run, s);
+    std::cout << "simulate: wrote " << run.run.volumes.size() << " volumes to " << o->out
+              << "/run.nii.gz (noise sigma " << run.noiseSigma << ", " << labels.size()
+              << " labels)\n";
+  });
+}
+
+} // namespace neuroglow::cli

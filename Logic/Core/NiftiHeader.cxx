@@ -1,0 +1,218 @@
+#include "NiftiHeader.h"
+
+#include "InputError.h"
+
+#include <zlib.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <vector>
+
+namespace neuroglow
+{
+namespace
+{
+constexpr int HeaderBytes = 348;
+constexpr std::int64_t MaxDim = 1 << 16;            // per axis
+constexpr std::uint64_t MaxDataBytes = 1ull << 36; // 64 GiB: anything larger is hostile
+
+struct GzCloser
+{
+  void operator()(gzFile_s* f) const { gzclose(f); }
+};
+using GzFile = std::unique_ptr<gzFile_s, GzCloser>;
+
+template <typename T>
+T Field(const unsigned char* h, int offset, bool swap)
+{
+  unsigned char bytes[sizeof(T)];
+  std::memcpy(bytes, h + offset, sizeof(T));
+  if (swap)
+  {
+    for (std::size_t i = 0; i < sizeof(T) / 2; ++i)
+    {
+      std::swap(bytes[i], bytes[sizeof(T) - 1 - i]);
+    }
+  }
+  T value;
+  std::memcpy(&value, bytes, sizeof(T));
+  return value;
+}
+
+int BitsPerVoxel(int datatype)
+{
+  switch (datatype)
+  {
+    case 2: case 256: return 8;                 // uint8, int8
+    case 4: case 512: return 16;                // int16, uint16
+    case 8: case 768: case 16: return 32;       // int32, uint32, float32
+    case 64: case 1024: case 1280: return 64;   // float64, int64, uint64
+    case 32: return 64;                         // complex64
+    case 128: return 24;                        // rgb24
+    case 2304: return 32;                       // rgba32
+    default: return 0;
+  }
+}
+} // namespace
+
+std::string NiftiHeader::TypeName() const
+{
+  switch (this->datatype)
+  {
+    case 2: return "uint8";
+    case 256: return "int8";
+    case 4: return "int16";
+    case 512: return "uint16";
+    case 8: return "int32";
+    case 768: return "uint32";
+    case 1024: return "int64";
+    case 1280: return "uint64";
+    case 16: return "float32";
+    case 64: return "float64";
+    case 32: return "complex64";
+    case 128: return "rgb24";
+    case 2304: return "rgba32";
+    default: return "unknown(" + std::to_string(this->datatype) + ")";
+  }
+}
+
+std::uint64_t NiftiHeader::DataBytes() const
+{
+  std::uint64_t voxels = 1;
+  for (int d = 1; d <= this->dim[0]; ++d)
+  {
+    voxels *= static_cast<std::uint64_t>(this->dim[d]);
+  }
+  return voxels * static_cast<std::uint64_t>(BitsPerVoxel(this->datatype)) / 8;
+}
+
+NiftiHeader ReadNiftiHeader(const std::string& path)
+{
+  if (!std::ifstream(path, std::ios::binary))
+  {
+    throw InputError(path + ": no such file or not readable");
+  }
+  GzFile file(gzopen(path.c_str(), "rb")); // reads plain files too
+  if (!file)
+  {
+    throw InputError(path + ": cannot open");
+  }
+  gzbuffer(file.get(), 1 << 17);
+  unsigned char h[HeaderBytes];
+  const int got = gzread(file.get(), h, HeaderBytes);
+  if (got < 0)
+  {
+    throw InputError(path + ": corrupt compressed data in the header");
+  }
+  if (got < 4)
+  {
+    throw InputError(path + ": not a NIfTI-1 file (only " + std::to_string(got) + " bytes)");
+  }
+  NiftiHeader hdr;
+  const std::int32_t sizeofHdr = Field<std::int32_t>(h, 0, false);
+  if (sizeofHdr != HeaderBytes)
+  {
+    if (Field<std::int32_t>(h, 0, true) == HeaderBytes)
+    {
+      hdr.swapped = true;
+    }
+    else
+    {
+      throw InputError(path + ": not a NIfTI-1 file (sizeof_hdr is not 348)");
+    }
+  }
+  if (got < HeaderBytes)
+  {
+    throw InputError(path + ": truncated NIfTI header (" + std::to_string(got) + " of 348 bytes)");
+  }
+  const bool single = std::memcmp(h + 344, "n+1\0", 4) == 0;
+  const bool pair = std::memcmp(h + 344, "ni1\0", 4) == 0;
+  if (!single && !pair)
+  {
+    throw InputError(path + ": not a NIfTI-1 file (no n+1/ni1 magic; Analyze 7.5 is not accepted)");
+  }
+  if (pair)
+  {
+    throw InputError(path + ": a .hdr/.img NIfTI pair; give a single-file .nii or .nii.gz");
+  }
+  const bool swap = hdr.swapped;
+  for (int d = 0; d < 8; ++d)
+  {
+    hdr.dim[d] = Field<std::int16_t>(h, 40 + 2 * d, swap);
+    hdr.pixdim[d] = Field<float>(h, 76 + 4 * d, swap);
+  }
+  hdr.datatype = Field<std::int16_t>(h, 70, swap);
+  hdr.bitpix = Field<std::int16_t>(h, 72, swap);
+  hdr.voxOffset = Field<float>(h, 108, swap);
+  hdr.sclSlope = Field<float>(h, 112, swap);
+  hdr.sclInter = Field<float>(h, 116, swap);
+  hdr.timeUnits = h[123] & 0x38;
+  hdr.qformCode = Field<std::int16_t>(h, 252, swap);
+  hdr.sformCode = Field<std::int16_t>(h, 254, swap);
+
+  if (hdr.dim[0] < 1 || hdr.dim[0] > 7)
+  {
+    throw InputError(path + ": NIfTI dim[0] = " + std::to_string(hdr.dim[0]) + " is not 1..7");
+  }
+  for (int d = 1; d <= hdr.dim[0]; ++d)
+  {
+    if (hdr.dim[d] < 1 || hdr.dim[d] > MaxDim)
+    {
+      throw InputError(path + ": NIfTI dim[" + std::to_string(d) + "] = " +
+        std::to_string(hdr.dim[d]) + " is not a plausible size");
+    }
+  }
+  if (BitsPerVoxel(hdr.datatype) == 0)
+  {
+    throw InputError(path + ": unsupported NIfTI datatype code " + std::to_string(hdr.datatype));
+  }
+  for (int d = 1; d <= std::min<std::int64_t>(hdr.dim[0], 3); ++d)
+  {
+    if (!std::isfinite(hdr.pixdim[d]))
+    {
+      throw InputError(path + ": NIfTI pixdim[" + std::to_string(d) + "] is not a number");
+    }
+  }
+  if (!(hdr.voxOffset >= HeaderBytes) || hdr.voxOffset > (1 << 30))
+  {
+    throw InputError(path + ": NIfTI vox_offset is not a plausible byte offset");
+  }
+  const std::uint64_t dataBytes = hdr.DataBytes();
+  if (dataBytes > MaxDataBytes)
+  {
+    throw InputError(path + ": header claims " + std::to_string(dataBytes >> 20) +
+      " MiB of voxels; refusing");
+  }
+
+  // The voxels must all be there: skip to vox_offset and read to the promised end.
+  const std::uint64_t end = static_cast<std::uint64_t>(hdr.voxOffset) + dataBytes;
+  std::uint64_t position = HeaderBytes;
+  std::vector<unsigned char> chunk(1 << 17);
+  while (position < end)
+  {
+    const unsigned want = static_cast<unsigned>(std::min<std::uint64_t>(chunk.size(), end - position));
+    const int n = gzread(file.get(), chunk.data(), want);
+    if (n < 0)
+    {
+      int code = 0;
+      const char* message = gzerror(file.get(), &code);
+      throw InputError(path + ": corrupt compressed data (" + std::string(message ? message : "zlib error") + ")");
+    }
+    if (n == 0)
+    {
+      throw InputError(path + ": truncated: " + std::to_string(position) + " of " +
+        std::to_string(end) + " bytes (voxel data incomplete)");
+    }
+    position += static_cast<std::uint64_t>(n);
+  }
+  // One more read reaches the end of a gzip stream and so checks its CRC.
+  if (gzread(file.get(), chunk.data(), 1) < 0)
+  {
+    throw InputError(path + ": corrupt compressed data (gzip check failed)");
+  }
+  return hdr;
+}
+
+} // namespace neuroglow

@@ -1,0 +1,52 @@
+#include "Paradigm.h"
+
+#include <cmath>
+
+namespace neuroglow
+{
+namespace
+{
+// Gamma density with shape k and unit scale, t in seconds.
+double GammaDensity(double t, double k)
+{
+  return t <= 0.0 ? 0.0 : std::exp((k - 1.0) * std::log(t) - t - std::lgamma(k));
+}
+
+constexpr double HrfLengthS = 32.0;
+constexpr double IntegrationStepS = 0.02;
+} // namespace
+
+double CanonicalHrf(double t)
+{
+  return GammaDensity(t, 6.0) - GammaDensity(t, 16.0) / 6.0;
+}
+
+bool BlockParadigm::IsTask(double t) const
+{
+  if (t < 0.0)
+  {
+    return false;
+  }
+  const double phase = std::fmod(t, this->periodS);
+  return this->taskFirst ? phase < this->taskS : phase >= this->periodS - this->taskS;
+}
+
+double BlockParadigm::Boxcar(double t) const
+{
+  return this->IsTask(t) ? 1.0 : 0.0;
+}
+
+double BlockParadigm::Response(double t) const
+{
+  // Midpoint rule over the HRF's support; the area of the HRF normalises the plateau to 1.
+  double sum = 0.0, area = 0.0;
+  for (double s = 0.5 * IntegrationStepS; s < HrfLengthS; s += IntegrationStepS)
+  {
+    const double h = CanonicalHrf(s);
+    sum += h * this->Boxcar(t - s);
+    area += h;
+  }
+  return sum / area;
+}
+
+} // namespace neuroglow

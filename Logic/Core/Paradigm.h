@@ -1,0 +1,26 @@
+#pragma once
+// The block paradigm of a task fMRI run and its expected BOLD response.
+// Time t is in seconds from the start of the run; volume a is taken at t = a * TR (the start
+// of its acquisition), the same convention the activity analysis uses.
+
+namespace neuroglow
+{
+
+/// SPM's canonical double-gamma haemodynamic response (peak ~5 s, undershoot ~15 s), per s.
+double CanonicalHrf(double tSeconds);
+
+struct BlockParadigm
+{
+  double periodS = 40.0;  // one task block plus one rest block
+  double taskS = 20.0;    // task block length (the rest block fills the period)
+  bool taskFirst = true;  // the run starts with a task block
+
+  /// True during a task block.
+  bool IsTask(double tSeconds) const;
+  /// Boxcar: 1 during task, 0 during rest (0 before t = 0).
+  double Boxcar(double tSeconds) const;
+  /// Boxcar convolved with CanonicalHrf, scaled so a sustained task block reaches 1.
+  double Response(double tSeconds) const;
+};
+
+} // namespace neuroglow

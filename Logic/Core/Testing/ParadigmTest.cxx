@@ -1,0 +1,58 @@
+#include "Paradigm.h"
+
+#include <gtest/gtest.h>
+
+using neuroglow::BlockParadigm;
+using neuroglow::CanonicalHrf;
+
+TEST(CanonicalHrf, PeaksAtFiveSecondsAndUndershootsAfterwards)
+{
+  double peakT = 0.0, peak = 0.0;
+  for (double t = 0.0; t < 30.0; t += 0.01)
+  {
+    if (CanonicalHrf(t) > peak)
+    {
+      peak = CanonicalHrf(t);
+      peakT = t;
+    }
+  }
+  EXPECT_NEAR(peakT, 5.0, 0.1); // mode of Gamma(6,1) is 5 s
+  EXPECT_LT(CanonicalHrf(15.0), 0.0);
+  EXPECT_EQ(CanonicalHrf(-1.0), 0.0);
+}
+
+TEST(BlockParadigm, TaskFirstAndRestFirstAreOpposite)
+{
+  BlockParadigm taskFirst;
+  BlockParadigm restFirst;
+  restFirst.taskFirst = false;
+  for (double t : { 0.0, 5.0, 19.9, 20.0, 39.9, 40.0, 65.0 })
+  {
+    EXPECT_NE(taskFirst.IsTask(t), restFirst.IsTask(t)) << t;
+  }
+  EXPECT_TRUE(taskFirst.IsTask(0.0));
+  EXPECT_FALSE(taskFirst.IsTask(20.0));
+  EXPECT_FALSE(taskFirst.IsTask(-1.0));
+}
+
+TEST(BlockParadigm, ResponseIsDelayedAndReachesThePlateauInLongBlocks)
+{
+  BlockParadigm longBlocks;
+  longBlocks.periodS = 200.0;
+  longBlocks.taskS = 100.0;
+  EXPECT_NEAR(longBlocks.Response(0.0), 0.0, 1e-9);
+  EXPECT_LT(longBlocks.Response(2.0), 0.2);          // haemodynamic delay
+  EXPECT_NEAR(longBlocks.Response(60.0), 1.0, 1e-3); // sustained task
+  EXPECT_LT(longBlocks.Response(140.0), 0.05);       // back to baseline during rest
+
+  BlockParadigm paper; // 20 s on / 20 s off
+  double hi = 0.0;
+  for (double t = 40.0; t < 80.0; t += 0.5)
+  {
+    hi = std::max(hi, paper.Response(t));
+  }
+  // The undershoot of the HRF falls in the rest block, so the peak exceeds the plateau, but
+  // never beyond (positive lobe)/(positive - negative lobe) = 1 / (1 - 1/6) = 1.2.
+  EXPECT_GT(hi, 1.0);
+  EXPECT_LT(hi, 1.2);
+}
