@@ -1,1 +1,29 @@
+# End-to-end tests: the CLI against independent references (nibabel, numpy), the plugin in
+# pvbatch and the real ParaView window under Xvfb. Each script prints "N passed, N failed".
+set(python /usr/bin/python3) # Debian's python with numpy, scipy, nibabel
+set(plugin_dir "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/paraview-5.11/plugins/NeuroGlow")
+set(data "${NEUROGLOW_DATA_DIR}")
 
+add_test(NAME CLI.BadInputGivesOneClearLineAndExitCode2
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/CLI/bad_input_test.sh $<TARGET_FILE:neuroglow> ${data})
+add_test(NAME CLI.InfoAgreesWithNibabelOnRealFiles
+  COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/info_vs_nibabel.py $<TARGET_FILE:neuroglow> ${data})
+add_test(NAME CLI.SimulatedMotorRunFollowsTheParadigmInItsTruthOnly
+  COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/simulate_truth_test.py $<TARGET_FILE:neuroglow> ${data})
+
+if(NEUROGLOW_BUILD_PLUGIN)
+  add_test(NAME Plugin.PvbatchReaderMatchesInfo
+    COMMAND xvfb-run -a pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/reader_test.py
+      ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data})
+  add_test(NAME Plugin.GuiWindowShowsDockPanelAndScene
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/gui_smoke_test.sh
+      ${plugin_dir} ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/neuroglow_scene.py ${data}
+      ${CMAKE_BINARY_DIR}/Testing/Screenshots)
+  add_test(NAME Plugin.HeadlessDemoRendersColin27
+    COMMAND xvfb-run -a -s "-screen 0 1280x1024x24" pvbatch
+      ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/neuroglow_scene.py --png ${CMAKE_BINARY_DIR}/Testing/Screenshots/demo.png)
+  set_tests_properties(Plugin.HeadlessDemoRendersColin27 PROPERTIES
+    ENVIRONMENT "NEUROGLOW_PLUGIN=${plugin_dir}/NeuroGlow.so;NEUROGLOW_DATA=${data}"
+    PASS_REGULAR_EXPRESSION "rendered to .*demo.png")
+  set_tests_properties(Plugin.GuiWindowShowsDockPanelAndScene PROPERTIES RUN_SERIAL ON TIMEOUT 400)
+endif()

@@ -80,6 +80,7 @@ void AddSimulateCommand(CLI::App& app)
     const std::vector<int> labels = ResolveLabels(o->labels, o->atlas, LabelsPresent(atlas));
     const Volume mask = LabelMask(atlas, labels);
     const RunSimulator simulator(t1, mask, s);
+    CreateRunFolder(o->out);
     if (!o->quiet)
     {
       const TissueClasses& c = simulator.GetTissueClasses();

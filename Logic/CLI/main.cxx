@@ -4,6 +4,7 @@
 #include "InputError.h"
 #include "ParallelBackend.h"
 
+#include <algorithm>
 #include <iostream>
 
 int main(int argc, char** argv)
@@ -14,6 +15,15 @@ int main(int argc, char** argv)
   neuroglow::EnableParallelBackend();
   neuroglow::cli::AddInfoCommand(app);
   neuroglow::cli::AddSimulateCommand(app);
+  const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
+  const bool known = argc > 1 &&
+    std::any_of(commands.begin(), commands.end(),
+      [&](const CLI::App* c) { return c->get_name() == argv[1]; });
+  if (argc > 1 && argv[1][0] != '-' && !known)
+  {
+    std::cerr << "neuroglow: unknown command '" << argv[1] << "' (see neuroglow --help)\n";
+    return 2;
+  }
   try
   {
     app.parse(argc, argv);

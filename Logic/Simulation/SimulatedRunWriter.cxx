@@ -26,18 +26,23 @@ std::ofstream Open(const std::filesystem::path& path)
 }
 } // namespace
 
+void CreateRunFolder(const std::string& directory)
+{
+  std::error_code error;
+  std::filesystem::create_directories(std::filesystem::path(directory) / "truth", error);
+  if (error)
+  {
+    throw InputError(directory + ": cannot create output folder (" + error.message() + ")");
+  }
+}
+
 void WriteSimulatedRun(const std::string& directory, const SimulatedRun& run,
   const SimulationSettings& s)
 {
   namespace fs = std::filesystem;
   const fs::path dir(directory);
   const fs::path truth = dir / "truth";
-  std::error_code error;
-  fs::create_directories(truth, error);
-  if (error)
-  {
-    throw InputError(directory + ": cannot create output folder (" + error.message() + ")");
-  }
+  CreateRunFolder(directory);
 
   WriteNifti((dir / "run.nii.gz").string(), run.run);
   WriteNifti((truth / "activation.nii.gz").string(), run.activation);

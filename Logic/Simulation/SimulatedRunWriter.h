@@ -11,6 +11,10 @@
 namespace neuroglow
 {
 
+/// Creates DIR and DIR/truth; InputError when that is not possible. Call it before the
+/// (long) simulation so an unusable output folder is refused at once.
+void CreateRunFolder(const std::string& directory);
+
 void WriteSimulatedRun(const std::string& directory, const SimulatedRun& run,
   const SimulationSettings& settings);
 

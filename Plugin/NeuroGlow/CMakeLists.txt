@@ -1,0 +1,17 @@
+set(CMAKE_AUTOMOC ON)
+paraview_plugin_add_dock_window(
+  CLASS_NAME pqNeuroGlowDockWindow
+  DOCK_AREA Right
+  INTERFACES dock_interfaces
+  SOURCES dock_sources)
+
+paraview_add_plugin(NeuroGlow
+  VERSION "${PROJECT_VERSION}"
+  MODULES NeuroGlow::Reader
+  MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/Reader/vtk.module"
+  SERVER_MANAGER_XML NeuroGlowReader.xml
+  UI_INTERFACES ${dock_interfaces}
+  SOURCES ${dock_sources} pqNeuroGlowDockWindow.cxx pqNeuroGlowDockWindow.h
+  XML_DOCUMENTATION OFF)
+target_link_libraries(NeuroGlow PRIVATE NeuroGlowWidgets)
+target_compile_options(NeuroGlow PRIVATE ${NEUROGLOW_WARNINGS})

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Every CLI path given bad input must print exactly one line starting "neuroglow:" on
+# stderr, nothing that looks like a crash, and exit with code 2.
+# Usage: bad_input_test.sh NEUROGLOW DATA_DIR
+set -u
+ng=$1
+data=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+
+head -c 300000 "$data/ch2.nii.gz" > "$work/truncated.nii.gz"
+echo "plain text, not an image" > "$work/junk.nii"
+cp "$data/MR_small.dcm" "$work/dicom.nii.gz"
+
+expect_refusal() { # description, expected text, command...
+  local what=$1 expected=$2
+  shift 2
+  "$@" > "$work/out" 2> "$work/err"
+  local rc=$?
+  local lines
+  lines=$(wc -l < "$work/err")
+  if [ $rc -ne 2 ] || [ "$lines" -ne 1 ] || ! grep -q "^neuroglow: " "$work/err" ||
+     ! grep -qF -- "$expected" "$work/err" || grep -qiE "terminate|abort|segmentation|exception" "$work/err"; then
+    echo "FAIL: $what: exit $rc, $lines stderr lines, wanted one line containing '$expected':"
+    sed 's/^/    /' "$work/err"
+    failures=$((failures + 1))
+  else
+    echo "ok:   $what -> $(cat "$work/err")"
+  fi
+}
+
+t1="$data/ch2.nii.gz"
+atlas="$data/aal.nii.gz"
+sim=(simulate --atlas "$atlas" --labels Precentral_L --out "$work/sim" --volumes 3)
+
+expect_refusal "info: missing file" "no such file" "$ng" info "$work/absent.nii.gz"
+expect_refusal "info: not NIfTI" "not a NIfTI-1 file" "$ng" info "$work/junk.nii"
+expect_refusal "info: DICOM named .nii.gz" "not a NIfTI-1 file" "$ng" info "$work/dicom.nii.gz"
+expect_refusal "info: truncated .nii.gz" "truncated" "$ng" info "$work/truncated.nii.gz"
+expect_refusal "info: no file given" "FILE is required" "$ng" info
+expect_refusal "simulate: missing T1" "no such file" "$ng" "${sim[@]}" --t1 "$work/absent.nii.gz"
+expect_refusal "simulate: T1 not NIfTI" "not a NIfTI-1 file" "$ng" "${sim[@]}" --t1 "$work/junk.nii"
+expect_refusal "simulate: truncated T1" "truncated" "$ng" "${sim[@]}" --t1 "$work/truncated.nii.gz"
+expect_refusal "simulate: 4D where 3D is needed" "3D volume is needed" "$ng" "${sim[@]}" --t1 "$data/fmri1.nii.gz"
+expect_refusal "simulate: truncated atlas" "truncated" "$ng" simulate --t1 "$t1" --atlas "$work/truncated.nii.gz" --labels 1 --out "$work/sim"
+expect_refusal "simulate: unknown label name" "unknown label 'Hippocampus_Middle'" "$ng" simulate --t1 "$t1" --atlas "$atlas" --labels Hippocampus_Middle --out "$work/sim"
+expect_refusal "simulate: label not in atlas" "does not occur" "$ng" simulate --t1 "$t1" --atlas "$atlas" --labels 500 --out "$work/sim"
+expect_refusal "simulate: bad option value" "--tr" "$ng" "${sim[@]}" --t1 "$t1" --tr -2
+expect_refusal "simulate: malformed matrix" "--matrix" "$ng" "${sim[@]}" --t1 "$t1" --matrix 64,64
+expect_refusal "simulate: unwritable output" "cannot" "$ng" simulate --t1 "$t1" --atlas "$atlas" --labels 1 --volumes 2 --out /proc/neuroglow-cannot-write
+expect_refusal "unknown subcommand" "neuroglow" "$ng" frobnicate
+[ -e "$work/sim/run.nii.gz" ] && { echo "FAIL: a refused simulation left output behind"; failures=$((failures + 1)); }
+
+echo "$((16 - failures)) passed, $failures failed"
+[ $failures -eq 0 ]

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# The main job: set up (install, fetch data, build), then show the real Colin27 T1 through
+# the NeuroGlow reader — in the ParaView window when there is a display, else rendered
+# headless (Xvfb) to a PNG whose path is printed.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${NEUROGLOW_BUILD:-$root/build}
+"$root/scripts/setup.sh"
+
+export NEUROGLOW_DATA=${NEUROGLOW_DATA:-$HOME/.cache/neuroglow/data}
+plugin_dir="$build/lib/paraview-5.11/plugins/NeuroGlow"
+export NEUROGLOW_PLUGIN="$plugin_dir/NeuroGlow.so" NEUROGLOW_SOURCE_DIR="$root"
+scene="$root/Testing/Scripts/neuroglow_scene.py"
+
+if [ -n "${DISPLAY:-}" ]; then
+  echo "demo: opening ParaView with the NeuroGlow plugin"
+  PV_PLUGIN_PATH="$plugin_dir" exec paraview --script="$scene"
+fi
+png="$build/neuroglow-demo.png"
+echo "demo: no display; rendering headless"
+xvfb-run -a -s "-screen 0 1280x1024x24" pvbatch "$scene" --png "$png"
+echo "demo: picture at $png"
