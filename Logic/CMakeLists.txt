@@ -15,4 +15,5 @@ endfunction()
 
 add_subdirectory(Core)
 add_subdirectory(Simulation)
+add_subdirectory(Activity)
 add_subdirectory(CLI)

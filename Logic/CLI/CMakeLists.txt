@@ -2,8 +2,9 @@
 add_executable(neuroglow
   main.cxx
   InfoCommand.cxx
-  SimulateCommand.cxx)
+  SimulateCommand.cxx
+  ActivityCommand.cxx)
 target_compile_options(neuroglow PRIVATE ${NEUROGLOW_WARNINGS})
-target_link_libraries(neuroglow PRIVATE NeuroGlowCore NeuroGlowSimulation
+target_link_libraries(neuroglow PRIVATE NeuroGlowCore NeuroGlowSimulation NeuroGlowActivity
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 install(TARGETS neuroglow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -10,5 +10,6 @@ namespace neuroglow::cli
 
 void AddInfoCommand(CLI::App& app);
 void AddSimulateCommand(CLI::App& app);
+void AddActivityCommand(CLI::App& app);
 
 } // namespace neuroglow::cli

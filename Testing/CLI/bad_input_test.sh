@@ -8,6 +8,7 @@ data=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 failures=0
+passes=0
 
 head -c 300000 "$data/ch2.nii.gz" > "$work/truncated.nii.gz"
 echo "plain text, not an image" > "$work/junk.nii"
@@ -27,6 +28,7 @@ expect_refusal() { # description, expected text, command...
     failures=$((failures + 1))
   else
     echo "ok:   $what -> $(cat "$work/err")"
+    passes=$((passes + 1))
   fi
 }
 
@@ -49,8 +51,16 @@ expect_refusal "simulate: label not in atlas" "does not occur" "$ng" simulate --
 expect_refusal "simulate: bad option value" "--tr" "$ng" "${sim[@]}" --t1 "$t1" --tr -2
 expect_refusal "simulate: malformed matrix" "--matrix" "$ng" "${sim[@]}" --t1 "$t1" --matrix 64,64
 expect_refusal "simulate: unwritable output" "cannot" "$ng" simulate --t1 "$t1" --atlas "$atlas" --labels 1 --volumes 2 --out /proc/neuroglow-cannot-write
-expect_refusal "unknown subcommand" "neuroglow" "$ng" frobnicate
+expect_refusal "unknown subcommand" "unknown command 'frobnicate'" "$ng" frobnicate
+expect_refusal "activity: missing run" "no such file" "$ng" activity "$work/absent.nii.gz" --period 40 --out "$work/map.nii.gz"
+expect_refusal "activity: 3D where a run is needed" "a 4D run is needed" "$ng" activity "$t1" --period 40 --out "$work/map.nii.gz"
+expect_refusal "activity: truncated run" "truncated" "$ng" activity "$work/truncated.nii.gz" --period 40 --out "$work/map.nii.gz"
+expect_refusal "activity: no period" "--period is required" "$ng" activity "$data/fmri1.nii.gz" --out "$work/map.nii.gz"
+expect_refusal "activity: unknown method" "--method" "$ng" activity "$data/fmri1.nii.gz" --period 40 --method svm --out "$work/map.nii.gz"
+printf 'volume\tm00\n0\t1\n' > "$work/motion.tsv"
+expect_refusal "activity: malformed motion file" "not 13 numbers" "$ng" activity "$data/fmri1.nii.gz" --period 40 --motion "$work/motion.tsv" --out "$work/map.nii.gz"
+expect_refusal "activity: negative window" "positive" "$ng" activity "$data/fmri1.nii.gz" --period 40 --window -5 --out "$work/map.nii.gz"
 [ -e "$work/sim/run.nii.gz" ] && { echo "FAIL: a refused simulation left output behind"; failures=$((failures + 1)); }
 
-echo "$((16 - failures)) passed, $failures failed"
+echo "$passes passed, $failures failed"
 [ $failures -eq 0 ]

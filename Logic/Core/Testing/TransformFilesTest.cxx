@@ -1,4 +1,5 @@
 #include "InputError.h"
+#include "Resample.h"
 #include "RigidTransform.h"
 #include "TestData.h"
 #include "TransformFiles.h"
@@ -66,4 +67,29 @@ TEST(TransformFiles, RefusesMalformedFiles)
   std::ofstream(dir.File("bad.tsv")) << "volume\tm00\n0\t1\t0\n";
   EXPECT_THROW(ReadMotionTsv(dir.File("bad.tsv")), InputError);
   EXPECT_THROW(ReadMatrixFile(dir.File("absent.txt")), InputError);
+}
+
+TEST(Resample, ATranslatedCopyLinesUpAgainThroughTheTransform)
+{
+  Geometry g;
+  g.dims = { 10, 8, 6 };
+  g.spacing = { 2, 2, 3 };
+  g.origin = { -9, -7, -7.5 };
+  Volume source(g);
+  for (int k = 0; k < 6; ++k)
+    for (int j = 0; j < 8; ++j)
+      for (int i = 0; i < 10; ++i)
+      {
+        const Eigen::Vector3d w = g.IndexToWorld(Eigen::Vector3d(i, j, k));
+        source.At(i, j, k) = static_cast<float>(1.0 + 0.5 * w.x() - 0.25 * w.y() + 0.1 * w.z());
+      }
+  // Sampling at p + (2, 0, 0): the value of the linear field there, inside the grid.
+  Eigen::Matrix4d shift = Eigen::Matrix4d::Identity();
+  shift(0, 3) = 2.0;
+  const Volume moved = ResampleToGrid(source, g, shift, -1.0f);
+  const Eigen::Vector3d w = g.IndexToWorld(Eigen::Vector3d(3, 4, 2));
+  EXPECT_NEAR(moved.At(3, 4, 2), 1.0 + 0.5 * (w.x() + 2.0) - 0.25 * w.y() + 0.1 * w.z(), 1e-5);
+  EXPECT_EQ(moved.At(9, 4, 2), -1.0f); // shifted beyond the source
+  // Identity onto the same grid reproduces the source.
+  EXPECT_EQ(ResampleToGrid(source, g).Data(), source.Data());
 }

@@ -1,0 +1,141 @@
+// neuroglow activity: the sliding-window CCA (or GLM) map of a run, as the live display
+// would compute it volume by volume.
+#include "Commands.h"
+
+#include "InputError.h"
+#include "NiftiIO.h"
+#include "Resample.h"
+#include "SlidingWindowActivity.h"
+#include "TransformFiles.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+namespace neuroglow::cli
+{
+namespace
+{
+struct ActivityOptions
+{
+  std::string run, out, pvalue, everyVolume, motion, timings;
+  std::string method = "cca";
+  double periodS = 0.0, trS = 0.0, windowS = 80.0;
+  bool restFirst = false, unrestricted = false, noFilters = false;
+};
+} // namespace
+
+void AddActivityCommand(CLI::App& app)
+{
+  auto* cmd = app.add_subcommand("activity",
+    "Task-locked activity map of a run: sliding-window restricted CCA (or GLM), updated per volume");
+  auto o = std::make_shared<ActivityOptions>();
+  cmd->add_option("RUN", o->run, "4D NIfTI run")->required();
+  cmd->add_option("--period", o->periodS, "task + rest period, s")->required();
+  cmd->add_option("--tr", o->trS, "repetition time, s (default: the file's)");
+  cmd->add_option("--window", o->windowS, "window, s")->capture_default_str();
+  cmd->add_option("--method", o->method, "cca or glm")->check(CLI::IsMember({ "cca", "glm" }))->capture_default_str();
+  cmd->add_flag("--rest-first", o->restFirst, "the run starts with a rest block");
+  cmd->add_flag("--unrestricted", o->unrestricted, "CCA without the non-negative weight restriction");
+  cmd->add_flag("--no-spatial-filters", o->noFilters, "CCA on the voxel alone (no 3x3 filters)");
+  cmd->add_option("--motion", o->motion, "motion.tsv: realign each volume to volume 0 first");
+  cmd->add_option("--out", o->out, "map NIfTI: signed rho (CCA) or t (GLM)")->required();
+  cmd->add_option("--pvalue", o->pvalue, "p-value NIfTI");
+  cmd->add_option("--every-volume", o->everyVolume, "folder: the map after each volume");
+  cmd->add_option("--timings", o->timings,
+    "JSON file: ms per update (AddVolume + map, + p-values when --pvalue) for each volume");
+  cmd->callback([o]() {
+    NiftiFile file = ReadNifti(o->run);
+    VolumeSeries& run = file.series;
+    if (run.volumes.size() < 2)
+    {
+      throw InputError(o->run + ": has one volume; a 4D run is needed");
+    }
+    ActivitySettings s;
+    s.method = o->method == "glm" ? ActivityMethod::Glm : ActivityMethod::Cca;
+    s.trS = o->trS > 0.0 ? o->trS : run.trSeconds;
+    if (!(s.trS > 0.0))
+    {
+      throw InputError(o->run + ": has no TR in its header; give --tr");
+    }
+    if (!(o->periodS > 0.0) || !(o->windowS > 0.0))
+    {
+      throw InputError("activity: --period and --window must be positive seconds");
+    }
+    s.windowS = o->windowS;
+    s.paradigm.periodS = o->periodS;
+    s.paradigm.taskS = 0.5 * o->periodS;
+    s.paradigm.taskFirst = !o->restFirst;
+    s.restricted = !o->unrestricted;
+    s.spatialFilters = !o->noFilters;
+    std::vector<Eigen::Matrix4d> motion;
+    if (!o->motion.empty())
+    {
+      motion = ReadMotionTsv(o->motion);
+      if (motion.size() != run.volumes.size())
+      {
+        throw InputError(o->motion + ": has " + std::to_string(motion.size()) + " rows for " +
+          std::to_string(run.volumes.size()) + " volumes");
+      }
+    }
+    if (!o->everyVolume.empty())
+    {
+      std::error_code error;
+      std::filesystem::create_directories(o->everyVolume, error);
+      if (error)
+      {
+        throw InputError(o->everyVolume + ": cannot create (" + error.message() + ")");
+      }
+    }
+
+    SlidingWindowActivity activity(run.geometry, s);
+    std::vector<double> ms;
+    ActivityMap map;
+    for (std::size_t a = 0; a < run.volumes.size(); ++a)
+    {
+      const Volume volume = motion.empty() ? std::move(run.volumes[a])
+                                           : ResampleToGrid(run.volumes[a], run.geometry, motion[a]);
+      const auto start = std::chrono::steady_clock::now();
+      activity.AddVolume(volume, a * s.trS);
+      map = activity.Compute(!o->pvalue.empty());
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+      if (!o->everyVolume.empty())
+      {
+        char name[64];
+        std::snprintf(name, sizeof(name), "map_%04zu.nii.gz", a);
+        WriteNifti((std::filesystem::path(o->everyVolume) / name).string(), map.value);
+      }
+    }
+    WriteNifti(o->out, map.value);
+    if (!o->pvalue.empty())
+    {
+      WriteNifti(o->pvalue, map.pvalue);
+    }
+    // Update cost once the window is full (the steady state of a live run).
+    std::vector<double> steady(ms.begin() + std::min<std::size_t>(ms.size() - 1, activity.WindowVolumes()), ms.end());
+    std::sort(steady.begin(), steady.end());
+    const double median = steady[steady.size() / 2], worst = steady.back();
+    if (!o->timings.empty())
+    {
+      std::ofstream out(o->timings);
+      out << nlohmann::json({ { "ms_per_update", ms }, { "window_volumes", activity.WindowVolumes() },
+                              { "median_ms_full_window", median }, { "max_ms_full_window", worst } })
+                .dump()
+          << "\n";
+      if (!out)
+      {
+        throw InputError(o->timings + ": cannot write");
+      }
+    }
+    std::cout << "activity: " << run.volumes.size() << " volumes, window " << activity.WindowVolumes()
+              << " volumes, Neff " << map.effectiveSamples << " (noise AR1 " << map.noiseAr1
+              << "), update " << median << " ms median, " << worst << " ms max\n";
+  });
+}
+
+} // namespace neuroglow::cli
