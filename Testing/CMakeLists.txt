@@ -10,6 +10,8 @@ add_test(NAME CLI.InfoAgreesWithNibabelOnRealFiles
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/info_vs_nibabel.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.SimulatedMotorRunFollowsTheParadigmInItsTruthOnly
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/simulate_truth_test.py $<TARGET_FILE:neuroglow> ${data})
+add_test(NAME CLI.ActivityMapsFindTheSimulatedActivation
+  COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/activity_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 
 if(NEUROGLOW_BUILD_PLUGIN)
   add_test(NAME Plugin.PvbatchReaderMatchesInfo
@@ -25,5 +27,8 @@ if(NEUROGLOW_BUILD_PLUGIN)
   set_tests_properties(Plugin.HeadlessDemoRendersColin27 PROPERTIES
     ENVIRONMENT "NEUROGLOW_PLUGIN=${plugin_dir}/NeuroGlow.so;NEUROGLOW_DATA=${data}"
     PASS_REGULAR_EXPRESSION "rendered to .*demo.png")
-  set_tests_properties(Plugin.GuiWindowShowsDockPanelAndScene PROPERTIES RUN_SERIAL ON TIMEOUT 400)
+  # xvfb-run -a picks a free display number, racily: one Xvfb test at a time.
+  set_tests_properties(Plugin.PvbatchReaderMatchesInfo Plugin.GuiWindowShowsDockPanelAndScene
+    Plugin.HeadlessDemoRendersColin27 PROPERTIES RESOURCE_LOCK xvfb)
+  set_tests_properties(Plugin.GuiWindowShowsDockPanelAndScene PROPERTIES TIMEOUT 400)
 endif()

@@ -194,26 +194,29 @@ double SlidingWindowActivity::EstimateNoiseAr1() const
   return std::clamp(r1[r1.size() / 2], 0.0, 0.95);
 }
 
-ActivityMap SlidingWindowActivity::EmptyMap() const
+ActivityMap SlidingWindowActivity::StartMap() const
 {
   ActivityMap map;
   map.value = Volume(this->Grid);
   map.pvalue = Volume(this->Grid);
   std::fill(map.pvalue.Data().begin(), map.pvalue.Data().end(), 1.0f);
   map.samples = this->Samples();
+  if (this->Ready())
+  {
+    map.noiseAr1 = this->EstimateNoiseAr1();
+    const double lag1 = std::cos(2.0 * Pi * this->Settings.trS / this->Settings.paradigm.periodS);
+    map.effectiveSamples = EffectiveSamples(map.samples, map.noiseAr1, lag1);
+  }
   return map;
 }
 
 ActivityMap SlidingWindowActivity::Compute(bool pvalues) const
 {
-  ActivityMap map = this->EmptyMap();
+  ActivityMap map = this->StartMap();
   if (!this->Ready())
   {
     return map;
   }
-  map.noiseAr1 = this->EstimateNoiseAr1();
-  const double lag1 = std::cos(2.0 * Pi * this->Settings.trS / this->Settings.paradigm.periodS);
-  map.effectiveSamples = EffectiveSamples(map.samples, map.noiseAr1, lag1);
   const Eigen::MatrixXd czz = this->Moments->RegressorCovariance();
   const bool cca = this->Settings.method == ActivityMethod::Cca;
   const RestrictedCca solver(cca ? Eigen::MatrixXd(czz.topLeftCorner(TemporalBasis, TemporalBasis))
@@ -269,14 +272,11 @@ ActivityMap SlidingWindowActivity::Compute(bool pvalues) const
 
 ActivityMap SlidingWindowActivity::ComputeReference() const
 {
-  ActivityMap map = this->EmptyMap();
+  ActivityMap map = this->StartMap();
   if (!this->Ready())
   {
     return map;
   }
-  map.noiseAr1 = this->EstimateNoiseAr1();
-  const double lag1 = std::cos(2.0 * Pi * this->Settings.trS / this->Settings.paradigm.periodS);
-  map.effectiveSamples = EffectiveSamples(map.samples, map.noiseAr1, lag1);
   const int n = map.samples, p = this->P, q = this->Q;
   const bool cca = this->Settings.method == ActivityMethod::Cca;
   // Direct: residualise every series on [1, t] in the window, then covariances / N.

@@ -99,7 +99,8 @@ private:
   std::vector<double> FilteredSignals(const Volume& v) const;
   std::vector<float> Signals(const Volume& v) const; // filtered minus ReferenceSignals
   double EstimateNoiseAr1() const;
-  ActivityMap EmptyMap() const;
+  /// Zeros with p = 1, and the noise AR(1) and Neff once the window is Ready().
+  ActivityMap StartMap() const;
 };
 
 } // namespace neuroglow

@@ -18,7 +18,6 @@ SlidingWindowMoments::SlidingWindowMoments(std::size_t voxels, int signals, int 
 void SlidingWindowMoments::Clear()
 {
   this->HaveOrigin = false;
-  this->Offset.assign(this->VoxelCount * this->P, 0.0f);
   this->Sums.assign(this->VoxelCount * this->Stride, 0.0);
   this->N = this->St = this->Stt = 0.0;
   this->Sz = Eigen::VectorXd::Zero(this->Q);
@@ -33,7 +32,6 @@ void SlidingWindowMoments::Accumulate(double t, const std::vector<float>& y,
   {
     this->HaveOrigin = true;
     this->T0 = t;
-    std::copy(y.begin(), y.begin() + this->Offset.size(), this->Offset.begin());
   }
   const double tr = t - this->T0;
   this->N += weight;
@@ -55,7 +53,7 @@ void SlidingWindowMoments::Accumulate(double t, const std::vector<float>& y,
       }
       for (int a = 0; a < p; ++a)
       {
-        yv[a] = static_cast<double>(y[v * p + a]) - this->Offset[v * p + a];
+        yv[a] = y[v * p + a];
       }
       double* s = &this->Sums[static_cast<std::size_t>(v) * stride];
       for (int a = 0; a < p; ++a)

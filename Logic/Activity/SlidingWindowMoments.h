@@ -5,9 +5,10 @@
 //
 // Per voxel, p signals y (e.g. the 5 spatially filtered time series); shared by all voxels,
 // q regressors z(t) (e.g. the CCA's temporal basis and the expected response). Kept: sums of
-// y, t*y, y*y', y*z'; shared: N, sums of t, t^2, z, t*z, z*z'. Values are offset by the
-// first sample of each voxel and t by the first time, which leaves the detrended
-// covariances unchanged and keeps the sums small (less cancellation).
+// y, t*y, y*y', y*z'; shared: N, sums of t, t^2, z, t*z, z*z'. Time is taken relative to the
+// first sample. Pass y relative to a per-voxel baseline (SlidingWindowActivity passes the
+// difference to the first volume): that leaves the detrended covariances unchanged and
+// keeps the sums small (less cancellation).
 
 #include <Eigen/Core>
 
@@ -58,7 +59,6 @@ private:
   int Stride; // doubles per voxel
   bool HaveOrigin = false;
   double T0 = 0.0;
-  std::vector<float> Offset;   // per voxel and signal: its first value
   std::vector<double> Sums;    // per voxel: Sy[p], Sty[p], Syy[p(p+1)/2], Syz[p*q]
   double N = 0.0, St = 0.0, Stt = 0.0;
   Eigen::VectorXd Sz, Stz;

@@ -5,6 +5,7 @@
 #include "InputError.h"
 #include "NiftiIO.h"
 #include "Resample.h"
+#include "Significance.h"
 #include "SlidingWindowActivity.h"
 #include "TransformFiles.h"
 
@@ -25,7 +26,7 @@ struct ActivityOptions
 {
   std::string run, out, pvalue, everyVolume, motion, timings;
   std::string method = "cca";
-  double periodS = 0.0, trS = 0.0, windowS = 80.0;
+  double periodS = 0.0, trS = 0.0, windowS = 80.0, q = 0.0;
   bool restFirst = false, unrestricted = false, noFilters = false;
 };
 } // namespace
@@ -47,6 +48,8 @@ void AddActivityCommand(CLI::App& app)
   cmd->add_option("--out", o->out, "map NIfTI: signed rho (CCA) or t (GLM)")->required();
   cmd->add_option("--pvalue", o->pvalue, "p-value NIfTI");
   cmd->add_option("--every-volume", o->everyVolume, "folder: the map after each volume");
+  cmd->add_option("--fdr", o->q,
+    "also report the Benjamini-Hochberg p threshold at this q (e.g. 0.05) and the voxels passing");
   cmd->add_option("--timings", o->timings,
     "JSON file: ms per update (AddVolume + map, + p-values when --pvalue) for each volume");
   cmd->callback([o]() {
@@ -102,7 +105,7 @@ void AddActivityCommand(CLI::App& app)
                                            : ResampleToGrid(run.volumes[a], run.geometry, motion[a]);
       const auto start = std::chrono::steady_clock::now();
       activity.AddVolume(volume, a * s.trS);
-      map = activity.Compute(!o->pvalue.empty());
+      map = activity.Compute(!o->pvalue.empty() || o->q > 0.0);
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
       if (!o->everyVolume.empty())
       {
@@ -131,6 +134,21 @@ void AddActivityCommand(CLI::App& app)
       {
         throw InputError(o->timings + ": cannot write");
       }
+    }
+    if (o->q > 0.0)
+    {
+      std::vector<double> tested;
+      for (std::size_t v = 0; v < map.pvalue.Data().size(); ++v)
+      {
+        if (activity.Mask()[v])
+        {
+          tested.push_back(map.pvalue.Data()[v]);
+        }
+      }
+      const double threshold = FdrThreshold(tested, o->q);
+      const auto passing = std::count_if(tested.begin(), tested.end(), [&](double p) { return p <= threshold && threshold > 0.0; });
+      std::cout << "activity: FDR q = " << o->q << ": p <= " << threshold << ", " << passing << " of "
+                << tested.size() << " brain voxels\n";
     }
     std::cout << "activity: " << run.volumes.size() << " volumes, window " << activity.WindowVolumes()
               << " volumes, Neff " << map.effectiveSamples << " (noise AR1 " << map.noiseAr1
