@@ -51,7 +51,7 @@ void AddActivityCommand(CLI::App& app)
   cmd->add_option("--fdr", o->q,
     "also report the Benjamini-Hochberg p threshold at this q (e.g. 0.05) and the voxels passing");
   cmd->add_option("--timings", o->timings,
-    "JSON file: ms per update (AddVolume + map, + p-values when --pvalue) for each volume");
+    "JSON file: ms per update (new volume in, map out) for each volume");
   cmd->callback([o]() {
     NiftiFile file = ReadNifti(o->run);
     VolumeSeries& run = file.series;
@@ -105,7 +105,9 @@ void AddActivityCommand(CLI::App& app)
                                            : ResampleToGrid(run.volumes[a], run.geometry, motion[a]);
       const auto start = std::chrono::steady_clock::now();
       activity.AddVolume(volume, a * s.trS);
-      map = activity.Compute(!o->pvalue.empty() || o->q > 0.0);
+      // p-values only where they are written: the final map.
+      const bool last = a + 1 == run.volumes.size();
+      map = activity.Compute(last && (!o->pvalue.empty() || o->q > 0.0));
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
       if (!o->everyVolume.empty())
       {

@@ -20,6 +20,9 @@ struct vtkNeuroGlowReader::Loaded
 {
   std::vector<std::string> names;
   neuroglow::VolumeSeries series; // one volume per time step
+
+  /// Seconds between time steps: the TR, or 1 for a list of 3D files without one.
+  double StepSeconds() const { return this->series.trSeconds > 0 ? this->series.trSeconds : 1.0; }
 };
 
 vtkNeuroGlowReader::vtkNeuroGlowReader()
@@ -168,7 +171,7 @@ int vtkNeuroGlowReader::RequestInformation(
   info->Remove(vtkStreamingDemandDrivenPipeline::TIME_RANGE());
   if (steps > 1)
   {
-    const double tr = this->Cache->series.trSeconds > 0 ? this->Cache->series.trSeconds : 1.0;
+    const double tr = this->Cache->StepSeconds();
     std::vector<double> times(steps);
     for (std::size_t t = 0; t < steps; ++t)
     {
@@ -194,7 +197,7 @@ int vtkNeuroGlowReader::RequestData(
   std::size_t step = 0;
   if (volumes.size() > 1 && info->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
   {
-    const double tr = this->Cache->series.trSeconds > 0 ? this->Cache->series.trSeconds : 1.0;
+    const double tr = this->Cache->StepSeconds();
     const double t = info->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
     step = static_cast<std::size_t>(
       std::clamp(std::lround(t / tr), 0L, static_cast<long>(volumes.size()) - 1));
@@ -202,7 +205,7 @@ int vtkNeuroGlowReader::RequestData(
   neuroglow::ToImageData(volumes[step], "intensity", output);
   if (volumes.size() > 1)
   {
-    const double tr = this->Cache->series.trSeconds > 0 ? this->Cache->series.trSeconds : 1.0;
+    const double tr = this->Cache->StepSeconds();
     output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), step * tr);
   }
   return 1;
