@@ -11,5 +11,6 @@ namespace neuroglow::cli
 void AddInfoCommand(CLI::App& app);
 void AddSimulateCommand(CLI::App& app);
 void AddActivityCommand(CLI::App& app);
+void AddLaoCommand(CLI::App& app);
 
 } // namespace neuroglow::cli

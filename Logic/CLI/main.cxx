@@ -16,6 +16,7 @@ int main(int argc, char** argv)
   neuroglow::cli::AddInfoCommand(app);
   neuroglow::cli::AddSimulateCommand(app);
   neuroglow::cli::AddActivityCommand(app);
+  neuroglow::cli::AddLaoCommand(app);
   const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
   const bool known = argc > 1 &&
     std::any_of(commands.begin(), commands.end(),

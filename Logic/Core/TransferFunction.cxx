@@ -80,7 +80,11 @@ TransferFunction TransferFunction::ParsePreset(const std::string& json, const st
   }
   catch (const nlohmann::json::exception& e)
   {
-    throw InputError(origin + ": not valid JSON (" + std::string(e.what()) + ")");
+    // nlohmann's text starts with its own tag ("[json.exception.parse_error.101] "): the
+    // reader needs only where and what.
+    std::string what = e.what();
+    const auto tag = what.find("] ");
+    throw InputError(origin + ": not valid JSON (" + (tag == std::string::npos ? what : what.substr(tag + 2)) + ")");
   }
   if (doc.is_array())
   {

@@ -60,6 +60,16 @@ expect_refusal "activity: unknown method" "--method" "$ng" activity "$data/fmri1
 printf 'volume\tm00\n0\t1\n' > "$work/motion.tsv"
 expect_refusal "activity: malformed motion file" "not 13 numbers" "$ng" activity "$data/fmri1.nii.gz" --period 40 --motion "$work/motion.tsv" --out "$work/map.nii.gz"
 expect_refusal "activity: negative window" "positive" "$ng" activity "$data/fmri1.nii.gz" --period 40 --window -5 --out "$work/map.nii.gz"
+echo '{"Name": "broken", "RGBPoints": [0, 1, 1]' > "$work/broken.json"
+echo "1 0 0" > "$work/short.txt"
+expect_refusal "lao: missing T1" "no such file" "$ng" lao --volume "$work/absent.nii.gz" --out "$work/al.nii.gz"
+expect_refusal "lao: truncated T1" "truncated" "$ng" lao --volume "$work/truncated.nii.gz" --out "$work/al.nii.gz"
+expect_refusal "lao: 4D where a T1 is needed" "4D" "$ng" lao --volume "$data/fmri1.nii.gz" --out "$work/al.nii.gz"
+expect_refusal "lao: broken transfer function" "broken.json" "$ng" lao --volume "$t1" --tf "$work/broken.json" --out "$work/al.nii.gz"
+expect_refusal "lao: offset beyond radius" "offset < radius" "$ng" lao --volume "$t1" --offset-mm 20 --out "$work/al.nii.gz"
+expect_refusal "lao: no rays" "rays" "$ng" lao --volume "$t1" --rays 0 --out "$work/al.nii.gz"
+expect_refusal "lao: activity without AE output" "go together" "$ng" lao --volume "$t1" --activity "$t1" --out "$work/al.nii.gz"
+expect_refusal "lao: malformed matrix file" "short.txt" "$ng" lao --volume "$t1" --activity "$t1" --xfm "$work/short.txt" --out "$work/al.nii.gz" --out-ae "$work/ae.nii.gz"
 [ -e "$work/sim/run.nii.gz" ] && { echo "FAIL: a refused simulation left output behind"; failures=$((failures + 1)); }
 
 echo "$passes passed, $failures failed"

@@ -1,0 +1,170 @@
+// neuroglow lao: the local ambient occlusion volumes of a T1 (AL) and, given an activity map,
+// of its emission (AE), as the glow mapper uses them.
+#include "Commands.h"
+
+#include "AmbientOcclusionVolume.h"
+#include "InputError.h"
+#include "LaoReference.h"
+#include "NiftiIO.h"
+#include "OpticalFields.h"
+#include "ShearedRayLao.h"
+#include "TransformFiles.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <iostream>
+
+namespace neuroglow::cli
+{
+namespace
+{
+struct LaoOptions
+{
+  std::string volume, tf = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json", out;
+  std::string activity, update, emissionTf = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json", xfm, outAe;
+  std::string method = "fast";
+  double unitMm = 0.0;
+  int sliceStep = 1;
+  bool aeFull = false;
+  LaoSettings settings;
+};
+
+double SecondsSince(std::chrono::steady_clock::time_point start)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+} // namespace
+
+void AddLaoCommand(CLI::App& app)
+{
+  auto* cmd = app.add_subcommand("lao",
+    "Local ambient occlusion of a T1 (AL) and of an activity map's emission (AE), on the T1 grid");
+  auto o = std::make_shared<LaoOptions>();
+  cmd->add_option("--volume", o->volume, "T1 NIfTI")->required();
+  cmd->add_option("--tf", o->tf, "T1 transfer function (ParaView preset JSON)")->capture_default_str();
+  cmd->add_option("--unit-mm", o->unitMm, "opacity unit distance, mm (default: the preset's, else 1)");
+  cmd->add_option("--rays", o->settings.rays, "ray directions K")->capture_default_str();
+  cmd->add_option("--radius-mm", o->settings.radiusMm, "radius R, mm")->capture_default_str();
+  cmd->add_option("--offset-mm", o->settings.offsetMm, "offset a, mm")->capture_default_str();
+  cmd->add_option("--steps", o->settings.steps, "steps S from a to R (the reference's D = (R-a)/S)")->capture_default_str();
+  cmd->add_option("--sweep-step-mm", o->settings.sweepStepMm,
+    "fast method: step along its rays, mm (0: one slice per step)")->capture_default_str();
+  cmd->add_option("--method", o->method, "fast or reference (brute force)")
+    ->check(CLI::IsMember({ "fast", "reference" }))->capture_default_str();
+  cmd->add_option("--slice-step", o->sliceStep,
+    "reference only: compute every Nth slice along k (the others are written as NaN)")->capture_default_str();
+  cmd->add_option("--out", o->out, "AL NIfTI (float32, T1 grid)")->required();
+  cmd->add_option("--activity", o->activity, "activity map NIfTI (fMRI grid)");
+  cmd->add_option("--emission-tf", o->emissionTf, "emission transfer function (preset JSON)")->capture_default_str();
+  cmd->add_option("--xfm", o->xfm, "fMRI-to-T1 world matrix file (4 lines of 4 numbers; default identity)");
+  cmd->add_option("--out-ae", o->outAe, "AE NIfTI (3 x float32 RGB, T1 grid)");
+  cmd->add_option("--update-activity", o->update,
+    "a second activity map: AE is updated to it incrementally (timed as ae_update_s) and written");
+  cmd->add_flag("--ae-full", o->aeFull,
+    "fast method: also recompute AE sweeping the whole grid (timed as ae_full_s) and write that");
+  cmd->callback([o]() {
+    if (o->activity.empty() != o->outAe.empty())
+    {
+      throw InputError("lao: --activity and --out-ae go together");
+    }
+    if (!o->update.empty() && o->activity.empty())
+    {
+      throw InputError("lao: --update-activity needs --activity");
+    }
+    o->settings.Validate();
+    const bool reference = o->method == "reference";
+    if (!reference && o->sliceStep != 1)
+    {
+      throw InputError("lao: --slice-step is for --method reference");
+    }
+    auto start = std::chrono::steady_clock::now();
+    const Volume t1 = ReadNiftiVolume(o->volume);
+    const TransferFunction tf = TransferFunction::ReadPreset(o->tf);
+    const double readS = SecondsSince(start);
+    nlohmann::json report = { { "method", o->method }, { "rays", o->settings.rays },
+      { "radius_mm", o->settings.radiusMm }, { "offset_mm", o->settings.offsetMm }, { "steps", o->settings.steps },
+      { "sweep_step_mm", o->settings.sweepStepMm }, { "read_s", readS } };
+
+    const RayDirections rays = FibonacciDirections(o->settings.rays);
+    int lastPercent = -1;
+    auto progress = [&](double f) {
+      const int percent = static_cast<int>(f * 100.0);
+      if (percent / 10 != lastPercent / 10)
+      {
+        std::cerr << "lao: AL " << percent << "%\n";
+        lastPercent = percent;
+      }
+    };
+    // Optional activity: the map(s), their emission TF and the fMRI->T1 matrix.
+    Volume activity, update;
+    TransferFunction etf;
+    Eigen::Matrix4d xfm = Eigen::Matrix4d::Identity();
+    if (!o->activity.empty())
+    {
+      activity = ReadNiftiVolume(o->activity);
+      if (!o->update.empty())
+      {
+        update = ReadNiftiVolume(o->update);
+      }
+      etf = TransferFunction::ReadPreset(o->emissionTf);
+      xfm = o->xfm.empty() ? Eigen::Matrix4d::Identity() : ReadMatrixFile(o->xfm);
+    }
+    if (reference)
+    {
+      start = std::chrono::steady_clock::now();
+      const Volume tau = ExtinctionField(t1, tf, o->unitMm);
+      report["extinction_s"] = SecondsSince(start);
+      start = std::chrono::steady_clock::now();
+      WriteNifti(o->out, AmbientLightReference(tau, o->settings, rays, o->sliceStep));
+      report["al_s"] = SecondsSince(start);
+      if (!o->activity.empty())
+      {
+        const Volume emission = ComputeEmission(update.Empty() ? activity : update, etf, xfm, t1.GetGeometry());
+        start = std::chrono::steady_clock::now();
+        WriteNifti(o->outAe, AmbientEmissionReference(tau, emission, o->settings, rays, o->sliceStep));
+        report["ae_s"] = SecondsSince(start);
+      }
+      std::cout << report.dump() << "\n";
+      return;
+    }
+    // The fast path is the one the renderer uses: AmbientOcclusionVolume.
+    AmbientOcclusionVolume lao(o->settings);
+    lao.SetProgress(progress);
+    start = std::chrono::steady_clock::now();
+    lao.SetAnatomy(t1);
+    lao.SetTransferFunction(tf, o->unitMm);
+    report["setup_s"] = SecondsSince(start); // the anatomy, its extinction and the AE buffers
+    start = std::chrono::steady_clock::now();
+    const Volume& light = lao.AmbientLight();
+    report["al_s"] = SecondsSince(start);
+    WriteNifti(o->out, light);
+    if (!o->activity.empty())
+    {
+      lao.SetActivity(activity, xfm, etf);
+      report["ae_s"] = lao.LastEmissionUpdate().seconds;
+      report["emitting_box_voxels"] = lao.LastEmissionUpdate().changed.VoxelCount();
+      if (!update.Empty())
+      {
+        lao.SetActivity(update, xfm, etf);
+        report["ae_update_s"] = lao.LastEmissionUpdate().seconds;
+        report["ae_update_incremental"] = lao.LastEmissionUpdate().incremental;
+        report["changed_box_voxels"] = lao.LastEmissionUpdate().changed.VoxelCount();
+      }
+      if (o->aeFull)
+      {
+        start = std::chrono::steady_clock::now();
+        const Volume full = AmbientEmissionFast(lao.Extinction(), lao.Emission(), o->settings, lao.Directions());
+        report["ae_full_s"] = SecondsSince(start);
+        WriteNifti(o->outAe, full);
+      }
+      else
+      {
+        WriteNifti(o->outAe, lao.AmbientEmission());
+      }
+    }
+    std::cout << report.dump() << "\n";
+  });
+}
+
+} // namespace neuroglow::cli

@@ -1,0 +1,32 @@
+#include "LaoSettings.h"
+
+#include "InputError.h"
+
+#include <cmath>
+
+namespace neuroglow
+{
+
+void LaoSettings::Validate() const
+{
+  if (this->rays < 1 || this->rays > 4096)
+  {
+    throw InputError("LAO: rays must be between 1 and 4096 (got " + std::to_string(this->rays) + ")");
+  }
+  if (this->steps < 1 || this->steps > 4096)
+  {
+    throw InputError("LAO: steps must be between 1 and 4096 (got " + std::to_string(this->steps) + ")");
+  }
+  if (!std::isfinite(this->sweepStepMm) || this->sweepStepMm < 0.0)
+  {
+    throw InputError("LAO: the sweep step must be 0 (one slice) or a positive number of mm");
+  }
+  if (!std::isfinite(this->radiusMm) || !std::isfinite(this->offsetMm) || this->offsetMm < 0.0 ||
+    this->radiusMm <= this->offsetMm || this->radiusMm > 1000.0)
+  {
+    throw InputError("LAO: need 0 <= offset < radius <= 1000 mm (got offset " +
+      std::to_string(this->offsetMm) + " mm, radius " + std::to_string(this->radiusMm) + " mm)");
+  }
+}
+
+} // namespace neuroglow

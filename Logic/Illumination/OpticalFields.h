@@ -1,0 +1,46 @@
+#pragma once
+// The two optical fields LAO integrates, on the T1 grid:
+//  - extinction tau (per mm) of the T1 through its transfer function (classified per voxel,
+//    then sampled trilinearly by the integrators);
+//  - emission cE (RGB per mm) of the activity map through the emission transfer function:
+//    cE = colour(e) * opacity(e), e the activity sampled (trilinearly, in world space through
+//    the fMRI->T1 matrix) at each T1 voxel centre. Below the emission TF's threshold
+//    (opacity 0) nothing glows.
+
+#include "IndexBox.h"
+#include "TransferFunction.h"
+#include "Volume.h"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace neuroglow
+{
+
+/// tau = -ln(1 - alpha(v)) / unit for every voxel value v. `unitMm` <= 0 takes the transfer
+/// function's own ScalarOpacityUnitDistance. The opacity function is tabulated once over the
+/// data range (at every integer for integer-valued data up to 65536 levels, otherwise 8192
+/// points, linear in between), so a value is classified as the TF's own evaluation would.
+Volume ExtinctionField(const Volume& t1, const TransferFunction& tf, double unitMm = 0.0);
+
+/// The tabulated extinction that ExtinctionField uses (for change detection: AL depends on
+/// the opacity only, not on the colours).
+std::vector<double> ExtinctionTable(const Volume& t1, const TransferFunction& tf, double unitMm = 0.0);
+
+/// The T1 voxels that may emit: the bounding box of the emitting fMRI voxels (opacity > 0,
+/// widened by one fMRI voxel for interpolation) mapped to the T1 grid; empty if nothing glows.
+/// `fmriToT1` maps fMRI world to T1 world (RAS mm).
+IndexBox EmittingBox(const Volume& activity, const TransferFunction& emissionTf,
+  const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid);
+
+/// Writes cE of `activity` into the 3-component `rgb` (T1 grid) for the voxels of `box`;
+/// voxels outside the box are left as they are.
+void EvaluateEmission(const Volume& activity, const TransferFunction& emissionTf,
+  const Eigen::Matrix4d& fmriToT1, const IndexBox& box, Volume& rgb);
+
+/// cE on the whole T1 grid (zero outside the emitting box).
+Volume ComputeEmission(const Volume& activity, const TransferFunction& emissionTf,
+  const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid);
+
+} // namespace neuroglow

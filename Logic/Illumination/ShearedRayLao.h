@@ -1,0 +1,57 @@
+#pragma once
+// Fast local ambient occlusion: O(N K) instead of the reference's O(N K S).
+//
+// For each direction d the volume is swept slice by slice along the grid axis closest to d.
+// A ray that advances one slice per step moves by a fixed fractional amount sideways, so all
+// rays of one direction form a sheared grid of lines, and the rays from consecutive points of
+// one line share all but one sample: a backward pass along each line evaluates the window
+// [a, R] for every point from the next point's value,
+//   F(p) = g_p + e_p (F(p+1) - g_{p+n} T(p+1, p+n)),
+// where the subtracted term is the window's last (never a long prefix sum) and e_p <= 1, so
+// rounding errors shrink rather than grow; transmittances are differences of prefix sums over
+// one window, in double. Samples along a line are the trilinear values of the field at its
+// points (bilinear in a slice, as the reference's trilinear sampling gives there); the
+// results are interpolated back to the voxel centres of each slice (bilinear).
+//
+// Between its points a line treats tau (and the emission) as constant on intervals
+// [a + m h, a + (m+1) h] (h = one slice step along d, mm), each with the mean of the line's
+// linear interpolation, weighted as the reference's S steps of D = (R - a) / S weigh such an
+// interval: D (1 - exp(-tau h)) / (1 - exp(-tau D)). In a uniform medium this is the
+// reference's sum exactly.
+//
+// Why not rays along lattice vectors through voxel centres (no interpolation at all): on the
+// real T1 such rays see the voxel values unsmoothed and are biased; the 26 lattice
+// directions gave a mean AL error of 0.024 against 256 spread rays, the same set turned
+// by 0.15 rad 0.005 (Testing/Benchmarks/illumination/README.md).
+
+#include "IndexBox.h"
+#include "LaoSettings.h"
+#include "RayDirections.h"
+#include "Volume.h"
+
+#include <functional>
+
+namespace neuroglow
+{
+
+/// Called with the fraction done, 0..1, on the calling thread.
+using LaoProgress = std::function<void(double)>;
+
+/// AL on tau's grid for any ray directions. Multi-threaded over the lines of each direction
+/// (vtkSMPTools).
+Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const RayDirections& directions,
+  const LaoProgress& progress = {});
+
+/// Adds `scale` * AE of `emission` (RGB on tau's grid) to `glow` (RGB, same grid). Emission
+/// must be zero outside `emitters`: only the sub-volume within reach of that box (R upstream
+/// along each direction) is swept, and in it only the lines that sample an emitting voxel,
+/// so a small emitting region costs little.
+void AccumulateAmbientEmission(const Volume& tau, const Volume& emission, const IndexBox& emitters,
+  const LaoSettings& settings, const RayDirections& directions, float scale, Volume& glow);
+
+/// AE of `emission` on the whole grid with every line swept: the full recomputation the
+/// sparse path is compared with (same result).
+Volume AmbientEmissionFast(const Volume& tau, const Volume& emission, const LaoSettings& settings,
+  const RayDirections& directions);
+
+} // namespace neuroglow

@@ -1,0 +1,4 @@
+neuroglow_add_logic_test(NeuroGlowIlluminationTests
+  SOURCES IlluminationTest.cxx
+  LIBS NeuroGlowIllumination)
+target_include_directories(NeuroGlowIlluminationTests PRIVATE ${PROJECT_SOURCE_DIR}/Logic/Core/Testing)
