@@ -10,6 +10,8 @@ add_test(NAME CLI.InfoAgreesWithNibabelOnRealFiles
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/info_vs_nibabel.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.SimulatedMotorRunFollowsTheParadigmInItsTruthOnly
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/simulate_truth_test.py $<TARGET_FILE:neuroglow> ${data})
+add_test(NAME CLI.LaoAgreesWithAnIndependentNumpyImplementation
+  COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/lao_vs_numpy.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.ActivityMapsFindTheSimulatedActivation
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/activity_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 

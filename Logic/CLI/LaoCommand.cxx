@@ -3,6 +3,7 @@
 #include "Commands.h"
 
 #include "AmbientOcclusionVolume.h"
+#include "GridCoarsening.h"
 #include "InputError.h"
 #include "LaoReference.h"
 #include "NiftiIO.h"
@@ -50,6 +51,9 @@ void AddLaoCommand(CLI::App& app)
   cmd->add_option("--steps", o->settings.steps, "steps S from a to R (the reference's D = (R-a)/S)")->capture_default_str();
   cmd->add_option("--sweep-step-mm", o->settings.sweepStepMm,
     "fast method: step along its rays, mm (0: one slice per step)")->capture_default_str();
+  cmd->add_option("--emission-grid", o->settings.emissionGridFactor,
+    "fast method: AE on a grid this many times coarser than the T1 (1-4), interpolated back")
+    ->capture_default_str();
   cmd->add_option("--method", o->method, "fast or reference (brute force)")
     ->check(CLI::IsMember({ "fast", "reference" }))->capture_default_str();
   cmd->add_option("--slice-step", o->sliceStep,
@@ -84,7 +88,8 @@ void AddLaoCommand(CLI::App& app)
     const double readS = SecondsSince(start);
     nlohmann::json report = { { "method", o->method }, { "rays", o->settings.rays },
       { "radius_mm", o->settings.radiusMm }, { "offset_mm", o->settings.offsetMm }, { "steps", o->settings.steps },
-      { "sweep_step_mm", o->settings.sweepStepMm }, { "read_s", readS } };
+      { "sweep_step_mm", o->settings.sweepStepMm }, { "emission_grid", o->settings.emissionGridFactor },
+      { "read_s", readS } };
 
     const RayDirections rays = FibonacciDirections(o->settings.rays);
     int lastPercent = -1;
@@ -154,7 +159,13 @@ void AddLaoCommand(CLI::App& app)
       if (o->aeFull)
       {
         start = std::chrono::steady_clock::now();
-        const Volume full = AmbientEmissionFast(lao.Extinction(), lao.Emission(), o->settings, lao.Directions());
+        Volume full = AmbientEmissionFast(lao.EmissionExtinction(), lao.Emission(), o->settings, lao.Directions());
+        if (o->settings.emissionGridFactor > 1)
+        {
+          Volume fine(t1.GetGeometry(), 3);
+          InterpolateToFiner(full, o->settings.emissionGridFactor, IndexBox::Whole(t1.GetGeometry().dims), fine);
+          full = std::move(fine);
+        }
         report["ae_full_s"] = SecondsSince(start);
         WriteNifti(o->outAe, full);
       }

@@ -1,9 +1,12 @@
 #include "AmbientOcclusionVolume.h"
 
+#include "GridCoarsening.h"
 #include "InputError.h"
 #include "OpticalFields.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 namespace neuroglow
 {
@@ -38,9 +41,12 @@ void AmbientOcclusionVolume::SetAnatomy(const Volume& t1)
   }
   this->Anatomy = t1;
   this->Rays = FibonacciDirections(this->Settings.rays);
-  this->CurrentEmission = Volume(t1.GetGeometry(), 3);
-  this->Scratch = Volume(t1.GetGeometry(), 3);
+  const int factor = this->Settings.emissionGridFactor;
+  this->EmissionGrid = factor > 1 ? CoarserGrid(t1.GetGeometry(), factor) : t1.GetGeometry();
+  this->CurrentEmission = Volume(this->EmissionGrid, 3);
+  this->Scratch = Volume(this->EmissionGrid, 3);
   this->Glow = Volume(t1.GetGeometry(), 3);
+  this->CoarseGlow = factor > 1 ? Volume(this->EmissionGrid, 3) : Volume();
   this->EmissionBox = IndexBox();
   this->OpacityTable.clear();
   this->HaveTf = false;
@@ -60,6 +66,10 @@ bool AmbientOcclusionVolume::SetTransferFunction(const TransferFunction& tf, dou
   }
   this->OpacityTable = std::move(table);
   this->Tau = ExtinctionField(this->Anatomy, tf, unitMm);
+  if (this->Settings.emissionGridFactor > 1)
+  {
+    this->CoarseTau = BlockMean(this->Tau, this->EmissionGrid, this->Settings.emissionGridFactor);
+  }
   this->HaveTf = true;
   this->LightValid = this->GlowValid = false;
   return true;
@@ -82,10 +92,21 @@ const Volume& AmbientOcclusionVolume::AmbientLight()
 
 void AmbientOcclusionVolume::RecomputeEmissionLight()
 {
-  std::fill(this->Glow.Data().begin(), this->Glow.Data().end(), 0.0f);
-  AccumulateAmbientEmission(this->Tau, this->CurrentEmission, this->EmissionBox, this->Settings, this->Rays, 1.0f,
-    this->Glow);
+  Volume& glow = this->EmissionGridGlow();
+  std::fill(glow.Data().begin(), glow.Data().end(), 0.0f);
+  AccumulateAmbientEmission(this->EmissionExtinction(), this->CurrentEmission, this->EmissionBox, this->Settings,
+    this->Rays, 1.0f, glow);
+  if (this->Settings.emissionGridFactor > 1)
+  {
+    InterpolateToFiner(glow, this->Settings.emissionGridFactor, IndexBox::Whole(this->Glow.GetGeometry().dims), this->Glow);
+  }
   this->GlowValid = true;
+}
+
+const Volume& AmbientOcclusionVolume::EmissionGridAmbientEmission()
+{
+  this->AmbientEmission();
+  return this->EmissionGridGlow();
 }
 
 const Volume& AmbientOcclusionVolume::AmbientEmission()
@@ -109,8 +130,7 @@ void AmbientOcclusionVolume::SetActivity(
     throw InputError("LAO: set the anatomy and its transfer function before the activity");
   }
   const auto start = std::chrono::steady_clock::now();
-  const Geometry& g = this->Anatomy.GetGeometry();
-  const IndexBox fresh = EmittingBox(activity, emissionTf, fmriToT1, g);
+  const IndexBox fresh = EmittingBox(activity, emissionTf, fmriToT1, this->EmissionGrid);
   const IndexBox changed = fresh.United(this->EmissionBox);
   // The new emission into Scratch (zero outside `fresh`), then Scratch := new - old and
   // CurrentEmission := new over the changed box.
@@ -138,7 +158,22 @@ void AmbientOcclusionVolume::SetActivity(
   this->EmissionBox = fresh;
   if (incremental)
   {
-    AccumulateAmbientEmission(this->Tau, this->Scratch, changed, this->Settings, this->Rays, 1.0f, this->Glow);
+    AccumulateAmbientEmission(this->EmissionExtinction(), this->Scratch, changed, this->Settings, this->Rays, 1.0f,
+      this->EmissionGridGlow());
+    const int factor = this->Settings.emissionGridFactor;
+    if (factor > 1 && !changed.Empty())
+    {
+      // Where AE may have changed: within R (plus interpolation margins) of the changed box.
+      const auto& sp = this->EmissionGrid.spacing;
+      const int reach = static_cast<int>(std::ceil(this->Settings.radiusMm / std::min({ sp[0], sp[1], sp[2] }))) + 6;
+      IndexBox fine;
+      for (int a = 0; a < 3; ++a)
+      {
+        fine.lo[a] = (changed.lo[a] - reach) * factor;
+        fine.hi[a] = (changed.hi[a] + reach + 1) * factor + factor;
+      }
+      InterpolateToFiner(this->CoarseGlow, factor, fine.Clipped(this->Glow.GetGeometry().dims), this->Glow);
+    }
   }
   else
   {

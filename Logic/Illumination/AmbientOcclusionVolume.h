@@ -4,7 +4,9 @@
 //  - AE is updated from each new activity map by linearity: for a fixed anatomy AE is linear
 //    in the emission, so the update adds AE of (new - old emission), computed only on the
 //    lines through the region where the emission changed and within reach R of it. When the
-//    opacity changes, AE is recomputed from the current emission.
+//    opacity changes, AE is recomputed from the current emission. With an emission grid
+//    factor above 1 (LaoSettings) the emission and AE live on that coarser grid (extinction
+//    averaged over its blocks) and AE is interpolated back to the T1 grid where it changed.
 // Uses the fast method (ShearedRayLao); the brute-force reference is for tests.
 
 #include "IndexBox.h"
@@ -49,9 +51,13 @@ public:
   const Volume& AmbientLight();
   /// AE (RGB) on the T1 grid; zero before any activity.
   const Volume& AmbientEmission();
-  /// cE (RGB) on the T1 grid, as last set.
+  /// cE (RGB) on the emission grid, as last set.
   const Volume& Emission() const { return this->CurrentEmission; }
+  /// Extinction (per mm) on the T1 grid, and on the emission grid (the same when the factor is 1).
   const Volume& Extinction() const { return this->Tau; }
+  const Volume& EmissionExtinction() const { return this->Settings.emissionGridFactor > 1 ? this->CoarseTau : this->Tau; }
+  /// AE on the emission grid (the same as AmbientEmission() when the factor is 1).
+  const Volume& EmissionGridAmbientEmission();
   const RayDirections& Directions() const { return this->Rays; }
   const EmissionUpdate& LastEmissionUpdate() const { return this->LastUpdate; }
   /// How many times AL has been computed (tests check it is not recomputed needlessly).
@@ -62,7 +68,11 @@ private:
 
   LaoSettings Settings;
   LaoProgress Progress;
-  Volume Anatomy, Tau, Light, CurrentEmission, Scratch, Glow;
+  Volume& EmissionGridGlow() { return this->Settings.emissionGridFactor > 1 ? this->CoarseGlow : this->Glow; }
+
+  Volume Anatomy, Tau, Light, Glow;
+  Geometry EmissionGrid;
+  Volume CoarseTau, CurrentEmission, Scratch, CoarseGlow; // on EmissionGrid
   RayDirections Rays;
   std::vector<double> OpacityTable;
   IndexBox EmissionBox;

@@ -3,6 +3,7 @@ add_library(NeuroGlowIllumination STATIC
   LaoSettings.cxx
   RayDirections.cxx
   OpticalFields.cxx
+  GridCoarsening.cxx
   LaoReference.cxx
   ShearedRayLao.cxx
   AmbientOcclusionVolume.cxx)

@@ -21,6 +21,10 @@ void LaoSettings::Validate() const
   {
     throw InputError("LAO: the sweep step must be 0 (one slice) or a positive number of mm");
   }
+  if (this->emissionGridFactor < 1 || this->emissionGridFactor > 4)
+  {
+    throw InputError("LAO: the emission grid factor must be 1 to 4 (got " + std::to_string(this->emissionGridFactor) + ")");
+  }
   if (!std::isfinite(this->radiusMm) || !std::isfinite(this->offsetMm) || this->offsetMm < 0.0 ||
     this->radiusMm <= this->offsetMm || this->radiusMm > 1000.0)
   {

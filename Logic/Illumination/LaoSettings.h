@@ -17,12 +17,17 @@ struct LaoSettings
   /// spans one slice; 0 takes one slice per step (fastest, coarsest). The reference always
   /// steps by D.
   double sweepStepMm = 0.0;
+  /// AE (the glow) is integrated on a grid this many times coarser than the T1's and
+  /// interpolated back; the emission comes from fMRI voxels of a few mm, so 2 loses little
+  /// and is 8 times less work. 1: the T1's own grid. AL always uses the T1's grid.
+  int emissionGridFactor = 1;
 
   /// Step D = (R - a) / S, mm.
   double StepMm() const { return (this->radiusMm - this->offsetMm) / this->steps; }
 
   /// Throws InputError (naming the parameter) unless K >= 1, S >= 1 and 0 <= a < R,
-  /// all finite and within sane limits (K <= 4096, S <= 4096, R <= 1000 mm).
+  /// all finite and within sane limits (K <= 4096, S <= 4096, R <= 1000 mm), the sweep step
+  /// >= 0 and the emission grid factor 1..4.
   void Validate() const;
 };
 

@@ -27,11 +27,20 @@ RayDirections FibonacciDirections(int count)
     throw InputError("LAO: at least one ray direction is needed");
   }
   RayDirections d;
-  for (int i = 0; i < count; ++i)
+  // For an even K: the first half of the K-point spiral (the upper hemisphere) and its
+  // opposites, so that every direction's opposite is in the set (the fast method sweeps a
+  // line both ways at once). The heights are the spiral's own; only the azimuths of the
+  // lower half differ.
+  const int half = count % 2 == 0 ? count / 2 : count;
+  for (int i = 0; i < half; ++i)
   {
     d.world.push_back(SpiralPoint(i, count));
-    d.weights.push_back(1.0 / count);
   }
+  for (int i = 0; half < count && i < half; ++i)
+  {
+    d.world.push_back(-d.world[i]);
+  }
+  d.weights.assign(count, 1.0 / count);
   return d;
 }
 

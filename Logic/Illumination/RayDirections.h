@@ -18,7 +18,8 @@ struct RayDirections
   int Count() const { return static_cast<int>(this->world.size()); }
 };
 
-/// K directions on a Fibonacci spiral, equal weights (K >= 1).
+/// K directions on a Fibonacci spiral, equal weights (K >= 1). For an even K, direction
+/// i + K/2 is the opposite of direction i (the upper half of the spiral and its mirror).
 RayDirections FibonacciDirections(int count);
 
 } // namespace neuroglow

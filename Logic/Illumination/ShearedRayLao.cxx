@@ -241,7 +241,7 @@ struct TileSamples
 /// One line's work arrays.
 struct LineBuffers
 {
-  std::vector<double> prefix, suffix, decay, weight, restWeight;
+  std::vector<double> prefix, suffix, decay, weight, restWeight, reversed;
   std::vector<double> source[3];
 };
 
@@ -426,52 +426,14 @@ void GatherTile(int index, const ShearedLines& lines, const SweptBox& b, const f
   }
 }
 
-/// One line's backward pass (see the header), writing its results into its cells of
-/// `result`. Channels 1: ambient light, normalised by R - a; 3: emission.
-template <int Channels>
-void IntegrateLine(const TileSamples::Line& l, const TileSamples& tile, const Sweep& w, const ShearedLines& lines,
-  int pad, double window, LineBuffers& buf, std::vector<float>& result)
+/// The backward pass of one line (see the header) over points [bottom, top) of `count`
+/// samples (zero-padded by `pad`): keep(p, values) receives each point's window sums, one per
+/// channel (AL not yet normalised). For emission, buf.source holds the interval values.
+template <int Channels, typename Keep>
+void BackwardPass(const double* centres, std::size_t count, int pad, std::size_t bottom, std::size_t top,
+  const Sweep& w, LineBuffers& buf, Keep&& keep)
 {
-  const std::size_t count = l.count, total = count + pad, points = total + 1;
-  const double* centres = tile.tau.data() + l.offset / Channels;
-  // Emission lines: only the stretch from R before the first emitting interval to the last
-  // can see any (the rest stays zero, as the result grid starts); clear lines: fully lit.
-  std::size_t top = count; // one past the first point (from the end) that needs work
-  std::size_t bottom = 0;
-  if constexpr (Channels == 3)
-  {
-    std::size_t first = points, last = 0;
-    for (int c = 0; c < 3; ++c)
-    {
-      buf.source[c].resize(points);
-      IntervalValues(w, tile.emission.data() + l.offset + c * points, points, buf.source[c]);
-      for (std::size_t u = 0; u < points; ++u)
-      {
-        if (buf.source[c][u] != 0.0)
-        {
-          first = std::min(first, u);
-          last = std::max(last, u);
-        }
-      }
-    }
-    if (first == points)
-    {
-      return; // nothing glows on this line
-    }
-    top = std::min(count, last + 1);
-    bottom = first > static_cast<std::size_t>(w.full) ? first - w.full : 0;
-  }
-  else
-  {
-    if (std::all_of(centres, centres + count, [](double t) { return t == 0.0; }))
-    {
-      for (int m = l.mFirst; m <= l.mLast; ++m)
-      {
-        result[lines.Cell(m, l.x0, l.y0)] = 1.0f; // clear all the way
-      }
-      return;
-    }
-  }
+  const std::size_t total = count + pad, points = total + 1;
   for (auto* v : { &buf.prefix, &buf.suffix, &buf.decay, &buf.weight, &buf.restWeight })
   {
     v->resize(points); // every element read below is written first
@@ -500,9 +462,9 @@ void IntegrateLine(const TileSamples::Line& l, const TileSamples& tile, const Sw
       buf.suffix[u] = r + 1 == span || u + 1 == total ? buf.decay[u] : buf.suffix[u + 1] * buf.decay[u];
     }
   }
-  // Backward pass: F = sum_{u=p}^{p+full-1} src_u g_u T(p, u); beyond `top` all is clear
-  // (the AL window fully lit) and, for emission, dark.
-  double F[Channels];
+  // F = sum_{u=p}^{p+full-1} src_u g_u T(p, u); beyond `top` all is clear (the AL window
+  // fully lit) and, for emission, dark.
+  double F[Channels], value[Channels];
   for (int c = 0; c < Channels; ++c)
   {
     F[c] = Channels == 1 ? w.full * w.h : 0.0;
@@ -525,19 +487,116 @@ void IntegrateLine(const TileSamples::Line& l, const TileSamples& tile, const Sw
       }
       tailT = buf.decay[p] * nextT;
     }
-    const int t = l.tFirst + static_cast<int>(p);
-    if (t % lines.q != 0)
-    {
-      continue; // between slices: no result kept
-    }
-    const std::size_t cell = lines.Cell(t / lines.q, l.x0, l.y0);
     for (int c = 0; c < Channels; ++c)
     {
       const double srcEnd = Channels == 1 ? 1.0 : buf.source[c][end];
-      const double value = F[c] + srcEnd * buf.restWeight[end] * tailT;
-      result[Channels * cell + c] = static_cast<float>(Channels == 1 ? value / window : value);
+      value[c] = F[c] + srcEnd * buf.restWeight[end] * tailT;
     }
+    keep(p, value);
   }
+}
+
+/// Calls f(p, slice) for the points of a line that lie on a slice (those with results).
+inline bool OnSlice(const ShearedLines& lines, int t, int& m)
+{
+  if (lines.q == 1)
+  {
+    m = t;
+    return true;
+  }
+  m = t / lines.q;
+  return t % lines.q == 0;
+}
+
+/// One line for one direction: its results into its cells of `result`. Channels 1: ambient
+/// light, normalised by R - a; 3: emission.
+template <int Channels>
+void IntegrateLine(const TileSamples::Line& l, const TileSamples& tile, const Sweep& w, const ShearedLines& lines,
+  int pad, double window, LineBuffers& buf, std::vector<float>& result)
+{
+  const std::size_t count = l.count, points = count + pad + 1;
+  const double* centres = tile.tau.data() + l.offset / Channels;
+  // Emission lines: only the stretch from R before the first emitting interval to the last
+  // can see any (the rest stays zero, as the result grid starts); clear lines: fully lit.
+  std::size_t top = count, bottom = 0;
+  if constexpr (Channels == 3)
+  {
+    std::size_t first = points, last = 0;
+    for (int c = 0; c < 3; ++c)
+    {
+      buf.source[c].resize(points);
+      IntervalValues(w, tile.emission.data() + l.offset + c * points, points, buf.source[c]);
+      for (std::size_t u = 0; u < points; ++u)
+      {
+        if (buf.source[c][u] != 0.0)
+        {
+          first = std::min(first, u);
+          last = std::max(last, u);
+        }
+      }
+    }
+    if (first == points)
+    {
+      return; // nothing glows on this line
+    }
+    top = std::min(count, last + 1);
+    bottom = first > static_cast<std::size_t>(w.full) ? first - w.full : 0;
+  }
+  else if (std::all_of(centres, centres + count, [](double t) { return t == 0.0; }))
+  {
+    for (int m = l.mFirst; m <= l.mLast; ++m)
+    {
+      result[lines.Cell(m, l.x0, l.y0)] = 1.0f; // clear all the way
+    }
+    return;
+  }
+  BackwardPass<Channels>(centres, count, pad, bottom, top, w, buf, [&](std::size_t p, const double* value) {
+    int m;
+    if (OnSlice(lines, l.tFirst + static_cast<int>(p), m))
+    {
+      const std::size_t cell = lines.Cell(m, l.x0, l.y0);
+      for (int c = 0; c < Channels; ++c)
+      {
+        result[Channels * cell + c] = static_cast<float>(Channels == 1 ? value[c] / window : value[c]);
+      }
+    }
+  });
+}
+
+/// AL of one line for a direction and its opposite at once (the same line walked both
+/// ways): weightForward * AL(d) + weightBackward * AL(-d) into its cells.
+void IntegrateLinePair(const TileSamples::Line& l, const TileSamples& tile, const Sweep& w, const ShearedLines& lines,
+  int pad, double window, double weightForward, double weightBackward, LineBuffers& buf, std::vector<double>& reversed,
+  std::vector<float>& result)
+{
+  const std::size_t count = l.count;
+  const double* centres = tile.tau.data() + l.offset;
+  if (std::all_of(centres, centres + count, [](double t) { return t == 0.0; }))
+  {
+    for (int m = l.mFirst; m <= l.mLast; ++m)
+    {
+      result[lines.Cell(m, l.x0, l.y0)] = static_cast<float>(weightForward + weightBackward);
+    }
+    return;
+  }
+  BackwardPass<1>(centres, count, pad, 0, count, w, buf, [&](std::size_t p, const double* value) {
+    int m;
+    if (OnSlice(lines, l.tFirst + static_cast<int>(p), m))
+    {
+      result[lines.Cell(m, l.x0, l.y0)] = static_cast<float>(weightForward * value[0] / window);
+    }
+  });
+  // The opposite direction walks the same samples backwards; before the line's first
+  // sample the field is zero (the line is outside the box there), as after its last.
+  reversed.assign(count + pad + 1, 0.0);
+  std::reverse_copy(centres, centres + count, reversed.begin());
+  BackwardPass<1>(reversed.data(), count, pad, 0, count, w, buf, [&](std::size_t p, const double* value) {
+    int m;
+    if (OnSlice(lines, l.tFirst + static_cast<int>(count - 1 - p), m))
+    {
+      result[lines.Cell(m, l.x0, l.y0)] += static_cast<float>(weightBackward * value[0] / window);
+    }
+  });
 }
 
 /// The result grid back to the voxel centres of each slice (centre i lies between line
@@ -547,6 +606,25 @@ struct LineBounds
 {
   int lo0, hi0, lo1, hi1;
 };
+
+/// Calls f(m, first cell, last cell, row) for the cell rows of each slice that the
+/// interpolation to voxels reads for lines within `bounds`: voxel i reads cells i and i + 1,
+/// which belong to lines x0 = i - shift - 1 and i - shift.
+template <typename F>
+void ForReadCells(const ShearedLines& lines, const SweptBox& b, const LineBounds& bounds, F&& f)
+{
+  for (int m = 0; m < lines.slices; ++m)
+  {
+    const int c0 = std::max(0, bounds.lo0 + lines.sliceWhole[0][m]);
+    const int c1 = std::min(b.n0, bounds.hi0 + lines.sliceWhole[0][m] + 2);
+    const int r0 = std::max(0, bounds.lo1 + lines.sliceWhole[1][m]);
+    const int r1 = std::min(b.n1, bounds.hi1 + lines.sliceWhole[1][m] + 2);
+    for (int row = r0; row <= r1; ++row)
+    {
+      f(m, c0, c1, row);
+    }
+  }
+}
 
 template <int Channels>
 void InterpolateToVoxels(const std::vector<float>& result, const ShearedLines& lines, const SweptBox& b,
@@ -587,45 +665,31 @@ void InterpolateToVoxels(const std::vector<float>& result, const ShearedLines& l
   });
 }
 
-/// One direction over `box`: the lines, tile by tile, then back to the voxels.
+/// One direction over `box`: the lines, tile by tile, then back to the voxels. With
+/// `oppositeWeight` >= 0 (AL only) the opposite direction is swept along the same lines too,
+/// with that weight.
 template <int Channels>
 void SweepDirection(const Volume& tau, const Volume* emission, const IndexBox& box, const Sweep& w,
   const LaoSettings& s, double weight, Volume& out, SweepWorkspace& workspace,
-  const std::vector<Eigen::Vector3i>* emitters = nullptr)
+  const std::vector<Eigen::Vector3i>* emitters = nullptr, double oppositeWeight = -1.0)
 {
   const SweptBox b(tau.GetGeometry(), box, w);
   const ShearedLines lines(w, b, box, tau.GetGeometry());
-  // Reused across directions. Every cell is written by its line for AL; emission lines
-  // without emission are skipped, so there the cells must read zero.
+  // The result grid is reused across directions. For AL every cell is written by its line;
+  // for emission only the emitting lines are swept, so the cells the interpolation reads
+  // (around those lines) are cleared first.
   const std::size_t cells = static_cast<std::size_t>(lines.cells0) * lines.cells1 * lines.slices * Channels;
-  if (Channels == 3)
+  if (Channels == 3 && !emitters)
   {
-    workspace.result.assign(cells, 0.0f);
+    workspace.result.assign(cells, 0.0f); // every line swept, the dark ones not written
   }
   else
   {
     workspace.result.resize(cells);
   }
   const std::vector<char> active = emitters ? MarkEmittingLines(*emitters, box, w, lines) : std::vector<char>();
-  const int pad = w.full + w.offsetWhole + 4;
-  const double window = s.radiusMm - s.offsetMm;
-  const float* tauData = tau.Data().data();
-  const float* emissionData = emission ? emission->Data().data() : nullptr;
-  const int tiles = ((lines.lines0 + TileWidth - 1) / TileWidth) * ((lines.lines1 + TileHeight - 1) / TileHeight);
-  vtkSMPTools::For(0, tiles, [&](int first, int last) {
-    LineBuffers& buf = workspace.lines.Local();
-    TileSamples& tile = workspace.tiles.Local();
-    for (int index = first; index < last; ++index)
-    {
-      GatherTile<Channels>(index, lines, b, tauData, emissionData, active, pad, tile);
-      for (const auto& l : tile.lines)
-      {
-        IntegrateLine<Channels>(l, tile, w, lines, pad, window, buf, workspace.result);
-      }
-    }
-  });
   LineBounds bounds{ lines.lo0, lines.hi0, lines.lo1, lines.hi1 };
-  if (!active.empty())
+  if (emitters)
   {
     bounds = { lines.hi0 + 1, lines.lo0 - 1, lines.hi1 + 1, lines.lo1 - 1 };
     for (int y0 = lines.lo1; y0 <= lines.hi1; ++y0)
@@ -639,8 +703,40 @@ void SweepDirection(const Volume& tau, const Volume* emission, const IndexBox& b
         }
       }
     }
+    if (bounds.lo0 > bounds.hi0)
+    {
+      return; // no line carries emission in this direction
+    }
+    ForReadCells(lines, b, bounds, [&](int m, int c0, int c1, int row) {
+      const std::size_t at = (static_cast<std::size_t>(m) * lines.cells1 + row) * lines.cells0;
+      std::fill(workspace.result.begin() + Channels * (at + c0), workspace.result.begin() + Channels * (at + c1 + 1), 0.0f);
+    });
   }
-  InterpolateToVoxels<Channels>(workspace.result, lines, b, bounds, weight, out);
+  const int pad = w.full + w.offsetWhole + 4;
+  const double window = s.radiusMm - s.offsetMm;
+  const float* tauData = tau.Data().data();
+  const float* emissionData = emission ? emission->Data().data() : nullptr;
+  const int tiles = ((lines.lines0 + TileWidth - 1) / TileWidth) * ((lines.lines1 + TileHeight - 1) / TileHeight);
+  vtkSMPTools::For(0, tiles, [&](int first, int last) {
+    LineBuffers& buf = workspace.lines.Local();
+    TileSamples& tile = workspace.tiles.Local();
+    for (int index = first; index < last; ++index)
+    {
+      GatherTile<Channels>(index, lines, b, tauData, emissionData, active, pad, tile);
+      for (const auto& l : tile.lines)
+      {
+        if (Channels == 1 && oppositeWeight >= 0.0)
+        {
+          IntegrateLinePair(l, tile, w, lines, pad, window, weight, oppositeWeight, buf, buf.reversed, workspace.result);
+        }
+        else
+        {
+          IntegrateLine<Channels>(l, tile, w, lines, pad, window, buf, workspace.result);
+        }
+      }
+    }
+  });
+  InterpolateToVoxels<Channels>(workspace.result, lines, b, bounds, oppositeWeight >= 0.0 ? 1.0 : weight, out);
 }
 
 void Check(const Volume& tau, const LaoSettings& settings, const RayDirections& directions)
@@ -666,14 +762,33 @@ Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const Ra
   const double maxTau = *std::max_element(tau.Data().begin(), tau.Data().end());
   SweepWorkspace workspace;
   const IndexBox whole = IndexBox::Whole(tau.GetGeometry().dims);
-  for (int k = 0; k < directions.Count(); ++k)
+  // A direction whose opposite is in the set is swept once for both (FibonacciDirections
+  // pairs them: K/2 apart).
+  const int k = directions.Count();
+  std::vector<int> partner(k, -1);
+  for (int i = 0; i < k; ++i)
   {
-    Sweep w = MakeSweep(directions.world[k], tau.GetGeometry(), settings);
+    const int j = (i + k / 2) % k;
+    if (k % 2 == 0 && (directions.world[i] + directions.world[j]).norm() < 1e-12)
+    {
+      partner[i] = j;
+    }
+  }
+  int done = 0;
+  for (int i = 0; i < k; ++i)
+  {
+    if (partner[i] >= 0 && partner[i] < i)
+    {
+      continue; // swept with its partner
+    }
+    Sweep w = MakeSweep(directions.world[i], tau.GetGeometry(), settings);
     w.Tabulate(maxTau);
-    SweepDirection<1>(tau, nullptr, whole, w, settings, directions.weights[k], light, workspace);
+    const double opposite = partner[i] >= 0 ? directions.weights[partner[i]] : -1.0;
+    SweepDirection<1>(tau, nullptr, whole, w, settings, directions.weights[i], light, workspace, nullptr, opposite);
+    done += partner[i] >= 0 ? 2 : 1;
     if (progress)
     {
-      progress(static_cast<double>(k + 1) / directions.Count());
+      progress(static_cast<double>(done) / k);
     }
   }
   return light;

@@ -2,27 +2,34 @@
 // Fast local ambient occlusion: O(N K) instead of the reference's O(N K S).
 //
 // For each direction d the volume is swept slice by slice along the grid axis closest to d.
-// A ray that advances one slice per step moves by a fixed fractional amount sideways, so all
-// rays of one direction form a sheared grid of lines, and the rays from consecutive points of
-// one line share all but one sample: a backward pass along each line evaluates the window
-// [a, R] for every point from the next point's value,
+// A ray that advances one slice per step (or a whole number of steps per slice, see
+// LaoSettings::sweepStepMm) moves by a fixed fractional amount sideways, so all rays of one
+// direction form a sheared grid of lines, and the rays from consecutive points of one line
+// share all but one sample: a backward pass along each line evaluates the window [a, R] for
+// every point from the next point's value,
 //   F(p) = g_p + e_p (F(p+1) - g_{p+n} T(p+1, p+n)),
 // where the subtracted term is the window's last (never a long prefix sum) and e_p <= 1, so
-// rounding errors shrink rather than grow; transmittances are differences of prefix sums over
-// one window, in double. Samples along a line are the trilinear values of the field at its
-// points (bilinear in a slice, as the reference's trilinear sampling gives there); the
-// results are interpolated back to the voxel centres of each slice (bilinear).
+// rounding errors shrink rather than grow; T(p+1, p+n) is a product of the window's decays
+// (block-wise prefix and suffix products: no division, no exponential of a long sum). Samples
+// along a line are the trilinear values of the field at its points (bilinear in a slice, as
+// the reference's trilinear sampling gives there); the results are interpolated back to the
+// voxel centres of each slice (bilinear). Lines are gathered in tiles of neighbours, slice by
+// slice, so the reads stay in cache.
 //
 // Between its points a line treats tau (and the emission) as constant on intervals
-// [a + m h, a + (m+1) h] (h = one slice step along d, mm), each with the mean of the line's
-// linear interpolation, weighted as the reference's S steps of D = (R - a) / S weigh such an
-// interval: D (1 - exp(-tau h)) / (1 - exp(-tau D)). In a uniform medium this is the
-// reference's sum exactly.
+// [a + m h, a + (m+1) h] (h = one step along d, mm), each with the value at the centroid of
+// the reference's samples in it, weighted as the reference's S steps of D = (R - a) / S weigh
+// such an interval: D (1 - exp(-tau h)) / (1 - exp(-tau D)). In a uniform medium this is the
+// reference's sum exactly. The stated bound (tested on Colin27 and against numpy): mean
+// |AL - reference| <= 0.015 with one slice per step, <= 0.01 with 0.5 mm steps.
 //
-// Why not rays along lattice vectors through voxel centres (no interpolation at all): on the
-// real T1 such rays see the voxel values unsmoothed and are biased; the 26 lattice
-// directions gave a mean AL error of 0.024 against 256 spread rays, the same set turned
-// by 0.15 rad 0.005 (Testing/Benchmarks/illumination/README.md).
+// For the emission only the lines that sample an emitting voxel are swept, and on each only
+// the stretch from R before its first emitting interval to its last.
+//
+// Why not rays along lattice vectors through voxel centres (no interpolation at all, the
+// method note's sketch): on the real T1 such rays see the voxel values unsmoothed and are
+// biased; the 26 lattice directions gave a mean AL error of 0.024 against 256 spread rays,
+// the same set turned by 0.15 rad 0.005 (Testing/Benchmarks/illumination/README.md).
 
 #include "IndexBox.h"
 #include "LaoSettings.h"
