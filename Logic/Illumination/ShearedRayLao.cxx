@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <functional>
-#include <type_traits>
 
 namespace neuroglow
 {
@@ -496,7 +495,7 @@ void BackwardPass(const double* centres, std::size_t count, int pad, std::size_t
   }
 }
 
-/// Calls f(p, slice) for the points of a line that lie on a slice (those with results).
+/// Whether step t of a line lies on a slice (only there is a result kept), and which (m).
 inline bool OnSlice(const ShearedLines& lines, int t, int& m)
 {
   if (lines.q == 1)
