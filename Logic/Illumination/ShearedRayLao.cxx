@@ -240,7 +240,7 @@ struct TileSamples
 /// One line's work arrays.
 struct LineBuffers
 {
-  std::vector<double> prefix, suffix, decay, weight, restWeight, reversed;
+  std::vector<double> prefix, suffix, decay, weight, restWeight, reversed, reversedEmission;
   std::vector<double> source[3];
 };
 
@@ -507,16 +507,17 @@ inline bool OnSlice(const ShearedLines& lines, int t, int& m)
   return t % lines.q == 0;
 }
 
-/// One line for one direction: its results into its cells of `result`. Channels 1: ambient
-/// light, normalised by R - a; 3: emission.
+/// One walk along a line: `centres` (and for emission `emission`, its 3 channels in runs of
+/// count + pad + 1 values) in walking order, forwards or backwards along the line's steps.
+/// Sets (or adds) scale * result in the line's cells; AL is normalised by `window` = R - a.
+/// For emission only the stretch from R before the first emitting interval to the last is
+/// walked (the rest sees none: its cells stay as they are).
 template <int Channels>
-void IntegrateLine(const TileSamples::Line& l, const TileSamples& tile, const Sweep& w, const ShearedLines& lines,
-  int pad, double window, LineBuffers& buf, std::vector<float>& result)
+void WalkLine(const double* centres, const double* emission, const TileSamples::Line& l, const Sweep& w,
+  const ShearedLines& lines, int pad, double window, double scale, bool backwards, bool add, LineBuffers& buf,
+  std::vector<float>& result)
 {
   const std::size_t count = l.count, points = count + pad + 1;
-  const double* centres = tile.tau.data() + l.offset / Channels;
-  // Emission lines: only the stretch from R before the first emitting interval to the last
-  // can see any (the rest stays zero, as the result grid starts); clear lines: fully lit.
   std::size_t top = count, bottom = 0;
   if constexpr (Channels == 3)
   {
@@ -524,7 +525,7 @@ void IntegrateLine(const TileSamples::Line& l, const TileSamples& tile, const Sw
     for (int c = 0; c < 3; ++c)
     {
       buf.source[c].resize(points);
-      IntervalValues(w, tile.emission.data() + l.offset + c * points, points, buf.source[c]);
+      IntervalValues(w, emission + c * points, points, buf.source[c]);
       for (std::size_t u = 0; u < points; ++u)
       {
         if (buf.source[c][u] != 0.0)
@@ -541,61 +542,79 @@ void IntegrateLine(const TileSamples::Line& l, const TileSamples& tile, const Sw
     top = std::min(count, last + 1);
     bottom = first > static_cast<std::size_t>(w.full) ? first - w.full : 0;
   }
-  else if (std::all_of(centres, centres + count, [](double t) { return t == 0.0; }))
-  {
-    for (int m = l.mFirst; m <= l.mLast; ++m)
-    {
-      result[lines.Cell(m, l.x0, l.y0)] = 1.0f; // clear all the way
-    }
-    return;
-  }
   BackwardPass<Channels>(centres, count, pad, bottom, top, w, buf, [&](std::size_t p, const double* value) {
     int m;
-    if (OnSlice(lines, l.tFirst + static_cast<int>(p), m))
+    const std::size_t step = backwards ? count - 1 - p : p;
+    if (OnSlice(lines, l.tFirst + static_cast<int>(step), m))
     {
       const std::size_t cell = lines.Cell(m, l.x0, l.y0);
       for (int c = 0; c < Channels; ++c)
       {
-        result[Channels * cell + c] = static_cast<float>(Channels == 1 ? value[c] / window : value[c]);
+        const float v = static_cast<float>(scale * (Channels == 1 ? value[c] / window : value[c]));
+        float& target = result[Channels * cell + c];
+        target = add ? target + v : v;
       }
     }
   });
 }
 
-/// AL of one line for a direction and its opposite at once (the same line walked both
-/// ways): weightForward * AL(d) + weightBackward * AL(-d) into its cells.
-void IntegrateLinePair(const TileSamples::Line& l, const TileSamples& tile, const Sweep& w, const ShearedLines& lines,
-  int pad, double window, double weightForward, double weightBackward, LineBuffers& buf, std::vector<double>& reversed,
+/// True when the line's extinction is zero all along; AL is then 1 in all its cells (times
+/// `weight`), written here.
+bool ClearLine(const TileSamples::Line& l, const double* centres, const ShearedLines& lines, double weight,
   std::vector<float>& result)
 {
-  const std::size_t count = l.count;
-  const double* centres = tile.tau.data() + l.offset;
-  if (std::all_of(centres, centres + count, [](double t) { return t == 0.0; }))
+  if (!std::all_of(centres, centres + l.count, [](double t) { return t == 0.0; }))
   {
-    for (int m = l.mFirst; m <= l.mLast; ++m)
-    {
-      result[lines.Cell(m, l.x0, l.y0)] = static_cast<float>(weightForward + weightBackward);
-    }
+    return false;
+  }
+  for (int m = l.mFirst; m <= l.mLast; ++m)
+  {
+    result[lines.Cell(m, l.x0, l.y0)] = static_cast<float>(weight);
+  }
+  return true;
+}
+
+/// One line for one direction: its results into its cells of `result`.
+template <int Channels>
+void IntegrateLine(const TileSamples::Line& l, const TileSamples& tile, const Sweep& w, const ShearedLines& lines,
+  int pad, double window, LineBuffers& buf, std::vector<float>& result)
+{
+  const double* centres = tile.tau.data() + l.offset / Channels;
+  if (Channels == 1 && ClearLine(l, centres, lines, 1.0, result))
+  {
     return;
   }
-  BackwardPass<1>(centres, count, pad, 0, count, w, buf, [&](std::size_t p, const double* value) {
-    int m;
-    if (OnSlice(lines, l.tFirst + static_cast<int>(p), m))
+  const double* emission = Channels == 3 ? tile.emission.data() + l.offset : nullptr;
+  WalkLine<Channels>(centres, emission, l, w, lines, pad, window, 1.0, false, false, buf, result);
+}
+
+/// One line for a direction and its opposite at once (the same line walked both ways):
+/// weightForward * result(d) + weightBackward * result(-d) into its cells. Before the line's
+/// first sample the fields are zero (the line is outside the box there), as after its last.
+template <int Channels>
+void IntegrateLinePair(const TileSamples::Line& l, const TileSamples& tile, const Sweep& w, const ShearedLines& lines,
+  int pad, double window, double weightForward, double weightBackward, LineBuffers& buf, std::vector<float>& result)
+{
+  const std::size_t count = l.count, points = count + pad + 1;
+  const double* centres = tile.tau.data() + l.offset / Channels;
+  if (Channels == 1 && ClearLine(l, centres, lines, weightForward + weightBackward, result))
+  {
+    return;
+  }
+  const double* emission = Channels == 3 ? tile.emission.data() + l.offset : nullptr;
+  WalkLine<Channels>(centres, emission, l, w, lines, pad, window, weightForward, false, false, buf, result);
+  buf.reversed.assign(points, 0.0);
+  std::reverse_copy(centres, centres + count, buf.reversed.begin());
+  if (Channels == 3)
+  {
+    buf.reversedEmission.assign(3 * points, 0.0);
+    for (int c = 0; c < 3; ++c)
     {
-      result[lines.Cell(m, l.x0, l.y0)] = static_cast<float>(weightForward * value[0] / window);
+      std::reverse_copy(emission + c * points, emission + c * points + count, buf.reversedEmission.begin() + c * points);
     }
-  });
-  // The opposite direction walks the same samples backwards; before the line's first
-  // sample the field is zero (the line is outside the box there), as after its last.
-  reversed.assign(count + pad + 1, 0.0);
-  std::reverse_copy(centres, centres + count, reversed.begin());
-  BackwardPass<1>(reversed.data(), count, pad, 0, count, w, buf, [&](std::size_t p, const double* value) {
-    int m;
-    if (OnSlice(lines, l.tFirst + static_cast<int>(count - 1 - p), m))
-    {
-      result[lines.Cell(m, l.x0, l.y0)] += static_cast<float>(weightBackward * value[0] / window);
-    }
-  });
+  }
+  WalkLine<Channels>(buf.reversed.data(), Channels == 3 ? buf.reversedEmission.data() : nullptr, l, w, lines, pad,
+    window, weightBackward, true, true, buf, result);
 }
 
 /// The result grid back to the voxel centres of each slice (centre i lies between line
@@ -665,8 +684,8 @@ void InterpolateToVoxels(const std::vector<float>& result, const ShearedLines& l
 }
 
 /// One direction over `box`: the lines, tile by tile, then back to the voxels. With
-/// `oppositeWeight` >= 0 (AL only) the opposite direction is swept along the same lines too,
-/// with that weight.
+/// `oppositeWeight` >= 0 the opposite direction is swept along the same lines too, with that
+/// weight.
 template <int Channels>
 void SweepDirection(const Volume& tau, const Volume* emission, const IndexBox& box, const Sweep& w,
   const LaoSettings& s, double weight, Volume& out, SweepWorkspace& workspace,
@@ -724,9 +743,9 @@ void SweepDirection(const Volume& tau, const Volume* emission, const IndexBox& b
       GatherTile<Channels>(index, lines, b, tauData, emissionData, active, pad, tile);
       for (const auto& l : tile.lines)
       {
-        if (Channels == 1 && oppositeWeight >= 0.0)
+        if (oppositeWeight >= 0.0)
         {
-          IntegrateLinePair(l, tile, w, lines, pad, window, weight, oppositeWeight, buf, buf.reversed, workspace.result);
+          IntegrateLinePair<Channels>(l, tile, w, lines, pad, window, weight, oppositeWeight, buf, workspace.result);
         }
         else
         {
@@ -736,6 +755,23 @@ void SweepDirection(const Volume& tau, const Volume* emission, const IndexBox& b
     }
   });
   InterpolateToVoxels<Channels>(workspace.result, lines, b, bounds, oppositeWeight >= 0.0 ? 1.0 : weight, out);
+}
+
+/// For each direction, the index of its opposite in the set (FibonacciDirections puts it K/2
+/// further), or -1: a direction and its opposite are swept once, along the same lines.
+std::vector<int> OppositePartners(const RayDirections& directions)
+{
+  const int k = directions.Count();
+  std::vector<int> partner(k, -1);
+  for (int i = 0; k % 2 == 0 && i < k; ++i)
+  {
+    const int j = (i + k / 2) % k;
+    if ((directions.world[i] + directions.world[j]).norm() < 1e-12)
+    {
+      partner[i] = j;
+    }
+  }
+  return partner;
 }
 
 void Check(const Volume& tau, const LaoSettings& settings, const RayDirections& directions)
@@ -761,18 +797,8 @@ Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const Ra
   const double maxTau = *std::max_element(tau.Data().begin(), tau.Data().end());
   SweepWorkspace workspace;
   const IndexBox whole = IndexBox::Whole(tau.GetGeometry().dims);
-  // A direction whose opposite is in the set is swept once for both (FibonacciDirections
-  // pairs them: K/2 apart).
   const int k = directions.Count();
-  std::vector<int> partner(k, -1);
-  for (int i = 0; i < k; ++i)
-  {
-    const int j = (i + k / 2) % k;
-    if (k % 2 == 0 && (directions.world[i] + directions.world[j]).norm() < 1e-12)
-    {
-      partner[i] = j;
-    }
-  }
+  const std::vector<int> partner = OppositePartners(directions);
   int done = 0;
   for (int i = 0; i < k; ++i)
   {
@@ -856,11 +882,18 @@ void SweepEmission(const Volume& tau, const Volume& emission, const IndexBox& em
     }
   }
   SweepWorkspace workspace;
+  const std::vector<int> partner = OppositePartners(directions);
   for (int k = 0; k < directions.Count(); ++k)
   {
+    const int j = partner[k];
+    if (j >= 0 && j < k)
+    {
+      continue; // swept with its opposite
+    }
     sweeps[k].Tabulate(maxTau);
-    SweepDirection<3>(tau, &emission, boxes[k], sweeps[k], settings, scale * directions.weights[k], glow, workspace,
-      onlyEmittingLines ? &emitting : nullptr);
+    SweepDirection<3>(tau, &emission, j >= 0 ? boxes[k].United(boxes[j]) : boxes[k], sweeps[k], settings,
+      scale * directions.weights[k], glow, workspace, onlyEmittingLines ? &emitting : nullptr,
+      j >= 0 ? scale * directions.weights[j] : -1.0);
   }
 }
 

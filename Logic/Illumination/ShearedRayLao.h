@@ -14,7 +14,8 @@
 // along a line are the trilinear values of the field at its points (bilinear in a slice, as
 // the reference's trilinear sampling gives there); the results are interpolated back to the
 // voxel centres of each slice (bilinear). Lines are gathered in tiles of neighbours, slice by
-// slice, so the reads stay in cache.
+// slice, so the reads stay in cache. A direction and its opposite (FibonacciDirections has
+// both) share the lines: each line's samples are walked once each way.
 //
 // Between its points a line treats tau (and the emission) as constant on intervals
 // [a + m h, a + (m+1) h] (h = one step along d, mm), each with the value at the centroid of
