@@ -30,7 +30,7 @@ public:
   struct EmissionUpdate
   {
     bool incremental = false; // by the difference (true) or from scratch
-    IndexBox changed;         // T1 voxels whose emission may have changed
+    IndexBox changed;         // voxels of the emission grid whose emission may have changed
     double seconds = 0.0;     // emission evaluation + AE
   };
 
@@ -65,11 +65,10 @@ public:
 
 private:
   void RecomputeEmissionLight();
+  Volume& EmissionGridGlow() { return this->Settings.emissionGridFactor > 1 ? this->CoarseGlow : this->Glow; }
 
   LaoSettings Settings;
   LaoProgress Progress;
-  Volume& EmissionGridGlow() { return this->Settings.emissionGridFactor > 1 ? this->CoarseGlow : this->Glow; }
-
   Volume Anatomy, Tau, Light, Glow;
   Geometry EmissionGrid;
   Volume CoarseTau, CurrentEmission, Scratch, CoarseGlow; // on EmissionGrid
