@@ -453,10 +453,12 @@ void BackwardPass(const double* centres, std::size_t count, int pad, std::size_t
       r = r + 1 == span ? 0 : r + 1;
     }
   }
+  // The suffix products beyond `top` now; those below it inside the backward loop, one step
+  // behind their use.
   if (span > 0)
   {
     std::size_t r = (total - 1) % span; // position of u within its block
-    for (std::size_t u = total; u-- > 0; r = r == 0 ? span - 1 : r - 1)
+    for (std::size_t u = total; u-- > top; r = r == 0 ? span - 1 : r - 1)
     {
       buf.suffix[u] = r + 1 == span || u + 1 == total ? buf.decay[u] : buf.suffix[u + 1] * buf.decay[u];
     }
@@ -485,6 +487,10 @@ void BackwardPass(const double* centres, std::size_t count, int pad, std::size_t
         F[c] = src * buf.weight[p] + buf.decay[p] * (F[c] - srcEnd * buf.weight[end] * nextT);
       }
       tailT = buf.decay[p] * nextT;
+    }
+    if (span > 0) // p's own suffix product, for the step below (block == 0: p ends a block)
+    {
+      buf.suffix[p] = block == 0 || p + 1 == total ? buf.decay[p] : buf.suffix[p + 1] * buf.decay[p];
     }
     for (int c = 0; c < Channels; ++c)
     {
