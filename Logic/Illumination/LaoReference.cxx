@@ -34,19 +34,6 @@ Eigen::Matrix3d LinearWorldToIndex(const Geometry& g)
   return g.WorldToIndex().topLeftCorner<3, 3>();
 }
 
-void Check(const Volume& tau, const LaoSettings& settings, const RayDirections& directions)
-{
-  settings.Validate();
-  if (tau.Empty() || tau.GetComponents() != 1)
-  {
-    throw InputError("LAO: the extinction must be a non-empty scalar volume");
-  }
-  if (directions.Count() < 1 || directions.weights.size() != directions.world.size())
-  {
-    throw InputError("LAO: no ray directions");
-  }
-}
-
 template <typename PerVoxel>
 void ForSlices(const Geometry& g, int sliceStep, PerVoxel&& perVoxel)
 {
@@ -112,7 +99,7 @@ Eigen::Vector3d AmbientEmissionAt(const Volume& tau, const Volume& emission, con
 Volume AmbientLightReference(const Volume& tau, const LaoSettings& settings,
   const RayDirections& directions, int sliceStep)
 {
-  Check(tau, settings, directions);
+  ValidateLaoInputs(tau, settings, directions);
   Volume light(tau.GetGeometry());
   ForSlices(tau.GetGeometry(), sliceStep, [&](const Eigen::Vector3i& v, bool computed) {
     light.At(v[0], v[1], v[2]) = computed ? static_cast<float>(AmbientLightAt(tau, settings, directions, v))
@@ -124,7 +111,7 @@ Volume AmbientLightReference(const Volume& tau, const LaoSettings& settings,
 Volume AmbientEmissionReference(const Volume& tau, const Volume& emission, const LaoSettings& settings,
   const RayDirections& directions, int sliceStep)
 {
-  Check(tau, settings, directions);
+  ValidateLaoInputs(tau, settings, directions);
   if (emission.GetComponents() != 3 || !emission.GetGeometry().SameGrid(tau.GetGeometry()))
   {
     throw InputError("LAO: the emission must be RGB on the extinction's grid");

@@ -33,4 +33,17 @@ void LaoSettings::Validate() const
   }
 }
 
+void ValidateLaoInputs(const Volume& tau, const LaoSettings& settings, const RayDirections& directions)
+{
+  settings.Validate();
+  if (tau.Empty() || tau.GetComponents() != 1)
+  {
+    throw InputError("LAO: the extinction must be a non-empty scalar volume");
+  }
+  if (directions.Count() < 1 || directions.weights.size() != directions.world.size())
+  {
+    throw InputError("LAO: no ray directions");
+  }
+}
+
 } // namespace neuroglow

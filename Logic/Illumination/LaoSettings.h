@@ -2,6 +2,9 @@
 // Parameters of local ambient occlusion (../shared/notes/method.md): K rays per voxel,
 // each sampled in S steps from offset a to radius R (millimetres, world space).
 
+#include "RayDirections.h"
+#include "Volume.h"
+
 #include <string>
 
 namespace neuroglow
@@ -30,5 +33,9 @@ struct LaoSettings
   /// >= 0 and the emission grid factor 1..4.
   void Validate() const;
 };
+
+/// The inputs every LAO integrator takes: valid settings, a non-empty scalar extinction
+/// volume and at least one weighted ray direction; throws InputError otherwise.
+void ValidateLaoInputs(const Volume& tau, const LaoSettings& settings, const RayDirections& directions);
 
 } // namespace neuroglow

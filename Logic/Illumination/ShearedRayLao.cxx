@@ -780,25 +780,12 @@ std::vector<int> OppositePartners(const RayDirections& directions)
   return partner;
 }
 
-void Check(const Volume& tau, const LaoSettings& settings, const RayDirections& directions)
-{
-  settings.Validate();
-  if (tau.Empty() || tau.GetComponents() != 1)
-  {
-    throw InputError("LAO: the extinction must be a non-empty scalar volume");
-  }
-  if (directions.Count() < 1 || directions.weights.size() != directions.world.size())
-  {
-    throw InputError("LAO: no ray directions");
-  }
-}
-
 } // namespace
 
 Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const RayDirections& directions,
   const LaoProgress& progress)
 {
-  Check(tau, settings, directions);
+  ValidateLaoInputs(tau, settings, directions);
   Volume light(tau.GetGeometry());
   const double maxTau = *std::max_element(tau.Data().begin(), tau.Data().end());
   SweepWorkspace workspace;
@@ -833,7 +820,7 @@ namespace
 void SweepEmission(const Volume& tau, const Volume& emission, const IndexBox& emitters, const LaoSettings& settings,
   const RayDirections& directions, float scale, Volume& glow, bool onlyEmittingLines)
 {
-  Check(tau, settings, directions);
+  ValidateLaoInputs(tau, settings, directions);
   const Geometry& g = tau.GetGeometry();
   if (emission.GetComponents() != 3 || !emission.GetGeometry().SameGrid(g) || glow.GetComponents() != 3 ||
     !glow.GetGeometry().SameGrid(g))

@@ -67,6 +67,22 @@ Volume Phantom(int n, unsigned seed)
   return tau;
 }
 
+/// A ParaView preset of the project's Resources/Presets.
+TransferFunction Preset(const std::string& name)
+{
+  return TransferFunction::ReadPreset(std::string(NEUROGLOW_SOURCE_DIR) + "/Resources/Presets/" + name);
+}
+
+/// The phantom as an 8-bit-like anatomy (0..255) the T1 preset classifies.
+Volume PhantomAnatomy(int n, unsigned seed)
+{
+  Volume t1(Cube(n));
+  const Volume shape = Phantom(n, seed);
+  for (std::size_t v = 0; v < t1.Data().size(); ++v)
+    t1.Data()[v] = std::min(255.0f, shape.Data()[v] * 150.0f);
+  return t1;
+}
+
 double MeanAbsoluteDifference(const Volume& a, const Volume& b, int sliceStep = 1, int component = 0)
 {
   double sum = 0.0;
@@ -261,8 +277,7 @@ TEST(ShearedRayLao, MatchesTheReferenceOnTheRealColin27T1)
   const Eigen::Vector3d corner = t1.GetGeometry().IndexToWorld(Eigen::Vector3d(30, 80, 100));
   crop.origin = { corner[0], corner[1], corner[2] };
   const Volume block = ResampleToGrid(t1, crop);
-  const TransferFunction tf =
-    TransferFunction::ReadPreset(std::string(NEUROGLOW_SOURCE_DIR) + "/Resources/Presets/T1Brain.json");
+  const TransferFunction tf = Preset("T1Brain.json");
   const Volume tau = ExtinctionField(block, tf);
   LaoSettings s;
   const RayDirections rays = FibonacciDirections(32);
@@ -315,8 +330,7 @@ TEST(ShearedRayLao, EmissionMatchesTheReferenceAndTheSparsePathLosesNothing)
 
 TEST(OpticalFields, ExtinctionFollowsTheTransferFunctionAndItsUnit)
 {
-  const TransferFunction tf =
-    TransferFunction::ReadPreset(std::string(NEUROGLOW_SOURCE_DIR) + "/Resources/Presets/T1Brain.json");
+  const TransferFunction tf = Preset("T1Brain.json");
   Volume t1(Cube(4));
   for (std::size_t v = 0; v < t1.Data().size(); ++v)
     t1.Data()[v] = static_cast<float>((v * 37) % 256);
@@ -334,8 +348,7 @@ TEST(OpticalFields, ExtinctionFollowsTheTransferFunctionAndItsUnit)
 
 TEST(OpticalFields, EmissionLandsThroughAnObliqueMatrixAndItsBoxHoldsAllOfIt)
 {
-  const TransferFunction etf =
-    TransferFunction::ReadPreset(std::string(NEUROGLOW_SOURCE_DIR) + "/Resources/Presets/EmissionRamp.json");
+  const TransferFunction etf = Preset("EmissionRamp.json");
   Geometry fmri;
   fmri.dims = { 16, 16, 10 };
   fmri.spacing = { 3.0, 3.0, 4.0 };
@@ -377,15 +390,9 @@ TEST(OpticalFields, EmissionLandsThroughAnObliqueMatrixAndItsBoxHoldsAllOfIt)
 
 TEST(AmbientOcclusionVolume, RecomputesLightOnlyWhenOpacityChangesAndUpdatesEmissionIncrementally)
 {
-  // A phantom anatomy with values 0..255 so the T1 preset classifies it.
-  Volume t1(Cube(36));
-  const Volume shape = Phantom(36, 11);
-  for (std::size_t v = 0; v < t1.Data().size(); ++v)
-    t1.Data()[v] = std::min(255.0f, shape.Data()[v] * 150.0f);
-  TransferFunction tf =
-    TransferFunction::ReadPreset(std::string(NEUROGLOW_SOURCE_DIR) + "/Resources/Presets/T1Brain.json");
-  const TransferFunction etf =
-    TransferFunction::ReadPreset(std::string(NEUROGLOW_SOURCE_DIR) + "/Resources/Presets/EmissionRamp.json");
+  const Volume t1 = PhantomAnatomy(36, 11);
+  TransferFunction tf = Preset("T1Brain.json");
+  const TransferFunction etf = Preset("EmissionRamp.json");
   LaoSettings s;
   s.rays = 16;
   s.radiusMm = 10.0;
@@ -473,14 +480,9 @@ TEST(GridCoarsening, BlocksAverageAndInterpolateALinearFieldExactly)
 
 TEST(AmbientOcclusionVolume, OnACoarserEmissionGridIncrementalUpdatesMatchARecomputation)
 {
-  Volume t1(Cube(40));
-  const Volume shape = Phantom(40, 13);
-  for (std::size_t v = 0; v < t1.Data().size(); ++v)
-    t1.Data()[v] = std::min(255.0f, shape.Data()[v] * 150.0f);
-  const TransferFunction tf =
-    TransferFunction::ReadPreset(std::string(NEUROGLOW_SOURCE_DIR) + "/Resources/Presets/T1Brain.json");
-  const TransferFunction etf =
-    TransferFunction::ReadPreset(std::string(NEUROGLOW_SOURCE_DIR) + "/Resources/Presets/EmissionRamp.json");
+  const Volume t1 = PhantomAnatomy(40, 13);
+  const TransferFunction tf = Preset("T1Brain.json");
+  const TransferFunction etf = Preset("EmissionRamp.json");
   LaoSettings s;
   s.rays = 16;
   s.radiusMm = 8.0;
