@@ -113,7 +113,10 @@ void AddLaoCommand(CLI::App& app)
         update = ReadNiftiVolume(o->update);
       }
       etf = TransferFunction::ReadPreset(o->emissionTf);
-      xfm = o->xfm.empty() ? Eigen::Matrix4d::Identity() : ReadMatrixFile(o->xfm);
+      if (!o->xfm.empty())
+      {
+        xfm = ReadMatrixFile(o->xfm);
+      }
     }
     if (reference)
     {
@@ -121,14 +124,16 @@ void AddLaoCommand(CLI::App& app)
       const Volume tau = ExtinctionField(t1, tf, o->unitMm);
       report["extinction_s"] = SecondsSince(start);
       start = std::chrono::steady_clock::now();
-      WriteNifti(o->out, AmbientLightReference(tau, o->settings, rays, o->sliceStep));
-      report["al_s"] = SecondsSince(start);
+      const Volume light = AmbientLightReference(tau, o->settings, rays, o->sliceStep);
+      report["al_s"] = SecondsSince(start); // computing only, as for the fast path
+      WriteNifti(o->out, light);
       if (!o->activity.empty())
       {
         const Volume emission = ComputeEmission(update.Empty() ? activity : update, etf, xfm, t1.GetGeometry());
         start = std::chrono::steady_clock::now();
-        WriteNifti(o->outAe, AmbientEmissionReference(tau, emission, o->settings, rays, o->sliceStep));
+        const Volume glow = AmbientEmissionReference(tau, emission, o->settings, rays, o->sliceStep);
         report["ae_s"] = SecondsSince(start);
+        WriteNifti(o->outAe, glow);
       }
       std::cout << report.dump() << "\n";
       return;
