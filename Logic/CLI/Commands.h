@@ -12,5 +12,6 @@ void AddInfoCommand(CLI::App& app);
 void AddSimulateCommand(CLI::App& app);
 void AddActivityCommand(CLI::App& app);
 void AddLaoCommand(CLI::App& app);
+void AddRenderCommand(CLI::App& app);
 
 } // namespace neuroglow::cli

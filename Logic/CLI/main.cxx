@@ -17,6 +17,7 @@ int main(int argc, char** argv)
   neuroglow::cli::AddSimulateCommand(app);
   neuroglow::cli::AddActivityCommand(app);
   neuroglow::cli::AddLaoCommand(app);
+  neuroglow::cli::AddRenderCommand(app);
   const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
   const bool known = argc > 1 &&
     std::any_of(commands.begin(), commands.end(),

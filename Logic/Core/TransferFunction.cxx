@@ -168,6 +168,28 @@ TransferFunction TransferFunction::ParsePreset(const std::string& json, const st
   return tf;
 }
 
+TransferFunction TransferFunction::FromFunctions(vtkColorTransferFunction* color, vtkPiecewiseFunction* opacity,
+  double unitMm, const std::string& name)
+{
+  if (!color)
+  {
+    throw InputError("transfer function: no colour function");
+  }
+  if (!(unitMm > 0.0) || !std::isfinite(unitMm))
+  {
+    throw InputError("transfer function: the opacity unit distance must be a positive number of mm");
+  }
+  TransferFunction tf;
+  tf.Name = name;
+  tf.UnitDistanceMm = unitMm;
+  tf.ColorFunction->DeepCopy(color);
+  if (opacity)
+  {
+    tf.OpacityFunction->DeepCopy(opacity);
+  }
+  return tf;
+}
+
 bool TransferFunction::HasOpacity() const
 {
   return this->OpacityFunction->GetSize() > 0;

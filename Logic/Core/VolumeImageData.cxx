@@ -45,13 +45,8 @@ vtkSmartPointer<vtkImageData> ToImageData(const Volume& volume, const char* arra
   return image;
 }
 
-Volume FromImageData(vtkImageData* image)
+Geometry GeometryOf(vtkImageData* image)
 {
-  vtkDataArray* scalars = image ? image->GetPointData()->GetScalars() : nullptr;
-  if (!scalars)
-  {
-    throw InputError("image has no point scalars");
-  }
   Geometry g;
   int dims[3];
   image->GetDimensions(dims);
@@ -68,6 +63,26 @@ Volume FromImageData(vtkImageData* image)
       g.direction(a, b) = direction[3 * a + b];
     }
   }
+  return g;
+}
+
+Volume FromImageData(vtkImageData* image)
+{
+  vtkDataArray* scalars = image ? image->GetPointData()->GetScalars() : nullptr;
+  if (!scalars)
+  {
+    throw InputError("image has no point scalars");
+  }
+  return FromImageData(image, scalars);
+}
+
+Volume FromImageData(vtkImageData* image, vtkDataArray* scalars)
+{
+  if (!image || !scalars || scalars->GetNumberOfTuples() != image->GetNumberOfPoints())
+  {
+    throw InputError("image: the array to read needs one value per point");
+  }
+  const Geometry g = GeometryOf(image);
   const int components = scalars->GetNumberOfComponents();
   Volume volume(g, components);
   auto& out = volume.Data();

@@ -7,6 +7,7 @@
 
 #include <vtkSmartPointer.h>
 
+class vtkDataArray;
 class vtkImageData;
 
 namespace neuroglow
@@ -18,8 +19,15 @@ vtkSmartPointer<vtkImageData> ToImageData(const Volume& volume, const char* arra
 /// Copies the image into `target` (shallow structure, deep copy of the voxels).
 void ToImageData(const Volume& volume, const char* arrayName, vtkImageData* target);
 
+/// The image's geometry (dims, spacing, origin, direction) without its voxels.
+Geometry GeometryOf(vtkImageData* image);
+
 /// A Volume from the image's active point scalars (any numeric type, converted to float),
 /// with the image's geometry. Throws InputError when the image has no point scalars.
 Volume FromImageData(vtkImageData* image);
+
+/// The same from a chosen point-data array of the image (e.g. the one a mapper renders);
+/// throws InputError unless it has one value (tuple) per point.
+Volume FromImageData(vtkImageData* image, vtkDataArray* scalars);
 
 } // namespace neuroglow
