@@ -22,6 +22,6 @@ target_compile_options(NeuroGlowRendering PRIVATE ${NEUROGLOW_WARNINGS})
 target_link_libraries(NeuroGlowRendering PUBLIC NeuroGlowIllumination NeuroGlowCore
   VTK::RenderingVolumeOpenGL2 VTK::RenderingOpenGL2 VTK::RenderingVolume VTK::RenderingCore)
 
-if(NEUROGLOW_BUILD_TESTING AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/Testing/CMakeLists.txt)
+if(NEUROGLOW_BUILD_TESTING)
   add_subdirectory(Testing)
 endif()

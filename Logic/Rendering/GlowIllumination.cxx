@@ -89,14 +89,16 @@ GlowIllumination::Changes GlowIllumination::Update(const Inputs& in)
     in.activity ? ImageTime(in.activity, in.activity->GetPointData()->GetScalars()) : vtkMTimeType(0);
   if (activityTime != this->ActivityTime)
   {
+    // Taken as seen once, good or bad: a bad map is reported once, not on every frame.
+    this->ActivityTime = activityTime;
+    changes.activity = true;
     this->Activity = in.activity ? FromImageData(in.activity) : Volume();
     if (this->Activity.GetComponents() != 1)
     {
       this->Activity = Volume();
-      throw InputError("glow mapper: the activity map must have one component");
+      throw InputError("glow mapper: the activity map must have one component (it has " +
+        std::to_string(in.activity->GetPointData()->GetScalars()->GetNumberOfComponents()) + "); no glow shown");
     }
-    this->ActivityTime = activityTime;
-    changes.activity = true;
   }
   const vtkMTimeType matrixTime = in.fmriToT1 ? in.fmriToT1->GetMTime() : vtkMTimeType(0);
   if (matrixTime != this->MatrixTime)
