@@ -19,6 +19,10 @@ if(NEUROGLOW_BUILD_PLUGIN)
   add_test(NAME Plugin.PvbatchReaderMatchesInfo
     COMMAND xvfb-run -a pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/reader_test.py
       ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data})
+  add_test(NAME Plugin.GlowRepresentationLightsThePrecentralGyri
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/glow_representation_test.py
+      ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data} ${PROJECT_SOURCE_DIR}
+      ${CMAKE_BINARY_DIR}/Testing/Screenshots/representation)
   add_test(NAME Plugin.GuiWindowShowsDockPanelAndScene
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/gui_smoke_test.sh
       ${plugin_dir} ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/neuroglow_scene.py ${data}
@@ -30,7 +34,8 @@ if(NEUROGLOW_BUILD_PLUGIN)
     ENVIRONMENT "NEUROGLOW_PLUGIN=${plugin_dir}/NeuroGlow.so;NEUROGLOW_DATA=${data}"
     PASS_REGULAR_EXPRESSION "rendered to .*demo.png")
   # xvfb-run -a picks a free display number, racily: one Xvfb test at a time.
-  set_tests_properties(Plugin.PvbatchReaderMatchesInfo Plugin.GuiWindowShowsDockPanelAndScene
+  set_tests_properties(Plugin.PvbatchReaderMatchesInfo Plugin.GlowRepresentationLightsThePrecentralGyri
+    Plugin.GuiWindowShowsDockPanelAndScene
     Plugin.HeadlessDemoRendersColin27 PROPERTIES RESOURCE_LOCK xvfb)
   set_tests_properties(Plugin.GuiWindowShowsDockPanelAndScene PROPERTIES TIMEOUT 400)
 endif()
