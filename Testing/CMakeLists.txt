@@ -31,8 +31,10 @@ if(NEUROGLOW_BUILD_PLUGIN)
     COMMAND xvfb-run -a -s "-screen 0 1280x1024x24" pvbatch
       ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/neuroglow_scene.py --png ${CMAKE_BINARY_DIR}/Testing/Screenshots/demo.png)
   set_tests_properties(Plugin.HeadlessDemoRendersColin27 PROPERTIES
-    ENVIRONMENT "NEUROGLOW_PLUGIN=${plugin_dir}/NeuroGlow.so;NEUROGLOW_DATA=${data}"
-    PASS_REGULAR_EXPRESSION "rendered to .*demo.png")
+    ENVIRONMENT "NEUROGLOW_PLUGIN=${plugin_dir}/NeuroGlow.so;NEUROGLOW_DATA=${data};NEUROGLOW_CLI=$<TARGET_FILE:neuroglow>"
+    PASS_REGULAR_EXPRESSION "glowing with a simulated motor activation\nneuroglow_scene: rendered to .*demo.png")
+  set_tests_properties(Plugin.GuiWindowShowsDockPanelAndScene PROPERTIES
+    ENVIRONMENT "NEUROGLOW_CLI=$<TARGET_FILE:neuroglow>")
   # xvfb-run -a picks a free display number, racily: one Xvfb test at a time.
   set_tests_properties(Plugin.PvbatchReaderMatchesInfo Plugin.GlowRepresentationLightsThePrecentralGyri
     Plugin.GuiWindowShowsDockPanelAndScene

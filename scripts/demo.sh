@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job: set up (install, fetch data, build), then show the real Colin27 T1 through
-# the NeuroGlow reader — in the ParaView window when there is a display, else rendered
+# the NeuroGlow reader as a "NeuroGlow Volume", glowing with a simulated motor activation —
+# in the ParaView window when there is a display, else rendered
 # headless (Xvfb) to a PNG whose path is printed.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -10,6 +11,7 @@ build=${NEUROGLOW_BUILD:-$root/build}
 export NEUROGLOW_DATA=${NEUROGLOW_DATA:-$HOME/.cache/neuroglow/data}
 plugin_dir="$build/lib/paraview-5.11/plugins/NeuroGlow"
 export NEUROGLOW_PLUGIN="$plugin_dir/NeuroGlow.so" NEUROGLOW_SOURCE_DIR="$root"
+export NEUROGLOW_CLI="$build/Logic/CLI/neuroglow" # simulates the motor activation that glows
 scene="$root/Testing/Scripts/neuroglow_scene.py"
 
 if [ -n "${DISPLAY:-}" ]; then

@@ -4,6 +4,7 @@
 #     a missing panel or a wrong label fails it.
 #  2. ParaView opens the Colin27 scene; a screenshot of the whole screen is saved and must
 #     show the window (not a blank screen).
+#  3. The scene says it glows (the NeuroGlow Volume with the simulated activation).
 # Usage: gui_smoke_test.sh PLUGIN_DIR SCENE_SCRIPT DATA_DIR OUT_DIR
 set -u
 plugin_dir=$1 scene=$2 data=$3 out=$4
@@ -49,5 +50,10 @@ else
   echo "FAIL: ParaView did not show the scene"; tail -5 "$out/paraview-window.log"
   failures=$((failures + 1))
 fi
-echo "$((2 - failures)) passed, $failures failed"
+if grep -q "glowing with a simulated motor activation" "$report" 2>/dev/null; then
+  echo "ok:   the scene glows (NeuroGlow Volume with the simulated activation)"
+else
+  echo "FAIL: the scene has no glow: $(cat "$report" 2>/dev/null)"; failures=$((failures + 1))
+fi
+echo "$((3 - failures)) passed, $failures failed"
 [ $failures -eq 0 ]

@@ -1,9 +1,12 @@
 """The NeuroGlow scene for pvpython/pvbatch and the ParaView GUI: the T1 read by the
-NeuroGlow reader, shown as a volume with NeuroGlow's T1 preset.
+NeuroGlow reader, shown as a "NeuroGlow Volume" with NeuroGlow's T1 preset, glowing with a
+simulated motor activation (the `neuroglow simulate` truth over the precentral gyri, on
+its EPI grid, at a typical correlation of 0.6).
 
 Run inside ParaView:  paraview --script=Testing/Scripts/neuroglow_scene.py
 Run headless:         pvbatch Testing/Scripts/neuroglow_scene.py --png OUT.png
-Environment: NEUROGLOW_SOURCE_DIR (the source tree, needed in the GUI), NEUROGLOW_T1 (default: the cached Colin27), NEUROGLOW_PLUGIN (the plugin .so,
+Environment: NEUROGLOW_SOURCE_DIR (the source tree, needed in the GUI), NEUROGLOW_T1 (default: the cached Colin27),
+NEUROGLOW_CLI (the neuroglow command, default: on PATH; without it no glow), NEUROGLOW_PLUGIN (the plugin .so,
 loaded when the plugin is not already loaded, as in pvbatch), NEUROGLOW_SCENE_REPORT (a file
 that gets the status line too: in the GUI, print() goes to ParaView's own output window).
 """
@@ -29,11 +32,32 @@ def load_plugin():
     LoadPlugin(plugin, remote=False, ns=globals())
 
 
-def show_t1(path, view):
+def simulated_activation(t1, data):
+    """The truth activation of a simulated motor run (scaled to 0.6) and its fMRI->T1 matrix,
+    or (None, why) when the neuroglow command or the atlas is missing."""
+    import shutil
+    import subprocess
+    import tempfile
+    cli = os.environ.get("NEUROGLOW_CLI") or shutil.which("neuroglow")
+    atlas = os.path.join(data, "aal.nii.gz")
+    if not cli or not os.path.exists(atlas):
+        return None, "no glow: set NEUROGLOW_CLI and fetch the data (aal.nii.gz) for the simulated activation"
+    work = tempfile.mkdtemp(prefix="neuroglow-scene-")
+    subprocess.run([cli, "simulate", "--t1", t1, "--atlas", atlas, "--labels", "Precentral_L,Precentral_R",
+                    "--volumes", "2", "--out", work], check=True, capture_output=True)
+    import nibabel
+    truth = nibabel.load(os.path.join(work, "truth", "activation.nii.gz"))
+    path = os.path.join(work, "activity.nii.gz")
+    nibabel.save(nibabel.Nifti1Image((0.6 * truth.get_fdata()).astype("float32"), truth.affine), path)
+    matrix = [float(v) for v in open(os.path.join(work, "truth", "fmri_to_t1.txt")).read().split()]
+    return (path, matrix), "glowing with a simulated motor activation"
+
+
+def show_t1(path, view, activation=None):
     reader = NeuroGlowReader(registrationName=os.path.basename(path), FileNames=[path])
     reader.UpdatePipeline()
     display = Show(reader, view)
-    display.SetRepresentationType("Volume")
+    display.SetRepresentationType("NeuroGlow Volume")
     ColorBy(display, ("POINTS", "intensity"))
     ImportPresets(os.path.join(PRESETS, "T1Brain.json"))
     lut = GetColorTransferFunction("intensity")
@@ -42,7 +66,19 @@ def show_t1(path, view):
     pwf.ApplyPreset("NeuroGlow T1 Brain", True)
     display.ScalarOpacityUnitDistance = 1.0
     display.Shade = 1
+    display.Diffuse = 0.5  # beside the LAO ambient term ParaView's default 1 saturates
+    display.Specular = 0.1
     display.SetScalarBarVisibility(view, False)
+    if activation:
+        activity_path, matrix = activation
+        activity = NeuroGlowReader(registrationName="activity", FileNames=[activity_path])
+        ImportPresets(os.path.join(PRESETS, "EmissionRamp.json"))
+        emission = GetColorTransferFunction("NeuroGlowEmission")
+        emission.ApplyPreset("NeuroGlow Emission", True)
+        GetOpacityTransferFunction("NeuroGlowEmission").ApplyPreset("NeuroGlow Emission", True)
+        display.Activity = activity
+        display.FmriToT1Matrix = matrix
+        display.EmissionLookupTable = emission
     return reader, display
 
 
@@ -66,7 +102,8 @@ def main(argv):
     png = None
     if "--png" in argv:
         png = argv[argv.index("--png") + 1]
-    default_t1 = os.path.join(os.environ.get("NEUROGLOW_DATA", os.path.expanduser("~/.cache/neuroglow/data")), "ch2.nii.gz")
+    data = os.environ.get("NEUROGLOW_DATA", os.path.expanduser("~/.cache/neuroglow/data"))
+    default_t1 = os.path.join(data, "ch2bet.nii.gz")  # the brain without the scalp
     t1 = os.environ.get("NEUROGLOW_T1", default_t1)
     if not os.path.exists(t1):
         sys.exit("neuroglow_scene: no T1 at %s (run Testing/Data/fetch-data.sh)" % t1)
@@ -74,11 +111,13 @@ def main(argv):
     view = GetActiveViewOrCreate("RenderView")
     if png:
         view.ViewSize = [800, 600]
-    reader, _ = show_t1(t1, view)
+    activation, glow_status = simulated_activation(t1, data)
+    reader, _ = show_t1(t1, view, activation)
     frame(view)
     Render(view)
     bounds = reader.GetDataInformation().GetBounds()
-    status = "neuroglow_scene: %s shown, world bounds (RAS mm) %s" % (t1, ", ".join("%.2f" % b for b in bounds))
+    status = "neuroglow_scene: %s shown, world bounds (RAS mm) %s; %s" % (
+        t1, ", ".join("%.2f" % b for b in bounds), glow_status)
     print(status)
     if os.environ.get("NEUROGLOW_SCENE_REPORT"):
         with open(os.environ["NEUROGLOW_SCENE_REPORT"], "w") as report:
