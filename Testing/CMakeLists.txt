@@ -12,6 +12,10 @@ add_test(NAME CLI.SimulatedMotorRunFollowsTheParadigmInItsTruthOnly
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/simulate_truth_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.LaoAgreesWithAnIndependentNumpyImplementation
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/lao_vs_numpy.py $<TARGET_FILE:neuroglow> ${data})
+add_test(NAME CLI.RenderDrawsTheGlowWhereTheActivationIs
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/render_cli_test.py
+    $<TARGET_FILE:neuroglow> ${data})
+set_tests_properties(CLI.RenderDrawsTheGlowWhereTheActivationIs PROPERTIES RESOURCE_LOCK xvfb)
 add_test(NAME CLI.ActivityMapsFindTheSimulatedActivation
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/activity_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 

@@ -21,7 +21,7 @@ packages=(
   libgtest-dev libopenigtlink-dev
   # headless rendering and screenshots; independent references in test scripts
   xvfb xauth imagemagick python3-nibabel python3-numpy python3-scipy python3-matplotlib
-  python3-sklearn
+  python3-sklearn python3-pil
 )
 
 missing=()

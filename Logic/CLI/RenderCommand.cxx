@@ -3,6 +3,7 @@
 #include "Commands.h"
 
 #include "InputError.h"
+#include "LaoSettings.h"
 #include "NiftiIO.h"
 #include "TransferFunction.h"
 #include "TransformFiles.h"
@@ -48,6 +49,7 @@ struct RenderOptions
   double radiusMm = 16.0, offsetMm = 0.4;
   double shadowReach = 0.0, scatteringBlending = 1.0;
   double ambient = 0.3, diffuse = 0.5, specular = 0.2, specularPower = 10.0;
+  double sampleMm = 0.0;
 };
 
 std::array<int, 2> ParseSize(const std::string& text)
@@ -127,6 +129,7 @@ void AddRenderCommand(CLI::App& app)
   cmd->add_option("--diffuse", o->diffuse, "diffuse coefficient kd")->capture_default_str();
   cmd->add_option("--specular", o->specular, "specular coefficient ks")->capture_default_str();
   cmd->add_option("--specular-power", o->specularPower, "specular exponent p")->capture_default_str();
+  cmd->add_option("--sample-mm", o->sampleMm, "ray step, mm (default: the smallest voxel spacing)");
   cmd->add_option("--frames", o->frames, "orbit this many frames (azimuth 360/N each) and time them");
   cmd->add_option("--mapper", o->mapper, "glow (NeuroGlow) or vtk (VTK's GPU ray caster, as ParaView uses it)")
     ->check(CLI::IsMember({ "glow", "vtk" }))->capture_default_str();
@@ -148,6 +151,21 @@ void AddRenderCommand(CLI::App& app)
     if (o->frames < 0 || o->frames > 100000)
     {
       throw InputError("render: --frames must be 0..100000");
+    }
+    LaoSettings lao; // the mapper clamps silently; the command says what is wrong
+    lao.rays = o->rays;
+    lao.radiusMm = o->radiusMm;
+    lao.offsetMm = o->offsetMm;
+    lao.steps = o->steps;
+    lao.emissionGridFactor = o->emissionGrid;
+    lao.Validate();
+    if (!(o->sampleMm >= 0.0 && o->sampleMm <= 100.0))
+    {
+      throw InputError("render: --sample-mm must be 0 (automatic) .. 100 mm");
+    }
+    if (!(o->alphaMin >= 0.0 && o->alphaMin <= 1.0) || !(o->emissionThreshold > 0.0))
+    {
+      throw InputError("render: --alpha-min must be in [0, 1] and --emission-threshold above 0");
     }
     const auto start = std::chrono::steady_clock::now();
     const Volume t1 = ReadNiftiVolume(o->t1);
@@ -171,6 +189,7 @@ void AddRenderCommand(CLI::App& app)
     if (glow)
     {
       auto glowMapper = vtkSmartPointer<vtkNeuroGlowVolumeMapper>::New();
+      glowMapper->InteractiveAdjustSampleDistancesOff(); // the fixed step below
       glowMapper->SetAmbientOcclusion(!o->noLao);
       glowMapper->SetAmbientEmission(!o->noAe);
       glowMapper->SetVisibilityEnhancement(o->visibility);
@@ -217,9 +236,10 @@ void AddRenderCommand(CLI::App& app)
     }
     mapper->SetInputData(image);
     mapper->SetAutoAdjustSampleDistances(0);
-    // ParaView's default for image data: a step of about a voxel's size along the ray.
+    // A fixed step along the ray (default: the smallest voxel spacing), never adjusted to
+    // the frame time: frames are comparable and the picture is what was asked for.
     const double* spacing = image->GetSpacing();
-    mapper->SetSampleDistance(std::min({ spacing[0], spacing[1], spacing[2] }));
+    mapper->SetSampleDistance(o->sampleMm > 0.0 ? o->sampleMm : std::min({ spacing[0], spacing[1], spacing[2] }));
 
     vtkNew<vtkVolume> volume;
     volume->SetMapper(mapper);

@@ -1,7 +1,7 @@
 # Logic/Rendering: the glow mapper (VTK's GPU ray caster with NeuroGlow's shading).
 # GLSL lives in Shaders/*.glsl, compiled in as C strings with vtk_encode_string (from VTK's config).
 set(glow_shader_sources)
-foreach(shader GlowDeclarations GlowShading)
+foreach(shader GlowDeclarations GlowShading GlowUniformsInUse)
   vtk_encode_string(
     INPUT "${CMAKE_CURRENT_SOURCE_DIR}/Shaders/${shader}.glsl"
     NAME ${shader}

@@ -1,6 +1,7 @@
 #include "GlowIllumination.h"
 
 #include "InputError.h"
+#include "OpticalFields.h"
 #include "VolumeImageData.h"
 
 #include <vtkColorTransferFunction.h>
@@ -50,6 +51,7 @@ GlowIllumination::Changes GlowIllumination::Update(const Inputs& in)
     throw InputError("glow mapper: the T1 array must have one component");
   }
   Changes changes;
+  bool activityChanged = false, emissionTfChanged = false;
 
   // The anatomy.
   const vtkMTimeType t1Time = ImageTime(in.t1, in.t1Scalars);
@@ -91,7 +93,7 @@ GlowIllumination::Changes GlowIllumination::Update(const Inputs& in)
   {
     // Taken as seen once, good or bad: a bad map is reported once, not on every frame.
     this->ActivityTime = activityTime;
-    changes.activity = true;
+    activityChanged = true;
     this->Activity = in.activity ? FromImageData(in.activity) : Volume();
     if (this->Activity.GetComponents() != 1)
     {
@@ -115,7 +117,7 @@ GlowIllumination::Changes GlowIllumination::Update(const Inputs& in)
       }
     }
     this->MatrixTime = matrixTime;
-    changes.activity = true;
+    activityChanged = true;
   }
   const vtkMTimeType emissionTime = in.emissionColor
     ? std::max(in.emissionColor->GetMTime(), in.emissionOpacity ? in.emissionOpacity->GetMTime() : vtkMTimeType(0))
@@ -126,17 +128,39 @@ GlowIllumination::Changes GlowIllumination::Update(const Inputs& in)
     if (this->HaveEmissionTf)
     {
       this->EmissionTf = TransferFunction::FromFunctions(in.emissionColor, in.emissionOpacity, 1.0);
-      this->Lookup = EmissionLookup::FromTransferFunction(this->EmissionTf);
     }
     this->EmissionTime = emissionTime;
-    changes.emissionTable = true;
+    emissionTfChanged = true;
+  }
+
+  if (activityChanged || emissionTfChanged || anatomyChanged)
+  {
+    // cE on the T1 voxels that may glow, on a sub-grid of the T1's (same spacing and axes).
+    this->Emitting = this->HasActivity() ? EmittingBox(this->Activity, this->EmissionTf, this->Matrix, this->T1.GetGeometry())
+                                         : IndexBox();
+    this->EmissionBox = Volume();
+    if (!this->Emitting.Empty())
+    {
+      const Geometry& t1 = this->T1.GetGeometry();
+      Geometry box = t1;
+      const Eigen::Vector3d corner = t1.IndexToWorld(
+        Eigen::Vector3d(this->Emitting.lo[0], this->Emitting.lo[1], this->Emitting.lo[2]));
+      for (int a = 0; a < 3; ++a)
+      {
+        box.dims[a] = this->Emitting.hi[a] - this->Emitting.lo[a] + 1;
+        box.origin[a] = corner[a];
+      }
+      this->EmissionBox = Volume(box, 3);
+      EvaluateEmission(this->Activity, this->EmissionTf, this->Matrix, IndexBox::Whole(box.dims), this->EmissionBox);
+    }
+    changes.emission = true;
   }
 
   // AE: follows the emission whenever it changes (or the LAO cache was rebuilt).
   const bool aeWanted = in.ambientOcclusion && in.ambientEmission && this->HasActivity();
   bool glowChanged = aeWanted != this->AeWanted;
   this->AeWanted = aeWanted;
-  if (aeWanted && (changes.activity || changes.emissionTable || !this->LaoHasActivity))
+  if (aeWanted && (activityChanged || emissionTfChanged || !this->LaoHasActivity))
   {
     this->Lao->SetActivity(this->Activity, this->Matrix, this->EmissionTf);
     this->LaoHasActivity = true;

@@ -4,10 +4,12 @@
 // editor sets it), the activity map with its fMRI->T1 matrix and emission transfer function.
 // Each is converted only when its VTK modification time moves; AL is recomputed only when
 // the opacity (or the anatomy, or the LAO settings) changes, AE only when the activity or
-// the emission TF changes (AmbientOcclusionVolume does the incremental work).
+// the emission TF changes (AmbientOcclusionVolume does the incremental work), and cE on the
+// box of T1 voxels that may glow whenever the activity, its matrix or the emission TF changes.
 
 #include "AmbientOcclusionVolume.h"
 #include "GlowTextures.h"
+#include "IndexBox.h"
 #include "LaoSettings.h"
 #include "TransferFunction.h"
 #include "Volume.h"
@@ -49,8 +51,7 @@ public:
   struct Changes
   {
     bool lightEmission = false; // AL/AE texture
-    bool activity = false;      // activity texture and its matrix
-    bool emissionTable = false;
+    bool emission = false;      // cE on its box (the activity, its matrix or the emission TF)
   };
 
   /// Brings everything up to date with `inputs`; throws InputError on unusable inputs.
@@ -60,7 +61,10 @@ public:
   bool HasActivity() const { return !this->Activity.Empty() && this->HaveEmissionTf; }
   const Volume& ActivityMap() const { return this->Activity; }
   const Eigen::Matrix4d& FmriToT1() const { return this->Matrix; }
-  const EmissionLookup& Emission() const { return this->Lookup; }
+  /// The T1 voxels that may glow (OpticalFields' EmittingBox); empty without activity.
+  const IndexBox& EmittingVoxels() const { return this->Emitting; }
+  /// cE (RGB per mm) on the grid of those voxels (a sub-grid of the T1's); empty without activity.
+  const Volume& EmissionOnT1Box() const { return this->EmissionBox; }
   /// AL (scalar) and AE (RGB, or null when AE is off or there is no activity) on the T1 grid.
   const Volume& AmbientLight() { return this->Lao->AmbientLight(); }
   const Volume* AmbientEmission();
@@ -70,7 +74,8 @@ private:
   Volume T1, Activity;
   Eigen::Matrix4d Matrix = Eigen::Matrix4d::Identity();
   TransferFunction EmissionTf;
-  EmissionLookup Lookup;
+  IndexBox Emitting;
+  Volume EmissionBox;
   bool HaveEmissionTf = false, AeWanted = false;
   std::unique_ptr<AmbientOcclusionVolume> Lao;
   LaoSettings LaoConfig;

@@ -2,18 +2,19 @@
 
 #include "GlowDeclarations.h"
 #include "GlowShading.h"
+#include "GlowUniformsInUse.h"
 
 #include <vtkOpenGLShaderProperty.h>
-
-#include <string>
 
 namespace neuroglow
 {
 
 namespace
 {
-constexpr const char* DeclarationsTag = "//VTK::Shading::Dec";
-constexpr const char* ImplementationTag = "//VTK::Shading::Impl";
+std::string Define(const char* name, bool on)
+{
+  return std::string("#define ") + name + (on ? " 1\n" : " 0\n");
+}
 
 std::string IntDeclaration(const char* name)
 {
@@ -21,35 +22,32 @@ std::string IntDeclaration(const char* name)
 }
 } // namespace
 
-bool GlowShaderSource::IsInstalled(vtkOpenGLShaderProperty* property)
+std::string GlowVariant::Defines() const
 {
-  const auto replacements = property->GetAllShaderReplacements();
-  for (const auto& r : replacements)
-  {
-    if (r.first.ShaderType == vtkShader::Fragment && r.first.OriginalValue == ImplementationTag)
-    {
-      return true;
-    }
-  }
-  return false;
+  return Define("NG_ACTIVITY", this->activity) + Define("NG_LAO", this->lao) + Define("NG_SHADE", this->shade) +
+    Define("NG_VISIBILITY", this->visibility) + Define("NG_CLIP", this->clip) + Define("NG_CLIP_SIGNAL", this->clipSignal);
 }
 
-void GlowShaderSource::Install(vtkOpenGLShaderProperty* property)
+void GlowShaderSource::Install(vtkOpenGLShaderProperty* property, const GlowVariant& variant)
 {
-  if (!property || IsInstalled(property))
+  if (!property)
   {
     return;
   }
-  // Before VTK's replacements: our declarations keep VTK's tag first so VTK still fills it.
-  property->AddFragmentShaderReplacement(DeclarationsTag, true, GlowDeclarations, false);
-  property->AddFragmentShaderReplacement(ImplementationTag, true, GlowShading, false);
+  // Before VTK's replacements; our text keeps VTK's tags first so VTK still fills them.
+  property->AddFragmentShaderReplacement("//VTK::Shading::Dec", true, variant.Defines() + GlowDeclarations, false);
+  property->AddFragmentShaderReplacement("//VTK::Shading::Impl", true, GlowShading, false);
+  property->AddFragmentShaderReplacement("//VTK::Shading::Init", true,
+    "//VTK::Shading::Init\n  ngStepMm = length(g_dirStep * ng_textureExtentMm);\n"
+    "  ngViewDirection = normalize(g_dirStep * ng_textureExtentMm);\n",
+    false);
+  property->AddFragmentShaderReplacement(
+    "//VTK::Shading::Exit", true, std::string("//VTK::Shading::Exit\n") + GlowUniformsInUse, false);
   // After VTK's: the int declarations of the texture units become samplers.
   property->AddFragmentShaderReplacement(IntDeclaration(LightEmissionSampler), false,
     std::string("uniform sampler3D ") + LightEmissionSampler + ";", false);
-  property->AddFragmentShaderReplacement(IntDeclaration(ActivitySampler), false,
-    std::string("uniform sampler3D ") + ActivitySampler + ";", false);
-  property->AddFragmentShaderReplacement(IntDeclaration(EmissionTableSampler), false,
-    std::string("uniform sampler2D ") + EmissionTableSampler + ";", false);
+  property->AddFragmentShaderReplacement(IntDeclaration(EmissionSampler), false,
+    std::string("uniform sampler3D ") + EmissionSampler + ";", false);
 }
 
 } // namespace neuroglow

@@ -11,31 +11,6 @@
 namespace neuroglow
 {
 
-EmissionLookup EmissionLookup::FromTransferFunction(const TransferFunction& tf, int nodes)
-{
-  EmissionLookup lookup;
-  nodes = std::max(nodes, 2);
-  const auto range = tf.Range();
-  lookup.lo = range[0];
-  lookup.hi = range[1] > range[0] ? range[1] : range[0] + 1.0;
-  lookup.rgb.resize(static_cast<std::size_t>(nodes) * 3);
-  const double step = (lookup.hi - lookup.lo) / (nodes - 1);
-  for (int n = 0; n < nodes; ++n)
-  {
-    const double x = lookup.lo + n * step;
-    const double a = tf.Opacity(x);
-    const auto c = tf.Color(x);
-    for (int k = 0; k < 3; ++k)
-    {
-      lookup.rgb[3 * static_cast<std::size_t>(n) + k] = static_cast<float>(c[k] * a);
-    }
-  }
-  // Node n sits at the centre of texel n: u = (n + 0.5) / nodes with n = (x - lo) / step.
-  lookup.scaleBias[0] = 1.0 / (step * nodes);
-  lookup.scaleBias[1] = (0.5 - lookup.lo / step) / nodes;
-  return lookup;
-}
-
 namespace
 {
 vtkSmartPointer<vtkTextureObject> NewTexture(vtkOpenGLRenderWindow* window)
@@ -72,15 +47,9 @@ bool GlowTextures::SetContext(vtkOpenGLRenderWindow* window)
   }
   this->Context = window;
   this->LightEmission = NewTexture(window);
-  this->Activity = NewTexture(window);
-  this->EmissionTable = NewTexture(window);
+  this->Emission = NewTexture(window);
   this->ClearLightEmission();
-  Geometry one;
-  one.dims = { 1, 1, 1 };
-  std::vector<float> zero(1, 0.0f);
-  Create3D(this->Activity, one, 1, zero);
-  std::vector<float> dark(3, 0.0f);
-  this->EmissionTable->Create2DFromRaw(1, 1, 3, VTK_FLOAT, dark.data());
+  this->UploadEmission(Volume());
   return true;
 }
 
@@ -112,49 +81,48 @@ void GlowTextures::UploadLightEmission(const Volume& light, const Volume* glow)
   Create3D(this->LightEmission, g, 4, packed);
 }
 
-void GlowTextures::UploadActivity(const Volume& activity, float belowRange)
+void GlowTextures::UploadEmission(const Volume& emission)
 {
-  std::vector<float> values = activity.Data();
-  std::replace_if(values.begin(), values.end(), [](float x) { return !std::isfinite(x); }, belowRange);
-  Create3D(this->Activity, activity.GetGeometry(), 1, values);
-}
-
-void GlowTextures::UploadEmissionTable(const EmissionLookup& lookup)
-{
-  auto rgb = lookup.rgb;
-  this->EmissionTable->Create2DFromRaw(static_cast<unsigned>(rgb.size() / 3), 1, 3, VTK_FLOAT, rgb.data());
+  if (emission.Empty())
+  {
+    Geometry one;
+    one.dims = { 1, 1, 1 };
+    std::vector<float> dark(3, 0.0f);
+    Create3D(this->Emission, one, 3, dark);
+    return;
+  }
+  if (emission.GetComponents() != 3)
+  {
+    throw InputError("glow mapper: cE must be RGB");
+  }
+  std::vector<float> rgb = emission.Data();
+  Create3D(this->Emission, emission.GetGeometry(), 3, rgb);
 }
 
 void GlowTextures::Activate()
 {
   this->LightEmission->Activate();
-  this->Activity->Activate();
-  this->EmissionTable->Activate();
+  this->Emission->Activate();
 }
 
 void GlowTextures::Deactivate()
 {
   this->LightEmission->Deactivate();
-  this->Activity->Deactivate();
-  this->EmissionTable->Deactivate();
+  this->Emission->Deactivate();
 }
 
 int GlowTextures::LightEmissionUnit() const
 {
   return this->LightEmission->GetTextureUnit();
 }
-int GlowTextures::ActivityUnit() const
+int GlowTextures::EmissionUnit() const
 {
-  return this->Activity->GetTextureUnit();
-}
-int GlowTextures::EmissionTableUnit() const
-{
-  return this->EmissionTable->GetTextureUnit();
+  return this->Emission->GetTextureUnit();
 }
 
 void GlowTextures::ReleaseGraphicsResources(vtkWindow* window)
 {
-  for (vtkTextureObject* t : { this->LightEmission.Get(), this->Activity.Get(), this->EmissionTable.Get() })
+  for (vtkTextureObject* t : { this->LightEmission.Get(), this->Emission.Get() })
   {
     if (t)
     {
@@ -162,8 +130,7 @@ void GlowTextures::ReleaseGraphicsResources(vtkWindow* window)
     }
   }
   this->LightEmission = nullptr;
-  this->Activity = nullptr;
-  this->EmissionTable = nullptr;
+  this->Emission = nullptr;
   this->Context = nullptr;
 }
 

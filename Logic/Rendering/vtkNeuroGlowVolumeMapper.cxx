@@ -12,21 +12,21 @@
 #include <vtkOpenGLRenderWindow.h>
 #include <vtkOpenGLShaderProperty.h>
 #include <vtkPiecewiseFunction.h>
+#include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkUniforms.h>
 #include <vtkVolume.h>
 #include <vtkVolumeProperty.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 vtkStandardNewMacro(vtkNeuroGlowVolumeMapper);
 
-vtkNeuroGlowVolumeMapper::vtkNeuroGlowVolumeMapper()
-{
-  // One block: the glow textures share the T1 texture's coordinates (g_dataPos), which
-  // VTK makes block-local when it splits a volume.
-  this->SetPartitions(1, 1, 1);
-}
+// VTK renders the volume as one block unless told to partition it (SetPartitions); the glow
+// textures rely on that: they share the T1 texture's coordinates (g_dataPos), which VTK
+// makes block-local in partitioned rendering. Partitions are therefore never set here.
+vtkNeuroGlowVolumeMapper::vtkNeuroGlowVolumeMapper() = default;
 
 vtkNeuroGlowVolumeMapper::~vtkNeuroGlowVolumeMapper() = default;
 
@@ -89,7 +89,7 @@ bool vtkNeuroGlowVolumeMapper::UpdateIllumination(vtkRenderer*, vtkVolume* vol)
     auto changes = this->Illumination.Update(in);
     if (this->UploadAll)
     {
-      changes.lightEmission = changes.activity = changes.emissionTable = true;
+      changes.lightEmission = changes.emission = true;
       this->UploadAll = false;
     }
     if (changes.lightEmission)
@@ -103,14 +103,9 @@ bool vtkNeuroGlowVolumeMapper::UpdateIllumination(vtkRenderer*, vtkVolume* vol)
         this->Textures.ClearLightEmission();
       }
     }
-    if (changes.activity && this->Illumination.HasActivity())
+    if (changes.emission)
     {
-      this->Textures.UploadActivity(
-        this->Illumination.ActivityMap(), static_cast<float>(this->Illumination.Emission().lo - 1.0));
-    }
-    if (changes.emissionTable && this->Illumination.HasActivity())
-    {
-      this->Textures.UploadEmissionTable(this->Illumination.Emission());
+      this->Textures.UploadEmission(this->Illumination.EmissionOnT1Box());
     }
   }
   catch (const std::exception& e)
@@ -128,15 +123,9 @@ void vtkNeuroGlowVolumeMapper::SetUniforms(vtkVolume* vol, bool lit)
   const neuroglow::Geometry t1 = neuroglow::GeometryOf(vtkImageData::SafeDownCast(this->GetInput()));
 
   u->SetUniformi(neuroglow::GlowShaderSource::LightEmissionSampler, this->Textures.LightEmissionUnit());
-  u->SetUniformi(neuroglow::GlowShaderSource::ActivitySampler, this->Textures.ActivityUnit());
-  u->SetUniformi(neuroglow::GlowShaderSource::EmissionTableSampler, this->Textures.EmissionTableUnit());
+  u->SetUniformi(neuroglow::GlowShaderSource::EmissionSampler, this->Textures.EmissionUnit());
 
   const bool glow = lit && this->Illumination.HasActivity();
-  u->SetUniformi("ng_useLao", lit && this->AmbientOcclusion ? 1 : 0);
-  u->SetUniformi("ng_useAe", this->AmbientEmission ? 1 : 0);
-  u->SetUniformi("ng_useVisibility", this->VisibilityEnhancement ? 1 : 0);
-  u->SetUniformi("ng_haveActivity", glow ? 1 : 0);
-  u->SetUniformi("ng_shade", property->GetShade(0) ? 1 : 0);
   // Without LAO: the constant ambient when shaded, the plain colour when not (as VTK draws).
   u->SetUniformf("ng_ambient", property->GetShade(0) ? static_cast<float>(property->GetAmbient(0)) : 1.0f);
   u->SetUniformf("ng_diffuse", static_cast<float>(property->GetDiffuse(0)));
@@ -156,11 +145,31 @@ void vtkNeuroGlowVolumeMapper::SetUniforms(vtkVolume* vol, bool lit)
   u->SetUniform3f("ng_texelStep", texel);
   u->SetUniform3f("ng_voxelMm", voxel);
 
+  // The T1 texture box that may glow, and T1 texture -> cE box texture coordinates
+  // (voxel i of the T1 is voxel i - lo of the box: t_box = (t N - lo) / M).
+  float emitMin[3] = { 1.0f, 1.0f, 1.0f }, emitMax[3] = { 0.0f, 0.0f, 0.0f };
+  float boxScale[3] = { 1.0f, 1.0f, 1.0f }, boxOffset[3] = { 0.0f, 0.0f, 0.0f };
+  const neuroglow::IndexBox& box = this->Illumination.EmittingVoxels();
+  if (glow && !box.Empty())
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      const double m = box.hi[a] - box.lo[a] + 1;
+      emitMin[a] = static_cast<float>((box.lo[a] - 0.5) / t1.dims[a]);
+      emitMax[a] = static_cast<float>((box.hi[a] + 1.5) / t1.dims[a]);
+      boxScale[a] = static_cast<float>(t1.dims[a] / m);
+      boxOffset[a] = static_cast<float>(-box.lo[a] / m);
+    }
+  }
+  u->SetUniform3f("ng_emittingMin", emitMin);
+  u->SetUniform3f("ng_emittingMax", emitMax);
+  u->SetUniform3f("ng_emissionScale", boxScale);
+  u->SetUniform3f("ng_emissionOffset", boxOffset);
+
   float matrix[16];
   neuroglow::ToColumnMajor(neuroglow::TextureToWorld(t1), matrix);
   u->SetUniformMatrix4x4("ng_textureToWorld", matrix);
   Eigen::Matrix4d toActivity = Eigen::Matrix4d::Identity();
-  float scaleBias[2] = { 0.0f, 0.5f };
   for (int a = 0; a < 3; ++a)
   {
     texMin[a] = 0.0f;
@@ -176,14 +185,11 @@ void vtkNeuroGlowVolumeMapper::SetUniforms(vtkVolume* vol, bool lit)
       texMin[a] = 0.5f / static_cast<float>(fmri.dims[a]);
       texMax[a] = 1.0f - texMin[a];
     }
-    scaleBias[0] = static_cast<float>(this->Illumination.Emission().scaleBias[0]);
-    scaleBias[1] = static_cast<float>(this->Illumination.Emission().scaleBias[1]);
   }
   neuroglow::ToColumnMajor(toActivity, matrix);
   u->SetUniformMatrix4x4("ng_textureToActivity", matrix);
   u->SetUniform3f("ng_activityTexMin", texMin);
   u->SetUniform3f("ng_activityTexMax", texMax);
-  u->SetUniform2f("ng_emissionScaleBias", scaleBias);
 
   float planes[6][4] = {};
   for (std::size_t p = 0; p < this->ClipPlanes.size(); ++p)
@@ -195,7 +201,6 @@ void vtkNeuroGlowVolumeMapper::SetUniforms(vtkVolume* vol, bool lit)
   }
   u->SetUniform4fv("ng_clipPlanes", 6, planes);
   u->SetUniformi("ng_clipPlaneCount", static_cast<int>(this->ClipPlanes.size()));
-  u->SetUniformi("ng_clipSignal", this->ClipSignal ? 1 : 0);
 }
 
 void vtkNeuroGlowVolumeMapper::GPURender(vtkRenderer* ren, vtkVolume* vol)
@@ -209,8 +214,32 @@ void vtkNeuroGlowVolumeMapper::GPURender(vtkRenderer* ren, vtkVolume* vol)
   }
   // New textures in a new context: everything must go up again (AL/AE stay computed).
   this->UploadAll = this->Textures.SetContext(window) || this->UploadAll;
-  neuroglow::GlowShaderSource::Install(shaderProperty);
   const bool lit = this->UpdateIllumination(ren, vol);
+  neuroglow::GlowVariant variant;
+  variant.activity = lit && this->Illumination.HasActivity();
+  variant.lao = lit && this->AmbientOcclusion;
+  variant.shade = vol->GetProperty()->GetShade(0) != 0;
+  variant.visibility = variant.activity && this->VisibilityEnhancement;
+  variant.clip = !this->ClipPlanes.empty();
+  variant.clipSignal = variant.clip && this->ClipSignal;
+  if (shaderProperty != this->InstalledOn || variant != this->InstalledVariant)
+  {
+    neuroglow::GlowShaderSource::Install(shaderProperty, variant);
+    this->InstalledOn = shaderProperty;
+    this->InstalledVariant = variant;
+  }
+  if (this->InteractiveAdjustSampleDistances)
+  {
+    // Members set directly: through the setters they would mark the mapper modified on
+    // every switch between interactive and still frames.
+    const bool interactive = ren->GetRenderWindow()->GetDesiredUpdateRate() >= 1.0;
+    this->AutoAdjustSampleDistances = interactive ? 1 : 0;
+    if (!interactive)
+    {
+      const double* spacing = vtkImageData::SafeDownCast(this->GetInput())->GetSpacing();
+      this->SampleDistance = static_cast<float>(0.5 * std::min({ spacing[0], spacing[1], spacing[2] }));
+    }
+  }
   this->Textures.Activate();
   this->SetUniforms(vol, lit);
   this->Superclass::GPURender(ren, vol);

@@ -4,20 +4,24 @@
 // gradient (headlight), where c is the T1's classified colour (the volume property, as
 // ParaView's editor sets it), AL/AE the local ambient occlusion of the T1 and of the glow
 // (Logic/Illumination, recomputed only when their inputs change) and cE the activity map's
-// emission (colour x opacity of the emission TF, per mm), sampled in world space through
-// the fMRI->T1 matrix. Visibility enhancement inside the fMRI field of view; clip planes
-// that cut the anatomy only (the glow stays whole) or both.
+// emission (colour x opacity of the emission TF, per mm), taken in world space through the
+// fMRI->T1 matrix at the T1 voxels that may glow, once per activity map (the cE that AE
+// integrates), trilinear in between. Visibility enhancement inside the fMRI field of view;
+// clip planes that cut the anatomy only (the glow stays whole) or both.
 //
-// Structure: GlowIllumination keeps AL/AE in step with the inputs, GlowTextures uploads the
-// extra textures, GlowShaderSource injects the GLSL; this class binds them around the
-// superclass's render.
+// Structure: GlowIllumination keeps AL/AE/cE in step with the inputs, GlowTextures uploads
+// the extra textures, GlowShaderSource injects the GLSL (one shader per combination of
+// switches); this class binds them around the superclass's render. The volume is rendered
+// as one block (no SetPartitions): the extra textures share the T1 texture's coordinates.
 
 #include "GlowIllumination.h"
+#include "GlowShaderSource.h"
 #include "GlowTextures.h"
 #include "LaoSettings.h"
 
 #include <vtkOpenGLGPUVolumeRayCastMapper.h>
 #include <vtkSmartPointer.h>
+#include <vtkWeakPointer.h>
 
 #include <array>
 #include <vector>
@@ -26,6 +30,7 @@ class vtkColorTransferFunction;
 class vtkImageData;
 class vtkMatrix4x4;
 class vtkPiecewiseFunction;
+class vtkShaderProperty;
 
 class vtkNeuroGlowVolumeMapper : public vtkOpenGLGPUVolumeRayCastMapper
 {
@@ -96,6 +101,16 @@ public:
   vtkBooleanMacro(ClipSignal, bool);
   ///@}
 
+  ///@{
+  /// As ParaView's own volume rendering (vtkSmartVolumeMapper) does: when on (default), the
+  /// sample distance adapts to the frame time only in interactive renders (desired update
+  /// rate >= 1 per second), and still renders step by half the smallest voxel spacing; when
+  /// off, SampleDistance and AutoAdjustSampleDistances apply as set.
+  vtkSetMacro(InteractiveAdjustSampleDistances, bool);
+  vtkGetMacro(InteractiveAdjustSampleDistances, bool);
+  vtkBooleanMacro(InteractiveAdjustSampleDistances, bool);
+  ///@}
+
   /// How many times AL has been computed (a T1 colour-only change must not recompute it).
   int GetAmbientLightComputations() const { return this->Illumination.AmbientLightComputations(); }
 
@@ -133,8 +148,11 @@ private:
   double EmissionThreshold = 0.2;
   std::vector<std::array<float, 4>> ClipPlanes;
   bool ClipSignal = false;
+  bool InteractiveAdjustSampleDistances = true;
 
   neuroglow::GlowIllumination Illumination;
   neuroglow::GlowTextures Textures;
   bool UploadAll = false;
+  vtkWeakPointer<vtkShaderProperty> InstalledOn; // the property carrying InstalledVariant
+  neuroglow::GlowVariant InstalledVariant;
 };

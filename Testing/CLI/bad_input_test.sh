@@ -69,6 +69,14 @@ expect_refusal "lao: broken transfer function" "broken.json" "$ng" lao --volume 
 expect_refusal "lao: offset beyond radius" "offset < radius" "$ng" lao --volume "$t1" --offset-mm 20 --out "$work/al.nii.gz"
 expect_refusal "lao: no rays" "rays" "$ng" lao --volume "$t1" --rays 0 --out "$work/al.nii.gz"
 expect_refusal "lao: activity without AE output" "go together" "$ng" lao --volume "$t1" --activity "$t1" --out "$work/al.nii.gz"
+expect_refusal "render: missing T1" "no such file" "$ng" render --t1 "$work/absent.nii.gz" --out "$work/r.png"
+expect_refusal "render: truncated T1" "truncated" "$ng" render --t1 "$work/truncated.nii.gz" --out "$work/r.png"
+expect_refusal "render: bad size" "WIDTHxHEIGHT" "$ng" render --t1 "$t1" --size 800by600 --out "$work/r.png"
+expect_refusal "render: bad clip plane" "nx,ny,nz,d" "$ng" render --t1 "$t1" --clip 0,0,1 --out "$work/r.png"
+expect_refusal "render: zero clip normal" "normal" "$ng" render --t1 "$t1" --clip 0,0,0,5 --out "$work/r.png"
+expect_refusal "render: no rays" "rays" "$ng" render --t1 "$t1" --rays 0 --out "$work/r.png"
+expect_refusal "render: activity with VTK's mapper" "--mapper glow" "$ng" render --t1 "$t1" --mapper vtk --activity "$t1" --out "$work/r.png"
+expect_refusal "render: 4D activity" "4D" "$ng" render --t1 "$t1" --activity "$data/fmri1.nii.gz" --out "$work/r.png"
 expect_refusal "lao: malformed matrix file" "short.txt" "$ng" lao --volume "$t1" --activity "$t1" --xfm "$work/short.txt" --out "$work/al.nii.gz" --out-ae "$work/ae.nii.gz"
 [ -e "$work/sim/run.nii.gz" ] && { echo "FAIL: a refused simulation left output behind"; failures=$((failures + 1)); }
 

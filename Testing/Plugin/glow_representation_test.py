@@ -65,16 +65,16 @@ check("the NeuroGlow Volume representation is offered", rep.Representation == "N
 ColorBy(rep, ("POINTS", "intensity"))
 ImportPresets(os.path.join(presets, "T1Brain.json"))
 ImportPresets(os.path.join(presets, "EmissionRamp.json"))
-GetColorTransferFunction("intensity").ApplyPreset("NeuroGlow T1 Brain", True)
+GetColorTransferFunction("intensity").ApplyPreset("NeuroGlow T1 Brain", False)
 t1_opacity = GetOpacityTransferFunction("intensity")
-t1_opacity.ApplyPreset("NeuroGlow T1 Brain", True)
+t1_opacity.ApplyPreset("NeuroGlow T1 Brain", False)
 rep.ScalarOpacityUnitDistance = 1.0
 rep.Shade = 1
 rep.Diffuse = 0.5  # beside the LAO ambient term ParaView's default 1 saturates the cortex
 rep.Specular = 0.1
 emission = GetColorTransferFunction("NeuroGlowEmission")
-emission.ApplyPreset("NeuroGlow Emission", True)
-GetOpacityTransferFunction("NeuroGlowEmission").ApplyPreset("NeuroGlow Emission", True)
+emission.ApplyPreset("NeuroGlow Emission", False)
+GetOpacityTransferFunction("NeuroGlowEmission").ApplyPreset("NeuroGlow Emission", False)
 rep.SetScalarBarVisibility(view, False)
 
 view.CameraParallelProjection = 1

@@ -62,8 +62,9 @@ def show_t1(path, view, activation=None):
     ImportPresets(os.path.join(PRESETS, "T1Brain.json"))
     lut = GetColorTransferFunction("intensity")
     pwf = GetOpacityTransferFunction("intensity")
-    lut.ApplyPreset("NeuroGlow T1 Brain", True)
-    pwf.ApplyPreset("NeuroGlow T1 Brain", True)
+    # False: the preset's own scalar positions (absolute T1 intensities), as the CLI reads them
+    lut.ApplyPreset("NeuroGlow T1 Brain", False)
+    pwf.ApplyPreset("NeuroGlow T1 Brain", False)
     display.ScalarOpacityUnitDistance = 1.0
     display.Shade = 1
     display.Diffuse = 0.5  # beside the LAO ambient term ParaView's default 1 saturates
@@ -74,8 +75,8 @@ def show_t1(path, view, activation=None):
         activity = NeuroGlowReader(registrationName="activity", FileNames=[activity_path])
         ImportPresets(os.path.join(PRESETS, "EmissionRamp.json"))
         emission = GetColorTransferFunction("NeuroGlowEmission")
-        emission.ApplyPreset("NeuroGlow Emission", True)
-        GetOpacityTransferFunction("NeuroGlowEmission").ApplyPreset("NeuroGlow Emission", True)
+        emission.ApplyPreset("NeuroGlow Emission", False)
+        GetOpacityTransferFunction("NeuroGlowEmission").ApplyPreset("NeuroGlow Emission", False)
         display.Activity = activity
         display.FmriToT1Matrix = matrix
         display.EmissionLookupTable = emission

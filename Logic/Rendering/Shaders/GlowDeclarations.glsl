@@ -1,9 +1,14 @@
 //VTK::Shading::Dec
 // NeuroGlow: helpers of the glow shading (GlowShading.glsl). The ng_* uniforms are the
-// mapper's custom uniforms (declared by VTK above; the three samplers are redeclared by
+// mapper's custom uniforms (declared by VTK above; the two samplers are redeclared by
 // GlowShaderSource). Frames: "texture" = the T1 texture's [0,1]^3 coordinates (g_dataPos);
 // "grid mm" = the T1 grid's axes scaled to millimetres (an orthonormal frame, so angles
 // there are angles in the world); "world" = RAS millimetres.
+
+// Per ray (set before the loop, see GlowShaderSource): the step in mm and the viewing
+// direction in the grid-mm frame.
+float ngStepMm = 0.0;
+vec3 ngViewDirection = vec3(0.0, 0.0, 1.0);
 
 float ngMax3(vec3 v)
 {

@@ -206,6 +206,7 @@ Picture Render(const Scene& scene)
 
   vtkNew<vtkNeuroGlowVolumeMapper> mapper;
   mapper->SetInputData(ToImageData(scene.t1, "T1"));
+  mapper->InteractiveAdjustSampleDistancesOff();
   mapper->SetAutoAdjustSampleDistances(0);
   mapper->SetSampleDistance(1.0);
   mapper->SetLaoRays(16);

@@ -1,5 +1,4 @@
-// The frames the glow shader moves between, and the emission table, against direct evaluation.
-#include "GlowTextures.h"
+// The frames the glow shader moves between, against direct evaluation.
 #include "TextureFrames.h"
 
 #include <gtest/gtest.h>
@@ -63,31 +62,4 @@ TEST(TextureFrames, ColumnMajorIsWhatOpenGlReads)
   ToColumnMajor(m, f);
   EXPECT_EQ(f[1], 5.0f);  // column 0, row 1
   EXPECT_EQ(f[12], 4.0f); // column 3, row 0: the translation x
-}
-
-TEST(EmissionLookup, TexelCentresHoldColourTimesOpacityAtTheirValues)
-{
-  vtkNew<vtkColorTransferFunction> color;
-  color->AddRGBPoint(0.0, 0.0, 0.0, 1.0);
-  color->AddRGBPoint(2.0, 1.0, 0.5, 0.0);
-  vtkNew<vtkPiecewiseFunction> opacity;
-  opacity->AddPoint(0.0, 0.0);
-  opacity->AddPoint(2.0, 0.8);
-  const TransferFunction tf = TransferFunction::FromFunctions(color, opacity, 1.0);
-  const int nodes = 101;
-  const EmissionLookup lookup = EmissionLookup::FromTransferFunction(tf, nodes);
-  for (const double x : { 0.0, 0.5, 1.3, 2.0 })
-  {
-    // The texel whose centre the value lands on, and that texel's contents.
-    const double u = x * lookup.scaleBias[0] + lookup.scaleBias[1];
-    const double texel = u * nodes - 0.5;
-    EXPECT_NEAR(texel, x / 2.0 * (nodes - 1), 1e-9);
-    const int n = static_cast<int>(std::lround(texel));
-    const double value = 2.0 * n / (nodes - 1);
-    const auto c = tf.Color(value);
-    for (int k = 0; k < 3; ++k)
-    {
-      EXPECT_NEAR(lookup.rgb[3 * n + k], c[k] * tf.Opacity(value), 1e-6);
-    }
-  }
 }
