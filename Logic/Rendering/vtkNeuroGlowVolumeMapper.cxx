@@ -66,7 +66,12 @@ bool vtkNeuroGlowVolumeMapper::UpdateIllumination(vtkRenderer*, vtkVolume* vol)
                                 : nullptr;
   if (!scalars || cellFlag != 0)
   {
-    vtkErrorMacro(<< "NeuroGlow: the T1 must be point scalars; drawing without LAO and glow");
+    const std::string problem = "the T1 must be point scalars";
+    if (this->LastProblem != problem)
+    {
+      this->LastProblem = problem;
+      vtkErrorMacro(<< "NeuroGlow: " << problem << "; drawing without LAO and glow");
+    }
     return false;
   }
   neuroglow::GlowIllumination::Inputs in;
@@ -110,9 +115,17 @@ bool vtkNeuroGlowVolumeMapper::UpdateIllumination(vtkRenderer*, vtkVolume* vol)
   }
   catch (const std::exception& e)
   {
-    vtkErrorMacro(<< "NeuroGlow: " << e.what() << "; drawing without LAO and glow");
+    // Once per distinct problem, not on every frame; the next good frame uploads everything
+    // (this one may have stopped half way).
+    if (this->LastProblem != e.what())
+    {
+      this->LastProblem = e.what();
+      vtkErrorMacro(<< "NeuroGlow: " << e.what() << "; drawing without LAO and glow");
+    }
+    this->UploadAll = true;
     return false;
   }
+  this->LastProblem.clear();
   return true;
 }
 

@@ -24,6 +24,7 @@
 #include <vtkWeakPointer.h>
 
 #include <array>
+#include <string>
 #include <vector>
 
 class vtkColorTransferFunction;
@@ -153,6 +154,7 @@ private:
   neuroglow::GlowIllumination Illumination;
   neuroglow::GlowTextures Textures;
   bool UploadAll = false;
+  std::string LastProblem; // the last input problem reported (each is reported once)
   vtkWeakPointer<vtkShaderProperty> InstalledOn; // the property carrying InstalledVariant
   neuroglow::GlowVariant InstalledVariant;
 };

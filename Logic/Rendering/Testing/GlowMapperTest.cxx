@@ -681,15 +681,17 @@ TEST(GlowMapper, AnUnusableActivityMapIsReportedAndTheAnatomyStillDrawn)
   live.mapper->SetActivity(ToImageData(rgb, "rgb"));
   live.mapper->SetEmissionColor(emission.GetColorFunction());
   live.mapper->SetEmissionOpacity(emission.GetOpacityFunction());
-  std::string message;
+  std::vector<std::string> messages;
   vtkNew<vtkCallbackCommand> onError;
-  onError->SetClientData(&message);
+  onError->SetClientData(&messages);
   onError->SetCallback([](vtkObject*, unsigned long, void* clientData, void* callData) {
-    *static_cast<std::string*>(clientData) = static_cast<const char*>(callData);
+    static_cast<std::vector<std::string>*>(clientData)->push_back(static_cast<const char*>(callData));
   });
   live.mapper->AddObserver(vtkCommand::ErrorEvent, onError);
   live.Render();
-  EXPECT_NE(message.find("activity map must have one component"), std::string::npos) << message;
+  live.Render();
+  ASSERT_EQ(messages.size(), 1u) << "one report, not one per frame";
+  EXPECT_NE(messages[0].find("activity map must have one component"), std::string::npos) << messages[0];
 
   vtkNew<vtkWindowToImageFilter> grab;
   grab->SetInput(live.window);
