@@ -12,6 +12,6 @@ paraview_add_plugin(NeuroGlow
   SERVER_MANAGER_XML NeuroGlowReader.xml NeuroGlowRepresentation.xml
   UI_INTERFACES ${dock_interfaces}
   SOURCES ${dock_sources} pqNeuroGlowDockWindow.cxx pqNeuroGlowDockWindow.h
-  XML_DOCUMENTATION OFF)
+  XML_DOCUMENTATION ON)
 target_link_libraries(NeuroGlow PRIVATE NeuroGlowWidgets)
 target_compile_options(NeuroGlow PRIVATE ${NEUROGLOW_WARNINGS})
