@@ -10,9 +10,11 @@ import subprocess
 import sys
 import tempfile
 
-import nibabel
 import numpy
 from PIL import Image
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "Scripts"))
+from neuroglow_fixtures import simulated_motor_activity  # noqa: E402
 
 neuroglow, data = sys.argv[1:3]
 work = tempfile.mkdtemp(prefix="neuroglow-render-cli-")
@@ -34,12 +36,7 @@ def render(name, *args):
     return numpy.asarray(Image.open(out).convert("RGB"), dtype=float) / 255.0, json.loads(run.stdout)
 
 
-subprocess.run([neuroglow, "simulate", "--t1", os.path.join(data, "ch2.nii.gz"), "--atlas", os.path.join(data, "aal.nii.gz"),
-                "--labels", "Precentral_L,Precentral_R", "--volumes", "2", "--out", work], check=True, capture_output=True)
-truth = nibabel.load(os.path.join(work, "truth", "activation.nii.gz"))
-activity = os.path.join(work, "activity.nii.gz")
-nibabel.save(nibabel.Nifti1Image((0.6 * truth.get_fdata()).astype(numpy.float32), truth.affine), activity)
-xfm = os.path.join(work, "truth", "fmri_to_t1.txt")
+activity, xfm, _ = simulated_motor_activity(neuroglow, data, work)
 glow_args = ["--activity", activity, "--xfm", xfm]
 
 plain, _ = render("anatomy")

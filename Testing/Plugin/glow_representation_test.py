@@ -5,7 +5,6 @@ cuts the anatomy with its clip plane.
 Usage: pvbatch glow_representation_test.py PLUGIN NEUROGLOW DATA_DIR SOURCE_DIR OUT_DIR
 """
 import os
-import subprocess
 import sys
 import tempfile
 
@@ -16,6 +15,8 @@ from vtkmodules.vtkIOImage import vtkPNGReader
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
 plugin, neuroglow, data, source, out = sys.argv[1:6]
+sys.path.insert(0, os.path.join(source, "Testing", "Scripts"))
+from neuroglow_fixtures import black_background, simulated_motor_activity  # noqa: E402
 LoadPlugin(plugin, remote=False, ns=globals())
 presets = os.path.join(source, "Resources", "Presets")
 os.makedirs(out, exist_ok=True)
@@ -40,25 +41,14 @@ def picture(view, name):
 
 
 work = tempfile.mkdtemp(prefix="neuroglow-glow-rep-")
-subprocess.run([neuroglow, "simulate", "--t1", os.path.join(data, "ch2.nii.gz"),
-                "--atlas", os.path.join(data, "aal.nii.gz"), "--labels", "Precentral_L,Precentral_R",
-                "--volumes", "2", "--out", work], check=True, capture_output=True)
-# The truth scaled to a typical canonical correlation (the full 1.0 saturates to white).
-truth = nibabel.load(os.path.join(work, "truth", "activation.nii.gz"))
-activation_path = os.path.join(work, "activity.nii.gz")
-nibabel.save(nibabel.Nifti1Image((0.6 * truth.get_fdata()).astype(numpy.float32), truth.affine), activation_path)
-matrix = [float(v) for v in open(os.path.join(work, "truth", "fmri_to_t1.txt")).read().split()]
+activation_path, _, matrix = simulated_motor_activity(neuroglow, data, work)
 
 t1 = NeuroGlowReader(FileNames=[os.path.join(data, "ch2bet.nii.gz")])
 activity = NeuroGlowReader(FileNames=[activation_path])
 view = CreateRenderView()
 view.ViewSize = [400, 400]
 view.OrientationAxesVisibility = 0
-view.Background = [0.0, 0.0, 0.0]
-try:
-    view.UseColorPaletteForBackground = 0
-except AttributeError:
-    pass
+black_background(view)
 rep = Show(t1, view)
 rep.SetRepresentationType("NeuroGlow Volume")
 check("the NeuroGlow Volume representation is offered", rep.Representation == "NeuroGlow Volume", rep.Representation)

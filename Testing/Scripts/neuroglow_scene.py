@@ -21,6 +21,8 @@ if "__file__" in globals():
 else:
     SOURCE = os.environ.get("NEUROGLOW_SOURCE_DIR", os.getcwd())
 PRESETS = os.path.join(SOURCE, "Resources", "Presets")
+sys.path.insert(0, os.path.join(SOURCE, "Testing", "Scripts"))
+from neuroglow_fixtures import black_background, simulated_motor_activity  # noqa: E402
 
 
 def load_plugin():
@@ -36,20 +38,12 @@ def simulated_activation(t1, data):
     """The truth activation of a simulated motor run (scaled to 0.6) and its fMRI->T1 matrix,
     or (None, why) when the neuroglow command or the atlas is missing."""
     import shutil
-    import subprocess
     import tempfile
     cli = os.environ.get("NEUROGLOW_CLI") or shutil.which("neuroglow")
     atlas = os.path.join(data, "aal.nii.gz")
-    if not cli or not os.path.exists(atlas):
-        return None, "no glow: set NEUROGLOW_CLI and fetch the data (aal.nii.gz) for the simulated activation"
-    work = tempfile.mkdtemp(prefix="neuroglow-scene-")
-    subprocess.run([cli, "simulate", "--t1", t1, "--atlas", atlas, "--labels", "Precentral_L,Precentral_R",
-                    "--volumes", "2", "--out", work], check=True, capture_output=True)
-    import nibabel
-    truth = nibabel.load(os.path.join(work, "truth", "activation.nii.gz"))
-    path = os.path.join(work, "activity.nii.gz")
-    nibabel.save(nibabel.Nifti1Image((0.6 * truth.get_fdata()).astype("float32"), truth.affine), path)
-    matrix = [float(v) for v in open(os.path.join(work, "truth", "fmri_to_t1.txt")).read().split()]
+    if not cli or not os.path.exists(atlas) or not os.path.exists(os.path.join(data, "ch2.nii.gz")):
+        return None, "no glow: set NEUROGLOW_CLI and fetch the data (ch2, aal) for the simulated activation"
+    path, _, matrix = simulated_motor_activity(cli, data, tempfile.mkdtemp(prefix="neuroglow-scene-"))
     return (path, matrix), "glowing with a simulated motor activation"
 
 
@@ -85,11 +79,7 @@ def show_t1(path, view, activation=None):
 
 def frame(view):
     view.OrientationAxesVisibility = 1
-    view.Background = [0.0, 0.0, 0.0]
-    try:
-        view.UseColorPaletteForBackground = 0
-    except AttributeError:
-        pass
+    black_background(view)
     view.ResetCamera()
     camera = view.GetActiveCamera()
     camera.SetViewUp(0, 0, 1)

@@ -16,15 +16,13 @@ plugin, presets, t1_path, activity_path, matrix_path, out = sys.argv[1:7]
 frames, shadow_frames, rounds = (int(v) for v in sys.argv[7:10])
 LoadPlugin(plugin, remote=False, ns=globals())
 os.makedirs(out, exist_ok=True)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "Scripts"))
+from neuroglow_fixtures import black_background  # noqa: E402
 
 view = CreateRenderView()
 view.ViewSize = [800, 600]
 view.OrientationAxesVisibility = 0
-view.Background = [0.0, 0.0, 0.0]
-try:
-    view.UseColorPaletteForBackground = 0
-except AttributeError:
-    pass
+black_background(view)
 t1 = NeuroGlowReader(FileNames=[t1_path])
 activity = NeuroGlowReader(FileNames=[activity_path])
 matrix = [float(v) for v in open(matrix_path).read().split()]

@@ -23,12 +23,13 @@ import tempfile
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import nibabel  # noqa: E402
 import numpy  # noqa: E402
 from PIL import Image, ImageDraw  # noqa: E402
 
 here = os.path.dirname(os.path.abspath(__file__))
 root = os.path.dirname(os.path.dirname(os.path.dirname(here)))
+sys.path.insert(0, os.path.join(root, "Testing", "Scripts"))
+from neuroglow_fixtures import simulated_motor_activity  # noqa: E402
 build = os.environ.get("NEUROGLOW_BUILD", os.path.join(root, "build"))
 data = os.environ.get("NEUROGLOW_DATA", os.path.expanduser("~/.cache/neuroglow/data"))
 cli = os.path.join(build, "Logic", "CLI", "neuroglow")
@@ -52,12 +53,7 @@ for needed in (cli, plugin, t1, os.path.join(data, "aal.nii.gz")):
 
 # The activity: the simulated motor run's truth on its EPI grid, scaled to 0.6.
 work = tempfile.mkdtemp(prefix="neuroglow-render-bench-")
-subprocess.run([cli, "simulate", "--t1", os.path.join(data, "ch2.nii.gz"), "--atlas", os.path.join(data, "aal.nii.gz"),
-                "--labels", "Precentral_L,Precentral_R", "--volumes", "2", "--out", work], check=True, capture_output=True)
-truth = nibabel.load(os.path.join(work, "truth", "activation.nii.gz"))
-activity = os.path.join(work, "activity.nii.gz")
-nibabel.save(nibabel.Nifti1Image((0.6 * truth.get_fdata()).astype(numpy.float32), truth.affine), activity)
-xfm = os.path.join(work, "truth", "fmri_to_t1.txt")
+activity, xfm, _ = simulated_motor_activity(cli, data, work)
 
 machine = {
     "cpu": next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?"),
