@@ -212,14 +212,7 @@ void AddRenderCommand(CLI::App& app)
         etf = TransferFunction::ReadPreset(o->emissionTf);
         if (!o->xfm.empty())
         {
-          const Eigen::Matrix4d m = ReadMatrixFile(o->xfm);
-          for (int r = 0; r < 4; ++r)
-          {
-            for (int c = 0; c < 4; ++c)
-            {
-              xfm->SetElement(r, c, m(r, c));
-            }
-          }
+          ToVtkMatrix(ReadMatrixFile(o->xfm), xfm);
         }
         glowMapper->SetActivity(ToImageData(activity, "activity"));
         glowMapper->SetFmriToT1(xfm);

@@ -6,6 +6,7 @@
 #include <vtkFloatArray.h>
 #include <vtkImageData.h>
 #include <vtkMatrix3x3.h>
+#include <vtkMatrix4x4.h>
 #include <vtkPointData.h>
 
 #include <algorithm>
@@ -43,6 +44,30 @@ vtkSmartPointer<vtkImageData> ToImageData(const Volume& volume, const char* arra
   auto image = vtkSmartPointer<vtkImageData>::New();
   ToImageData(volume, arrayName, image);
   return image;
+}
+
+Eigen::Matrix4d ToEigen(const vtkMatrix4x4* m)
+{
+  Eigen::Matrix4d e;
+  for (int r = 0; r < 4; ++r)
+  {
+    for (int c = 0; c < 4; ++c)
+    {
+      e(r, c) = m->GetElement(r, c);
+    }
+  }
+  return e;
+}
+
+void ToVtkMatrix(const Eigen::Matrix4d& m, vtkMatrix4x4* out)
+{
+  for (int r = 0; r < 4; ++r)
+  {
+    for (int c = 0; c < 4; ++c)
+    {
+      out->SetElement(r, c, m(r, c));
+    }
+  }
 }
 
 Geometry GeometryOf(vtkImageData* image)

@@ -1,14 +1,16 @@
 #pragma once
-// Conversion between Volume and vtkImageData. VTK's image data carries the same geometry
+// Conversion between Volume and vtkImageData (and between Eigen and VTK 4x4 matrices). VTK's image data carries the same geometry
 // (origin, spacing and a direction matrix), so a converted volume sits at the same RAS
 // world position in a VTK/ParaView scene as `neuroglow info` reports.
 
 #include "Volume.h"
 
+#include <Eigen/Core>
 #include <vtkSmartPointer.h>
 
 class vtkDataArray;
 class vtkImageData;
+class vtkMatrix4x4;
 
 namespace neuroglow
 {
@@ -18,6 +20,10 @@ vtkSmartPointer<vtkImageData> ToImageData(const Volume& volume, const char* arra
 
 /// Copies the image into `target` (shallow structure, deep copy of the voxels).
 void ToImageData(const Volume& volume, const char* arrayName, vtkImageData* target);
+
+/// A 4x4 matrix (e.g. fMRI world -> T1 world, RAS mm) between VTK's and Eigen's types.
+Eigen::Matrix4d ToEigen(const vtkMatrix4x4* m);
+void ToVtkMatrix(const Eigen::Matrix4d& m, vtkMatrix4x4* out);
 
 /// The image's geometry (dims, spacing, origin, direction) without its voxels.
 Geometry GeometryOf(vtkImageData* image);

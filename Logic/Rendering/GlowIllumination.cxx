@@ -105,17 +105,7 @@ GlowIllumination::Changes GlowIllumination::Update(const Inputs& in)
   const vtkMTimeType matrixTime = in.fmriToT1 ? in.fmriToT1->GetMTime() : vtkMTimeType(0);
   if (matrixTime != this->MatrixTime)
   {
-    this->Matrix = Eigen::Matrix4d::Identity();
-    if (in.fmriToT1)
-    {
-      for (int r = 0; r < 4; ++r)
-      {
-        for (int c = 0; c < 4; ++c)
-        {
-          this->Matrix(r, c) = in.fmriToT1->GetElement(r, c);
-        }
-      }
-    }
+    this->Matrix = in.fmriToT1 ? ToEigen(in.fmriToT1) : Eigen::Matrix4d::Identity();
     this->MatrixTime = matrixTime;
     activityChanged = true;
   }

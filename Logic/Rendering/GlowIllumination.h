@@ -8,7 +8,6 @@
 // box of T1 voxels that may glow whenever the activity, its matrix or the emission TF changes.
 
 #include "AmbientOcclusionVolume.h"
-#include "GlowTextures.h"
 #include "IndexBox.h"
 #include "LaoSettings.h"
 #include "TransferFunction.h"
@@ -57,7 +56,6 @@ public:
   /// Brings everything up to date with `inputs`; throws InputError on unusable inputs.
   Changes Update(const Inputs& inputs);
 
-  const Geometry& T1Grid() const { return this->T1.GetGeometry(); }
   bool HasActivity() const { return !this->Activity.Empty() && this->HaveEmissionTf; }
   const Volume& ActivityMap() const { return this->Activity; }
   const Eigen::Matrix4d& FmriToT1() const { return this->Matrix; }

@@ -1,8 +1,11 @@
 #include "Volume.h"
+#include "VolumeImageData.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <vtkMatrix4x4.h>
+#include <vtkNew.h>
 
 using neuroglow::Geometry;
 using neuroglow::Volume;
@@ -94,4 +97,15 @@ TEST(Volume, StoresComponentsFastest)
   v.At(1, 0, 0, 2) = 5.0f;
   EXPECT_EQ(v.Data()[1 * 3 + 2], 5.0f);
   EXPECT_EQ(v.Data().size(), 12u);
+}
+
+TEST(VolumeImageData, MatricesKeepRowsAndColumnsBetweenEigenAndVtk)
+{
+  Eigen::Matrix4d m;
+  m << 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 0, 0, 0, 1;
+  vtkNew<vtkMatrix4x4> v;
+  neuroglow::ToVtkMatrix(m, v);
+  EXPECT_EQ(v->GetElement(0, 3), 4.0); // row 0, column 3: the x translation
+  EXPECT_EQ(v->GetElement(2, 1), 10.0);
+  EXPECT_EQ(neuroglow::ToEigen(v), m);
 }

@@ -215,13 +215,7 @@ Picture Render(const Scene& scene)
   vtkNew<vtkMatrix4x4> xfm;
   if (scene.activity)
   {
-    for (int r = 0; r < 4; ++r)
-    {
-      for (int c = 0; c < 4; ++c)
-      {
-        xfm->SetElement(r, c, scene.fmriToT1(r, c));
-      }
-    }
+    ToVtkMatrix(scene.fmriToT1, xfm);
     mapper->SetActivity(ToImageData(*scene.activity, "activity"));
     mapper->SetFmriToT1(xfm);
     mapper->SetEmissionColor(scene.emissionTf.GetColorFunction());
@@ -262,15 +256,8 @@ Picture Render(const Scene& scene)
   grab->Update();
   picture.pixels = vtkSmartPointer<vtkImageData>::New();
   picture.pixels->DeepCopy(grab->GetOutput());
-  vtkMatrix4x4* m = camera->GetCompositeProjectionTransformMatrix(
-    static_cast<double>(scene.width) / scene.height, -1.0, 1.0);
-  for (int r = 0; r < 4; ++r)
-  {
-    for (int c = 0; c < 4; ++c)
-    {
-      picture.worldToNdc(r, c) = m->GetElement(r, c);
-    }
-  }
+  picture.worldToNdc =
+    ToEigen(camera->GetCompositeProjectionTransformMatrix(static_cast<double>(scene.width) / scene.height, -1.0, 1.0));
   picture.ambientLightComputations = mapper->GetAmbientLightComputations();
   renderer->RemoveAllViewProps();
   return picture;
