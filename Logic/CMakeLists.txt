@@ -15,6 +15,7 @@ endfunction()
 
 add_subdirectory(Core)
 add_subdirectory(Simulation)
+add_subdirectory(Registration)
 add_subdirectory(Activity)
 add_subdirectory(Illumination)
 add_subdirectory(Rendering)

@@ -13,5 +13,7 @@ void AddSimulateCommand(CLI::App& app);
 void AddActivityCommand(CLI::App& app);
 void AddLaoCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);
+void AddMotionCorrectCommand(CLI::App& app);
+void AddCoregisterCommand(CLI::App& app);
 
 } // namespace neuroglow::cli

@@ -1,0 +1,142 @@
+#include "InputError.h"
+#include "MotionCorrector.h"
+#include "MotionMeasures.h"
+#include "RegistrationTestRuns.h"
+#include "TransformVolume.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+
+using namespace neuroglow;
+using neuroglow::testing::SimulatedEpiRun;
+
+TEST(MotionCorrector, RecoversSimulatedHeadMotionWithinATenthOfAMillimetre)
+{
+  // SNR 100, motion up to 1.5 mm / 1.5 deg: the DESIGN.md accuracy target.
+  const SimulatedRun sim = SimulatedEpiRun(24, 1.5, 1.5, 7);
+  MotionCorrector corrector(sim.run.volumes.front());
+  std::vector<double> errors;
+  for (std::size_t t = 0; t < sim.run.volumes.size(); ++t)
+  {
+    const MotionEstimate& e = corrector.Correct(sim.run.volumes[t]);
+    errors.push_back(RmsDeviation(e.motion, sim.motion[t], corrector.Centre()));
+    // The only flag allowed is a large FD where the head really moved that much.
+    const double truthFd = t == 0 ? 0.0 :
+      FramewiseDisplacement(ParametersFromMatrix(sim.motion[t - 1], corrector.Centre()),
+        ParametersFromMatrix(sim.motion[t], corrector.Centre()));
+    EXPECT_EQ(e.flags & ~(MotionNotConverged | MotionLargeDisplacement), MotionOk) << "volume " << t << ": " << e.note;
+    if (e.flags & MotionLargeDisplacement)
+      EXPECT_GT(truthFd, 0.8) << "volume " << t << " flagged, but the head moved " << truthFd << " mm";
+    if (truthFd > 1.1)
+      EXPECT_TRUE(e.flags & MotionLargeDisplacement) << "volume " << t << " moved " << truthFd << " mm";
+  }
+  // The truth itself moves by more than a millimetre somewhere in the run.
+  double truthPeak = 0.0;
+  for (const auto& m : sim.motion)
+    truthPeak = std::max(truthPeak, RmsDeviation(m, Eigen::Matrix4d::Identity(), corrector.Centre()));
+  EXPECT_GT(truthPeak, 1.0);
+  std::vector<double> sorted = errors;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_LT(sorted[sorted.size() / 2], 0.1) << "median RMS error, mm";
+  EXPECT_LT(sorted.back(), 0.2) << "worst RMS error, mm";
+}
+
+TEST(MotionCorrector, IdenticalVolumesGiveTheIdentity)
+{
+  const SimulatedRun sim = SimulatedEpiRun(1, 0.0, 0.0, 3);
+  MotionCorrector corrector(sim.run.volumes.front());
+  for (int repeat = 0; repeat < 3; ++repeat)
+  {
+    const MotionEstimate& e = corrector.Correct(sim.run.volumes.front());
+    EXPECT_LT(RmsDeviation(e.motion, Eigen::Matrix4d::Identity(), corrector.Centre()), 0.01);
+    EXPECT_EQ(e.flags & ~MotionNotConverged, MotionOk) << e.note;
+    EXPECT_LT(e.fdMm, 0.01);
+  }
+}
+
+TEST(MotionCorrector, FlagsZeroAndNanVolumesInsteadOfRegisteringThem)
+{
+  const SimulatedRun sim = SimulatedEpiRun(3, 0.3, 0.3, 5);
+  MotionCorrector corrector(sim.run.volumes[0]);
+  corrector.Correct(sim.run.volumes[0]);
+  const Eigen::Matrix4d before = corrector.Correct(sim.run.volumes[1]).motion;
+
+  const Volume zeros(sim.run.geometry);
+  const MotionEstimate zero = corrector.Correct(zeros);
+  EXPECT_TRUE(zero.flags & MotionNotRegistered) << MotionFlagNames(zero.flags);
+  EXPECT_NE(zero.note.find("same value"), std::string::npos) << zero.note;
+  EXPECT_TRUE(zero.motion.isApprox(before)) << "the previous estimate is carried over";
+
+  Volume withNan = sim.run.volumes[2];
+  withNan.At(30, 30, 10) = NAN;
+  const MotionEstimate nan = corrector.Correct(withNan);
+  EXPECT_TRUE(nan.flags & MotionNotRegistered);
+  EXPECT_NE(nan.note.find("NaN"), std::string::npos) << nan.note;
+  EXPECT_TRUE(nan.motion.isApprox(before));
+
+  // The run goes on: the next good volume registers to the truth.
+  const MotionEstimate next = corrector.Correct(sim.run.volumes[2]);
+  EXPECT_EQ(next.flags & ~MotionNotConverged, MotionOk) << next.note;
+  EXPECT_LT(RmsDeviation(next.motion, sim.motion[2], corrector.Centre()), 0.2);
+  EXPECT_EQ(corrector.Estimates().size(), 5u);
+}
+
+TEST(MotionCorrector, FlagsATwentyMillimetreJump)
+{
+  const SimulatedRun sim = SimulatedEpiRun(1, 0.0, 0.0, 9);
+  const Volume& reference = sim.run.volumes.front();
+  MotionCorrector corrector(reference);
+  corrector.Correct(reference);
+  Eigen::Matrix4d jump = Eigen::Matrix4d::Identity();
+  jump(0, 3) = 20.0; // the head moved 20 mm to the right: volume(p) = reference(p - 20 x)
+  const Volume moved = Realign(reference, jump.inverse());
+  const MotionEstimate& e = corrector.Correct(moved);
+  EXPECT_TRUE(e.flags & MotionLargeDisplacement) << MotionFlagNames(e.flags) << " FD " << e.fdMm;
+  EXPECT_NE(e.note.find("FD"), std::string::npos);
+  EXPECT_EQ(MotionFlagNames(e.flags).find("large-displacement") != std::string::npos, true);
+}
+
+TEST(MotionCorrector, FlagsASpikeAsAMetricJump)
+{
+  const SimulatedRun sim = SimulatedEpiRun(6, 0.5, 0.5, 13);
+  MotionCorrector corrector(sim.run.volumes.front());
+  for (int t = 0; t < 5; ++t)
+    EXPECT_FALSE(corrector.Correct(sim.run.volumes[t]).flags & MotionMetricJump);
+  Volume spiked = sim.run.volumes[5];
+  for (int k = 8; k < 14; ++k) // six slices three times too bright
+    for (int j = 0; j < 64; ++j)
+      for (int i = 0; i < 64; ++i)
+        spiked.At(i, j, k) *= 3.0f;
+  const MotionEstimate& e = corrector.Correct(spiked);
+  EXPECT_TRUE(e.flags & MotionMetricJump) << MotionFlagNames(e.flags) << " " << e.note;
+}
+
+TEST(MotionCorrector, RefusesAVolumeOfAnotherSizeAndGoesOn)
+{
+  const SimulatedRun sim = SimulatedEpiRun(2, 0.2, 0.2, 4);
+  MotionCorrector corrector(sim.run.volumes.front());
+  corrector.Correct(sim.run.volumes[0]);
+  Geometry other = sim.run.geometry;
+  other.dims[2] = 20;
+  try
+  {
+    corrector.Correct(Volume(other));
+    FAIL() << "a 64x64x20 volume was registered to a 64x64x22 reference";
+  }
+  catch (const InputError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("64x64x20"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(corrector.Estimates().size(), 1u);
+  EXPECT_EQ(corrector.Correct(sim.run.volumes[1]).flags & ~MotionNotConverged, MotionOk);
+}
+
+TEST(MotionCorrector, RefusesAReferenceWithoutSignal)
+{
+  const SimulatedRun sim = SimulatedEpiRun(1, 0.0, 0.0, 2);
+  EXPECT_THROW(MotionCorrector(Volume(sim.run.geometry)), InputError);
+}
