@@ -18,7 +18,9 @@ set(NEUROGLOW_DATA_DIR "$ENV{HOME}/.cache/neuroglow/data" CACHE PATH
   "Cache of real test data (filled by Testing/Data/fetch-data.sh)")
 
 find_package(ParaView 5.11 REQUIRED)            # brings ParaView's bundled VTK (VTK::*)
-find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI)
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI
+  ITKRegistrationMethodsv4 ITKOptimizersv4 ITKMetricsv4 ITKTransform ITKSmoothing ITKImageGrid
+  ITKSpatialObjects ITKImageFunction ITKStatistics)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Qt5 REQUIRED COMPONENTS Widgets)
 find_package(nlohmann_json 3 REQUIRED)

@@ -16,6 +16,8 @@ add_test(NAME CLI.RenderDrawsTheGlowWhereTheActivationIs
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/render_cli_test.py
     $<TARGET_FILE:neuroglow> ${data})
 set_tests_properties(CLI.RenderDrawsTheGlowWhereTheActivationIs PROPERTIES RESOURCE_LOCK xvfb)
+add_test(NAME CLI.MotionCorrectionAndCoregistrationRecoverTheSimulatedTruth
+  COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/registration_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.ActivityMapsFindTheSimulatedActivation
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/activity_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 

@@ -22,6 +22,8 @@ packages=(
   # headless rendering and screenshots; independent references in test scripts
   xvfb xauth imagemagick python3-nibabel python3-numpy python3-scipy python3-matplotlib
   python3-sklearn python3-pil
+  # peers the benchmarks run side by side (registration)
+  elastix mrtrix3
 )
 
 missing=()

@@ -76,6 +76,10 @@ void RunMotionCorrection(const MotionOptions& o)
   NiftiFile file = ReadNifti(o.run);
   const VolumeSeries& run = file.series;
   const int n = static_cast<int>(run.volumes.size());
+  if (n < 2)
+  {
+    throw InputError(o.run + ": has one volume; motion correction needs a 4D run");
+  }
   if (o.reference < 0 || o.reference >= n)
   {
     throw InputError("--reference " + std::to_string(o.reference) + ": the run has volumes 0.." +

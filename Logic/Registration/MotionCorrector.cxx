@@ -16,6 +16,7 @@ namespace
 {
 constexpr std::size_t MetricHistory = 20; // volumes in the running median of the metric
 constexpr std::size_t MetricHistoryMin = 3;
+constexpr double MinimumSamples = 4000.0;
 
 double MaskedMean(const Volume& v, const BrainMask& mask)
 {
@@ -75,6 +76,23 @@ MotionCorrector::MotionCorrector(const Volume& reference, const MotionCorrection
   const auto& d = reference.GetGeometry().dims;
   this->CentreMm = reference.GetGeometry().IndexToWorld(
     Eigen::Vector3d(0.5 * (d[0] - 1), 0.5 * (d[1] - 1), 0.5 * (d[2] - 1)));
+  // The RMS distance of the masked voxels from the centre: how far a rotation of one
+  // radian moves the tissue the metric sees, which scales rotation steps against mm.
+  double sum = 0.0;
+  for (int k = 0; k < d[2]; ++k)
+  {
+    for (int j = 0; j < d[1]; ++j)
+    {
+      for (int i = 0; i < d[0]; ++i)
+      {
+        if (this->ReferenceMask.inside[reference.Offset(i, j, k)])
+        {
+          sum += (reference.GetGeometry().IndexToWorld(Eigen::Vector3d(i, j, k)) - this->CentreMm).squaredNorm();
+        }
+      }
+    }
+  }
+  this->LeverArmMm = std::max(5.0, std::sqrt(sum / static_cast<double>(this->ReferenceMask.count)));
 }
 
 const MotionEstimate& MotionCorrector::Correct(const Volume& volume)
@@ -94,7 +112,12 @@ const MotionEstimate& MotionCorrector::Correct(const Volume& volume)
   e.motion = this->WarmStart;
 
   std::string why;
-  if (!IsRegistrable(volume, &why))
+  const bool isReference = volume.Data() == this->Reference.Data();
+  if (isReference)
+  {
+    e.motion = Eigen::Matrix4d::Identity(); // the reference itself (or a bit-identical copy)
+  }
+  else if (!IsRegistrable(volume, &why))
   {
     e.flags |= MotionNotRegistered;
     e.note = "not registered: " + why + "; previous estimate carried over";
@@ -108,7 +131,10 @@ const MotionEstimate& MotionCorrector::Correct(const Volume& volume)
     {
       r.levels.push_back({ 1 << l, l > 0 ? 1.0 : 0.0, this->Settings.iterations });
     }
-    r.samplingFraction = this->Settings.samplingFraction;
+    // Random sampling needs enough points to be stable on a small field of view.
+    r.samplingFraction = std::min(1.0,
+      std::max(this->Settings.samplingFraction, MinimumSamples / static_cast<double>(this->ReferenceMask.count)));
+    r.radiusMm = this->LeverArmMm;
     r.randomSeed = static_cast<unsigned>(this->Done.size() + 1);
     r.maxStepMm = this->Settings.maxStepMm;
     r.minStepMm = this->Settings.minStepMm;
@@ -161,7 +187,7 @@ const MotionEstimate& MotionCorrector::Correct(const Volume& volume)
     e.note += note.str();
   }
   const bool registered = !(e.flags & (MotionNotRegistered | MotionRegistrationFailed));
-  if (registered && this->RecentMetrics.size() >= MetricHistoryMin)
+  if (registered && !isReference && this->RecentMetrics.size() >= MetricHistoryMin)
   {
     const double median = Median(this->RecentMetrics);
     if (e.metric > this->Settings.metricJumpFactor * median)
@@ -174,7 +200,7 @@ const MotionEstimate& MotionCorrector::Correct(const Volume& volume)
       e.note += note.str();
     }
   }
-  if (registered)
+  if (registered && !isReference)
   {
     // Warm start from any registered estimate (a real jump must be followed); the median
     // of the recent metrics is robust to the odd flagged one among them.

@@ -20,11 +20,11 @@ namespace neuroglow
 struct MotionCorrectionSettings
 {
   int levels = 2;                 // pyramid levels: shrink 2^(levels-1) .. 1
-  int iterations = 20;            // optimizer iterations per level, at most
+  int iterations = 25;            // optimizer iterations per level, at most
   double samplingFraction = 0.25; // of the mask's voxels (< 1: random, seeded)
   bool correlation = false;       // normalised correlation instead of mean squares
   double maxStepMm = 1.0;         // first optimizer step
-  double minStepMm = 0.01;        // converged below this step
+  double minStepMm = 0.003;       // converged below this step
   double fdThresholdMm = 0.9;     // flag a volume whose FD exceeds this (mm)
   double metricJumpFactor = 3.0;  // flag a final metric this many times the recent median
 };
@@ -75,6 +75,7 @@ private:
   MotionCorrectionSettings Settings;
   BrainMask ReferenceMask;
   Eigen::Vector3d CentreMm;
+  double LeverArmMm = 50.0;   // RMS distance of the mask from the centre
   double ReferenceMean = 0.0; // mean inside the mask, for levelling each volume's gain
   Eigen::Matrix4d WarmStart = Eigen::Matrix4d::Identity();
   std::vector<double> RecentMetrics; // of unflagged volumes, newest last

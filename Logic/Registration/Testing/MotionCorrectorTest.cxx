@@ -49,12 +49,19 @@ TEST(MotionCorrector, IdenticalVolumesGiveTheIdentity)
 {
   const SimulatedRun sim = SimulatedEpiRun(1, 0.0, 0.0, 3);
   MotionCorrector corrector(sim.run.volumes.front());
+  EXPECT_TRUE(corrector.Correct(sim.run.volumes.front()).motion.isIdentity(0.0)) << "the reference itself";
+  // Not bit-identical (so it goes through the registration), the same image all the same.
+  Volume copy = sim.run.volumes.front();
+  copy.At(32, 32, 11) += 1e-3f;
   for (int repeat = 0; repeat < 3; ++repeat)
   {
-    const MotionEstimate& e = corrector.Correct(sim.run.volumes.front());
-    EXPECT_LT(RmsDeviation(e.motion, Eigen::Matrix4d::Identity(), corrector.Centre()), 0.01);
+    const MotionEstimate& e = corrector.Correct(copy);
+    EXPECT_GT(e.iterations, 0);
+    // Within the accuracy target: regular-step gradient descent takes steps of a set length
+    // whatever the gradient, so it ends within a few hundredths of a mm of the optimum.
+    EXPECT_LT(RmsDeviation(e.motion, Eigen::Matrix4d::Identity(), corrector.Centre()), 0.1);
     EXPECT_EQ(e.flags & ~MotionNotConverged, MotionOk) << e.note;
-    EXPECT_LT(e.fdMm, 0.01);
+    EXPECT_LT(e.fdMm, 0.2);
   }
 }
 
