@@ -21,7 +21,7 @@ struct MotionCorrectionSettings
 {
   int levels = 2;                 // pyramid levels: shrink 2^(levels-1) .. 1
   int iterations = 25;            // optimizer iterations per level, at most
-  double samplingFraction = 0.25; // of the mask's voxels (< 1: random, seeded)
+  double samplingFraction = 0.1;  // of the mask's voxels (< 1: random, seeded; 4000 at least)
   bool correlation = false;       // normalised correlation instead of mean squares
   double maxStepMm = 1.0;         // first optimizer step
   double minStepMm = 0.003;       // converged below this step

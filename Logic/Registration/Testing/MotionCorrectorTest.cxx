@@ -124,7 +124,7 @@ TEST(MotionCorrector, FlagsASpikeAsAMetricJump)
 
 TEST(MotionCorrector, RefusesAVolumeOfAnotherSizeAndGoesOn)
 {
-  const SimulatedRun sim = SimulatedEpiRun(2, 0.2, 0.2, 4);
+  const SimulatedRun sim = SimulatedEpiRun(2, 0.1, 0.1, 4);
   MotionCorrector corrector(sim.run.volumes.front());
   corrector.Correct(sim.run.volumes[0]);
   Geometry other = sim.run.geometry;
@@ -139,7 +139,9 @@ TEST(MotionCorrector, RefusesAVolumeOfAnotherSizeAndGoesOn)
     EXPECT_NE(std::string(e.what()).find("64x64x20"), std::string::npos) << e.what();
   }
   EXPECT_EQ(corrector.Estimates().size(), 1u);
-  EXPECT_EQ(corrector.Correct(sim.run.volumes[1]).flags & ~MotionNotConverged, MotionOk);
+  const MotionEstimate& next = corrector.Correct(sim.run.volumes[1]);
+  EXPECT_EQ(next.flags & ~MotionNotConverged, MotionOk) << next.note;
+  EXPECT_LT(RmsDeviation(next.motion, sim.motion[1], corrector.Centre()), 0.2);
 }
 
 TEST(MotionCorrector, RefusesAReferenceWithoutSignal)
