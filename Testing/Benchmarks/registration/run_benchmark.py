@@ -141,9 +141,9 @@ say("machine:", json.dumps(results["machine"]))
 
 # ---------------------------------------------------------------- 1. motion: speed vs error
 settings = {
-    "NeuroGlow default (2 levels, 25% sampled)": [],
+    "NeuroGlow default (2 levels, 10% sampled)": [],
     "NeuroGlow 1 level": ["--levels", "1"],
-    "NeuroGlow 10% sampled": ["--sampling", "0.1"],
+    "NeuroGlow 25% sampled": ["--sampling", "0.25"],
     "NeuroGlow all voxels, fine steps": ["--sampling", "1", "--min-step", "0.001", "--iterations", "60"],
     "NeuroGlow correlation metric": ["--metric", "cc"],
 }
