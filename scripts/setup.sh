@@ -18,12 +18,12 @@ packages=(
   libjpeg-dev libpng-dev libtiff-dev zlib1g-dev
   # ITK (and the GDCM tools its CMake config lists), Eigen, CLI, JSON, tests
   libinsighttoolkit5-dev libgdcm-tools libeigen3-dev libcli11-dev nlohmann-json3-dev
-  libgtest-dev libopenigtlink-dev
+  libgtest-dev libopenigtlink-dev libgdcm-dev libssl-dev
   # headless rendering and screenshots; independent references in test scripts
   xvfb xauth imagemagick python3-nibabel python3-numpy python3-scipy python3-matplotlib
   python3-sklearn python3-pil
-  # peers the benchmarks run side by side (registration)
-  elastix mrtrix3
+  # peers the benchmarks run side by side (registration; DICOM conversion), DICOM fixtures
+  elastix mrtrix3 dcm2niix python3-pydicom
 )
 
 missing=()

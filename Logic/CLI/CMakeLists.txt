@@ -6,9 +6,10 @@ add_executable(neuroglow
   ActivityCommand.cxx
   LaoCommand.cxx
   RenderCommand.cxx
-  RegistrationCommands.cxx)
+  RegistrationCommands.cxx
+  IntakeCommands.cxx)
 target_compile_options(neuroglow PRIVATE ${NEUROGLOW_WARNINGS})
-target_link_libraries(neuroglow PRIVATE NeuroGlowCore NeuroGlowSimulation NeuroGlowActivity NeuroGlowIllumination NeuroGlowRendering NeuroGlowRegistration
+target_link_libraries(neuroglow PRIVATE NeuroGlowCore NeuroGlowSimulation NeuroGlowActivity NeuroGlowIllumination NeuroGlowRendering NeuroGlowRegistration NeuroGlowIntake
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 # Presets the commands default to (the source tree; an installed build would point at its share/).
 target_compile_definitions(neuroglow PRIVATE NEUROGLOW_PRESET_DIR="${PROJECT_SOURCE_DIR}/Resources/Presets")

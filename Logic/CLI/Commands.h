@@ -15,5 +15,7 @@ void AddLaoCommand(CLI::App& app);
 void AddRenderCommand(CLI::App& app);
 void AddMotionCorrectCommand(CLI::App& app);
 void AddCoregisterCommand(CLI::App& app);
+void AddReceiveCommand(CLI::App& app);
+void AddSendIgtlCommand(CLI::App& app);
 
 } // namespace neuroglow::cli

@@ -20,6 +20,8 @@ int main(int argc, char** argv)
   neuroglow::cli::AddRenderCommand(app);
   neuroglow::cli::AddMotionCorrectCommand(app);
   neuroglow::cli::AddCoregisterCommand(app);
+  neuroglow::cli::AddReceiveCommand(app);
+  neuroglow::cli::AddSendIgtlCommand(app);
   const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
   const bool known = argc > 1 &&
     std::any_of(commands.begin(), commands.end(),

@@ -9,7 +9,8 @@ add_library(NeuroGlowCore STATIC
   Paradigm.cxx
   RigidTransform.cxx
   TransformFiles.cxx
-  Resample.cxx)
+  Resample.cxx
+  StoredType.cxx)
 target_include_directories(NeuroGlowCore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The ITK boundary is its own object library: ITK's headers carry ITK's private copy of
 # Eigen, which must not meet the system Eigen of the rest (see ItkNifti.h).

@@ -8,6 +8,7 @@
 #include <itkNiftiImageIO.h>
 #include <itkVectorImage.h>
 
+#include <algorithm>
 #include <fstream>
 #include <type_traits>
 #include <sstream>
@@ -130,7 +131,9 @@ void WriteAs(const std::string& path, const RawImage& raw)
   image->SetOrigin(origin);
   image->SetDirection(direction);
   image->Allocate();
-  std::copy(raw.voxels.begin(), raw.voxels.end(), image->GetBufferPointer());
+  using Pixel = typename ImageType::InternalPixelType;
+  std::transform(raw.voxels.begin(), raw.voxels.end(), image->GetBufferPointer(),
+    [](float v) { return static_cast<Pixel>(v); });
   try
   {
     auto writer = itk::ImageFileWriter<ImageType>::New();
@@ -149,7 +152,26 @@ void WriteAs(const std::string& path, const RawImage& raw)
 void WriteNifti(const std::string& path, const RawImage& raw)
 {
   const bool series = raw.size[3] > 1;
-  if (raw.components == 1)
+  if (raw.components == 1 && !series && raw.storedType != "float32")
+  {
+    if (raw.storedType == "uint8")
+    {
+      WriteAs<itk::Image<unsigned char, 3>>(path, raw);
+    }
+    else if (raw.storedType == "int16")
+    {
+      WriteAs<itk::Image<short, 3>>(path, raw);
+    }
+    else if (raw.storedType == "uint16")
+    {
+      WriteAs<itk::Image<unsigned short, 3>>(path, raw);
+    }
+    else
+    {
+      throw InputError(path + ": cannot write voxels as '" + raw.storedType + "'");
+    }
+  }
+  else if (raw.components == 1)
   {
     series ? WriteAs<itk::Image<float, 4>>(path, raw) : WriteAs<itk::Image<float, 3>>(path, raw);
   }

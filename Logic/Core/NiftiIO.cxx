@@ -3,6 +3,7 @@
 #include "InputError.h"
 #include "ItkNifti.h"
 #include "NiftiHeader.h"
+#include "StoredType.h"
 
 #include <cmath>
 #include <sstream>
@@ -118,6 +119,27 @@ void WriteNifti(const std::string& path, const Volume& volume)
 {
   itkbridge::RawImage raw = ToRaw(volume.GetGeometry(), volume.GetComponents(), 1, 0.0);
   raw.voxels = volume.Data();
+  itkbridge::WriteNifti(path, raw);
+}
+
+void WriteNifti(const std::string& path, const Volume& volume, const std::string& storedType)
+{
+  if (!IsStorableType(storedType))
+  {
+    throw InputError(path + ": cannot write voxels as '" + storedType +
+      "' (float32, uint8, int16 or uint16)");
+  }
+  if (storedType != "float32" && volume.GetComponents() != 1)
+  {
+    throw InputError(path + ": only scalar volumes can be written as " + storedType);
+  }
+  if (!FitsStoredType(volume, storedType))
+  {
+    throw InputError(path + ": voxel values do not fit " + storedType);
+  }
+  itkbridge::RawImage raw = ToRaw(volume.GetGeometry(), volume.GetComponents(), 1, 0.0);
+  raw.voxels = volume.Data();
+  raw.storedType = storedType;
   itkbridge::WriteNifti(path, raw);
 }
 

@@ -29,6 +29,11 @@ Volume ReadNiftiVolume(const std::string& path);
 /// Writes one volume (scalar, or vector for components > 1) as float32.
 void WriteNifti(const std::string& path, const Volume& volume);
 
+/// Writes one scalar volume in `storedType` ("float32", "uint8", "int16" or "uint16"), so that
+/// a volume that arrived as integers is kept in its own type, bit for bit. Throws InputError
+/// when a voxel is not exactly representable in that type.
+void WriteNifti(const std::string& path, const Volume& volume, const std::string& storedType);
+
 /// Writes a 4D series as float32 with pixdim[4] = TR in seconds.
 void WriteNifti(const std::string& path, const VolumeSeries& series);
 

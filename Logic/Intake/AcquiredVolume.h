@@ -1,0 +1,53 @@
+#pragma once
+// One fMRI volume as it came from the scanner, with what intake knows about it. Times are on
+// std::chrono::steady_clock (monotonic: the wall clock may jump during a scan); TR in seconds.
+
+#include "Volume.h"
+
+#include <chrono>
+#include <string>
+
+namespace neuroglow
+{
+
+using SteadyTime = std::chrono::steady_clock::time_point;
+
+struct AcquiredVolume
+{
+  Volume volume;
+  /// The scanner's acquisition number (DICOM), the number in the file name (NIfTI), the
+  /// recorded index (a session), or the arrival count (IGTL, a 4D replay).
+  long index = 0;
+  /// Acquisitions missing just before this one (a dropped volume): the run goes on.
+  long missingBefore = 0;
+  /// Arrived after later acquisitions had been delivered (it waited longer than the gap
+  /// wait); delivered anyway so that it is recorded, flagged so processing can skip it.
+  bool late = false;
+  double trSeconds = 0.0;       // 0 when the source does not know it
+  SteadyTime arrival{};         // when the complete volume was in hand
+  std::string series;           // SeriesInstanceUID, IGTL device name, or the file's name
+  std::string origin;           // where it came from: a file path, a peer address
+  std::string storedType = "float32"; // the voxels' type at the source: float32, int16, ...
+};
+
+enum class LogLevel
+{
+  Info,
+  Warning,
+  Error
+};
+
+const char* LogLevelName(LogLevel level);
+
+/// Where a Source delivers. Both calls come from the source's own thread, one at a time.
+class VolumeSink
+{
+public:
+  virtual ~VolumeSink() = default;
+  /// A complete volume, in acquisition order (except volumes flagged `late`).
+  virtual void Deliver(AcquiredVolume volume) = 0;
+  /// One line a user can act on (a refused file, a dropped connection, a gap).
+  virtual void Report(LogLevel level, const std::string& message) = 0;
+};
+
+} // namespace neuroglow

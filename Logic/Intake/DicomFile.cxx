@@ -1,0 +1,763 @@
+#include "DicomFile.h"
+
+#include "InputError.h"
+
+#include <gdcmCSAHeader.h>
+#include <gdcmDataSet.h>
+#include <gdcmImageReader.h>
+#include <gdcmSequenceOfItems.h>
+#include <gdcmTrace.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+namespace neuroglow
+{
+namespace
+{
+// Refuse before allocating: larger than any fMRI or T1 volume (voxels per file).
+constexpr std::uint64_t MaxVoxels = std::uint64_t(1) << 28;
+
+// DICOM LPS <-> NIfTI RAS: negate x and y.
+Eigen::Vector3d LpsToRas(const Eigen::Vector3d& v)
+{
+  return Eigen::Vector3d(-v[0], -v[1], v[2]);
+}
+
+std::string Trimmed(std::string s)
+{
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\0'))
+  {
+    s.pop_back();
+  }
+  const auto start = s.find_first_not_of(' ');
+  return start == std::string::npos ? std::string() : s.substr(start);
+}
+
+std::string Text(const gdcm::DataSet& ds, const gdcm::Tag& tag)
+{
+  if (!ds.FindDataElement(tag))
+  {
+    return {};
+  }
+  const gdcm::ByteValue* bv = ds.GetDataElement(tag).GetByteValue();
+  return bv ? Trimmed(std::string(bv->GetPointer(), bv->GetLength())) : std::string();
+}
+
+// Backslash-separated decimal strings (DS, IS); empty when absent or not numbers.
+std::vector<double> Numbers(const std::string& text)
+{
+  std::vector<double> values;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, '\\'))
+  {
+    item = Trimmed(item);
+    if (item.empty())
+    {
+      continue;
+    }
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (end == item.c_str() || !std::isfinite(v))
+    {
+      return {};
+    }
+    values.push_back(v);
+  }
+  return values;
+}
+
+std::vector<double> Numbers(const gdcm::DataSet& ds, const gdcm::Tag& tag)
+{
+  return Numbers(Text(ds, tag));
+}
+
+long Integer(const gdcm::DataSet& ds, const gdcm::Tag& tag)
+{
+  const auto v = Numbers(ds, tag);
+  return v.size() == 1 ? static_cast<long>(std::lround(v[0])) : -1;
+}
+
+// The first item's data set of a sequence, or nullptr.
+const gdcm::DataSet* FirstItem(const gdcm::DataSet& ds, const gdcm::Tag& tag)
+{
+  if (!ds.FindDataElement(tag))
+  {
+    return nullptr;
+  }
+  const auto sq = ds.GetDataElement(tag).GetValueAsSQ();
+  if (!sq || sq->GetNumberOfItems() < 1)
+  {
+    return nullptr;
+  }
+  return &sq->GetItem(1).GetNestedDataSet();
+}
+
+// A value looked up in a functional group: the frame's own item first, then the shared one.
+std::vector<double> GroupNumbers(const gdcm::DataSet* frame, const gdcm::DataSet* shared,
+  const gdcm::Tag& sequence, const gdcm::Tag& tag)
+{
+  for (const gdcm::DataSet* group : { frame, shared })
+  {
+    if (group)
+    {
+      if (const gdcm::DataSet* item = FirstItem(*group, sequence))
+      {
+        auto v = Numbers(*item, tag);
+        if (!v.empty())
+        {
+          return v;
+        }
+      }
+    }
+  }
+  return {};
+}
+
+struct Orientation
+{
+  Eigen::Vector3d rowLps;    // direction of increasing column index (i)
+  Eigen::Vector3d columnLps; // direction of increasing row index (j)
+};
+
+Orientation ParseOrientation(const std::vector<double>& iop, const std::string& path)
+{
+  if (iop.size() != 6)
+  {
+    throw InputError(path + ": no usable Image Orientation (Patient)");
+  }
+  Orientation o{ Eigen::Vector3d(iop[0], iop[1], iop[2]), Eigen::Vector3d(iop[3], iop[4], iop[5]) };
+  if (std::abs(o.rowLps.norm() - 1.0) > 1e-3 || std::abs(o.columnLps.norm() - 1.0) > 1e-3 ||
+    std::abs(o.rowLps.dot(o.columnLps)) > 1e-3)
+  {
+    throw InputError(path + ": Image Orientation (Patient) is not two orthonormal directions");
+  }
+  o.rowLps.normalize();
+  o.columnLps.normalize();
+  return o;
+}
+
+struct Pixels
+{
+  std::vector<float> values; // rescaled
+  std::string storedType;
+  unsigned columns = 0, rows = 0, frames = 0;
+};
+
+template <typename T>
+void Convert(const char* bytes, std::size_t count, double slope, double intercept, std::vector<float>& out)
+{
+  out.resize(count);
+  for (std::size_t n = 0; n < count; ++n)
+  {
+    T v;
+    std::memcpy(&v, bytes + n * sizeof(T), sizeof(T));
+    out[n] = static_cast<float>(slope * static_cast<double>(v) + intercept);
+  }
+}
+
+Pixels Decode(const gdcm::Image& image, const std::string& path)
+{
+  const unsigned* dims = image.GetDimensions();
+  Pixels p;
+  p.columns = dims[0];
+  p.rows = dims[1];
+  p.frames = image.GetNumberOfDimensions() > 2 ? dims[2] : 1;
+  const std::uint64_t count = std::uint64_t(p.columns) * p.rows * p.frames;
+  if (count == 0 || count > MaxVoxels)
+  {
+    throw InputError(path + ": implausible image size " + std::to_string(p.columns) + "x" +
+      std::to_string(p.rows) + "x" + std::to_string(p.frames));
+  }
+  const gdcm::PixelFormat& format = image.GetPixelFormat();
+  if (format.GetSamplesPerPixel() != 1)
+  {
+    throw InputError(path + ": colour image (" + std::to_string(format.GetSamplesPerPixel()) +
+      " samples per pixel), not an MR magnitude image");
+  }
+  const unsigned long length = image.GetBufferLength();
+  std::vector<char> buffer(length);
+  if (!image.GetBuffer(buffer.data()))
+  {
+    throw InputError(path + ": pixel data cannot be decoded (truncated or unsupported compression)");
+  }
+  const double slope = image.GetSlope();
+  const double intercept = image.GetIntercept();
+  const bool scaled = slope != 1.0 || intercept != 0.0;
+  auto need = [&](std::size_t bytesPerVoxel) {
+    if (length < count * bytesPerVoxel)
+    {
+      throw InputError(path + ": pixel data is shorter than its " + std::to_string(count) + " voxels");
+    }
+  };
+  const char* bytes = buffer.data();
+  switch (format.GetScalarType())
+  {
+    case gdcm::PixelFormat::UINT8:
+      need(1), Convert<std::uint8_t>(bytes, count, slope, intercept, p.values), p.storedType = "uint8";
+      break;
+    case gdcm::PixelFormat::INT8:
+      need(1), Convert<std::int8_t>(bytes, count, slope, intercept, p.values), p.storedType = "int16";
+      break;
+    case gdcm::PixelFormat::UINT12:
+    case gdcm::PixelFormat::UINT16:
+      need(2), Convert<std::uint16_t>(bytes, count, slope, intercept, p.values), p.storedType = "uint16";
+      break;
+    case gdcm::PixelFormat::INT12:
+    case gdcm::PixelFormat::INT16:
+      need(2), Convert<std::int16_t>(bytes, count, slope, intercept, p.values), p.storedType = "int16";
+      break;
+    case gdcm::PixelFormat::UINT32:
+      need(4), Convert<std::uint32_t>(bytes, count, slope, intercept, p.values), p.storedType = "float32";
+      break;
+    case gdcm::PixelFormat::INT32:
+      need(4), Convert<std::int32_t>(bytes, count, slope, intercept, p.values), p.storedType = "float32";
+      break;
+    case gdcm::PixelFormat::FLOAT32:
+      need(4), Convert<float>(bytes, count, slope, intercept, p.values), p.storedType = "float32";
+      break;
+    default:
+      throw InputError(path + ": unsupported pixel type " + std::string(format.GetScalarTypeAsString()));
+  }
+  if (scaled)
+  {
+    p.storedType = "float32";
+  }
+  return p;
+}
+
+// CSA image header of a Siemens file: the named element's values, empty when absent.
+std::vector<double> CsaNumbers(gdcm::CSAHeader& csa, const char* name)
+{
+  if (!csa.FindCSAElementByName(name))
+  {
+    return {};
+  }
+  const gdcm::ByteValue* bv = csa.GetCSAElementByName(name).GetByteValue();
+  return bv ? Numbers(std::string(bv->GetPointer(), bv->GetLength())) : std::vector<double>();
+}
+
+Geometry SliceGeometry(const Orientation& o, const Eigen::Vector3d& firstLps,
+  const Eigen::Vector3d& normalLps, const std::vector<double>& pixelSpacing, double sliceSpacing,
+  int columns, int rows, int slices)
+{
+  Geometry g;
+  g.dims = { columns, rows, slices };
+  // Pixel Spacing is (row spacing, column spacing): [1] between columns, along i.
+  g.spacing = { pixelSpacing[1], pixelSpacing[0], sliceSpacing };
+  g.direction.col(0) = LpsToRas(o.rowLps);
+  g.direction.col(1) = LpsToRas(o.columnLps);
+  g.direction.col(2) = LpsToRas(normalLps.normalized());
+  const Eigen::Vector3d origin = LpsToRas(firstLps);
+  g.origin = { origin[0], origin[1], origin[2] };
+  return g;
+}
+
+std::vector<double> RequiredSpacing(std::vector<double> spacing, const std::string& path)
+{
+  if (spacing.size() != 2 || !(spacing[0] > 0.0) || !(spacing[1] > 0.0))
+  {
+    throw InputError(path + ": no usable Pixel Spacing");
+  }
+  return spacing;
+}
+
+void ReadMosaic(const gdcm::DataSet& ds, const Pixels& px, long tiles, gdcm::CSAHeader& csa,
+  const std::string& path, DicomImage& out)
+{
+  const Orientation o = ParseOrientation(Numbers(ds, gdcm::Tag(0x0020, 0x0037)), path);
+  const auto ipp = Numbers(ds, gdcm::Tag(0x0020, 0x0032));
+  if (ipp.size() != 3)
+  {
+    throw InputError(path + ": mosaic without Image Position (Patient)");
+  }
+  const auto spacing = RequiredSpacing(Numbers(ds, gdcm::Tag(0x0028, 0x0030)), path);
+  const int perRow = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(tiles))));
+  if (tiles < 1 || px.frames != 1 || px.columns % perRow != 0 || px.rows % perRow != 0)
+  {
+    throw InputError(path + ": mosaic of " + std::to_string(px.columns) + "x" +
+      std::to_string(px.rows) + " cannot hold " + std::to_string(tiles) + " equal tiles");
+  }
+  const int tileColumns = static_cast<int>(px.columns) / perRow;
+  const int tileRows = static_cast<int>(px.rows) / perRow;
+
+  auto normal = CsaNumbers(csa, "SliceNormalVector");
+  Eigen::Vector3d n = o.rowLps.cross(o.columnLps);
+  if (normal.size() == 3)
+  {
+    n = Eigen::Vector3d(normal[0], normal[1], normal[2]);
+    if (std::abs(n.norm() - 1.0) > 1e-2 || std::abs(n.dot(o.rowLps.cross(o.columnLps))) < 0.99)
+    {
+      throw InputError(path + ": CSA SliceNormalVector is not normal to the image orientation");
+    }
+  }
+  double sliceSpacing = 0.0;
+  const auto between = Numbers(ds, gdcm::Tag(0x0018, 0x0088));
+  const auto thickness = Numbers(ds, gdcm::Tag(0x0018, 0x0050));
+  if (between.size() == 1 && between[0] > 0.0)
+  {
+    sliceSpacing = between[0];
+  }
+  else if (thickness.size() == 1 && thickness[0] > 0.0)
+  {
+    sliceSpacing = thickness[0];
+  }
+  else
+  {
+    throw InputError(path + ": mosaic without Spacing Between Slices or Slice Thickness");
+  }
+  // Image Position is the corner of the whole mosaic as if it were one big image; the first
+  // tile's first voxel sits half the difference between mosaic and tile size further in.
+  const Eigen::Vector3d ippLps(ipp[0], ipp[1], ipp[2]);
+  const Eigen::Vector3d firstLps = ippLps +
+    o.rowLps * spacing[1] * 0.5 * (px.columns - tileColumns) +
+    o.columnLps * spacing[0] * 0.5 * (px.rows - tileRows);
+
+  Volume v(SliceGeometry(o, firstLps, n, spacing, sliceSpacing, tileColumns, tileRows,
+    static_cast<int>(tiles)));
+  for (int k = 0; k < tiles; ++k)
+  {
+    const int tileRow = k / perRow, tileColumn = k % perRow;
+    for (int j = 0; j < tileRows; ++j)
+    {
+      const float* row = px.values.data() +
+        (static_cast<std::size_t>(tileRow) * tileRows + j) * px.columns +
+        static_cast<std::size_t>(tileColumn) * tileColumns;
+      std::copy(row, row + tileColumns, &v.At(0, j, k));
+    }
+  }
+  out.layout = DicomImage::Layout::Mosaic;
+  out.volumes.push_back(std::move(v));
+}
+
+void ReadMultiFrame(const gdcm::DataSet& ds, const Pixels& px, const std::string& path, DicomImage& out)
+{
+  const auto perFrame = ds.GetDataElement(gdcm::Tag(0x5200, 0x9230)).GetValueAsSQ();
+  const gdcm::DataSet* shared = FirstItem(ds, gdcm::Tag(0x5200, 0x9229));
+  if (!perFrame || perFrame->GetNumberOfItems() != px.frames)
+  {
+    throw InputError(path + ": multi-frame image with " + std::to_string(px.frames) +
+      " frames but " + std::to_string(perFrame ? perFrame->GetNumberOfItems() : 0) +
+      " per-frame functional groups");
+  }
+  const gdcm::Tag planePosition(0x0020, 0x9113), planeOrientation(0x0020, 0x9116),
+    pixelMeasures(0x0028, 0x9110), frameContent(0x0020, 0x9111);
+  struct Frame
+  {
+    Eigen::Vector3d positionLps;
+    long temporal = 0;
+    unsigned index = 0;
+  };
+  std::vector<Frame> frames(px.frames);
+  std::vector<double> iop, spacing;
+  for (unsigned f = 0; f < px.frames; ++f)
+  {
+    const gdcm::DataSet& item = perFrame->GetItem(f + 1).GetNestedDataSet();
+    const auto ipp = GroupNumbers(&item, shared, planePosition, gdcm::Tag(0x0020, 0x0032));
+    const auto frameIop = GroupNumbers(&item, shared, planeOrientation, gdcm::Tag(0x0020, 0x0037));
+    const auto frameSpacing = GroupNumbers(&item, shared, pixelMeasures, gdcm::Tag(0x0028, 0x0030));
+    if (ipp.size() != 3)
+    {
+      throw InputError(path + ": frame " + std::to_string(f + 1) + " has no plane position");
+    }
+    if (f == 0)
+    {
+      iop = frameIop;
+      spacing = frameSpacing;
+    }
+    else if (frameIop.size() != iop.size() || frameSpacing != spacing ||
+      !std::equal(iop.begin(), iop.end(), frameIop.begin(),
+        [](double a, double b) { return std::abs(a - b) < 1e-4; }))
+    {
+      throw InputError(path + ": frames differ in orientation or pixel spacing (not one grid)");
+    }
+    frames[f].positionLps = Eigen::Vector3d(ipp[0], ipp[1], ipp[2]);
+    frames[f].index = f;
+    const auto temporal = GroupNumbers(&item, nullptr, frameContent, gdcm::Tag(0x0020, 0x9128));
+    frames[f].temporal = temporal.size() == 1 ? static_cast<long>(temporal[0]) : 0;
+  }
+  const Orientation o = ParseOrientation(iop, path);
+  spacing = RequiredSpacing(spacing, path);
+  const auto thickness = GroupNumbers(nullptr, shared, pixelMeasures, gdcm::Tag(0x0018, 0x0050));
+  const double sliceThickness = thickness.size() == 1 && thickness[0] > 0.0 ? thickness[0] : 1.0;
+  const Eigen::Vector3d n = o.rowLps.cross(o.columnLps);
+
+  std::vector<long> temporalPositions;
+  for (const Frame& f : frames)
+  {
+    temporalPositions.push_back(f.temporal);
+  }
+  std::sort(temporalPositions.begin(), temporalPositions.end());
+  temporalPositions.erase(std::unique(temporalPositions.begin(), temporalPositions.end()),
+    temporalPositions.end());
+
+  const std::size_t frameVoxels = std::size_t(px.columns) * px.rows;
+  for (const long t : temporalPositions)
+  {
+    std::vector<Volume> slices;
+    for (const Frame& f : frames)
+    {
+      if (f.temporal == t)
+      {
+        Volume slice(SliceGeometry(o, f.positionLps, n, spacing, sliceThickness,
+          static_cast<int>(px.columns), static_cast<int>(px.rows), 1));
+        const float* frame = px.values.data() + frameVoxels * f.index;
+        std::copy(frame, frame + frameVoxels, slice.Data().begin());
+        slices.push_back(std::move(slice));
+      }
+    }
+    Volume v = StackSlices(std::move(slices), path);
+    if (!out.volumes.empty() && v.GetGeometry().dims != out.volumes.front().GetGeometry().dims)
+    {
+      throw InputError(path + ": temporal positions hold different numbers of frames");
+    }
+    out.volumes.push_back(std::move(v));
+    out.temporalIndices.push_back(t);
+  }
+  out.layout = DicomImage::Layout::MultiFrame;
+}
+
+void ReadSlice(const gdcm::DataSet& ds, const Pixels& px, const std::string& path, DicomImage& out)
+{
+  const Orientation o = ParseOrientation(Numbers(ds, gdcm::Tag(0x0020, 0x0037)), path);
+  const auto ipp = Numbers(ds, gdcm::Tag(0x0020, 0x0032));
+  if (ipp.size() != 3)
+  {
+    throw InputError(path + ": slice without Image Position (Patient)");
+  }
+  const auto spacing = RequiredSpacing(Numbers(ds, gdcm::Tag(0x0028, 0x0030)), path);
+  const auto thickness = Numbers(ds, gdcm::Tag(0x0018, 0x0050));
+  Volume v(SliceGeometry(o, Eigen::Vector3d(ipp[0], ipp[1], ipp[2]), o.rowLps.cross(o.columnLps),
+    spacing, thickness.size() == 1 && thickness[0] > 0.0 ? thickness[0] : 1.0,
+    static_cast<int>(px.columns), static_cast<int>(px.rows), 1));
+  std::copy(px.values.begin(), px.values.begin() + v.Data().size(), v.Data().begin());
+  out.layout = DicomImage::Layout::Slice;
+  out.volumes.push_back(std::move(v));
+}
+
+// Walks the element structure of a DICOM Part 10 byte string and checks that every element,
+// item and sequence ends inside it. GDCM (as Debian builds it) aborts on some truncated
+// files instead of failing, and a file still being written is truncated: nothing reaches
+// GDCM before this has passed.
+class StructureWalk
+{
+public:
+  StructureWalk(const std::vector<char>& bytes, const std::string& what)
+    : Bytes(reinterpret_cast<const unsigned char*>(bytes.data()))
+    , Size(bytes.size())
+    , What(what)
+  {
+  }
+
+  void Run()
+  {
+    if (this->Size < 132 || std::memcmp(this->Bytes + 128, "DICM", 4) != 0)
+    {
+      throw InputError(this->What + ": not a DICOM file (no DICM marker)");
+    }
+    std::size_t at = 132;
+    // File meta information: always explicit VR little endian.
+    std::string syntax;
+    while (at + 4 <= this->Size && this->U16(at, false) == 0x0002)
+    {
+      const std::size_t start = at;
+      const std::size_t length = this->Element(at, true, false, 0);
+      if (this->U16(start + 2, false) == 0x0010)
+      {
+        syntax = Trimmed(std::string(reinterpret_cast<const char*>(this->Bytes) + at - length, length));
+      }
+    }
+    if (syntax.empty())
+    {
+      throw InputError(this->What + ": no transfer syntax in the file meta information");
+    }
+    if (syntax == "1.2.840.10008.1.2.1.99")
+    {
+      throw InputError(this->What + ": deflated transfer syntax is not accepted");
+    }
+    const bool explicitVr = syntax != "1.2.840.10008.1.2";
+    const bool big = syntax == "1.2.840.10008.1.2.2";
+    this->Walk(at, explicitVr, big, false, 0);
+  }
+
+private:
+  [[noreturn]] void Truncated(std::size_t at) const
+  {
+    throw InputError(this->What + ": truncated (an element at byte " + std::to_string(at) +
+      " runs past the end of the " + std::to_string(this->Size) + "-byte file)");
+  }
+  std::uint16_t U16(std::size_t at, bool big) const
+  {
+    if (at + 2 > this->Size)
+    {
+      this->Truncated(at);
+    }
+    return big ? std::uint16_t(this->Bytes[at] << 8 | this->Bytes[at + 1])
+               : std::uint16_t(this->Bytes[at] | this->Bytes[at + 1] << 8);
+  }
+  std::uint32_t U32(std::size_t at, bool big) const
+  {
+    const std::uint32_t a = this->U16(at, big), b = this->U16(at + 2, big);
+    return big ? (a << 16 | b) : (b << 16 | a);
+  }
+
+  // Walks elements to the end of the bytes, or to the item delimiter when `inItem`.
+  void Walk(std::size_t& at, bool explicitVr, bool big, bool inItem, int depth)
+  {
+    while (at < this->Size)
+    {
+      if (inItem && this->U16(at, big) == 0xFFFE && this->U16(at + 2, big) == 0xE00D)
+      {
+        at += 8;
+        return;
+      }
+      this->Element(at, explicitVr, big, depth);
+    }
+    if (inItem)
+    {
+      this->Truncated(at); // the item never ended
+    }
+  }
+
+  // Skips one element (descending into undefined-length sequences); returns its value length.
+  std::size_t Element(std::size_t& at, bool explicitVr, bool big, int depth)
+  {
+    const std::size_t start = at;
+    const std::uint16_t group = this->U16(at, big);
+    bool unknownVr = !explicitVr;
+    std::uint32_t length = 0;
+    bool sequence = false;
+    if (group == 0xFFFE)
+    {
+      throw InputError(this->What + ": malformed (an item tag outside a sequence at byte " + std::to_string(at) + ")");
+    }
+    if (explicitVr)
+    {
+      if (at + 6 > this->Size)
+      {
+        this->Truncated(at);
+      }
+      const std::string vr(reinterpret_cast<const char*>(this->Bytes) + at + 4, 2);
+      static const char* longForms[] = { "OB", "OD", "OF", "OL", "OV", "OW", "SQ", "UC", "UN", "UR", "UT", "SV", "UV" };
+      const bool longForm = std::any_of(std::begin(longForms), std::end(longForms), [&](const char* v) { return vr == v; });
+      if (longForm)
+      {
+        length = this->U32(at + 8, big);
+        at += 12;
+      }
+      else
+      {
+        length = this->U16(at + 6, big);
+        at += 8;
+      }
+      sequence = vr == "SQ" || (length == 0xFFFFFFFF && (vr == "UN" || vr == "OB" || vr == "OW"));
+      unknownVr = vr == "UN";
+    }
+    else
+    {
+      length = this->U32(at + 4, big);
+      at += 8;
+      sequence = length == 0xFFFFFFFF;
+    }
+    if (length != 0xFFFFFFFF)
+    {
+      if (length > this->Size - std::min(at, this->Size))
+      {
+        this->Truncated(start);
+      }
+      at += length;
+      return length;
+    }
+    if (!sequence)
+    {
+      throw InputError(this->What + ": malformed (undefined length on a non-sequence at byte " + std::to_string(start) + ")");
+    }
+    if (depth > 16)
+    {
+      throw InputError(this->What + ": sequences nested more than 16 deep");
+    }
+    // Items until the sequence delimiter (encapsulated pixel data has the same shape). The
+    // contents of an undefined-length UN are implicit VR little endian.
+    const bool itemExplicit = explicitVr && !unknownVr;
+    for (;;)
+    {
+      const std::uint16_t g = this->U16(at, big), e = this->U16(at + 2, big);
+      const std::uint32_t itemLength = this->U32(at + 4, big);
+      if (g != 0xFFFE)
+      {
+        throw InputError(this->What + ": malformed sequence at byte " + std::to_string(at));
+      }
+      at += 8;
+      if (e == 0xE0DD)
+      {
+        return 0;
+      }
+      if (e != 0xE000)
+      {
+        throw InputError(this->What + ": malformed sequence item at byte " + std::to_string(at - 8));
+      }
+      if (itemLength == 0xFFFFFFFF)
+      {
+        this->Walk(at, itemExplicit, big, true, depth + 1);
+      }
+      else
+      {
+        if (itemLength > this->Size - std::min(at, this->Size))
+        {
+          this->Truncated(at - 8);
+        }
+        at += itemLength;
+      }
+    }
+  }
+
+  const unsigned char* Bytes;
+  std::size_t Size;
+  std::string What;
+};
+} // namespace
+
+Volume StackSlices(std::vector<Volume> slices, const std::string& what)
+{
+  if (slices.empty())
+  {
+    throw InputError(what + ": no slices to stack");
+  }
+  const Geometry& g0 = slices.front().GetGeometry();
+  const Eigen::Vector3d n = g0.direction.col(2);
+  auto position = [](const Volume& s) {
+    const auto& o = s.GetGeometry().origin;
+    return Eigen::Vector3d(o[0], o[1], o[2]);
+  };
+  for (const Volume& s : slices)
+  {
+    const Geometry& g = s.GetGeometry();
+    if (g.dims[0] != g0.dims[0] || g.dims[1] != g0.dims[1] || g.dims[2] != 1 ||
+      std::abs(g.spacing[0] - g0.spacing[0]) > 1e-4 || std::abs(g.spacing[1] - g0.spacing[1]) > 1e-4 ||
+      !g.direction.isApprox(g0.direction, 1e-4))
+    {
+      throw InputError(what + ": slices differ in size, pixel spacing or orientation (not one grid)");
+    }
+  }
+  std::sort(slices.begin(), slices.end(), [&](const Volume& a, const Volume& b) {
+    return position(a).dot(n) < position(b).dot(n);
+  });
+  Geometry g = g0;
+  g.dims[2] = static_cast<int>(slices.size());
+  const Eigen::Vector3d first = position(slices.front());
+  g.origin = { first[0], first[1], first[2] };
+  if (slices.size() > 1)
+  {
+    const double step = (position(slices.back()) - first).dot(n) / double(slices.size() - 1);
+    for (std::size_t s = 1; s < slices.size(); ++s)
+    {
+      const Eigen::Vector3d d = position(slices[s]) - position(slices[s - 1]);
+      const double along = d.dot(n);
+      if (!(step > 1e-3) || std::abs(along - step) > 0.01 * step || (d - along * n).norm() > 0.01)
+      {
+        throw InputError(what + ": slices are not evenly spaced along the slice normal "
+                                "(two at one position, a missing slice, or a tilted stack)");
+      }
+    }
+    g.spacing[2] = step;
+  }
+  Volume v(g);
+  const std::size_t perSlice = std::size_t(g.dims[0]) * g.dims[1];
+  for (std::size_t s = 0; s < slices.size(); ++s)
+  {
+    std::copy(slices[s].Data().begin(), slices[s].Data().end(), v.Data().begin() + s * perSlice);
+  }
+  return v;
+}
+
+bool LooksLikeDicom(const std::string& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  char magic[4] = {};
+  return in.seekg(128) && in.read(magic, 4) && std::memcmp(magic, "DICM", 4) == 0;
+}
+
+void CheckDicomStructure(const std::vector<char>& bytes, const std::string& what)
+{
+  StructureWalk(bytes, what).Run();
+}
+
+DicomImage ReadDicom(const std::string& path)
+{
+  std::ifstream file(path, std::ios::binary);
+  if (!file)
+  {
+    throw InputError(path + ": no such file or not readable");
+  }
+  // One read: the check and the parse see the same bytes even if a writer is still at work.
+  const std::vector<char> bytes{ std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>() };
+  CheckDicomStructure(bytes, path);
+  static const bool quiet = [] {
+    gdcm::Trace::SetWarning(false); // GDCM's multi-line warnings would drown the log
+    gdcm::Trace::SetDebug(false);
+    return true;
+  }();
+  (void)quiet;
+  std::istringstream stream(std::string(bytes.begin(), bytes.end()));
+  gdcm::ImageReader reader;
+  reader.SetStream(stream);
+  if (!reader.Read())
+  {
+    throw InputError(path + ": DICOM cannot be read (truncated, or not an image)");
+  }
+  const gdcm::DataSet& ds = reader.GetFile().GetDataSet();
+  const gdcm::Image& image = reader.GetImage();
+  const Pixels px = Decode(image, path);
+
+  DicomImage out;
+  out.seriesUid = Text(ds, gdcm::Tag(0x0020, 0x000e));
+  out.acquisitionNumber = Integer(ds, gdcm::Tag(0x0020, 0x0012));
+  out.instanceNumber = Integer(ds, gdcm::Tag(0x0020, 0x0013));
+  out.temporalPosition = Integer(ds, gdcm::Tag(0x0020, 0x0100));
+  out.imagesInAcquisition = std::max(0L, Integer(ds, gdcm::Tag(0x0020, 0x1002)));
+  out.storedType = px.storedType;
+  auto tr = Numbers(ds, gdcm::Tag(0x0018, 0x0080));
+  if (tr.empty())
+  {
+    // Enhanced MR keeps it in the shared MR Timing and Related Parameters group.
+    tr = GroupNumbers(nullptr, FirstItem(ds, gdcm::Tag(0x5200, 0x9229)), gdcm::Tag(0x0018, 0x9112),
+      gdcm::Tag(0x0018, 0x0080));
+  }
+  out.trSeconds = tr.size() == 1 && tr[0] > 0.0 ? tr[0] / 1000.0 : 0.0;
+
+  gdcm::CSAHeader csa;
+  const gdcm::PrivateTag& csaTag = gdcm::CSAHeader::GetCSAImageHeaderInfoTag();
+  std::vector<double> tiles;
+  if (ds.FindDataElement(csaTag) && csa.LoadFromDataElement(ds.GetDataElement(csaTag)))
+  {
+    tiles = CsaNumbers(csa, "NumberOfImagesInMosaic");
+  }
+  if (tiles.size() == 1 && tiles[0] >= 1.0)
+  {
+    ReadMosaic(ds, px, static_cast<long>(tiles[0]), csa, path, out);
+  }
+  else if (ds.FindDataElement(gdcm::Tag(0x5200, 0x9230)))
+  {
+    ReadMultiFrame(ds, px, path, out);
+  }
+  else if (px.frames == 1)
+  {
+    ReadSlice(ds, px, path, out);
+  }
+  else
+  {
+    throw InputError(path + ": " + std::to_string(px.frames) +
+      " frames without per-frame geometry (neither a mosaic nor enhanced MR)");
+  }
+  return out;
+}
+
+} // namespace neuroglow

@@ -1,0 +1,61 @@
+#pragma once
+// One DICOM file from a scanner's real-time export, decoded through GDCM (every transfer
+// syntax GDCM reads) into volumes in RAS millimetres:
+//  - a Siemens mosaic (one file per volume): tiles un-mosaicked from the CSA header's
+//    NumberOfImagesInMosaic, slices stacked along its SliceNormalVector, the origin moved from
+//    the mosaic's corner to the first tile's first voxel;
+//  - an enhanced multi-frame MR image (Philips, Siemens XA): frames placed from the per-frame
+//    functional groups, one volume per temporal position;
+//  - a classic single-slice image: returned as a one-slice volume for SliceAssembler.
+// Voxel i runs along a row (DICOM column index), j down the columns, k along the slice normal.
+
+#include "Volume.h"
+
+#include <string>
+#include <vector>
+
+namespace neuroglow
+{
+
+struct DicomImage
+{
+  enum class Layout
+  {
+    Mosaic,
+    MultiFrame,
+    Slice
+  };
+  Layout layout = Layout::Slice;
+  std::string seriesUid;
+  long acquisitionNumber = -1; // -1: absent
+  long instanceNumber = -1;
+  long temporalPosition = -1;  // TemporalPositionIdentifier (classic slices)
+  long imagesInAcquisition = 0; // slices per volume if the file says (classic slices); 0 unknown
+  double trSeconds = 0.0;
+  std::string storedType;      // "int16", "uint16", "uint8" or "float32" (after rescaling)
+  std::vector<Volume> volumes; // a mosaic: 1; multi-frame: one per temporal position; a slice: 1 (dims[2] = 1)
+  std::vector<long> temporalIndices; // multi-frame: each volume's temporal position index
+
+  /// The acquisition this file (or its first volume) belongs to: AcquisitionNumber, else
+  /// InstanceNumber.
+  long Index() const { return acquisitionNumber >= 0 ? acquisitionNumber : instanceNumber; }
+};
+
+/// Stacks one-slice volumes of one in-plane grid into a volume, ordered along the slice
+/// normal. Throws InputError (naming `what`) unless they are evenly spaced along the normal
+/// (within 1%) with no in-plane offset.
+Volume StackSlices(std::vector<Volume> slices, const std::string& what);
+
+/// Checks that a DICOM Part 10 byte string is structurally complete: the DICM marker, the
+/// file meta information with a transfer syntax, and every element, item and sequence ending
+/// inside the bytes. Throws InputError ("truncated", "malformed") naming `what`.
+void CheckDicomStructure(const std::vector<char>& bytes, const std::string& what);
+
+/// True when the file starts like DICOM Part 10 (the "DICM" magic after the 128-byte preamble).
+bool LooksLikeDicom(const std::string& path);
+
+/// Decodes a DICOM MR image file. Throws InputError with a one-line reason: unreadable or
+/// truncated, not an image, colour, inconsistent mosaic, frames that do not make a grid.
+DicomImage ReadDicom(const std::string& path);
+
+} // namespace neuroglow

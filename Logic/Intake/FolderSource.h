@@ -1,0 +1,49 @@
+#pragma once
+// `folder:DIR`: a scanner's real-time export folder. Files already there and files that
+// arrive are read once each: Siemens mosaic, enhanced multi-frame and classic slice DICOM, and
+// NIfTI (.nii, .nii.gz) with one volume per file. A file counts as complete when its writer
+// closed it or renamed it into the folder (inotify), or when its size stopped changing (the
+// polling fallback), and it parses; a file that still does not parse once it has been stable
+// for `settle` seconds is refused with its reason. Hidden and temporary names (.x, *.tmp,
+// *.part, *~) are left alone until renamed. Volumes come out in acquisition order (see
+// AcquisitionOrder), one series and one grid per run (see SeriesGuard).
+//
+// Options: poll=1 (no inotify), gap_wait=S (default 2 s), settle=S (default 2 s),
+// slices=N (classic slice series without Images in Acquisition), interval=S (rescan period,
+// default 0.1 s when polling, 0.25 s with inotify).
+
+#include "Source.h"
+
+#include <atomic>
+#include <thread>
+
+namespace neuroglow
+{
+
+class FolderSource final : public Source
+{
+public:
+  /// Throws InputError on unknown options.
+  explicit FolderSource(const SourceUri& uri);
+  ~FolderSource() override;
+
+  void Start(VolumeSink& sink) override;
+  void Stop() override;
+  std::string Describe() const override { return "folder:" + this->Folder; }
+
+private:
+  void Run(VolumeSink& sink);
+
+  std::string Folder;
+  bool Poll = false;
+  double GapWait = 2.0, Settle = 2.0, Interval = 0.0;
+  long Slices = 0;
+  std::atomic<bool> Running{ false };
+  std::thread Worker;
+};
+
+/// The acquisition number in a volume file's name: the last run of digits before the
+/// extension ("run1_vol0042.nii.gz" -> 42); -1 when there is none.
+long IndexFromFileName(const std::string& name);
+
+} // namespace neuroglow

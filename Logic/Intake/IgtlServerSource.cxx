@@ -1,0 +1,336 @@
+#include "IgtlServerSource.h"
+
+#include "IgtlImageCodec.h"
+#include "InputError.h"
+#include "SeriesGuard.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <sstream>
+
+namespace neuroglow
+{
+namespace
+{
+constexpr int MaxClients = 8;
+constexpr int PollMs = 100;
+// A client that stops sending in the middle of a message for this long is dropped.
+constexpr int StallSeconds = 10;
+
+enum class ReadResult
+{
+  Complete,
+  Closed,  // the peer closed (0 bytes read)
+  Stalled,
+  Stopped, // the server is stopping
+  Failed
+};
+
+// Reads exactly `size` bytes; `started` says whether a partial read counts as mid-message.
+ReadResult ReadFully(int fd, unsigned char* data, std::size_t size, const std::atomic<bool>& running,
+  bool idleAllowed)
+{
+  std::size_t got = 0;
+  int idleMs = 0;
+  while (got < size)
+  {
+    if (!running)
+    {
+      return ReadResult::Stopped;
+    }
+    pollfd p{ fd, POLLIN, 0 };
+    const int ready = poll(&p, 1, PollMs);
+    if (ready == 0)
+    {
+      idleMs += PollMs;
+      if ((got > 0 || !idleAllowed) && idleMs >= StallSeconds * 1000)
+      {
+        return ReadResult::Stalled;
+      }
+      continue;
+    }
+    if (ready < 0 && errno != EINTR)
+    {
+      return ReadResult::Failed;
+    }
+    const ssize_t n = recv(fd, data + got, size - got, 0);
+    if (n == 0)
+    {
+      return ReadResult::Closed;
+    }
+    if (n < 0)
+    {
+      if (errno == EINTR || errno == EAGAIN)
+      {
+        continue;
+      }
+      return ReadResult::Failed;
+    }
+    got += static_cast<std::size_t>(n);
+    idleMs = 0;
+  }
+  return ReadResult::Complete;
+}
+} // namespace
+
+IgtlServerSource::IgtlServerSource(const SourceUri& uri)
+  : Guard(std::make_unique<SeriesGuard>())
+{
+  uri.RequireOnly({ "max_mb", "allow" });
+  const auto colon = uri.target.rfind(':');
+  this->Host = colon == std::string::npos ? uri.target : uri.target.substr(0, colon);
+  if (this->Host.empty() || this->Host == "localhost")
+  {
+    this->Host = "127.0.0.1";
+  }
+  in_addr address{};
+  if (inet_pton(AF_INET, this->Host.c_str(), &address) != 1)
+  {
+    throw InputError("igtl://" + uri.target + ": HOST must be an IPv4 address to bind (127.0.0.1, 0.0.0.0, ...)");
+  }
+  if (colon != std::string::npos)
+  {
+    const std::string port = uri.target.substr(colon + 1);
+    char* end = nullptr;
+    const long p = std::strtol(port.c_str(), &end, 10);
+    if (port.empty() || *end != '\0' || p < 0 || p > 65535)
+    {
+      throw InputError("igtl://" + uri.target + ": port '" + port + "' is not 0-65535");
+    }
+    this->RequestedPort = static_cast<int>(p);
+  }
+  const double maxMb = uri.Number("max_mb", 256.0);
+  if (!(maxMb > 0.0) || maxMb > 4096.0)
+  {
+    throw InputError("igtl://" + uri.target + ": max_mb must be in (0, 4096]");
+  }
+  this->MaxBodyBytes = static_cast<std::uint64_t>(maxMb * 1024 * 1024);
+  const auto allow = uri.options.find("allow");
+  if (allow != uri.options.end())
+  {
+    std::stringstream list(allow->second);
+    std::string ip;
+    while (std::getline(list, ip, ','))
+    {
+      in_addr a{};
+      if (inet_pton(AF_INET, ip.c_str(), &a) != 1)
+      {
+        throw InputError("igtl://" + uri.target + ": allow list entry '" + ip + "' is not an IPv4 address");
+      }
+      this->Allowed.insert(ip);
+    }
+  }
+}
+
+IgtlServerSource::~IgtlServerSource()
+{
+  this->Stop();
+}
+
+std::string IgtlServerSource::Describe() const
+{
+  return "igtl://" + this->Host + ":" + std::to_string(this->BoundPort ? this->BoundPort : this->RequestedPort);
+}
+
+void IgtlServerSource::Start(VolumeSink& sink)
+{
+  this->Listener = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (this->Listener < 0)
+  {
+    throw InputError(this->Describe() + ": cannot create a socket (" + std::strerror(errno) + ")");
+  }
+  const int yes = 1;
+  setsockopt(this->Listener, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(this->RequestedPort));
+  inet_pton(AF_INET, this->Host.c_str(), &address.sin_addr);
+  if (bind(this->Listener, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0 ||
+    listen(this->Listener, MaxClients) != 0)
+  {
+    const std::string reason = std::strerror(errno);
+    close(this->Listener);
+    this->Listener = -1;
+    throw InputError(this->Describe() + ": cannot listen (" + reason + ")");
+  }
+  socklen_t length = sizeof(address);
+  getsockname(this->Listener, reinterpret_cast<sockaddr*>(&address), &length);
+  this->BoundPort = ntohs(address.sin_port);
+  this->Running = true;
+  this->Acceptor = std::thread([this, &sink] { this->Accept(sink); });
+}
+
+void IgtlServerSource::Stop()
+{
+  this->Running = false;
+  if (this->Acceptor.joinable())
+  {
+    this->Acceptor.join();
+  }
+  std::lock_guard<std::mutex> lock(this->ClientsMutex);
+  for (std::thread& t : this->Clients)
+  {
+    if (t.joinable())
+    {
+      t.join();
+    }
+  }
+  this->Clients.clear();
+  if (this->Listener >= 0)
+  {
+    close(this->Listener);
+    this->Listener = -1;
+  }
+}
+
+void IgtlServerSource::Accept(VolumeSink& sink)
+{
+  std::atomic<int> active{ 0 };
+  while (this->Running)
+  {
+    pollfd p{ this->Listener, POLLIN, 0 };
+    if (poll(&p, 1, PollMs) <= 0)
+    {
+      continue;
+    }
+    sockaddr_in peerAddress{};
+    socklen_t length = sizeof(peerAddress);
+    const int client = accept4(this->Listener, reinterpret_cast<sockaddr*>(&peerAddress), &length, SOCK_CLOEXEC);
+    if (client < 0)
+    {
+      continue;
+    }
+    char ip[INET_ADDRSTRLEN] = {};
+    inet_ntop(AF_INET, &peerAddress.sin_addr, ip, sizeof(ip));
+    const std::string peer = std::string(ip) + ":" + std::to_string(ntohs(peerAddress.sin_port));
+    if (!this->Allowed.empty() && !this->Allowed.count(ip))
+    {
+      sink.Report(LogLevel::Warning, this->Describe() + ": connection from " + peer + " refused (not in the allow list)");
+      close(client);
+      continue;
+    }
+    if (active >= MaxClients)
+    {
+      sink.Report(LogLevel::Warning, this->Describe() + ": connection from " + peer + " refused (" +
+          std::to_string(MaxClients) + " clients already)");
+      close(client);
+      continue;
+    }
+    sink.Report(LogLevel::Info, this->Describe() + ": client " + peer + " connected");
+    ++active;
+    std::lock_guard<std::mutex> lock(this->ClientsMutex);
+    this->Clients.emplace_back([this, client, peer, &sink, &active] {
+      this->Serve(client, peer, sink);
+      --active;
+    });
+  }
+  // `active` lives on this stack: wait for the clients before it goes.
+  std::lock_guard<std::mutex> lock(this->ClientsMutex);
+  for (std::thread& t : this->Clients)
+  {
+    if (t.joinable())
+    {
+      t.join();
+    }
+  }
+  this->Clients.clear();
+}
+
+void IgtlServerSource::Serve(int fd, std::string peer, VolumeSink& sink)
+{
+  const std::string who = this->Describe() + ": client " + peer;
+  std::set<std::string> ignoredTypes;
+  for (;;)
+  {
+    std::vector<unsigned char> message(IgtlHeaderBytes);
+    ReadResult r = ReadFully(fd, message.data(), IgtlHeaderBytes, this->Running, true);
+    if (r == ReadResult::Closed || r == ReadResult::Stopped)
+    {
+      if (r == ReadResult::Closed)
+      {
+        sink.Report(LogLevel::Info, who + " disconnected");
+      }
+      break;
+    }
+    if (r != ReadResult::Complete)
+    {
+      sink.Report(LogLevel::Warning, who + " stopped in the middle of a message header; connection dropped");
+      break;
+    }
+    IgtlHeader header;
+    try
+    {
+      header = ParseIgtlHeader(message.data());
+    }
+    catch (const InputError& e)
+    {
+      sink.Report(LogLevel::Warning, who + ": " + e.what() + "; connection dropped");
+      break;
+    }
+    if (header.bodyBytes > this->MaxBodyBytes)
+    {
+      sink.Report(LogLevel::Warning, who + ": message claims a body of " + std::to_string(header.bodyBytes) +
+          " bytes, over the limit of " + std::to_string(this->MaxBodyBytes) + "; connection dropped");
+      break;
+    }
+    message.resize(IgtlHeaderBytes + header.bodyBytes);
+    r = ReadFully(fd, message.data() + IgtlHeaderBytes, header.bodyBytes, this->Running, false);
+    if (r == ReadResult::Stopped)
+    {
+      break;
+    }
+    if (r != ReadResult::Complete)
+    {
+      sink.Report(LogLevel::Warning, who + " disconnected in the middle of a " + header.type + " message (" +
+          std::to_string(header.bodyBytes) + "-byte body); message dropped");
+      break;
+    }
+    if (header.type != "IMAGE")
+    {
+      if (ignoredTypes.insert(header.type).second)
+      {
+        sink.Report(LogLevel::Info, who + ": " + header.type + " messages ignored (IMAGE only)");
+      }
+      continue;
+    }
+    try
+    {
+      this->Take(std::move(message), peer, sink);
+    }
+    catch (const InputError& e)
+    {
+      sink.Report(LogLevel::Warning, who + ": " + e.what() + "; connection dropped");
+      break;
+    }
+  }
+  close(fd);
+}
+
+void IgtlServerSource::Take(std::vector<unsigned char> message, const std::string& peer, VolumeSink& sink)
+{
+  IgtlImage image = DecodeIgtlImage(message);
+  const SteadyTime arrival = std::chrono::steady_clock::now();
+  std::lock_guard<std::mutex> lock(this->DeliverMutex);
+  AcquiredVolume v;
+  v.volume = std::move(image.volume);
+  v.storedType = image.storedType;
+  v.series = image.device;
+  v.origin = "igtl " + peer;
+  v.arrival = arrival;
+  const std::string refusal = this->Guard->Refusal(v);
+  if (!refusal.empty())
+  {
+    sink.Report(LogLevel::Warning, this->Describe() + ": image from " + peer + ": " + refusal);
+    return;
+  }
+  v.index = this->NextIndex++;
+  sink.Deliver(std::move(v));
+}
+
+} // namespace neuroglow

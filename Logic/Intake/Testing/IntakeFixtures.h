@@ -1,0 +1,54 @@
+#pragma once
+// Test inputs for intake: real DICOM rewritten with GDCM (the heudiconv Siemens mosaic with
+// another acquisition number, series or pixel offset), small NIfTI volumes, and a sink that
+// collects what a source delivers.
+
+#include "AcquiredVolume.h"
+
+#include <condition_variable>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace neuroglow::testing
+{
+
+/// The heudiconv mosaic (axasc35.dcm: 64x64x35) from the data cache.
+std::string MosaicTemplate();
+
+/// Writes a copy of the template mosaic as acquisition (and instance) `acquisition`, with
+/// `offset` added to every pixel, in series `seriesUid` (empty: the template's).
+void WriteMosaic(const std::string& path, long acquisition, int offset = 0, const std::string& seriesUid = "");
+
+/// The bytes of a file (to write it in parts, as a slow writer would).
+std::vector<char> FileBytes(const std::string& path);
+void WriteBytes(const std::string& path, const char* data, std::size_t size, bool append = false);
+
+/// A small volume whose voxels are `base` + a pattern of their index (integers, fits int16).
+Volume PatternVolume(int nx, int ny, int nz, float base);
+
+/// gunzips a file (philips_mprage.dcm.gz) into `path`.
+void Gunzip(const std::string& from, const std::string& to);
+
+/// Collects deliveries and log lines; Wait() blocks until a count is reached or time runs out.
+class CollectingSink final : public VolumeSink
+{
+public:
+  void Deliver(AcquiredVolume volume) override;
+  void Report(LogLevel level, const std::string& message) override;
+  /// True when at least `count` volumes arrived within `seconds`.
+  bool WaitFor(std::size_t count, double seconds);
+  /// True when a log line containing `text` arrived within `seconds`.
+  bool WaitForMessage(const std::string& text, double seconds);
+  std::vector<AcquiredVolume> Volumes();
+  std::vector<std::string> Messages();
+  std::size_t CountMessages(const std::string& text);
+
+private:
+  std::mutex Mutex;
+  std::condition_variable Changed;
+  std::vector<AcquiredVolume> Delivered;
+  std::vector<std::string> Lines;
+};
+
+} // namespace neuroglow::testing

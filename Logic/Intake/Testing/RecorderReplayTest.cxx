@@ -1,0 +1,199 @@
+// The recorder and replay: recorded before delivery, in the arrival type, SHA-256 in the log;
+// a recorded session replays bit for bit; damage to a recording is found, not passed on.
+#include "InputError.h"
+#include "IntakeFixtures.h"
+#include "NiftiIO.h"
+#include "Recorder.h"
+#include "ReplaySource.h"
+#include "TestData.h"
+#include "VoxelDigest.h"
+
+#include <nlohmann/json.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+using namespace neuroglow;
+using namespace neuroglow::testing;
+namespace fs = std::filesystem;
+
+namespace
+{
+// Checks, at the moment a volume is passed on, that its file is already on disk.
+class ChecksFileFirst final : public VolumeSink
+{
+public:
+  explicit ChecksFileFirst(std::string folder) : Folder(std::move(folder)) {}
+  void Deliver(AcquiredVolume volume) override
+  {
+    char name[64];
+    std::snprintf(name, sizeof(name), "vol_%06ld.nii", volume.index);
+    this->OnDiskFirst = this->OnDiskFirst && fs::exists(fs::path(this->Folder) / name);
+    this->Volumes.push_back(std::move(volume));
+  }
+  void Report(LogLevel, const std::string& m) override { this->Lines.push_back(m); }
+  std::string Folder;
+  bool OnDiskFirst = true;
+  std::vector<AcquiredVolume> Volumes;
+  std::vector<std::string> Lines;
+};
+
+AcquiredVolume Acquired(long index, float base, const std::string& type)
+{
+  AcquiredVolume v;
+  v.index = index;
+  v.volume = PatternVolume(9, 8, 7, base);
+  v.storedType = type;
+  v.series = "epi";
+  v.trSeconds = 2.0;
+  v.arrival = std::chrono::steady_clock::now();
+  return v;
+}
+
+std::vector<nlohmann::json> LogLines(const std::string& folder)
+{
+  std::ifstream in((fs::path(folder) / SessionLogName).string());
+  std::vector<nlohmann::json> lines;
+  for (std::string text; std::getline(in, text);)
+  {
+    lines.push_back(nlohmann::json::parse(text));
+  }
+  return lines;
+}
+} // namespace
+
+TEST(Recorder, WritesEachVolumeInItsOwnTypeBeforePassingItOn)
+{
+  ScratchDir scratch;
+  const std::string session = scratch.File("session");
+  ChecksFileFirst next(session);
+  {
+    Recorder recorder(session, "test:source", next);
+    recorder.Deliver(Acquired(3, 0.0f, "int16"));
+    recorder.Deliver(Acquired(4, -5.0f, "int16"));
+    recorder.Deliver(Acquired(5, 0.25f, "int16")); // 0.25 + integers: kept as float32, exactly
+    recorder.Report(LogLevel::Warning, "a test line");
+    EXPECT_EQ(recorder.Recorded(), 3u);
+  }
+  EXPECT_TRUE(next.OnDiskFirst);
+  ASSERT_EQ(next.Volumes.size(), 3u);
+  EXPECT_EQ(ReadNifti(scratch.File("session/vol_000003.nii")).storedType, "int16");
+  EXPECT_EQ(ReadNifti(scratch.File("session/vol_000005.nii")).storedType, "float32");
+  const auto lines = LogLines(session);
+  ASSERT_EQ(lines.size(), 5u); // start, 3 volumes, 1 log line
+  EXPECT_EQ(lines[0]["event"], "start");
+  EXPECT_EQ(lines[1]["index"], 3);
+  EXPECT_EQ(lines[1]["sha256"], VoxelSha256(PatternVolume(9, 8, 7, 0.0f)));
+  EXPECT_EQ(lines[4]["message"], "a test line");
+  for (const auto& entry : fs::directory_iterator(session))
+  {
+    EXPECT_NE(entry.path().filename().string().rfind(".tmp", 0), 0u) << "temp file left: " << entry.path();
+  }
+}
+
+TEST(Recorder, NeverOverwritesASession)
+{
+  ScratchDir scratch;
+  ChecksFileFirst next(scratch.File("s"));
+  {
+    Recorder first(scratch.File("s"), "x", next);
+  }
+  EXPECT_THROW(Recorder(scratch.File("s"), "x", next), InputError);
+}
+
+TEST(Recorder, ReportsAVolumeItCannotRecordAndStillPassesItOn)
+{
+  ScratchDir scratch;
+  ChecksFileFirst next(scratch.File("s"));
+  Recorder recorder(scratch.File("s"), "x", next);
+  recorder.Deliver(Acquired(1, 0.0f, "int16"));
+  recorder.Deliver(Acquired(1, 0.0f, "int16")); // the same acquisition twice: the file exists
+  EXPECT_EQ(recorder.Recorded(), 1u);
+  EXPECT_EQ(recorder.Failed(), 1u);
+  ASSERT_EQ(next.Volumes.size(), 2u);
+  ASSERT_FALSE(next.Lines.empty());
+  EXPECT_NE(next.Lines.back().find("NOT RECORDED"), std::string::npos);
+}
+
+TEST(ReplaySource, ReplaysARecordedSessionBitForBitAndFindsDamage)
+{
+  ScratchDir scratch;
+  const std::string session = scratch.File("session");
+  {
+    ChecksFileFirst next(session);
+    Recorder recorder(session, "test", next);
+    for (long i = 0; i < 4; ++i)
+    {
+      recorder.Deliver(Acquired(10 + i, 50.0f * i, i == 2 ? "float32" : "uint16"));
+    }
+  }
+  {
+    CollectingSink sink;
+    ReplaySource replay(SourceUri::Parse("replay:" + session + "?speed=0"));
+    replay.Start(sink);
+    ASSERT_TRUE(sink.WaitFor(4, 10.0));
+    replay.Stop();
+    EXPECT_TRUE(replay.Finished());
+    const auto volumes = sink.Volumes();
+    for (long i = 0; i < 4; ++i)
+    {
+      EXPECT_EQ(volumes[i].index, 10 + i);
+      EXPECT_EQ(volumes[i].volume.Data(), PatternVolume(9, 8, 7, 50.0f * i).Data());
+      EXPECT_EQ(volumes[i].trSeconds, 2.0);
+    }
+  }
+  // Damage: one recorded file altered, and a crash's half line at the end of the log.
+  Volume altered = ReadNiftiVolume(scratch.File("session/vol_000011.nii"));
+  altered.Data()[5] += 1.0f;
+  fs::remove(scratch.File("session/vol_000011.nii"));
+  WriteNifti(scratch.File("session/vol_000011.nii"), altered, "uint16");
+  std::ofstream(scratch.File("session/session.jsonl"), std::ios::app) << "{\"event\":\"volume\",\"ind";
+  CollectingSink sink;
+  ReplaySource replay(SourceUri::Parse("replay:" + session + "?speed=0"));
+  replay.Start(sink);
+  ASSERT_TRUE(sink.WaitForMessage("SHA-256", 10.0));
+  ASSERT_TRUE(sink.WaitFor(3, 10.0));
+  replay.Stop();
+  EXPECT_EQ(sink.Volumes().size(), 3u);
+  EXPECT_EQ(sink.CountMessages("line 6 is not a complete volume entry"), 1u);
+}
+
+TEST(ReplaySource, PacesA4DFileAtItsTrTimesTheSpeed)
+{
+  ScratchDir scratch;
+  VolumeSeries series;
+  series.trSeconds = 2.0;
+  for (int t = 0; t < 4; ++t)
+  {
+    series.volumes.push_back(PatternVolume(6, 6, 4, 10.0f * t));
+  }
+  series.geometry = series.volumes.front().GetGeometry();
+  WriteNifti(scratch.File("run.nii.gz"), series);
+  CollectingSink sink;
+  ReplaySource replay(SourceUri::Parse("replay:" + scratch.File("run.nii.gz") + "?speed=10"));
+  replay.Start(sink);
+  ASSERT_TRUE(sink.WaitFor(4, 10.0));
+  replay.Stop();
+  const auto volumes = sink.Volumes();
+  const double span = std::chrono::duration<double>(volumes[3].arrival - volumes[0].arrival).count();
+  EXPECT_NEAR(span, 3 * 2.0 / 10, 0.1); // three TRs of 2 s at 10x
+  EXPECT_EQ(volumes[2].volume.Data(), series.volumes[2].Data());
+  EXPECT_THROW(ReplaySource(SourceUri::Parse("replay:" + scratch.File("none.nii.gz"))), InputError);
+  EXPECT_THROW(ReplaySource(SourceUri::Parse("replay:" + scratch.File("run.nii.gz") + "?speed=fast")), InputError);
+}
+
+TEST(SourceUri, ParsesTheThreeKindsAndRefusesOthers)
+{
+  const SourceUri folder = SourceUri::Parse("folder:/data/export?poll=1&gap_wait=0.5");
+  EXPECT_EQ(folder.scheme, "folder");
+  EXPECT_EQ(folder.target, "/data/export");
+  EXPECT_EQ(folder.Number("gap_wait", 0), 0.5);
+  EXPECT_EQ(SourceUri::Parse("igtl://127.0.0.1:18944").target, "127.0.0.1:18944");
+  EXPECT_THROW(SourceUri::Parse("http://scanner"), InputError);
+  EXPECT_THROW(SourceUri::Parse("/just/a/path"), InputError);
+  EXPECT_THROW(SourceUri::Parse("folder:"), InputError);
+  EXPECT_THROW(SourceUri::Parse("folder:/x?novalue"), InputError);
+  EXPECT_THROW(OpenSource("igtl:127.0.0.1"), InputError);
+}
