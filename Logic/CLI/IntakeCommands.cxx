@@ -131,7 +131,6 @@ void RunSendIgtl(const SendOptions& o)
     device = std::filesystem::path(o.file).filename().string();
     device = device.substr(0, device.find('.'));
   }
-  std::signal(SIGPIPE, SIG_IGN); // a receiver that goes away is an error message, not a crash
   IgtlSender sender(o.host, o.port);
   const auto start = std::chrono::steady_clock::now();
   long sent = 0;

@@ -1,17 +1,13 @@
 #pragma once
 // The scanner side of OpenIGTLink, for demos, tests and benchmarks: connects to a server and
-// sends volumes as IMAGE messages (libopenigtlink's client socket).
+// sends volumes as IMAGE messages (encoded by libopenigtlink, see IgtlImageCodec). Plain
+// POSIX sockets, like the server: libopenigtlink's socket classes print debug text on
+// failures, and a closed peer must be an error message, not SIGPIPE.
 
 #include "Volume.h"
 
-#include <memory>
 #include <string>
 #include <vector>
-
-namespace igtl
-{
-class ClientSocket;
-}
 
 namespace neuroglow
 {
@@ -31,8 +27,7 @@ public:
   void SendBytes(const std::vector<unsigned char>& bytes);
 
 private:
-  struct Connection;
-  std::unique_ptr<Connection> Socket;
+  int Socket = -1;
   std::string Peer;
 };
 

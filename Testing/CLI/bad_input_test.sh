@@ -90,7 +90,20 @@ expect_refusal "coregister: index not a number" "FILE,INDEX" "$ng" coregister --
 expect_refusal "coregister: 4D T1" "3D volume is needed" "$ng" coregister --moving "$data/fmri1.nii.gz" --fixed "$data/fmri2.nii.gz" --out "$work/x.txt"
 expect_refusal "coregister: truncated T1" "truncated" "$ng" coregister --moving "$data/fmri1.nii.gz" --fixed "$work/truncated.nii.gz" --out "$work/x.txt"
 expect_refusal "coregister: unknown start" "header, geometry or moments" "$ng" coregister --moving "$data/fmri1.nii.gz" --fixed "$t1" --init guess --out "$work/x.txt"
+mkdir -p "$work/existing-session" && echo '{"event":"start"}' > "$work/existing-session/session.jsonl"
+expect_refusal "receive: unknown source kind" "unknown kind 'http'" "$ng" receive --source http://scanner --record "$work/rx1"
+expect_refusal "receive: missing watched folder" "no such folder" "$ng" receive --source "folder:$work/absent" --record "$work/rx2"
+expect_refusal "receive: unknown folder option" "unknown option 'colour'" "$ng" receive --source "folder:$work?colour=red" --record "$work/rx3"
+expect_refusal "receive: option not a number" "is not a number" "$ng" receive --source "folder:$work?gap_wait=soon" --record "$work/rx4"
+expect_refusal "receive: replay of a missing file" "no such file" "$ng" receive --source "replay:$work/absent.nii.gz" --record "$work/rx5"
+expect_refusal "receive: replay of a truncated file" "truncated" "$ng" receive --source "replay:$work/truncated.nii.gz" --record "$work/rx6"
+expect_refusal "receive: IGTL host that is not an address" "IPv4 address to bind" "$ng" receive --source igtl://scanner.example:18944 --record "$work/rx7"
+expect_refusal "receive: IGTL port out of range" "is not 0-65535" "$ng" receive --source igtl://127.0.0.1:70000 --record "$work/rx8"
+expect_refusal "receive: a session folder that holds a session" "already holds a recorded session" "$ng" receive --source "replay:$data/fmri1.nii.gz" --record "$work/existing-session"
+expect_refusal "send-igtl: nobody listening" "cannot connect" "$ng" send-igtl "$data/fmri1.nii.gz" --host 127.0.0.1 --port 9
+expect_refusal "send-igtl: not NIfTI" "not a NIfTI-1 file" "$ng" send-igtl "$work/junk.nii" --port 18944
 [ -e "$work/x.txt" ] && { echo "FAIL: a refused co-registration wrote a matrix"; failures=$((failures + 1)); }
+[ "$(cat "$work/existing-session/session.jsonl")" = '{"event":"start"}' ] || { echo "FAIL: an existing session was touched"; failures=$((failures + 1)); }
 [ -e "$work/sim/run.nii.gz" ] && { echo "FAIL: a refused simulation left output behind"; failures=$((failures + 1)); }
 
 echo "$passes passed, $failures failed"

@@ -14,7 +14,6 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
-#include <csignal>
 #include <thread>
 
 using namespace neuroglow;
@@ -40,12 +39,6 @@ std::unique_ptr<IgtlServerSource> StartServer(CollectingSink& sink, const std::s
   server->Start(sink);
   return server;
 }
-
-struct IgnoreSigpipe
-{
-  IgnoreSigpipe() { std::signal(SIGPIPE, SIG_IGN); }
-};
-const IgnoreSigpipe ignoreSigpipe;
 } // namespace
 
 TEST(IgtlImageCodec, RoundTripsVoxelsBitForBitAndGeometryToFloatPrecision)
