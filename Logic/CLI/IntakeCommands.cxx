@@ -51,11 +51,15 @@ public:
   void Deliver(AcquiredVolume volume) override
   {
     std::lock_guard<std::mutex> lock(this->Mutex);
-    const double latencyMs =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - volume.arrival).count();
+    const SteadyTime now = std::chrono::steady_clock::now();
+    // Monotonic clock readings (CLOCK_MONOTONIC on Linux, as Python's time.monotonic()), so
+    // that a benchmark can compare them with the moment it finished writing a file.
     this->Volumes.push_back({ { "index", volume.index }, { "missing_before", volume.missingBefore },
       { "late", volume.late }, { "dims", volume.volume.GetGeometry().dims },
-      { "stored_type", volume.storedType }, { "recorded_after_ms", latencyMs } });
+      { "stored_type", volume.storedType },
+      { "arrival_monotonic_s", std::chrono::duration<double>(volume.arrival.time_since_epoch()).count() },
+      { "delivered_monotonic_s", std::chrono::duration<double>(now.time_since_epoch()).count() },
+      { "recorded_after_ms", std::chrono::duration<double, std::milli>(now - volume.arrival).count() } });
     this->Gaps += volume.missingBefore > 0 ? 1 : 0;
     this->LastArrival = std::chrono::steady_clock::now();
     this->Changed.notify_all();
@@ -134,6 +138,7 @@ void RunSendIgtl(const SendOptions& o)
   IgtlSender sender(o.host, o.port);
   const auto start = std::chrono::steady_clock::now();
   long sent = 0;
+  nlohmann::json sentAt = nlohmann::json::array(); // monotonic seconds, when each send returned
   for (const Volume& v : file.series.volumes)
   {
     if (o.count > 0 && sent >= o.count)
@@ -147,10 +152,12 @@ void RunSendIgtl(const SendOptions& o)
     }
     const std::string type = FitsStoredType(v, file.storedType) ? file.storedType : "float32";
     sender.Send(v, IsStorableType(type) ? type : "float32", device);
+    sentAt.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count());
     ++sent;
   }
   const nlohmann::json summary = { { "file", o.file }, { "to", o.host + ":" + std::to_string(o.port) },
-    { "device", device }, { "sent", sent }, { "tr_s", tr } };
+    { "device", device }, { "sent", sent }, { "tr_s", tr },
+    { "sent_monotonic_s", sentAt } };
   std::cout << summary.dump(2) << "\n";
 }
 } // namespace

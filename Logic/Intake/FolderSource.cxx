@@ -152,10 +152,10 @@ void FolderSource::Run(VolumeSink& sink)
     const std::string path = (fs::path(this->Folder) / name).string();
     try
     {
-      const SteadyTime now = std::chrono::steady_clock::now();
       if (IsNifti(name))
       {
         NiftiFile file = ReadNifti(path);
+        const SteadyTime now = std::chrono::steady_clock::now(); // decoded: in hand
         if (file.series.volumes.size() != 1)
         {
           throw InputError(path + ": holds " + std::to_string(file.series.volumes.size()) +
@@ -175,6 +175,7 @@ void FolderSource::Run(VolumeSink& sink)
         return true;
       }
       DicomImage image = ReadDicom(path);
+      const SteadyTime now = std::chrono::steady_clock::now();
       ++arrivals;
       for (std::size_t n = 0; n < image.volumes.size(); ++n)
       {

@@ -7,6 +7,7 @@ per row, the CSA header's NumberOfImagesInMosaic and Siemens' (0019,100a) set to
 the header (orientation, slice normal, spacing, the mosaic corner as Image Position) is the
 template's. unmosaic(dataset) is the inverse, for checking what a reader made of a file.
 """
+import copy
 import math
 
 import numpy as np
@@ -41,7 +42,7 @@ def _set_csa_mosaic_count(ds, count):
 
 
 def make_mosaic(template, volume, acquisition, path, series_uid=None):
-    ds = template.copy()
+    ds = copy.deepcopy(template)  # a shallow copy would share (and patch) the template's elements
     nx, ny, nz = volume.shape
     per_row = int(math.ceil(math.sqrt(nz)))
     image = np.zeros((per_row * ny, per_row * nx), dtype=np.uint16)
