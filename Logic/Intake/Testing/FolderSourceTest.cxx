@@ -159,6 +159,9 @@ TEST_P(WatchedFolder, RefusesEachBadFileOnceAndLosesNoValidVolume)
   const std::vector<char> bytes = FileBytes(in("a2.dcm"));
   WriteBytes(in("cut.dcm"), bytes.data(), bytes.size() / 3);
   WriteBytes(in("junk.dcm"), std::string(5000, 'j').data(), 5000);
+  WriteNifti(scratch.File("whole.nii.gz"), PatternVolume(8, 8, 8, 0.0f));
+  const std::vector<char> nifti = FileBytes(scratch.File("whole.nii.gz"));
+  WriteBytes(in("vol_0009.nii.gz"), nifti.data(), nifti.size() / 2);
   WriteMosaic(in("other.dcm"), 3, 0, "1.2.3.4.5.6.7");
   WriteMosaic(in("a2-again.dcm"), 2);
   WriteNifti(in("vol_0003.nii"), PatternVolume(8, 8, 8, 0.0f));
@@ -166,6 +169,7 @@ TEST_P(WatchedFolder, RefusesEachBadFileOnceAndLosesNoValidVolume)
   ASSERT_TRUE(sink.WaitFor(3, 10.0));
   ASSERT_TRUE(sink.WaitForMessage("cut.dcm", 10.0));
   ASSERT_TRUE(sink.WaitForMessage("junk.dcm", 10.0));
+  ASSERT_TRUE(sink.WaitForMessage("vol_0009.nii.gz", 10.0));
   Pause(1500); // long enough for any second report to appear
   source.Stop();
 
@@ -177,6 +181,7 @@ TEST_P(WatchedFolder, RefusesEachBadFileOnceAndLosesNoValidVolume)
   EXPECT_EQ(volumes[2].missingBefore, 2);
   EXPECT_EQ(sink.CountMessages("cut.dcm"), 1u);
   EXPECT_EQ(sink.CountMessages("junk.dcm: not a DICOM"), 1u);
+  EXPECT_EQ(sink.CountMessages("vol_0009.nii.gz"), 1u); // a truncated NIfTI: refused once
   EXPECT_EQ(sink.CountMessages("other.dcm: another series"), 1u);
   EXPECT_EQ(sink.CountMessages("duplicate of acquisition 2"), 1u);
   EXPECT_EQ(sink.CountMessages("vol_0003.nii: another series"), 1u);
@@ -201,6 +206,26 @@ TEST(FolderSource, RefusesAVolumeWhoseGridChangesMidRun)
   source.Stop();
   EXPECT_EQ(sink.Volumes().size(), 2u);
   EXPECT_EQ(sink.Volumes()[1].index, 3);
+}
+
+TEST(FolderSource, SaysSoWhenTheFolderGoesAndTakesFilesAgainWhenItComesBack)
+{
+  ScratchDir scratch;
+  const std::string folder = scratch.File("export");
+  fs::create_directories(folder);
+  CollectingSink sink;
+  FolderSource source(SourceUri::Parse("folder:" + folder + "?gap_wait=0.2"));
+  source.Start(sink);
+  WriteNifti(folder + "/v1.nii", PatternVolume(8, 8, 6, 0.0f));
+  ASSERT_TRUE(sink.WaitFor(1, 10.0));
+  fs::remove_all(folder);
+  ASSERT_TRUE(sink.WaitForMessage("the folder was removed", 10.0));
+  fs::create_directories(folder);
+  WriteNifti(folder + "/v2.nii", PatternVolume(8, 8, 6, 1.0f));
+  ASSERT_TRUE(sink.WaitFor(2, 10.0));
+  source.Stop();
+  EXPECT_EQ(sink.Volumes()[1].index, 2);
+  EXPECT_EQ(sink.CountMessages("the folder was removed"), 1u);
 }
 
 TEST(FolderSource, RefusesAMissingFolderAndUnknownOptions)

@@ -11,6 +11,7 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -31,6 +32,14 @@ Volume TiltedVolume(float base)
   Volume tilted(g);
   tilted.Data() = v.Data();
   return tilted;
+}
+
+// Peak resident memory of this process so far (kB): a 4 GB allocation would show.
+long PeakResidentKb()
+{
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss;
 }
 
 std::unique_ptr<IgtlServerSource> StartServer(CollectingSink& sink, const std::string& options = "")
@@ -126,8 +135,10 @@ TEST(IgtlServer, DropsABrokenConnectionWithOneLineAndKeepsServing)
     {
       huge[42 + b] = static_cast<unsigned char>(claim >> (8 * (7 - b)));
     }
+    const long before = PeakResidentKb();
     s.SendBytes(huge);
     ASSERT_TRUE(sink.WaitForMessage("over the limit", 10.0));
+    EXPECT_LT(PeakResidentKb() - before, 64 * 1024) << "the claim was allocated";
   }
   {
     // A client that goes away in the middle of a message.
