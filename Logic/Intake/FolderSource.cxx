@@ -90,23 +90,12 @@ FolderSource::~FolderSource()
   this->Stop();
 }
 
-void FolderSource::Start(VolumeSink& sink)
+void FolderSource::Prepare()
 {
   std::error_code error;
   if (!fs::is_directory(this->Folder, error))
   {
     throw InputError("folder:" + this->Folder + ": no such folder");
-  }
-  this->Running = true;
-  this->Worker = std::thread([this, &sink] { this->Run(sink); });
-}
-
-void FolderSource::Stop()
-{
-  this->Running = false;
-  if (this->Worker.joinable())
-  {
-    this->Worker.join();
   }
 }
 
@@ -217,7 +206,7 @@ void FolderSource::Run(VolumeSink& sink)
     }
   };
 
-  while (this->Running)
+  while (this->KeepRunning())
   {
     const SteadyTime now = std::chrono::steady_clock::now();
     const auto deadline = order.NextDeadline();

@@ -14,32 +14,27 @@
 
 #include "Source.h"
 
-#include <atomic>
-#include <thread>
 
 namespace neuroglow
 {
 
-class FolderSource final : public Source
+class FolderSource final : public ThreadedSource
 {
 public:
   /// Throws InputError on unknown options.
   explicit FolderSource(const SourceUri& uri);
   ~FolderSource() override;
 
-  void Start(VolumeSink& sink) override;
-  void Stop() override;
   std::string Describe() const override { return "folder:" + this->Folder; }
 
 private:
-  void Run(VolumeSink& sink);
+  void Prepare() override;
+  void Run(VolumeSink& sink) override;
 
   std::string Folder;
   bool Poll = false;
   double GapWait = 2.0, Settle = 2.0, Interval = 0.0;
   long Slices = 0;
-  std::atomic<bool> Running{ false };
-  std::thread Worker;
 };
 
 /// The acquisition number in a volume file's name: the last run of digits before the

@@ -138,7 +138,7 @@ std::string IgtlServerSource::Describe() const
   return "igtl://" + this->Host + ":" + std::to_string(this->BoundPort ? this->BoundPort : this->RequestedPort);
 }
 
-void IgtlServerSource::Start(VolumeSink& sink)
+void IgtlServerSource::Prepare()
 {
   this->Listener = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (this->Listener < 0)
@@ -162,26 +162,10 @@ void IgtlServerSource::Start(VolumeSink& sink)
   socklen_t length = sizeof(address);
   getsockname(this->Listener, reinterpret_cast<sockaddr*>(&address), &length);
   this->BoundPort = ntohs(address.sin_port);
-  this->Running = true;
-  this->Acceptor = std::thread([this, &sink] { this->Accept(sink); });
 }
 
-void IgtlServerSource::Stop()
+void IgtlServerSource::Finish()
 {
-  this->Running = false;
-  if (this->Acceptor.joinable())
-  {
-    this->Acceptor.join();
-  }
-  std::lock_guard<std::mutex> lock(this->ClientsMutex);
-  for (std::thread& t : this->Clients)
-  {
-    if (t.joinable())
-    {
-      t.join();
-    }
-  }
-  this->Clients.clear();
   if (this->Listener >= 0)
   {
     close(this->Listener);
@@ -189,10 +173,10 @@ void IgtlServerSource::Stop()
   }
 }
 
-void IgtlServerSource::Accept(VolumeSink& sink)
+void IgtlServerSource::Run(VolumeSink& sink)
 {
   std::atomic<int> active{ 0 };
-  while (this->Running)
+  while (this->KeepRunning())
   {
     pollfd p{ this->Listener, POLLIN, 0 };
     if (poll(&p, 1, PollMs) <= 0)
@@ -249,7 +233,7 @@ void IgtlServerSource::Serve(int fd, std::string peer, VolumeSink& sink)
   for (;;)
   {
     std::vector<unsigned char> message(IgtlHeaderBytes);
-    ReadResult r = ReadFully(fd, message.data(), IgtlHeaderBytes, this->Running, true);
+    ReadResult r = ReadFully(fd, message.data(), IgtlHeaderBytes, this->RunningFlag(), true);
     if (r == ReadResult::Closed || r == ReadResult::Stopped)
     {
       if (r == ReadResult::Closed)
@@ -280,7 +264,7 @@ void IgtlServerSource::Serve(int fd, std::string peer, VolumeSink& sink)
       break;
     }
     message.resize(IgtlHeaderBytes + header.bodyBytes);
-    r = ReadFully(fd, message.data() + IgtlHeaderBytes, header.bodyBytes, this->Running, false);
+    r = ReadFully(fd, message.data() + IgtlHeaderBytes, header.bodyBytes, this->RunningFlag(), false);
     if (r == ReadResult::Stopped)
     {
       break;

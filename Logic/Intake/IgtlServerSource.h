@@ -10,7 +10,6 @@
 
 #include "Source.h"
 
-#include <atomic>
 #include <list>
 #include <mutex>
 #include <set>
@@ -21,22 +20,23 @@ namespace neuroglow
 
 class SeriesGuard;
 
-class IgtlServerSource final : public Source
+class IgtlServerSource final : public ThreadedSource
 {
 public:
   /// Throws InputError on a malformed HOST:PORT or unknown options.
   explicit IgtlServerSource(const SourceUri& uri);
   ~IgtlServerSource() override;
 
-  /// Binds and listens; throws InputError when the address cannot be bound (port in use).
-  void Start(VolumeSink& sink) override;
-  void Stop() override;
   std::string Describe() const override;
   /// The bound port (useful with port 0: any free port).
   int Port() const { return this->BoundPort; }
 
 private:
-  void Accept(VolumeSink& sink);
+  /// Binds and listens; throws InputError when the address cannot be bound (port in use).
+  void Prepare() override;
+  /// Accepts clients, one thread each, until stopped; then joins them.
+  void Run(VolumeSink& sink) override;
+  void Finish() override;
   void Serve(int socket, std::string peer, VolumeSink& sink);
   void Take(std::vector<unsigned char> message, const std::string& peer, VolumeSink& sink);
 
@@ -45,8 +45,6 @@ private:
   std::uint64_t MaxBodyBytes = 0;
   std::set<std::string> Allowed; // empty: anyone who can reach HOST
   int Listener = -1;
-  std::atomic<bool> Running{ false };
-  std::thread Acceptor;
   std::mutex ClientsMutex;
   std::list<std::thread> Clients;
   std::mutex DeliverMutex; // one delivery at a time, in arrival order

@@ -81,21 +81,6 @@ ReplaySource::~ReplaySource()
   this->Stop();
 }
 
-void ReplaySource::Start(VolumeSink& sink)
-{
-  this->Running = true;
-  this->Worker = std::thread([this, &sink] { this->Run(sink); });
-}
-
-void ReplaySource::Stop()
-{
-  this->Running = false;
-  if (this->Worker.joinable())
-  {
-    this->Worker.join();
-  }
-}
-
 void ReplaySource::Run(VolumeSink& sink)
 {
   for (const std::string& note : this->Notes)
@@ -109,7 +94,7 @@ void ReplaySource::Run(VolumeSink& sink)
   }
   const SteadyTime start = std::chrono::steady_clock::now();
   double due = 0.0; // seconds after start, at the replay's speed
-  for (std::size_t n = 0; n < this->Items.size() && this->Running; ++n)
+  for (std::size_t n = 0; n < this->Items.size() && this->KeepRunning(); ++n)
   {
     const Item& item = this->Items[n];
     AcquiredVolume v;
@@ -152,11 +137,11 @@ void ReplaySource::Run(VolumeSink& sink)
       due += (v.trSeconds > 0 ? v.trSeconds : 2.0) / this->Speed;
       const SteadyTime at = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(due));
-      while (this->Running && std::chrono::steady_clock::now() < at)
+      while (this->KeepRunning() && std::chrono::steady_clock::now() < at)
       {
         std::this_thread::sleep_until(std::min(at, std::chrono::steady_clock::now() + std::chrono::milliseconds(50)));
       }
-      if (!this->Running)
+      if (!this->KeepRunning())
       {
         break;
       }

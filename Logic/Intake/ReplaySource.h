@@ -8,21 +8,18 @@
 #include "Source.h"
 
 #include <atomic>
-#include <thread>
 #include <vector>
 
 namespace neuroglow
 {
 
-class ReplaySource final : public Source
+class ReplaySource final : public ThreadedSource
 {
 public:
   /// Throws InputError on unknown options or a path that is none of the three kinds.
   explicit ReplaySource(const SourceUri& uri);
   ~ReplaySource() override;
 
-  void Start(VolumeSink& sink) override;
-  void Stop() override;
   bool Finished() const override { return this->Done; }
   std::string Describe() const override { return this->Uri; }
 
@@ -37,7 +34,7 @@ private:
     long missingBefore = 0;
     bool late = false;
   };
-  void Run(VolumeSink& sink);
+  void Run(VolumeSink& sink) override;
 
   std::string Uri, Path;
   double Speed = 1.0, Tr = 0.0;
@@ -45,8 +42,7 @@ private:
   std::vector<std::string> Notes;
   VolumeSeries Series; // a 4D file, read when opened
   std::string SeriesType;
-  std::atomic<bool> Running{ false }, Done{ false };
-  std::thread Worker;
+  std::atomic<bool> Done{ false };
 };
 
 } // namespace neuroglow

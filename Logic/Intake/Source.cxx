@@ -25,6 +25,27 @@ const char* LogLevelName(LogLevel level)
   return "?";
 }
 
+void ThreadedSource::Start(VolumeSink& sink)
+{
+  if (this->Worker.joinable())
+  {
+    return; // started already
+  }
+  this->Prepare();
+  this->Running = true;
+  this->Worker = std::thread([this, &sink] { this->Run(sink); });
+}
+
+void ThreadedSource::Stop()
+{
+  this->Running = false;
+  if (this->Worker.joinable())
+  {
+    this->Worker.join();
+    this->Finish();
+  }
+}
+
 SourceUri SourceUri::Parse(const std::string& uri)
 {
   SourceUri parsed;

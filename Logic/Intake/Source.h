@@ -10,9 +10,11 @@
 
 #include "AcquiredVolume.h"
 
+#include <atomic>
 #include <map>
 #include <memory>
 #include <string>
+#include <thread>
 
 namespace neuroglow
 {
@@ -34,6 +36,30 @@ public:
   virtual bool Finished() const { return false; }
   /// The URI it was opened from.
   virtual std::string Describe() const = 0;
+};
+
+/// A Source whose work runs on one thread: Start() prepares (and may refuse), then runs
+/// Run() on the thread until Stop() clears KeepRunning() and joins it. Derived classes call
+/// Stop() in their own destructor, before their members go.
+class ThreadedSource : public Source
+{
+public:
+  void Start(VolumeSink& sink) final;
+  void Stop() final;
+
+protected:
+  /// Called by Start() before the thread starts; throws InputError to refuse.
+  virtual void Prepare() {}
+  /// The thread's work; returns when KeepRunning() turns false (or when finished).
+  virtual void Run(VolumeSink& sink) = 0;
+  /// Called by Stop() after the thread has been joined.
+  virtual void Finish() {}
+  bool KeepRunning() const { return this->Running; }
+  const std::atomic<bool>& RunningFlag() const { return this->Running; }
+
+private:
+  std::atomic<bool> Running{ false };
+  std::thread Worker;
 };
 
 /// A parsed source URI: scheme, the part before '?', and its key=value options.
