@@ -20,6 +20,8 @@ add_test(NAME CLI.MotionCorrectionAndCoregistrationRecoverTheSimulatedTruth
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/registration_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.IntakeRecordsFolderAndIgtlInputInOrderBitForBit
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/intake_cli_test.py $<TARGET_FILE:neuroglow> ${data})
+add_test(NAME CLI.HeadlessSessionRecordsEveryVolumeAndFindsTheActivation
+  COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/session_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.ActivityMapsFindTheSimulatedActivation
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/activity_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 

@@ -7,9 +7,10 @@ add_executable(neuroglow
   LaoCommand.cxx
   RenderCommand.cxx
   RegistrationCommands.cxx
-  IntakeCommands.cxx)
+  IntakeCommands.cxx
+  SessionCommand.cxx)
 target_compile_options(neuroglow PRIVATE ${NEUROGLOW_WARNINGS})
-target_link_libraries(neuroglow PRIVATE NeuroGlowCore NeuroGlowSimulation NeuroGlowActivity NeuroGlowIllumination NeuroGlowRendering NeuroGlowRegistration NeuroGlowIntake
+target_link_libraries(neuroglow PRIVATE NeuroGlowCore NeuroGlowSimulation NeuroGlowActivity NeuroGlowIllumination NeuroGlowRendering NeuroGlowRegistration NeuroGlowIntake NeuroGlowSession
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 # Presets the commands default to (the source tree; an installed build would point at its share/).
 target_compile_definitions(neuroglow PRIVATE NEUROGLOW_PRESET_DIR="${PROJECT_SOURCE_DIR}/Resources/Presets")

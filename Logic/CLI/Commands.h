@@ -17,5 +17,6 @@ void AddMotionCorrectCommand(CLI::App& app);
 void AddCoregisterCommand(CLI::App& app);
 void AddReceiveCommand(CLI::App& app);
 void AddSendIgtlCommand(CLI::App& app);
+void AddSessionCommand(CLI::App& app);
 
 } // namespace neuroglow::cli

@@ -22,6 +22,7 @@ int main(int argc, char** argv)
   neuroglow::cli::AddCoregisterCommand(app);
   neuroglow::cli::AddReceiveCommand(app);
   neuroglow::cli::AddSendIgtlCommand(app);
+  neuroglow::cli::AddSessionCommand(app);
   const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
   const bool known = argc > 1 &&
     std::any_of(commands.begin(), commands.end(),

@@ -102,6 +102,12 @@ expect_refusal "receive: IGTL port out of range" "is not 0-65535" "$ng" receive 
 expect_refusal "receive: a session folder that holds a session" "already holds a recorded session" "$ng" receive --source "replay:$data/fmri1.nii.gz" --record "$work/existing-session"
 expect_refusal "send-igtl: nobody listening" "cannot connect" "$ng" send-igtl "$data/fmri1.nii.gz" --host 127.0.0.1 --port 9
 expect_refusal "send-igtl: not NIfTI" "not a NIfTI-1 file" "$ng" send-igtl "$work/junk.nii" --port 18944
+expect_refusal "session: without --headless" "only --headless" "$ng" session --source "replay:$data/fmri1.nii.gz" --t1 "$t1" --period 40 --out "$work/sess1"
+expect_refusal "session: missing T1" "no such file" "$ng" session --headless --source "replay:$data/fmri1.nii.gz" --t1 "$work/absent.nii.gz" --period 40 --out "$work/sess2"
+expect_refusal "session: 4D T1" "3D volume is needed" "$ng" session --headless --source "replay:$data/fmri1.nii.gz" --t1 "$data/fmri2.nii.gz" --period 40 --out "$work/sess3"
+expect_refusal "session: bad source" "unknown kind" "$ng" session --headless --source "ftp:x" --t1 "$t1" --period 40 --out "$work/sess4"
+expect_refusal "session: no period" "must be positive" "$ng" session --headless --source "replay:$data/fmri1.nii.gz" --t1 "$t1" --period 0 --out "$work/sess5"
+expect_refusal "session: missing transfer function" "no such file" "$ng" session --headless --source "replay:$data/fmri1.nii.gz" --t1 "$t1" --period 40 --tf "$work/absent.json" --out "$work/sess6"
 [ -e "$work/x.txt" ] && { echo "FAIL: a refused co-registration wrote a matrix"; failures=$((failures + 1)); }
 [ "$(cat "$work/existing-session/session.jsonl")" = '{"event":"start"}' ] || { echo "FAIL: an existing session was touched"; failures=$((failures + 1)); }
 [ -e "$work/sim/run.nii.gz" ] && { echo "FAIL: a refused simulation left output behind"; failures=$((failures + 1)); }

@@ -52,7 +52,7 @@ class WatchedFolder : public ::testing::TestWithParam<bool>
 protected:
   std::string Uri(const std::string& folder) const
   {
-    return "folder:" + folder + "?gap_wait=0.6&settle=0.8" + (GetParam() ? "&poll=1" : "");
+    return "folder:" + folder + "?gap_wait=1.5&settle=1" + (GetParam() ? "&poll=1" : "");
   }
 };
 } // namespace

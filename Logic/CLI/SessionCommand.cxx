@@ -1,0 +1,167 @@
+// neuroglow session: the live pipeline without the GUI.
+#include "Commands.h"
+
+#include "InputError.h"
+#include "LiveSession.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+namespace neuroglow::cli
+{
+namespace
+{
+std::atomic<bool> Interrupted{ false };
+
+extern "C" void OnSessionInterrupt(int)
+{
+  Interrupted = true;
+}
+
+struct SessionOptions
+{
+  std::string source, t1, out, method = "cca";
+  std::string t1Tf = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json";
+  std::string emissionTf = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
+  double periodS = 0.0, windowS = 80.0, trS = 0.0, timeoutS = 0.0;
+  long count = 0;
+  bool headless = false, restFirst = false, noIllumination = false, quiet = false;
+};
+
+double Percentile(std::vector<double> v, double p)
+{
+  if (v.empty())
+  {
+    return 0.0;
+  }
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(p * (v.size() - 1) + 0.5)];
+}
+
+void RunSession(const SessionOptions& o)
+{
+  if (!o.headless)
+  {
+    throw InputError("session: the operator's GUI runs in ParaView; here only --headless is available");
+  }
+  if (!(o.periodS > 0.0) || !(o.windowS > 0.0) || o.trS < 0.0)
+  {
+    throw InputError("session: --period and --window must be positive seconds, --tr not negative");
+  }
+  SessionSettings s;
+  s.t1Path = o.t1;
+  s.t1TransferFunction = o.t1Tf;
+  s.emissionTransferFunction = o.emissionTf;
+  s.illumination = !o.noIllumination;
+  s.activity.method = o.method == "glm" ? ActivityMethod::Glm : ActivityMethod::Cca;
+  s.activity.windowS = o.windowS;
+  s.activity.trS = o.trS;
+  s.activity.paradigm.periodS = o.periodS;
+  s.activity.paradigm.taskS = 0.5 * o.periodS;
+  s.activity.paradigm.taskFirst = !o.restFirst;
+  LiveSession session(s, o.source, o.out);
+  std::signal(SIGINT, OnSessionInterrupt);
+  std::signal(SIGTERM, OnSessionInterrupt);
+  session.Start();
+  std::string stopped = "interrupted";
+  long lastReceived = 0;
+  auto lastArrival = std::chrono::steady_clock::now();
+  long shownLines = 0;
+  for (;;)
+  {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const auto status = session.Status();
+    // The lines logged since the last look (the status keeps the newest 50).
+    const long firstKept = status->logLines - static_cast<long>(status->log.size());
+    for (long n = std::max(shownLines, firstKept); n < status->logLines; ++n)
+    {
+      std::cerr << "neuroglow session: " << status->log[static_cast<std::size_t>(n - firstKept)] << "\n";
+    }
+    shownLines = status->logLines;
+    if (status->received != lastReceived)
+    {
+      lastReceived = status->received;
+      lastArrival = std::chrono::steady_clock::now();
+    }
+    if (Interrupted)
+    {
+      break;
+    }
+    if (o.count > 0 && status->processed + status->skipped >= o.count)
+    {
+      stopped = "count";
+      break;
+    }
+    if (session.Drained())
+    {
+      stopped = "end of replay";
+      break;
+    }
+    if (o.timeoutS > 0 && std::chrono::steady_clock::now() - lastArrival > std::chrono::duration<double>(o.timeoutS))
+    {
+      stopped = "timeout";
+      break;
+    }
+  }
+  session.Stop();
+  const auto status = session.Status();
+  const long firstKept = status->logLines - static_cast<long>(status->log.size());
+  for (long n = std::max(shownLines, firstKept); n < status->logLines; ++n)
+  {
+    std::cerr << "neuroglow session: " << status->log[static_cast<std::size_t>(n - firstKept)] << "\n";
+  }
+  std::vector<double> latency, processing;
+  std::ifstream timings((std::filesystem::path(o.out) / "timings.jsonl").string());
+  for (std::string text; std::getline(timings, text);)
+  {
+    const auto line = nlohmann::json::parse(text);
+    if (line.contains("displayed_s"))
+    {
+      latency.push_back(1e3 * (line["displayed_s"].get<double>() - line["arrival_s"].get<double>()));
+    }
+    if (line.contains("processed_s"))
+    {
+      processing.push_back(1e3 * (line["processed_s"].get<double>() - line["processing_started_s"].get<double>()));
+    }
+  }
+  const nlohmann::json summary = { { "source", o.source }, { "out", o.out }, { "stopped", stopped },
+    { "received", status->received }, { "recorded", status->recorded }, { "not_recorded", status->notRecorded },
+    { "processed", status->processed }, { "skipped", status->skipped }, { "flagged", status->flagged }, { "maps", status->maps },
+    { "maps_skipped_catching_up", status->mapsSkipped },
+    { "arrival_to_display_ms", { { "median", Percentile(latency, 0.5) }, { "p99", Percentile(latency, 0.99) } } },
+    { "processing_ms", { { "median", Percentile(processing, 0.5) }, { "p99", Percentile(processing, 0.99) } } } };
+  std::cout << summary.dump(2) << "\n";
+}
+} // namespace
+
+void AddSessionCommand(CLI::App& app)
+{
+  auto o = std::make_shared<SessionOptions>();
+  CLI::App* c = app.add_subcommand("session",
+    "Run the live pipeline (record, motion-correct, CCA, glow) on a source, without the GUI");
+  c->add_option("--source", o->source, "replay:..., folder:... or igtl://... (see receive)")->required();
+  c->add_option("--t1", o->t1, "the subject's T1 (NIfTI)")->required();
+  c->add_option("--period", o->periodS, "task + rest period, s")->required();
+  c->add_option("--out", o->out, "session folder: recording/, timings.jsonl, exports")->required();
+  c->add_flag("--headless", o->headless, "no GUI (the only mode of this command)");
+  c->add_option("--count", o->count, "stop after this many volumes (0: no limit)")->check(CLI::NonNegativeNumber);
+  c->add_option("--timeout", o->timeoutS, "stop after this many seconds without a volume (0: never)")
+    ->check(CLI::NonNegativeNumber);
+  c->add_option("--window", o->windowS, "sliding window, s")->capture_default_str();
+  c->add_option("--method", o->method, "cca or glm")->check(CLI::IsMember({ "cca", "glm" }))->capture_default_str();
+  c->add_option("--tr", o->trS, "TR in s when the source does not carry it");
+  c->add_flag("--rest-first", o->restFirst, "the run starts with a rest block");
+  c->add_flag("--no-illumination", o->noIllumination, "skip AL and AE (no T1 glow)");
+  c->add_option("--tf", o->t1Tf, "T1 transfer function (ParaView preset JSON)");
+  c->add_option("--emission-tf", o->emissionTf, "activity emission transfer function (preset JSON)");
+  c->callback([o] { RunSession(*o); });
+}
+
+} // namespace neuroglow::cli

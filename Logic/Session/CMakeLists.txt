@@ -1,0 +1,15 @@
+# Logic/Session: the live pipeline (source -> recorder -> motion correction -> window -> CCA ->
+# emission -> AE) on a worker thread, immutable status snapshots, the exports at the end.
+add_library(NeuroGlowSession STATIC
+  SessionPipeline.cxx
+  SessionExports.cxx
+  LiveSession.cxx)
+target_include_directories(NeuroGlowSession PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(NeuroGlowSession PRIVATE ${NEUROGLOW_WARNINGS})
+target_link_libraries(NeuroGlowSession
+  PUBLIC NeuroGlowIntake NeuroGlowRegistration NeuroGlowActivity NeuroGlowIllumination
+  PRIVATE nlohmann_json::nlohmann_json)
+
+if(NEUROGLOW_BUILD_TESTING)
+  add_subdirectory(Testing)
+endif()

@@ -1,0 +1,101 @@
+#include "SessionExports.h"
+
+#include "MotionMeasures.h"
+#include "NiftiIO.h"
+#include "TransformFiles.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <tuple>
+#include <fstream>
+
+namespace neuroglow
+{
+
+std::vector<std::string> WriteSessionExports(const std::string& folder, const SessionPipeline& pipeline,
+  const std::vector<std::pair<long, MotionEstimate>>& motion, const BlockParadigm& paradigm,
+  double runSeconds, std::vector<std::string>& problems)
+{
+  namespace fs = std::filesystem;
+  std::vector<std::string> written;
+  auto path = [&](const char* name) { return (fs::path(folder) / name).string(); };
+  auto attempt = [&](const char* name, const std::function<void()>& write) {
+    try
+    {
+      write();
+      written.push_back(name);
+    }
+    catch (const std::exception& e)
+    {
+      problems.push_back(std::string(name) + ": not written (" + e.what() + ")");
+    }
+  };
+  if (const auto map = pipeline.Map(true))
+  {
+    attempt("activity.nii.gz", [&] { WriteNifti(path("activity.nii.gz"), map->value); });
+    attempt("pvalue.nii.gz", [&] { WriteNifti(path("pvalue.nii.gz"), map->pvalue); });
+  }
+  else
+  {
+    problems.push_back("activity.nii.gz: not written (the window never filled: too few volumes)");
+  }
+  if (!motion.empty())
+  {
+    std::vector<Eigen::Matrix4d> matrices;
+    std::vector<RigidParameters> parameters;
+    std::vector<double> fd;
+    for (const auto& [index, estimate] : motion)
+    {
+      matrices.push_back(estimate.motion);
+      parameters.push_back(estimate.parameters);
+      fd.push_back(estimate.fdMm);
+    }
+    attempt("motion.tsv", [&] { WriteMotionTsv(path("motion.tsv"), matrices); });
+    attempt("motion.par", [&] { WriteParFile(path("motion.par"), parameters); });
+    attempt("fd.tsv", [&] { WriteColumnTsv(path("fd.tsv"), "fd_mm", fd); });
+    attempt("volumes.tsv", [&] {
+      std::ofstream out(path("volumes.tsv"));
+      out << "row\tacquisition\ttime_s\tfd_mm\tflags\n";
+      for (std::size_t r = 0; r < motion.size(); ++r)
+      {
+        const long index = motion[r].first;
+        out << r << "\t" << index << "\t" << (index - motion.front().first) * pipeline.TrS() << "\t"
+            << motion[r].second.fdMm << "\t" << MotionFlagNames(motion[r].second.flags) << "\n";
+      }
+      if (!out)
+      {
+        throw std::runtime_error("write failed");
+      }
+    });
+  }
+  attempt("events.tsv", [&] {
+    std::ofstream out(path("events.tsv"));
+    out << "onset\tduration\ttrial_type\n";
+    const double restS = paradigm.periodS - paradigm.taskS;
+    std::vector<std::tuple<double, double, const char*>> events;
+    for (double start = 0.0; start < runSeconds; start += paradigm.periodS)
+    {
+      events.emplace_back(paradigm.taskFirst ? start : start + restS, paradigm.taskS, "task");
+      events.emplace_back(paradigm.taskFirst ? start + paradigm.taskS : start, restS, "rest");
+    }
+    std::sort(events.begin(), events.end());
+    for (const auto& [onset, duration, type] : events)
+    {
+      if (onset < runSeconds && duration > 0.0)
+      {
+        out << onset << "\t" << std::min(duration, runSeconds - onset) << "\t" << type << "\n";
+      }
+    }
+    if (!out)
+    {
+      throw std::runtime_error("write failed");
+    }
+  });
+  if (pipeline.Prepared())
+  {
+    attempt("fmri_to_t1.txt", [&] { WriteMatrixFile(path("fmri_to_t1.txt"), pipeline.FmriToT1()); });
+  }
+  return written;
+}
+
+} // namespace neuroglow

@@ -1,0 +1,25 @@
+#pragma once
+// What a session leaves for conventional routines (FSL, SPM, AFNI, BIDS tools), written into
+// the session folder at its end:
+//   activity.nii.gz, pvalue.nii.gz  the final map (signed rho or t) and its p-values, fMRI grid
+//   motion.tsv, motion.par, fd.tsv  per processed volume (DESIGN.md conventions, FSL order)
+//   volumes.tsv                     acquisition index, time, FD, flags of each processed volume
+//   events.tsv                      the paradigm's blocks, BIDS style (onset, duration, trial_type)
+//   fmri_to_t1.txt                  the co-registration, fMRI world -> T1 world
+// The recording (recording/) and timings.jsonl are written while the session runs.
+
+#include "SessionPipeline.h"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace neuroglow
+{
+
+/// Returns the names written; a part that cannot be written is reported in `problems`.
+std::vector<std::string> WriteSessionExports(const std::string& folder, const SessionPipeline& pipeline,
+  const std::vector<std::pair<long, MotionEstimate>>& motion, const BlockParadigm& paradigm,
+  double runSeconds, std::vector<std::string>& problems);
+
+} // namespace neuroglow

@@ -1,0 +1,132 @@
+#include "SessionPipeline.h"
+
+#include "InputError.h"
+#include "NiftiIO.h"
+#include "TransformVolume.h"
+
+#include <chrono>
+
+namespace neuroglow
+{
+namespace
+{
+double MsSince(std::chrono::steady_clock::time_point start)
+{
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+const std::vector<MotionEstimate> NoMotion;
+const Eigen::Vector3d NoCentre = Eigen::Vector3d::Zero();
+} // namespace
+
+SessionPipeline::SessionPipeline(const SessionSettings& settings)
+  : Settings(settings)
+  , Lao(settings.lao)
+{
+  this->Anatomy = ReadNiftiVolume(settings.t1Path);
+  if (settings.illumination)
+  {
+    this->T1Tf = TransferFunction::ReadPreset(settings.t1TransferFunction);
+    this->EmissionTf = TransferFunction::ReadPreset(settings.emissionTransferFunction);
+  }
+}
+
+void SessionPipeline::Prepare(const AcquiredVolume& first, const Progress& progress)
+{
+  auto report = [&](const std::string& step, double fraction) {
+    if (progress)
+    {
+      progress(step, fraction);
+    }
+  };
+  this->Grid = first.volume.GetGeometry();
+  this->FirstIndex = first.index;
+  if (first.trSeconds > 0.0)
+  {
+    this->Settings.activity.trS = first.trSeconds;
+  }
+  else if (!(this->Settings.activity.trS > 0.0))
+  {
+    this->Settings.activity.trS = this->Settings.defaultTrS;
+  }
+  report("co-registration", 0.0);
+  this->Coregistered = Coregister(first.volume, this->Anatomy, this->Settings.coregistration,
+    [&](double f) { report("co-registration", f); });
+  report("co-registration", 1.0);
+  if (this->Settings.illumination)
+  {
+    report("AL", 0.0);
+    this->Lao.SetAnatomy(this->Anatomy);
+    this->Lao.SetTransferFunction(this->T1Tf);
+    this->Lao.SetProgress([&](double f) { report("AL", f); });
+    this->Lao.AmbientLight();
+    this->Lao.SetProgress({});
+    report("AL", 1.0);
+  }
+  this->Corrector = std::make_unique<MotionCorrector>(first.volume, this->Settings.motion);
+  this->Window = std::make_unique<SlidingWindowActivity>(this->Grid, this->Settings.activity);
+}
+
+VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool computeMap)
+{
+  if (!this->Prepared())
+  {
+    throw std::logic_error("SessionPipeline::Process before Prepare");
+  }
+  VolumeProcessing p;
+  p.index = volume.index;
+  p.acquisitionS = static_cast<double>(volume.index - this->FirstIndex) * this->Settings.activity.trS;
+  auto start = std::chrono::steady_clock::now();
+  try
+  {
+    p.motion = this->Corrector->Correct(volume.volume);
+    p.motionMs = MsSince(start);
+    start = std::chrono::steady_clock::now();
+    const Volume corrected = Realign(volume.volume, p.motion.motion);
+    p.realignMs = MsSince(start);
+    start = std::chrono::steady_clock::now();
+    this->Window->AddVolume(corrected, p.acquisitionS);
+    p.windowMs = MsSince(start);
+    p.processed = true;
+  }
+  catch (const InputError& e)
+  {
+    p.problem = e.what();
+    return p;
+  }
+  if (computeMap && this->Window->Ready())
+  {
+    start = std::chrono::steady_clock::now();
+    auto map = std::make_shared<ActivityMap>(this->Window->Compute(false));
+    p.mapMs = MsSince(start);
+    if (this->Settings.illumination)
+    {
+      start = std::chrono::steady_clock::now();
+      this->Lao.SetActivity(map->value, this->Coregistered.fmriToT1, this->EmissionTf);
+      p.illuminationMs = MsSince(start);
+    }
+    this->Latest = std::move(map);
+    p.mapComputed = true;
+  }
+  return p;
+}
+
+std::optional<ActivityMap> SessionPipeline::Map(bool pvalues) const
+{
+  if (!this->Window || !this->Window->Ready())
+  {
+    return std::nullopt;
+  }
+  return this->Window->Compute(pvalues);
+}
+
+const std::vector<MotionEstimate>& SessionPipeline::Motion() const
+{
+  return this->Corrector ? this->Corrector->Estimates() : NoMotion;
+}
+
+const Eigen::Vector3d& SessionPipeline::MotionCentre() const
+{
+  return this->Corrector ? this->Corrector->Centre() : NoCentre;
+}
+
+} // namespace neuroglow

@@ -1,0 +1,91 @@
+#pragma once
+// The processing of one live run, volume by volume, with no threads of its own (LiveSession
+// runs it on its worker): before the live phase, the T1 is read, the first volume is
+// co-registered to it (Mattes MI) and the T1's ambient light (AL) computed; then each volume
+// is motion-corrected to the first (rigid, warm start), realigned, added to the sliding
+// window, and, when asked, the activity map is computed and its glow (AE) updated.
+// Times are seconds from the run's start (index x TR); stage times in milliseconds.
+
+#include "AcquiredVolume.h"
+#include "AmbientOcclusionVolume.h"
+#include "Coregistration.h"
+#include "MotionCorrector.h"
+#include "SlidingWindowActivity.h"
+#include "TransferFunction.h"
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace neuroglow
+{
+
+struct SessionSettings
+{
+  ActivitySettings activity;            // period, window, method (trS from the source)
+  MotionCorrectionSettings motion;
+  CoregistrationSettings coregistration;
+  LaoSettings lao;
+  std::string t1Path;                   // the subject's T1 (NIfTI)
+  std::string t1TransferFunction;       // ParaView preset for the T1 (AL)
+  std::string emissionTransferFunction; // ParaView preset for the activity's emission (AE)
+  bool illumination = true;             // compute AL once and AE per map
+  double defaultTrS = 2.0;              // when the source does not know the TR
+};
+
+/// What processing one volume did, stage by stage (ms).
+struct VolumeProcessing
+{
+  long index = 0;
+  double acquisitionS = 0.0;  // index x TR from the first volume
+  MotionEstimate motion;
+  bool processed = false;     // motion-corrected and in the window
+  bool mapComputed = false;
+  std::string problem;        // why it was not processed, one line
+  double motionMs = 0, realignMs = 0, windowMs = 0, mapMs = 0, illuminationMs = 0;
+};
+
+class SessionPipeline
+{
+public:
+  /// Progress of the pre-live steps: step name ("T1", "co-registration", "AL") and 0..1.
+  using Progress = std::function<void(const std::string&, double)>;
+
+  /// Reads the T1 and the transfer functions; throws InputError when one is unusable.
+  explicit SessionPipeline(const SessionSettings& settings);
+
+  /// The pre-live steps on the run's first volume: co-registration and AL. Throws
+  /// InputError when the first volume cannot serve as the reference.
+  void Prepare(const AcquiredVolume& first, const Progress& progress = {});
+  bool Prepared() const { return this->Corrector != nullptr; }
+
+  /// Motion correction and the window; with `computeMap` also the map and AE.
+  VolumeProcessing Process(const AcquiredVolume& volume, bool computeMap);
+  /// The map from the current window (p-values when asked); empty before the window is ready.
+  std::optional<ActivityMap> Map(bool pvalues) const;
+
+  const std::shared_ptr<const ActivityMap>& LatestMap() const { return this->Latest; }
+  const Eigen::Matrix4d& FmriToT1() const { return this->Coregistered.fmriToT1; }
+  const CoregistrationResult& Coregistration() const { return this->Coregistered; }
+  const std::vector<MotionEstimate>& Motion() const;
+  const Eigen::Vector3d& MotionCentre() const;
+  const Geometry& FmriGrid() const { return this->Grid; }
+  double TrS() const { return this->Settings.activity.trS; }
+  const Volume& T1() const { return this->Anatomy; }
+  AmbientOcclusionVolume& Illumination() { return this->Lao; }
+
+private:
+  SessionSettings Settings;
+  Volume Anatomy;
+  TransferFunction T1Tf, EmissionTf;
+  AmbientOcclusionVolume Lao;
+  CoregistrationResult Coregistered;
+  Geometry Grid;
+  long FirstIndex = 0;
+  std::unique_ptr<MotionCorrector> Corrector;
+  std::unique_ptr<SlidingWindowActivity> Window;
+  std::shared_ptr<const ActivityMap> Latest;
+};
+
+} // namespace neuroglow
