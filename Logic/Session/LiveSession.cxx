@@ -246,6 +246,10 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue)
     line["map"] = p.mapComputed;
     if (p.mapComputed)
     {
+      line["fdr_p_threshold"] = p.fdrThreshold;
+    }
+    if (p.mapComputed)
+    {
       line["displayed_s"] = this->Seconds(done); // the snapshot the views draw from
     }
     if (!p.processed)
@@ -265,6 +269,7 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue)
     }
     const bool catchingUp = p.processed && !newestInQueue;
     const auto map = this->Pipeline.LatestMap();
+    const auto shown = this->Pipeline.LatestShown();
     const double totalMs = std::chrono::duration<double, std::milli>(done - begin).count();
     const double latencyMs = std::chrono::duration<double, std::milli>(done - volume.arrival).count();
     this->Publish([&](SessionStatus& s) {
@@ -283,6 +288,7 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue)
       {
         ++s.maps;
         s.map = map;
+        s.shown = shown;
         s.lastLatencyMs = latencyMs;
       }
       s.lastProcessingMs = totalMs;

@@ -46,7 +46,8 @@ struct SessionStatus
   long mapsSkipped = 0;   // volumes processed without a map while catching up
   double lastProcessingMs = 0.0;  // motion .. AE of the last volume
   double lastLatencyMs = 0.0;     // arrival -> map shown, last map
-  std::shared_ptr<const ActivityMap> map;
+  std::shared_ptr<const ActivityMap> map;               // the latest map (value, p)
+  std::shared_ptr<const Volume> shown;                 // as shown: where significant (FDR)
   std::vector<std::pair<long, MotionEstimate>> motion; // acquisition index, estimate
   std::vector<std::string> log;                        // the last lines, newest last
   long logLines = 0;                                   // lines ever logged (log holds the newest)

@@ -2,6 +2,7 @@
 
 #include "InputError.h"
 #include "NiftiIO.h"
+#include "Significance.h"
 #include "TransformVolume.h"
 
 #include <chrono>
@@ -96,15 +97,39 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
   if (computeMap && this->Window->Ready())
   {
     start = std::chrono::steady_clock::now();
-    auto map = std::make_shared<ActivityMap>(this->Window->Compute(false));
+    const bool threshold = this->Settings.fdrQ > 0.0;
+    auto map = std::make_shared<ActivityMap>(this->Window->Compute(threshold));
+    auto shown = std::make_shared<Volume>(map->value);
+    if (threshold)
+    {
+      const auto& mask = this->Window->Mask();
+      std::vector<double> tested;
+      for (std::size_t v = 0; v < mask.size(); ++v)
+      {
+        if (mask[v])
+        {
+          tested.push_back(map->pvalue.Data()[v]);
+        }
+      }
+      p.fdrThreshold = FdrThreshold(std::move(tested), this->Settings.fdrQ);
+      auto& values = shown->Data();
+      for (std::size_t v = 0; v < values.size(); ++v)
+      {
+        if (!(p.fdrThreshold > 0.0 && map->pvalue.Data()[v] <= p.fdrThreshold))
+        {
+          values[v] = 0.0f;
+        }
+      }
+    }
     p.mapMs = MsSince(start);
     if (this->Settings.illumination)
     {
       start = std::chrono::steady_clock::now();
-      this->Lao.SetActivity(map->value, this->Coregistered.fmriToT1, this->EmissionTf);
+      this->Lao.SetActivity(*shown, this->Coregistered.fmriToT1, this->EmissionTf);
       p.illuminationMs = MsSince(start);
     }
     this->Latest = std::move(map);
+    this->Shown = std::move(shown);
     p.mapComputed = true;
   }
   return p;

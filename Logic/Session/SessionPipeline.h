@@ -23,6 +23,7 @@ namespace neuroglow
 
 struct SessionSettings
 {
+  SessionSettings() { this->lao.emissionGridFactor = 2; } // AE on 2 mm: 8x less work, little lost
   ActivitySettings activity;            // period, window, method (trS from the source)
   MotionCorrectionSettings motion;
   CoregistrationSettings coregistration;
@@ -31,6 +32,11 @@ struct SessionSettings
   std::string t1TransferFunction;       // ParaView preset for the T1 (AL)
   std::string emissionTransferFunction; // ParaView preset for the activity's emission (AE)
   bool illumination = true;             // compute AL once and AE per map
+  /// The glow shows the map where it is significant: Benjamini-Hochberg FDR at this q over the
+  /// brain mask (0: the whole map, unthresholded). Noise voxels of a CCA map are far from 0
+  /// (the 90th percentile of rho is about 0.7 on the simulated runs), so without a threshold
+  /// the whole brain glows faintly and AE must be recomputed everywhere on every volume.
+  double fdrQ = 0.05;
   double defaultTrS = 2.0;              // when the source does not know the TR
 };
 
@@ -43,6 +49,7 @@ struct VolumeProcessing
   bool processed = false;     // motion-corrected and in the window
   bool mapComputed = false;
   std::string problem;        // why it was not processed, one line
+  double fdrThreshold = 0.0;  // p at or below which the map is shown (0: none passed)
   double motionMs = 0, realignMs = 0, windowMs = 0, mapMs = 0, illuminationMs = 0;
 };
 
@@ -66,6 +73,8 @@ public:
   std::optional<ActivityMap> Map(bool pvalues) const;
 
   const std::shared_ptr<const ActivityMap>& LatestMap() const { return this->Latest; }
+  /// The latest map as shown and glowing: the map where significant, 0 elsewhere.
+  const std::shared_ptr<const Volume>& LatestShown() const { return this->Shown; }
   const Eigen::Matrix4d& FmriToT1() const { return this->Coregistered.fmriToT1; }
   const CoregistrationResult& Coregistration() const { return this->Coregistered; }
   const std::vector<MotionEstimate>& Motion() const;
@@ -86,6 +95,7 @@ private:
   std::unique_ptr<MotionCorrector> Corrector;
   std::unique_ptr<SlidingWindowActivity> Window;
   std::shared_ptr<const ActivityMap> Latest;
+  std::shared_ptr<const Volume> Shown;
 };
 
 } // namespace neuroglow
