@@ -29,6 +29,9 @@ if(NEUROGLOW_BUILD_PLUGIN)
   add_test(NAME Plugin.PvbatchReaderMatchesInfo
     COMMAND xvfb-run -a pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/reader_test.py
       ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data})
+  add_test(NAME Plugin.PvbatchSessionReplayFindsTheActivationAndRecordsEverything
+    COMMAND xvfb-run -a pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/session_source_test.py
+      ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data})
   add_test(NAME Plugin.GlowRepresentationLightsThePrecentralGyri
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/glow_representation_test.py
       ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data} ${PROJECT_SOURCE_DIR}
@@ -46,7 +49,8 @@ if(NEUROGLOW_BUILD_PLUGIN)
   set_tests_properties(Plugin.GuiWindowShowsDockPanelAndScene PROPERTIES
     ENVIRONMENT "NEUROGLOW_CLI=$<TARGET_FILE:neuroglow>")
   # xvfb-run -a picks a free display number, racily: one Xvfb test at a time.
-  set_tests_properties(Plugin.PvbatchReaderMatchesInfo Plugin.GlowRepresentationLightsThePrecentralGyri
+  set_tests_properties(Plugin.PvbatchReaderMatchesInfo Plugin.PvbatchSessionReplayFindsTheActivationAndRecordsEverything
+    Plugin.GlowRepresentationLightsThePrecentralGyri
     Plugin.GuiWindowShowsDockPanelAndScene
     Plugin.HeadlessDemoRendersColin27 PROPERTIES RESOURCE_LOCK xvfb)
   set_tests_properties(Plugin.GuiWindowShowsDockPanelAndScene PROPERTIES TIMEOUT 400)

@@ -30,7 +30,7 @@ struct SessionOptions
   std::string source, t1, out, method = "cca";
   std::string t1Tf = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json";
   std::string emissionTf = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
-  double periodS = 0.0, windowS = 80.0, trS = 0.0, timeoutS = 0.0, fdrQ = 0.05;
+  double periodS = 0.0, windowS = 80.0, trS = 0.0, timeoutS = 0.0, fdrQ = 0.0, showAbove = 0.0;
   long count = 0;
   bool headless = false, restFirst = false, noIllumination = false, quiet = false;
 };
@@ -61,6 +61,7 @@ void RunSession(const SessionOptions& o)
   s.emissionTransferFunction = o.emissionTf;
   s.illumination = !o.noIllumination;
   s.fdrQ = o.fdrQ;
+  s.showAbove = o.showAbove;
   s.activity.method = o.method == "glm" ? ActivityMethod::Glm : ActivityMethod::Cca;
   s.activity.windowS = o.windowS;
   s.activity.trS = o.trS;
@@ -158,7 +159,9 @@ void AddSessionCommand(CLI::App& app)
   c->add_option("--window", o->windowS, "sliding window, s")->capture_default_str();
   c->add_option("--method", o->method, "cca or glm")->check(CLI::IsMember({ "cca", "glm" }))->capture_default_str();
   c->add_option("--tr", o->trS, "TR in s when the source does not carry it");
-  c->add_option("--fdr", o->fdrQ, "the glow shows the map where significant at this FDR q (0: all of it)")
+  c->add_option("--show-above", o->showAbove, "the glow shows the map from this value up (default: rho 0.9, t 5)")
+    ->check(CLI::NonNegativeNumber);
+  c->add_option("--fdr", o->fdrQ, "and only where significant at this FDR q (0: no p-value test)")
     ->check(CLI::Range(0.0, 1.0))
     ->capture_default_str();
   c->add_flag("--rest-first", o->restFirst, "the run starts with a rest block");

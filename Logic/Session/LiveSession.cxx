@@ -64,8 +64,8 @@ void LiveSession::Start()
   {
     return;
   }
+  this->Input->Start(*this->Recording); // may refuse (a missing folder, a port in use)
   this->Worker = std::thread([this] { this->Work(); });
-  this->Input->Start(*this->Recording);
   this->Running = true;
 }
 
@@ -223,7 +223,11 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue)
           s.stepFraction = f;
         });
       });
-      this->Publish([](SessionStatus& s) { s.phase = SessionStatus::Phase::Live; });
+      const Eigen::Matrix4d fmriToT1 = this->Pipeline.FmriToT1();
+      this->Publish([&](SessionStatus& s) {
+        s.phase = SessionStatus::Phase::Live;
+        s.fmriToT1 = fmriToT1;
+      });
       this->Report(LogLevel::Info, "live: acquisition " + std::to_string(volume.index) +
           " is the motion reference; co-registered to the T1 (MI " +
           std::to_string(this->Pipeline.Coregistration().metric) + ")");

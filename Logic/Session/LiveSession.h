@@ -47,7 +47,8 @@ struct SessionStatus
   double lastProcessingMs = 0.0;  // motion .. AE of the last volume
   double lastLatencyMs = 0.0;     // arrival -> map shown, last map
   std::shared_ptr<const ActivityMap> map;               // the latest map (value, p)
-  std::shared_ptr<const Volume> shown;                 // as shown: where significant (FDR)
+  std::shared_ptr<const Volume> shown;                 // as shown: from the threshold up
+  Eigen::Matrix4d fmriToT1 = Eigen::Matrix4d::Identity(); // once co-registered (RAS mm)
   std::vector<std::pair<long, MotionEstimate>> motion; // acquisition index, estimate
   std::vector<std::string> log;                        // the last lines, newest last
   long logLines = 0;                                   // lines ever logged (log holds the newest)

@@ -97,10 +97,10 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
   if (computeMap && this->Window->Ready())
   {
     start = std::chrono::steady_clock::now();
-    const bool threshold = this->Settings.fdrQ > 0.0;
-    auto map = std::make_shared<ActivityMap>(this->Window->Compute(threshold));
+    const bool fdr = this->Settings.fdrQ > 0.0;
+    auto map = std::make_shared<ActivityMap>(this->Window->Compute(fdr));
     auto shown = std::make_shared<Volume>(map->value);
-    if (threshold)
+    if (fdr)
     {
       const auto& mask = this->Window->Mask();
       std::vector<double> tested;
@@ -112,13 +112,16 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
         }
       }
       p.fdrThreshold = FdrThreshold(std::move(tested), this->Settings.fdrQ);
-      auto& values = shown->Data();
-      for (std::size_t v = 0; v < values.size(); ++v)
+    }
+    const double above = this->Settings.showAbove > 0.0 ? this->Settings.showAbove
+      : (this->Settings.activity.method == ActivityMethod::Glm ? 5.0 : 0.9);
+    auto& values = shown->Data();
+    for (std::size_t v = 0; v < values.size(); ++v)
+    {
+      const bool significant = !fdr || (p.fdrThreshold > 0.0 && map->pvalue.Data()[v] <= p.fdrThreshold);
+      if (!(values[v] >= above) || !significant)
       {
-        if (!(p.fdrThreshold > 0.0 && map->pvalue.Data()[v] <= p.fdrThreshold))
-        {
-          values[v] = 0.0f;
-        }
+        values[v] = 0.0f;
       }
     }
     p.mapMs = MsSince(start);

@@ -32,11 +32,17 @@ struct SessionSettings
   std::string t1TransferFunction;       // ParaView preset for the T1 (AL)
   std::string emissionTransferFunction; // ParaView preset for the activity's emission (AE)
   bool illumination = true;             // compute AL once and AE per map
-  /// The glow shows the map where it is significant: Benjamini-Hochberg FDR at this q over the
-  /// brain mask (0: the whole map, unthresholded). Noise voxels of a CCA map are far from 0
-  /// (the 90th percentile of rho is about 0.7 on the simulated runs), so without a threshold
-  /// the whole brain glows faintly and AE must be recomputed everywhere on every volume.
-  double fdrQ = 0.05;
+  /// The glow shows the map where it reaches `showAbove` (rho for CCA, t for GLM; <= 0 takes
+  /// the method's default: rho 0.9, t 5). Noise voxels of a windowed CCA map are far from 0
+  /// (the 90th percentile of rho in the brain is about 0.7 on the simulated runs, the 99th
+  /// 0.87; active voxels' median 0.92), so without a threshold the whole brain glows
+  /// faintly and AE must be recomputed everywhere on every volume.
+  double showAbove = 0.0;
+  /// Also require significance: Benjamini-Hochberg FDR at this q over the brain (0: off, the
+  /// default). The window's p-values are conservative when residual motion makes the noise
+  /// look autocorrelated (its AR(1) correction shrinks the effective samples), so on real
+  /// runs with motion this can leave nothing to show.
+  double fdrQ = 0.0;
   double defaultTrS = 2.0;              // when the source does not know the TR
 };
 

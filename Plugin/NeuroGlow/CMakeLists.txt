@@ -7,9 +7,10 @@ paraview_plugin_add_dock_window(
 
 paraview_add_plugin(NeuroGlow
   VERSION "${PROJECT_VERSION}"
-  MODULES NeuroGlow::Reader NeuroGlow::Representation
+  MODULES NeuroGlow::Reader NeuroGlow::Representation NeuroGlow::Session
   MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/Reader/vtk.module" "${CMAKE_CURRENT_SOURCE_DIR}/Representation/vtk.module"
-  SERVER_MANAGER_XML NeuroGlowReader.xml NeuroGlowRepresentation.xml
+    "${CMAKE_CURRENT_SOURCE_DIR}/Session/vtk.module"
+  SERVER_MANAGER_XML NeuroGlowReader.xml NeuroGlowRepresentation.xml NeuroGlowSession.xml
   UI_INTERFACES ${dock_interfaces}
   SOURCES ${dock_sources} pqNeuroGlowDockWindow.cxx pqNeuroGlowDockWindow.h
   XML_DOCUMENTATION ON)

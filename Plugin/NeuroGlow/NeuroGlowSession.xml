@@ -1,0 +1,61 @@
+<ServerManagerConfiguration>
+  <ProxyGroup name="sources">
+    <SourceProxy name="NeuroGlowSession" class="vtkNeuroGlowSession" label="NeuroGlow Session">
+      <Documentation short_help="A live real-time fMRI session: record, motion-correct, CCA, glow.">
+        Runs NeuroGlow's live pipeline on a source (replay:FILE, folder:DIR or igtl://HOST:PORT):
+        every volume is recorded to the output folder first, motion-corrected, windowed, and
+        the activity map computed and lit. Output 0 is the activity map as shown (where
+        at least ShowAbove), output 1 the motion table, output 2 the status. Set
+        Running to start; unset it to stop and write the exports.
+      </Documentation>
+      <StringVectorProperty name="Source" command="SetSource" number_of_elements="1" default_values="igtl://127.0.0.1:18944">
+        <Documentation>replay:FILE.nii.gz[?speed=N], folder:DIR or igtl://HOST:PORT.</Documentation>
+      </StringVectorProperty>
+      <StringVectorProperty name="T1FileName" command="SetT1FileName" number_of_elements="1">
+        <FileListDomain name="files"/>
+        <Documentation>The subject's T1 (NIfTI).</Documentation>
+      </StringVectorProperty>
+      <StringVectorProperty name="OutputFolder" command="SetOutputFolder" number_of_elements="1">
+        <Documentation>Session folder to create: recording/, timings.jsonl, the exports.</Documentation>
+      </StringVectorProperty>
+      <DoubleVectorProperty name="Period" command="SetPeriod" number_of_elements="1" default_values="40">
+        <DoubleRangeDomain name="range" min="1"/>
+        <Documentation>Task + rest period, seconds.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="Window" command="SetWindow" number_of_elements="1" default_values="80">
+        <DoubleRangeDomain name="range" min="1"/>
+        <Documentation>Sliding window, seconds.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Method" command="SetMethod" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="CCA"/>
+          <Entry value="1" text="GLM"/>
+        </EnumerationDomain>
+        <Documentation>Restricted CCA with the five spatial filters, or the GLM baseline.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="TaskFirst" command="SetTaskFirst" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>The run starts with a task block.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="ShowAbove" command="SetShowAbove" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>The map glows from this value up: rho for CCA, t for GLM (0: rho 0.9, t 5).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="Fdr" command="SetFdr" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>And only where significant at this FDR q (0: no p-value test).</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Illumination" command="SetIllumination" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>Compute the T1's ambient light and the activity's glow.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="Running" command="SetRunning" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Start (on) or stop (off: the exports are written) the session.</Documentation>
+      </IntVectorProperty>
+      <OutputPort name="Activity" index="0"/>
+      <OutputPort name="Motion" index="1"/>
+      <OutputPort name="Status" index="2"/>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>

@@ -1,0 +1,5 @@
+set(classes vtkNeuroGlowSession)
+vtk_module_add_module(NeuroGlow::Session CLASSES ${classes})
+vtk_module_link(NeuroGlow::Session PRIVATE NeuroGlowSession NeuroGlowCore)
+vtk_module_compile_options(NeuroGlow::Session PRIVATE ${NEUROGLOW_WARNINGS})
+vtk_module_definitions(NeuroGlow::Session PRIVATE NEUROGLOW_PRESET_DIR="${PROJECT_SOURCE_DIR}/Resources/Presets")

@@ -1,0 +1,83 @@
+#ifndef vtkNeuroGlowSession_h
+#define vtkNeuroGlowSession_h
+// ParaView-facing live session (glue over Logic/Session's LiveSession). Its properties map
+// onto the session's settings; `Running` starts (1) and stops (0) it. Each update hands out
+// the latest immutable snapshot and never waits for processing:
+//   output 0: the activity map as shown (where significant), fMRI grid, RAS world, array
+//             "activity", with "pvalue"; empty before the first map
+//   output 1: the motion table (acquisition, time_s, tx ty tz mm, rx ry rz rad, fd_mm, flags)
+//   output 2: the status (one row: phase, counts, processing ms, latency ms, last log line)
+// The GUI polls it (the Real-time fMRI panel, or a script calling UpdatePipeline()).
+
+#include "NeuroGlowSessionSourceModule.h"
+#include "vtkAlgorithm.h"
+
+#include <memory>
+#include <string>
+
+namespace neuroglow
+{
+class LiveSession;
+struct SessionStatus;
+}
+
+class NEUROGLOWSESSIONSOURCE_EXPORT vtkNeuroGlowSession : public vtkAlgorithm
+{
+public:
+  static vtkNeuroGlowSession* New();
+  vtkTypeMacro(vtkNeuroGlowSession, vtkAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  vtkSetStdStringFromCharMacro(Source);       // replay:..., folder:..., igtl://...
+  vtkGetCharFromStdStringMacro(Source);
+  vtkSetStdStringFromCharMacro(T1FileName);
+  vtkGetCharFromStdStringMacro(T1FileName);
+  vtkSetStdStringFromCharMacro(OutputFolder); // session folder (recording, exports)
+  vtkGetCharFromStdStringMacro(OutputFolder);
+  vtkSetMacro(Period, double);                // task + rest, s
+  vtkGetMacro(Period, double);
+  vtkSetMacro(Window, double);                // s
+  vtkGetMacro(Window, double);
+  vtkSetMacro(Method, int);                   // 0 CCA, 1 GLM
+  vtkGetMacro(Method, int);
+  vtkSetMacro(TaskFirst, int);
+  vtkGetMacro(TaskFirst, int);
+  vtkSetMacro(ShowAbove, double);             // shown from this value (0: the method's default)
+  vtkGetMacro(ShowAbove, double);
+  vtkSetMacro(Fdr, double);                   // and where significant at this FDR q (0: off)
+  vtkGetMacro(Fdr, double);
+  vtkSetMacro(Illumination, int);             // AL and AE (the glow)
+  vtkGetMacro(Illumination, int);
+
+  /// 1 starts the session with the current properties, 0 stops it (the exports are written).
+  void SetRunning(int running);
+  vtkGetMacro(Running, int);
+
+  /// One line: the last failure to start, or empty.
+  const char* GetLastError() const { return this->LastError.c_str(); }
+  /// True once a finite source (a replay) has been processed to its end.
+  bool IsDrained() const;
+
+  vtkTypeBool ProcessRequest(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  /// Includes the time of the newest snapshot, so that an update after it re-executes.
+  vtkMTimeType GetMTime() override;
+
+protected:
+  vtkNeuroGlowSession();
+  ~vtkNeuroGlowSession() override;
+  int FillOutputPortInformation(int port, vtkInformation* info) override;
+
+private:
+  vtkNeuroGlowSession(const vtkNeuroGlowSession&) = delete;
+  void operator=(const vtkNeuroGlowSession&) = delete;
+  int RequestData(vtkInformationVector* outputs);
+
+  std::string Source, T1FileName, OutputFolder, LastError;
+  double Period = 40.0, Window = 80.0, ShowAbove = 0.0, Fdr = 0.0;
+  int Method = 0, TaskFirst = 1, Illumination = 1, Running = 0;
+  std::unique_ptr<neuroglow::LiveSession> Session;
+  std::shared_ptr<const neuroglow::SessionStatus> Seen; // the snapshot the outputs show
+  vtkTimeStamp SnapshotTime;
+};
+
+#endif
