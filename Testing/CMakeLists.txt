@@ -40,6 +40,9 @@ if(NEUROGLOW_BUILD_PLUGIN)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/gui_smoke_test.sh
       ${plugin_dir} ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/neuroglow_scene.py ${data}
       ${CMAKE_BINARY_DIR}/Testing/Screenshots)
+  add_test(NAME Plugin.GuiPanelStartsALiveSessionThatGlows
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/session_gui_test.sh
+      ${plugin_dir} $<TARGET_FILE:neuroglow> ${data} ${CMAKE_BINARY_DIR}/Testing/Screenshots/session)
   add_test(NAME Plugin.HeadlessDemoRendersColin27
     COMMAND xvfb-run -a -s "-screen 0 1280x1024x24" pvbatch
       ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/neuroglow_scene.py --png ${CMAKE_BINARY_DIR}/Testing/Screenshots/demo.png)
@@ -51,7 +54,7 @@ if(NEUROGLOW_BUILD_PLUGIN)
   # xvfb-run -a picks a free display number, racily: one Xvfb test at a time.
   set_tests_properties(Plugin.PvbatchReaderMatchesInfo Plugin.PvbatchSessionReplayFindsTheActivationAndRecordsEverything
     Plugin.GlowRepresentationLightsThePrecentralGyri
-    Plugin.GuiWindowShowsDockPanelAndScene
+    Plugin.GuiWindowShowsDockPanelAndScene Plugin.GuiPanelStartsALiveSessionThatGlows
     Plugin.HeadlessDemoRendersColin27 PROPERTIES RESOURCE_LOCK xvfb)
   set_tests_properties(Plugin.GuiWindowShowsDockPanelAndScene PROPERTIES TIMEOUT 400)
 endif()

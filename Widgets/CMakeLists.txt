@@ -1,9 +1,10 @@
 # Widgets: Qt5 widgets for the operator (no ParaView), used by the plugin's dock window.
 set(CMAKE_AUTOMOC ON)
-add_library(NeuroGlowWidgets STATIC SessionPanel.cxx SessionPanel.h)
+add_library(NeuroGlowWidgets STATIC SessionPanel.cxx SessionPanel.h MotionPlot.cxx MotionPlot.h)
 target_include_directories(NeuroGlowWidgets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(NeuroGlowWidgets PRIVATE ${NEUROGLOW_WARNINGS})
 target_link_libraries(NeuroGlowWidgets PUBLIC Qt5::Widgets)
+target_compile_definitions(NeuroGlowWidgets PUBLIC QT_NO_KEYWORDS) # Q_SIGNALS, Q_EMIT: Logic headers say `signals`
 
 if(NEUROGLOW_BUILD_TESTING)
   find_package(Qt5 REQUIRED COMPONENTS Test)

@@ -1,24 +1,120 @@
 #include "SessionPanel.h"
 
+#include "MotionPlot.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QHBoxLayout>
 #include <QLabel>
+#include <QLineEdit>
+#include <QPlainTextEdit>
+#include <QProgressBar>
+#include <QPushButton>
 #include <QVBoxLayout>
+
+#include <algorithm>
 
 namespace neuroglow
 {
+namespace
+{
+// A line edit with a browse button beside it; `folder` picks a folder instead of a file.
+QWidget* WithBrowse(QLineEdit* edit, bool folder, QWidget* parent)
+{
+  auto* row = new QWidget(parent);
+  row->setObjectName(edit->objectName() + "Row"); // a stable path for GUI test scripts
+  auto* layout = new QHBoxLayout(row);
+  layout->setContentsMargins(0, 0, 0, 0);
+  auto* browse = new QPushButton("…", row);
+  browse->setObjectName(edit->objectName() + "Browse");
+  browse->setMaximumWidth(28);
+  QObject::connect(browse, &QPushButton::clicked, row, [edit, folder, row] {
+    const QString picked = folder ? QFileDialog::getExistingDirectory(row, QObject::tr("Session folder"))
+                                  : QFileDialog::getOpenFileName(row, QObject::tr("T1 image"), QString(),
+                                      QObject::tr("NIfTI (*.nii *.nii.gz)"));
+    if (!picked.isEmpty())
+    {
+      edit->setText(picked);
+    }
+  });
+  layout->addWidget(edit, 1);
+  layout->addWidget(browse);
+  return row;
+}
+} // namespace
 
 SessionPanel::SessionPanel(QWidget* parent)
   : QWidget(parent)
+  , SourceEdit(new QLineEdit(this))
+  , T1Edit(new QLineEdit(this))
+  , OutputEdit(new QLineEdit(this))
+  , PeriodBox(new QDoubleSpinBox(this))
+  , WindowBox(new QDoubleSpinBox(this))
+  , MethodBox(new QComboBox(this))
+  , TaskFirstBox(new QCheckBox(tr("task block first"), this))
+  , StartButton(new QPushButton(tr("Start"), this))
   , StatusLabel(new QLabel(this))
+  , CountsLabel(new QLabel(this))
+  , StepBar(new QProgressBar(this))
+  , Plot(new MotionPlot(this))
+  , Log(new QPlainTextEdit(this))
 {
   this->setObjectName("NeuroGlowSessionPanel");
   auto* layout = new QVBoxLayout(this);
   auto* title = new QLabel(tr("<b>NeuroGlow real-time fMRI</b>"), this);
   title->setObjectName("TitleLabel");
+  layout->addWidget(title);
+
+  this->SourceEdit->setObjectName("SourceEdit");
+  this->SourceEdit->setPlaceholderText("igtl://127.0.0.1:18944, folder:/path, replay:run.nii.gz");
+  this->SourceEdit->setText("igtl://127.0.0.1:18944");
+  this->T1Edit->setObjectName("T1Edit");
+  this->OutputEdit->setObjectName("OutputEdit");
+  this->PeriodBox->setObjectName("PeriodBox");
+  this->PeriodBox->setRange(2.0, 600.0);
+  this->PeriodBox->setValue(40.0);
+  this->PeriodBox->setSuffix(" s");
+  this->WindowBox->setObjectName("WindowBox");
+  this->WindowBox->setRange(10.0, 1200.0);
+  this->WindowBox->setValue(80.0);
+  this->WindowBox->setSuffix(" s");
+  this->MethodBox->setObjectName("MethodBox");
+  this->MethodBox->addItems({ "CCA", "GLM" });
+  this->TaskFirstBox->setObjectName("TaskFirstBox");
+  this->TaskFirstBox->setChecked(true);
+  auto* form = new QFormLayout();
+  form->addRow(tr("Source"), this->SourceEdit);
+  form->addRow(tr("T1"), WithBrowse(this->T1Edit, false, this));
+  form->addRow(tr("Session folder"), WithBrowse(this->OutputEdit, true, this));
+  form->addRow(tr("Period (task + rest)"), this->PeriodBox);
+  form->addRow(tr("Window"), this->WindowBox);
+  form->addRow(tr("Method"), this->MethodBox);
+  form->addRow(QString(), this->TaskFirstBox);
+  layout->addLayout(form);
+
+  this->StartButton->setObjectName("StartButton");
+  layout->addWidget(this->StartButton);
+  connect(this->StartButton, &QPushButton::clicked, this, &SessionPanel::OnStartStop);
+
   this->StatusLabel->setObjectName("StatusLabel");
   this->StatusLabel->setWordWrap(true);
-  layout->addWidget(title);
+  this->CountsLabel->setObjectName("CountsLabel");
+  this->CountsLabel->setWordWrap(true);
+  this->StepBar->setObjectName("StepBar");
+  this->StepBar->setRange(0, 100);
+  this->StepBar->setVisible(false);
   layout->addWidget(this->StatusLabel);
-  layout->addStretch(1);
+  layout->addWidget(this->StepBar);
+  layout->addWidget(this->CountsLabel);
+  layout->addWidget(new QLabel(tr("Motion: translation (mm), rotation (°), FD"), this));
+  layout->addWidget(this->Plot);
+  this->Log->setObjectName("LogView");
+  this->Log->setReadOnly(true);
+  this->Log->setMaximumBlockCount(200);
+  layout->addWidget(this->Log, 1);
   this->SetStatus(tr("No session running"));
 }
 
@@ -32,6 +128,115 @@ void SessionPanel::SetStatus(const QString& status)
 QString SessionPanel::Status() const
 {
   return this->StatusLabel->text();
+}
+
+void SessionPanel::SetRequest(const SessionRequest& r)
+{
+  this->SourceEdit->setText(r.source);
+  this->T1Edit->setText(r.t1);
+  this->OutputEdit->setText(r.outputFolder);
+  this->PeriodBox->setValue(r.periodS);
+  this->WindowBox->setValue(r.windowS);
+  this->MethodBox->setCurrentIndex(r.glm ? 1 : 0);
+  this->TaskFirstBox->setChecked(r.taskFirst);
+}
+
+SessionRequest SessionPanel::Request() const
+{
+  SessionRequest r;
+  r.source = this->SourceEdit->text().trimmed();
+  r.t1 = this->T1Edit->text().trimmed();
+  r.outputFolder = this->OutputEdit->text().trimmed();
+  r.periodS = this->PeriodBox->value();
+  r.windowS = this->WindowBox->value();
+  r.glm = this->MethodBox->currentIndex() == 1;
+  r.taskFirst = this->TaskFirstBox->isChecked();
+  return r;
+}
+
+void SessionPanel::SetRunning(bool running)
+{
+  this->Running = running;
+  this->StartButton->setText(running ? tr("Stop") : tr("Start"));
+  for (QWidget* w : { static_cast<QWidget*>(this->SourceEdit), static_cast<QWidget*>(this->T1Edit),
+         static_cast<QWidget*>(this->OutputEdit), static_cast<QWidget*>(this->PeriodBox),
+         static_cast<QWidget*>(this->WindowBox), static_cast<QWidget*>(this->MethodBox),
+         static_cast<QWidget*>(this->TaskFirstBox) })
+  {
+    w->setEnabled(!running);
+  }
+}
+
+void SessionPanel::OnStartStop()
+{
+  if (this->Running)
+  {
+    Q_EMIT this->StopRequested();
+    return;
+  }
+  const SessionRequest r = this->Request();
+  QString missing;
+  if (r.source.isEmpty())
+  {
+    missing = tr("a source (igtl://HOST:PORT, folder:DIR or replay:FILE)");
+  }
+  else if (r.t1.isEmpty())
+  {
+    missing = tr("the subject's T1 image");
+  }
+  else if (r.outputFolder.isEmpty())
+  {
+    missing = tr("a session folder for the recording and the exports");
+  }
+  if (!missing.isEmpty())
+  {
+    this->ShowError(tr("Not started: give %1.").arg(missing));
+    return;
+  }
+  this->Log->clear();
+  this->LogShown = 0;
+  Q_EMIT this->StartRequested(r);
+}
+
+void SessionPanel::ShowStatus(const SessionView& v)
+{
+  this->SetStatus(tr("Session %1").arg(v.phase));
+  const bool preparing = !v.step.isEmpty() && v.stepFraction < 1.0 && v.phase == "preparing";
+  this->StepBar->setVisible(preparing);
+  if (preparing)
+  {
+    this->StepBar->setFormat(v.step + " %p%");
+    this->StepBar->setValue(static_cast<int>(100 * v.stepFraction));
+  }
+  QString counts = tr("%1 received, %2 recorded, %3 processed, %4 flagged; processing %5 ms, display latency %6 ms")
+                     .arg(v.received)
+                     .arg(v.recorded)
+                     .arg(v.processed)
+                     .arg(v.flagged)
+                     .arg(v.processingMs, 0, 'f', 0)
+                     .arg(v.latencyMs, 0, 'f', 0);
+  if (v.notRecorded > 0)
+  {
+    counts += tr("; %1 NOT RECORDED").arg(v.notRecorded);
+  }
+  this->CountsLabel->setText(counts);
+  const long firstKept = v.logLines - v.log.size();
+  for (long n = std::max(this->LogShown, firstKept); n < v.logLines; ++n)
+  {
+    this->Log->appendPlainText(v.log[static_cast<int>(n - firstKept)]);
+  }
+  this->LogShown = std::max(this->LogShown, v.logLines);
+}
+
+void SessionPanel::ShowMotion(const QVector<MotionRow>& rows)
+{
+  this->Plot->SetRows(rows);
+}
+
+void SessionPanel::ShowError(const QString& message)
+{
+  this->SetStatus(message);
+  this->Log->appendPlainText(message);
 }
 
 } // namespace neuroglow

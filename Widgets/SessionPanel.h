@@ -1,14 +1,57 @@
 #pragma once
-// The "Real-time fMRI" operator panel (Qt only, no ParaView): the place where the live
-// session is steered. In this release it shows the session state; the controls for source,
-// paradigm and start/stop arrive with the live session.
+// The "Real-time fMRI" operator panel (Qt only, no ParaView): where the live session is set
+// up, started and watched. It knows nothing of the pipeline: Start asks for a session with
+// a SessionRequest (signal), and the host shows what the session reports through
+// ShowStatus() and ShowMotion(). Inputs are checked here first, with a message naming what
+// is missing, so the operator never starts a session that cannot run.
 
+#include <QString>
+#include <QVector>
 #include <QWidget>
 
+class QCheckBox;
+class QComboBox;
+class QDoubleSpinBox;
 class QLabel;
+class QLineEdit;
+class QPlainTextEdit;
+class QProgressBar;
+class QPushButton;
 
 namespace neuroglow
 {
+
+class MotionPlot;
+
+/// What the operator asked for.
+struct SessionRequest
+{
+  QString source;       // replay:..., folder:..., igtl://HOST:PORT
+  QString t1;           // T1 NIfTI
+  QString outputFolder; // the session folder (recording, exports)
+  double periodS = 40.0, windowS = 80.0;
+  bool glm = false, taskFirst = true;
+};
+
+/// What the session says, for the panel to show.
+struct SessionView
+{
+  QString phase;                 // "live", "preparing", ...
+  QString step;                  // pre-live step, with stepFraction 0..1
+  double stepFraction = 0.0;
+  long received = 0, recorded = 0, processed = 0, flagged = 0, notRecorded = 0;
+  double processingMs = 0.0, latencyMs = 0.0;
+  QVector<QString> log;          // the newest lines, newest last
+  long logLines = 0;             // lines ever logged (log holds the last of them)
+};
+
+/// One row of the motion plot: translations (mm), rotations (degrees), FD (mm).
+struct MotionRow
+{
+  double t[3] = { 0, 0, 0 };
+  double rDeg[3] = { 0, 0, 0 };
+  double fdMm = 0.0;
+};
 
 class SessionPanel : public QWidget
 {
@@ -17,7 +60,6 @@ class SessionPanel : public QWidget
 public:
   explicit SessionPanel(QWidget* parent = nullptr);
   ~SessionPanel() override;
-
   SessionPanel(const SessionPanel&) = delete;
   SessionPanel& operator=(const SessionPanel&) = delete;
 
@@ -25,8 +67,34 @@ public:
   void SetStatus(const QString& status);
   QString Status() const;
 
+  /// Fills the form (the demo, or the last session's settings).
+  void SetRequest(const SessionRequest& request);
+  SessionRequest Request() const;
+  /// The host says whether a session runs (the button reads Start or Stop).
+  void SetRunning(bool running);
+  void ShowStatus(const SessionView& view);
+  void ShowMotion(const QVector<MotionRow>& rows);
+  /// A failure to show loudly (in the status line and the log).
+  void ShowError(const QString& message);
+
+Q_SIGNALS:
+  void StartRequested(const neuroglow::SessionRequest& request);
+  void StopRequested();
+
 private:
-  QLabel* StatusLabel; // owned by the Qt parent-child tree
+  void OnStartStop();
+
+  QLineEdit *SourceEdit, *T1Edit, *OutputEdit;
+  QDoubleSpinBox *PeriodBox, *WindowBox;
+  QComboBox* MethodBox;
+  QCheckBox* TaskFirstBox;
+  QPushButton* StartButton;
+  QLabel *StatusLabel, *CountsLabel;
+  QProgressBar* StepBar;
+  MotionPlot* Plot;
+  QPlainTextEdit* Log;
+  bool Running = false;
+  long LogShown = 0; // of SessionView::logLines
 };
 
 } // namespace neuroglow

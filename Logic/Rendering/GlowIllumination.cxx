@@ -94,8 +94,10 @@ GlowIllumination::Changes GlowIllumination::Update(const Inputs& in)
     // Taken as seen once, good or bad: a bad map is reported once, not on every frame.
     this->ActivityTime = activityTime;
     activityChanged = true;
-    this->Activity = in.activity ? FromImageData(in.activity) : Volume();
-    if (this->Activity.GetComponents() != 1)
+    // An empty image is no map yet (a live session before its first map): no glow, no error.
+    const bool present = in.activity && in.activity->GetNumberOfPoints() > 0 && in.activity->GetPointData()->GetScalars();
+    this->Activity = present ? FromImageData(in.activity) : Volume();
+    if (present && this->Activity.GetComponents() != 1)
     {
       this->Activity = Volume();
       throw InputError("glow mapper: the activity map must have one component (it has " +

@@ -47,6 +47,12 @@ LiveSession::LiveSession(const SessionSettings& settings, const std::string& sou
   {
     throw InputError(timings + ": cannot write");
   }
+  const std::string log = (std::filesystem::path(outFolder) / "session.log").string();
+  this->LogFile = std::fopen(log.c_str(), "a");
+  if (!this->LogFile)
+  {
+    throw InputError(log + ": cannot write");
+  }
 }
 
 LiveSession::~LiveSession()
@@ -55,6 +61,10 @@ LiveSession::~LiveSession()
   if (this->Timings)
   {
     std::fclose(this->Timings);
+  }
+  if (this->LogFile)
+  {
+    std::fclose(this->LogFile);
   }
 }
 
@@ -159,6 +169,13 @@ void LiveSession::Deliver(AcquiredVolume volume)
 void LiveSession::Report(LogLevel level, const std::string& message)
 {
   const std::string line = std::string(LogLevelName(level)) + ": " + message;
+  {
+    std::lock_guard<std::mutex> lock(this->LogMutex);
+    char stamp[32];
+    std::snprintf(stamp, sizeof(stamp), "%9.3f ", this->Seconds(std::chrono::steady_clock::now()));
+    std::fputs((stamp + line + "\n").c_str(), this->LogFile);
+    std::fflush(this->LogFile);
+  }
   this->Publish([&](SessionStatus& s) {
     s.log.push_back(line);
     ++s.logLines;
@@ -248,6 +265,12 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue)
     line["ms"] = { { "motion", p.motionMs }, { "realign", p.realignMs }, { "window", p.windowMs },
       { "map", p.mapMs }, { "illumination", p.illuminationMs } };
     line["map"] = p.mapComputed;
+    if (p.mapComputed && p.windowFull && !this->SaidWindowFull)
+    {
+      this->SaidWindowFull = true;
+      this->Report(LogLevel::Info, "the window is full at acquisition " + std::to_string(volume.index) +
+          ": the map glows from now on");
+    }
     if (p.mapComputed)
     {
       line["fdr_p_threshold"] = p.fdrThreshold;

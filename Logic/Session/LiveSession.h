@@ -5,7 +5,8 @@
 // behind, the worker still motion-corrects and windows every volume but computes the map and
 // its glow only for the newest one, and says so; nothing is ever dropped from the recording.
 // Per volume it appends a line to OUT/timings.jsonl (arrival, recorded, processed and
-// displayed times in seconds from the session's start, ms per stage). At Stop() it writes
+// displayed times in seconds from the session's start, ms per stage) and each log line to
+// OUT/session.log. At Stop() it writes
 // the exports for conventional routines into OUT (see WriteSessionExports).
 
 #include "AcquiredVolume.h"
@@ -92,6 +93,8 @@ private:
   SessionPipeline Pipeline;
   SteadyTime Started;
   std::FILE* Timings = nullptr;
+  std::FILE* LogFile = nullptr; // OUT/session.log: every line the session reports
+  std::mutex LogMutex;
 
   mutable std::mutex QueueMutex;
   std::condition_variable QueueChanged;
@@ -103,6 +106,7 @@ private:
   std::deque<Queued> Queue;
   bool StopWorker = false, WorkerIdle = true;
   bool CatchingUp = false; // the worker's own: said when it starts and ends
+  bool SaidWindowFull = false;
   std::thread Worker;
 
   mutable std::mutex StatusMutex;

@@ -116,7 +116,15 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
     const double above = this->Settings.showAbove > 0.0 ? this->Settings.showAbove
       : (this->Settings.activity.method == ActivityMethod::Glm ? 5.0 : 0.9);
     auto& values = shown->Data();
-    for (std::size_t v = 0; v < values.size(); ++v)
+    // Nothing glows before the window is full: with fewer volumes a noise voxel's rho is
+    // larger (at 10-20 volumes most of the brain passes 0.9), so a fixed threshold would
+    // light the whole brain at the start of every run.
+    p.windowFull = this->Window->Samples() >= this->Window->WindowVolumes();
+    if (!p.windowFull)
+    {
+      std::fill(values.begin(), values.end(), 0.0f);
+    }
+    for (std::size_t v = 0; v < values.size() && p.windowFull; ++v)
     {
       const bool significant = !fdr || (p.fdrThreshold > 0.0 && map->pvalue.Data()[v] <= p.fdrThreshold);
       if (!(values[v] >= above) || !significant)

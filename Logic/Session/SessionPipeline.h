@@ -32,11 +32,13 @@ struct SessionSettings
   std::string t1TransferFunction;       // ParaView preset for the T1 (AL)
   std::string emissionTransferFunction; // ParaView preset for the activity's emission (AE)
   bool illumination = true;             // compute AL once and AE per map
-  /// The glow shows the map where it reaches `showAbove` (rho for CCA, t for GLM; <= 0 takes
+  /// The glow shows the map once the window is full, where it reaches `showAbove` (rho for CCA, t for GLM; <= 0 takes
   /// the method's default: rho 0.9, t 5). Noise voxels of a windowed CCA map are far from 0
   /// (the 90th percentile of rho in the brain is about 0.7 on the simulated runs, the 99th
   /// 0.87; active voxels' median 0.92), so without a threshold the whole brain glows
-  /// faintly and AE must be recomputed everywhere on every volume.
+  /// faintly and AE must be recomputed everywhere on every volume. The default is set for
+  /// the default 80 s window at TR 2 s (40 volumes): noise rho grows as the window shrinks
+  /// (at 20 volumes most of the brain passes 0.9), so a shorter window needs a higher value.
   double showAbove = 0.0;
   /// Also require significance: Benjamini-Hochberg FDR at this q over the brain (0: off, the
   /// default). The window's p-values are conservative when residual motion makes the noise
@@ -56,6 +58,7 @@ struct VolumeProcessing
   bool mapComputed = false;
   std::string problem;        // why it was not processed, one line
   double fdrThreshold = 0.0;  // p at or below which the map is shown (0: none passed)
+  bool windowFull = false;    // the shown map glows only from then on
   double motionMs = 0, realignMs = 0, windowMs = 0, mapMs = 0, illuminationMs = 0;
 };
 

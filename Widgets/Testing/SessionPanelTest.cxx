@@ -2,8 +2,18 @@
 
 #include <gtest/gtest.h>
 
+#include "MotionPlot.h"
+
 #include <QApplication>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QImage>
 #include <QLabel>
+#include <QLineEdit>
+#include <QPlainTextEdit>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QtTest/QTest>
 
 TEST(SessionPanel, ShowsItsStatusInTheNamedLabel)
 {
@@ -15,6 +25,87 @@ TEST(SessionPanel, ShowsItsStatusInTheNamedLabel)
   panel.SetStatus("12 volumes received");
   EXPECT_EQ(label->text(), "12 volumes received");
   EXPECT_EQ(panel.Status(), "12 volumes received");
+}
+
+TEST(SessionPanel, AsksForASessionWithWhatTheOperatorEntered)
+{
+  neuroglow::SessionPanel panel;
+  QVector<neuroglow::SessionRequest> asked;
+  QObject::connect(&panel, &neuroglow::SessionPanel::StartRequested,
+    [&](const neuroglow::SessionRequest& r) { asked.push_back(r); });
+  panel.findChild<QLineEdit*>("SourceEdit")->setText("folder:/data/export");
+  panel.findChild<QLineEdit*>("T1Edit")->setText("/data/t1.nii.gz");
+  panel.findChild<QLineEdit*>("OutputEdit")->setText("/data/session1");
+  panel.findChild<QDoubleSpinBox*>("PeriodBox")->setValue(30.0);
+  panel.findChild<QComboBox*>("MethodBox")->setCurrentIndex(1);
+  QTest::mouseClick(panel.findChild<QPushButton*>("StartButton"), Qt::LeftButton);
+  ASSERT_EQ(asked.size(), 1);
+  EXPECT_EQ(asked[0].source, "folder:/data/export");
+  EXPECT_EQ(asked[0].t1, "/data/t1.nii.gz");
+  EXPECT_EQ(asked[0].outputFolder, "/data/session1");
+  EXPECT_EQ(asked[0].periodS, 30.0);
+  EXPECT_TRUE(asked[0].glm);
+  EXPECT_TRUE(asked[0].taskFirst);
+  // Running: the button stops, the form is locked.
+  bool stopped = false;
+  QObject::connect(&panel, &neuroglow::SessionPanel::StopRequested, [&] { stopped = true; });
+  panel.SetRunning(true);
+  EXPECT_EQ(panel.findChild<QPushButton*>("StartButton")->text(), "Stop");
+  EXPECT_FALSE(panel.findChild<QLineEdit*>("T1Edit")->isEnabled());
+  QTest::mouseClick(panel.findChild<QPushButton*>("StartButton"), Qt::LeftButton);
+  EXPECT_TRUE(stopped);
+  EXPECT_EQ(asked.size(), 1);
+}
+
+TEST(SessionPanel, RefusesToStartWithoutAT1AndSaysWhatIsMissing)
+{
+  neuroglow::SessionPanel panel;
+  int asked = 0;
+  QObject::connect(&panel, &neuroglow::SessionPanel::StartRequested, [&] { ++asked; });
+  panel.findChild<QLineEdit*>("OutputEdit")->setText("/data/session1");
+  QTest::mouseClick(panel.findChild<QPushButton*>("StartButton"), Qt::LeftButton);
+  EXPECT_EQ(asked, 0);
+  EXPECT_TRUE(panel.Status().contains("T1")) << panel.Status().toStdString();
+}
+
+TEST(SessionPanel, ShowsCountsProgressLogAndMotion)
+{
+  neuroglow::SessionPanel panel;
+  neuroglow::SessionView v;
+  v.phase = "preparing";
+  v.step = "AL";
+  v.stepFraction = 0.4;
+  v.received = 3;
+  v.recorded = 3;
+  v.log = { "info: first", "warning: second" };
+  v.logLines = 2;
+  panel.ShowStatus(v);
+  EXPECT_EQ(panel.Status(), "Session preparing");
+  auto* bar = panel.findChild<QProgressBar*>("StepBar");
+  EXPECT_FALSE(bar->isHidden());
+  EXPECT_EQ(bar->value(), 40);
+  EXPECT_TRUE(panel.findChild<QLabel*>("CountsLabel")->text().startsWith("3 received, 3 recorded"));
+  v.phase = "live";
+  v.notRecorded = 1;
+  v.log = { "warning: second", "error: third" };
+  v.logLines = 3;
+  panel.ShowStatus(v);
+  EXPECT_TRUE(bar->isHidden());
+  EXPECT_TRUE(panel.findChild<QLabel*>("CountsLabel")->text().contains("1 NOT RECORDED"));
+  EXPECT_EQ(panel.findChild<QPlainTextEdit*>("LogView")->toPlainText(), "info: first\nwarning: second\nerror: third");
+
+  QVector<neuroglow::MotionRow> rows(5);
+  rows[3].t[0] = 2.5;
+  rows[4].rDeg[2] = -1.0;
+  panel.ShowMotion(rows);
+  auto* plot = panel.findChild<neuroglow::MotionPlot*>("MotionPlot");
+  ASSERT_NE(plot, nullptr);
+  EXPECT_EQ(plot->RowCount(), 5);
+  EXPECT_DOUBLE_EQ(plot->ParameterRange(), 2.5);
+  plot->resize(300, 160);
+  QImage image(300, 160, QImage::Format_RGB32);
+  plot->render(&image); // paints without a display
+  EXPECT_FALSE(image.isNull());
 }
 
 int main(int argc, char** argv)

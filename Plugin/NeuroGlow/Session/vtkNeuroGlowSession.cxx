@@ -98,6 +98,11 @@ void vtkNeuroGlowSession::SetRunning(int running)
   this->Modified();
 }
 
+std::shared_ptr<const neuroglow::SessionStatus> vtkNeuroGlowSession::GetSnapshot() const
+{
+  return this->Session ? this->Session->Status() : nullptr;
+}
+
 bool vtkNeuroGlowSession::IsDrained() const
 {
   return this->Session && this->Session->Drained();

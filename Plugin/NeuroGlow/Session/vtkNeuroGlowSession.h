@@ -58,6 +58,11 @@ public:
   /// True once a finite source (a replay) has been processed to its end.
   bool IsDrained() const;
 
+#ifndef __VTK_WRAP__
+  /// The newest snapshot (null before a session started), for the operator panel (builtin).
+  std::shared_ptr<const neuroglow::SessionStatus> GetSnapshot() const;
+#endif
+
   vtkTypeBool ProcessRequest(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   /// Includes the time of the newest snapshot, so that an update after it re-executes.
   vtkMTimeType GetMTime() override;
