@@ -8,7 +8,8 @@ add_executable(neuroglow
   RenderCommand.cxx
   RegistrationCommands.cxx
   IntakeCommands.cxx
-  SessionCommand.cxx)
+  SessionCommand.cxx
+  Interruption.cxx)
 target_compile_options(neuroglow PRIVATE ${NEUROGLOW_WARNINGS})
 target_link_libraries(neuroglow PRIVATE NeuroGlowCore NeuroGlowSimulation NeuroGlowActivity NeuroGlowIllumination NeuroGlowRendering NeuroGlowRegistration NeuroGlowIntake NeuroGlowSession
   CLI11::CLI11 nlohmann_json::nlohmann_json)

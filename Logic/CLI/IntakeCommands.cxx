@@ -3,6 +3,7 @@
 
 #include "IgtlSender.h"
 #include "InputError.h"
+#include "Interruption.h"
 #include "NiftiIO.h"
 #include "Recorder.h"
 #include "Source.h"
@@ -12,7 +13,6 @@
 
 #include <atomic>
 #include <condition_variable>
-#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <mutex>
@@ -22,13 +22,6 @@ namespace neuroglow::cli
 {
 namespace
 {
-std::atomic<bool> Interrupted{ false };
-
-extern "C" void OnInterrupt(int)
-{
-  Interrupted = true;
-}
-
 struct ReceiveOptions
 {
   std::string source, record;
@@ -84,8 +77,7 @@ void RunReceive(const ReceiveOptions& o)
   std::unique_ptr<Source> source = OpenSource(o.source);
   ReceiveTally tally;
   Recorder recorder(o.record, source->Describe(), tally);
-  std::signal(SIGINT, OnInterrupt);
-  std::signal(SIGTERM, OnInterrupt);
+  CatchInterruptions();
   source->Start(recorder);
   std::cerr << "neuroglow receive: " << source->Describe() << " -> " << o.record << "\n";
   std::string stopped = "interrupted";
@@ -94,7 +86,7 @@ void RunReceive(const ReceiveOptions& o)
     for (;;)
     {
       tally.Changed.wait_for(lock, std::chrono::milliseconds(100));
-      if (Interrupted)
+      if (Interrupted())
       {
         break;
       }

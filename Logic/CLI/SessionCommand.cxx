@@ -2,13 +2,13 @@
 #include "Commands.h"
 
 #include "InputError.h"
+#include "Interruption.h"
 #include "LiveSession.h"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <atomic>
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -18,13 +18,6 @@ namespace neuroglow::cli
 {
 namespace
 {
-std::atomic<bool> Interrupted{ false };
-
-extern "C" void OnSessionInterrupt(int)
-{
-  Interrupted = true;
-}
-
 struct SessionOptions
 {
   std::string source, t1, out, method = "cca";
@@ -32,7 +25,7 @@ struct SessionOptions
   std::string emissionTf = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
   double periodS = 0.0, windowS = 80.0, trS = 0.0, timeoutS = 0.0, fdrQ = 0.0, showAbove = 0.0;
   long count = 0;
-  bool headless = false, restFirst = false, noIllumination = false, quiet = false;
+  bool headless = false, restFirst = false, noIllumination = false;
 };
 
 double Percentile(std::vector<double> v, double p)
@@ -69,8 +62,7 @@ void RunSession(const SessionOptions& o)
   s.activity.paradigm.taskS = 0.5 * o.periodS;
   s.activity.paradigm.taskFirst = !o.restFirst;
   LiveSession session(s, o.source, o.out);
-  std::signal(SIGINT, OnSessionInterrupt);
-  std::signal(SIGTERM, OnSessionInterrupt);
+  CatchInterruptions();
   session.Start();
   std::string stopped = "interrupted";
   long lastReceived = 0;
@@ -92,7 +84,7 @@ void RunSession(const SessionOptions& o)
       lastReceived = status->received;
       lastArrival = std::chrono::steady_clock::now();
     }
-    if (Interrupted)
+    if (Interrupted())
     {
       break;
     }

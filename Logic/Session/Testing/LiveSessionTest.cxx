@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -56,6 +57,12 @@ std::size_t Rows(const std::string& path)
     ++n;
   }
   return n;
+}
+
+bool Logged(const SessionStatus& status, const std::string& text)
+{
+  return std::any_of(status.log.begin(), status.log.end(),
+    [&](const std::string& line) { return line.find(text) != std::string::npos; });
 }
 
 bool WaitUntilDrained(LiveSession& session, double seconds)
@@ -150,12 +157,7 @@ TEST(LiveSession, StartsOnTheNextVolumeWhenTheFirstCannotBeTheReference)
   EXPECT_EQ(status->skipped, 1);
   ASSERT_FALSE(status->motion.empty());
   EXPECT_EQ(status->motion.front().first, 1); // acquisition 1 is the reference
-  bool said = false;
-  for (const auto& line : status->log)
-  {
-    said = said || line.find("acquisition 0 cannot start the session") != std::string::npos;
-  }
-  EXPECT_TRUE(said);
+  EXPECT_TRUE(Logged(*status, "acquisition 0 cannot start the session"));
 }
 
 TEST(LiveSession, GoesOnWhenTheWatchedFolderIsRemovedAndComesBack)
@@ -184,12 +186,7 @@ TEST(LiveSession, GoesOnWhenTheWatchedFolderIsRemovedAndComesBack)
   const auto status = session.Status();
   EXPECT_EQ(status->recorded, 6);
   EXPECT_EQ(status->processed, 6) << ::testing::PrintToString(status->log);
-  bool said = false;
-  for (const auto& line : status->log)
-  {
-    said = said || line.find("the folder was removed") != std::string::npos;
-  }
-  EXPECT_TRUE(said);
+  EXPECT_TRUE(Logged(*status, "the folder was removed"));
 }
 
 TEST(LiveSession, LightsTheMapWithItsGlowWhenIlluminationIsOn)
