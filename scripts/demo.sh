@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job: set up (install, fetch data, build), then show the real Colin27 T1 through
-# the NeuroGlow reader as a "NeuroGlow Volume", glowing with a simulated motor activation —
-# in the ParaView window when there is a display, else rendered
-# headless (Xvfb) to a PNG whose path is printed.
+# the NeuroGlow reader as a "NeuroGlow Volume", glowing with a motor activation — in the
+# ParaView window when there is a display, as a live session (a simulated run replayed at
+# 4x, followed by the Real-time fMRI panel), else rendered headless (Xvfb) to a PNG of the
+# simulated activation whose path is printed.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${NEUROGLOW_BUILD:-$root/build}
@@ -15,8 +16,8 @@ export NEUROGLOW_CLI="$build/Logic/CLI/neuroglow" # simulates the motor activati
 scene="$root/Testing/Scripts/neuroglow_scene.py"
 
 if [ -n "${DISPLAY:-}" ]; then
-  echo "demo: opening ParaView with the NeuroGlow plugin"
-  PV_PLUGIN_PATH="$plugin_dir" exec paraview --script="$scene"
+  echo "demo: opening ParaView on a live demo session (a simulated motor run replayed at 4x)"
+  NEUROGLOW_LIVE=1 PV_PLUGIN_PATH="$plugin_dir" exec paraview --script="$scene"
 fi
 png="$build/neuroglow-demo.png"
 echo "demo: no display; rendering headless"

@@ -79,9 +79,11 @@ pqPipelineSource* pqNeuroGlowDockWindow::WatchedSession()
   auto* model = pqApplicationCore::instance()->getServerManagerModel();
   for (pqPipelineSource* source : model->findItems<pqPipelineSource*>())
   {
-    if (ClientSide(source))
+    if (auto* s = ClientSide(source); s && s->GetRunning())
     {
-      return source; // one made by a script (neuroglow_scene.py --live)
+      this->Session = source; // one a script started (the live demo): followed, and Stop stops it
+      this->Panel->SetRunning(true);
+      return source;
     }
   }
   return nullptr;

@@ -5,6 +5,10 @@ its EPI grid, at a typical correlation of 0.6).
 
 Run inside ParaView:  paraview --script=Testing/Scripts/neuroglow_scene.py
 Run headless:         pvbatch Testing/Scripts/neuroglow_scene.py --png OUT.png
+Live demo (GUI):      NEUROGLOW_LIVE=1 paraview --script=Testing/Scripts/neuroglow_scene.py
+  a simulated 120-volume motor run (Colin27) replayed at 4x into a NeuroGlowSession that
+  lights the T1; the Real-time fMRI panel follows it (status, motion) and redraws the views;
+  the glow starts once the 80 s window is full (20 s at 4x).
 Environment: NEUROGLOW_SOURCE_DIR (the source tree, needed in the GUI), NEUROGLOW_T1 (default: the cached Colin27),
 NEUROGLOW_CLI (the neuroglow command, default: on PATH; without it no glow), NEUROGLOW_PLUGIN (the plugin .so,
 loaded when the plugin is not already loaded, as in pvbatch), NEUROGLOW_SCENE_REPORT (a file
@@ -47,6 +51,26 @@ def simulated_activation(t1, data):
     return (path, matrix), "glowing with a simulated motor activation"
 
 
+def live_session(data, t1):
+    """A NeuroGlowSession replaying a simulated motor run at 4x (its map is the activity)."""
+    import shutil
+    import subprocess
+    import tempfile
+    cli = os.environ.get("NEUROGLOW_CLI") or shutil.which("neuroglow")
+    if not cli:
+        sys.exit("neuroglow_scene: the live demo needs NEUROGLOW_CLI (it simulates the run)")
+    work = tempfile.mkdtemp(prefix="neuroglow-live-")
+    subprocess.run([cli, "simulate", "--t1", os.path.join(data, "ch2.nii.gz"), "--atlas",
+                    os.path.join(data, "aal.nii.gz"), "--labels", "Precentral_L,Precentral_R", "--volumes", "120",
+                    "--cnr", "2", "--out", os.path.join(work, "sim"), "--quiet"], check=True)
+    session = NeuroGlowSession(registrationName="live session",
+                               Source="replay:%s?speed=4" % os.path.join(work, "sim", "run.nii.gz"),
+                               T1FileName=t1, OutputFolder=os.path.join(work, "session"), Period=40, Window=80,
+                               Illumination=0)  # the view's glow mapper lights the map itself
+    return session, "live demo session replaying a simulated motor run at 4x; exports in %s" % (
+        os.path.join(work, "session"))
+
+
 def show_t1(path, view, activation=None):
     reader = NeuroGlowReader(registrationName=os.path.basename(path), FileNames=[path])
     reader.UpdatePipeline()
@@ -65,14 +89,16 @@ def show_t1(path, view, activation=None):
     display.Specular = 0.1
     display.SetScalarBarVisibility(view, False)
     if activation:
-        activity_path, matrix = activation
-        activity = NeuroGlowReader(registrationName="activity", FileNames=[activity_path])
+        activity, matrix = activation
+        if isinstance(activity, str):
+            activity = NeuroGlowReader(registrationName="activity", FileNames=[activity])
         ImportPresets(os.path.join(PRESETS, "EmissionRamp.json"))
         emission = GetColorTransferFunction("NeuroGlowEmission")
         emission.ApplyPreset("NeuroGlow Emission", False)
         GetOpacityTransferFunction("NeuroGlowEmission").ApplyPreset("NeuroGlow Emission", False)
         display.Activity = activity
-        display.FmriToT1Matrix = matrix
+        if matrix:
+            display.FmriToT1Matrix = matrix  # a live session's comes from its co-registration
         display.EmissionLookupTable = emission
     return reader, display
 
@@ -102,7 +128,12 @@ def main(argv):
     view = GetActiveViewOrCreate("RenderView")
     if png:
         view.ViewSize = [800, 600]
-    activation, glow_status = simulated_activation(t1, data)
+    live = os.environ.get("NEUROGLOW_LIVE") == "1" and not png
+    if live:
+        session, glow_status = live_session(data, t1)
+        activation = (session, None)
+    else:
+        activation, glow_status = simulated_activation(t1, data)
     reader, _ = show_t1(t1, view, activation)
     frame(view)
     Render(view)
@@ -113,6 +144,8 @@ def main(argv):
     if os.environ.get("NEUROGLOW_SCENE_REPORT"):
         with open(os.environ["NEUROGLOW_SCENE_REPORT"], "w") as report:
             report.write(status + "\n")
+    if live:
+        session.Running = 1  # the Real-time fMRI panel follows it and redraws the views
     if png:
         SaveScreenshot(png, view, ImageResolution=[800, 600])
         print("neuroglow_scene: rendered to %s" % os.path.abspath(png))
