@@ -51,7 +51,10 @@ latency = np.array([1e3 * (t["displayed_s"] - t["arrival_s"]) for t in live])
 wait = np.array([1e3 * (t["processing_started_s"] - t["arrival_s"]) for t in live])
 stages = {k: np.array([t["ms"][k] for t in live]) for k in ("motion", "realign", "window", "map", "illumination")}
 caught_up = next((t["index"] for t in timings[1:] if "displayed_s" in t), None)
-steady = [t for t in live if caught_up is not None and t["index"] > caught_up]
+# The glow starts once the 80 s window is full (40 volumes at TR 2 s); before that the map
+# is computed but nothing is shown, so AE has nothing to do: the headline is after that.
+full_from = 40
+steady = [t for t in live if t["index"] >= full_from]
 steady_latency = np.array([1e3 * (t["displayed_s"] - t["arrival_s"]) for t in steady])
 
 
@@ -69,7 +72,7 @@ results = {
     "pre_live_s": first["processed_s"] - first["arrival_s"],
     "first_live_acquisition": caught_up,
     "arrival_to_displayed_all_maps": describe(latency),
-    "arrival_to_displayed_after_catch_up": describe(steady_latency),
+    "arrival_to_displayed_window_full": describe(steady_latency),
     "queue_wait": describe(wait),
     "stages": {k: describe(v) for k, v in stages.items()},
     "target_median_ms": 300.0,
@@ -97,7 +100,7 @@ ax.legend(fontsize=7, ncol=3)
 fig.tight_layout()
 fig.savefig(os.path.join(here, "stages.png"), dpi=110)
 
-s = results["arrival_to_displayed_after_catch_up"] or results["arrival_to_displayed_all_maps"]
+s = results["arrival_to_displayed_window_full"] or results["arrival_to_displayed_all_maps"]
 verdict = "met" if s["median_ms"] <= 300 else "missed by %.1fx" % (s["median_ms"] / 300)
 md = [
     "# Live session latency (`run_benchmark.py`)",
@@ -114,10 +117,11 @@ md = [
     "| ms per volume | median | p99 | max |",
     "|---|---|---|---|",
 ]
-for name, d in (("arrival -> displayed, after catching up", results["arrival_to_displayed_after_catch_up"]),
+for name, d in (("arrival -> displayed, window full (the map glows)", results["arrival_to_displayed_window_full"]),
                 ("arrival -> displayed, every map", results["arrival_to_displayed_all_maps"]),
                 ("  waiting in the queue", results["queue_wait"])) + tuple(
-        ("  " + k, results["stages"][k]) for k in ("motion", "realign", "window", "map", "illumination")):
+        ("  " + k + " (window full)", describe(np.array([t["ms"][k] for t in steady])))
+        for k in ("motion", "realign", "window", "map", "illumination")):
     if d:
         md.append("| %s | %.1f | %.1f | %.1f |" % (name, d["median_ms"], d["p99_ms"], d["max_ms"]))
 md += ["", "Target <= 300 ms median (arrival -> displayed, live): %s. Seed paper: about 2 s." % verdict, "",
