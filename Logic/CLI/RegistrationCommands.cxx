@@ -3,6 +3,7 @@
 
 #include "Coregistration.h"
 #include "InputError.h"
+#include "Percentile.h"
 #include "MotionCorrector.h"
 #include "MotionMeasures.h"
 #include "NiftiIO.h"
@@ -33,16 +34,6 @@ struct CoregisterOptions
   std::string moving, fixed, out, start = "header";
   CoregistrationSettings settings;
 };
-
-double Percentile(std::vector<double> v, double p)
-{
-  if (v.empty())
-  {
-    return 0.0;
-  }
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(p * (v.size() - 1) + 0.5)];
-}
 
 nlohmann::json MatrixJson(const Eigen::Matrix4d& m)
 {

@@ -2,6 +2,7 @@
 #include "Commands.h"
 
 #include "InputError.h"
+#include "Percentile.h"
 #include "Interruption.h"
 #include "LiveSession.h"
 
@@ -27,16 +28,6 @@ struct SessionOptions
   long count = 0;
   bool headless = false, restFirst = false, noIllumination = false;
 };
-
-double Percentile(std::vector<double> v, double p)
-{
-  if (v.empty())
-  {
-    return 0.0;
-  }
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(p * (v.size() - 1) + 0.5)];
-}
 
 void RunSession(const SessionOptions& o)
 {

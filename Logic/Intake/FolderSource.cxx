@@ -23,11 +23,6 @@ bool EndsWith(const std::string& s, const std::string& suffix)
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-bool IsNifti(const std::string& name)
-{
-  return EndsWith(name, ".nii") || EndsWith(name, ".nii.gz");
-}
-
 // Names a writer uses before renaming the finished file into place.
 bool IsTemporaryName(const std::string& name)
 {
@@ -47,6 +42,11 @@ struct FileState
   std::string lastError;
 };
 } // namespace
+
+bool IsNiftiFileName(const std::string& name)
+{
+  return EndsWith(name, ".nii") || EndsWith(name, ".nii.gz");
+}
 
 long IndexFromFileName(const std::string& name)
 {
@@ -141,7 +141,7 @@ void FolderSource::Run(VolumeSink& sink)
     const std::string path = (fs::path(this->Folder) / name).string();
     try
     {
-      if (IsNifti(name))
+      if (IsNiftiFileName(name))
       {
         NiftiFile file = ReadNifti(path);
         const SteadyTime now = std::chrono::steady_clock::now(); // decoded: in hand

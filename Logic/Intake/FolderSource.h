@@ -37,6 +37,9 @@ private:
   long Slices = 0;
 };
 
+/// True for the names of NIfTI files (.nii, .nii.gz).
+bool IsNiftiFileName(const std::string& name);
+
 /// The acquisition number in a volume file's name: the last run of digits before the
 /// extension ("run1_vol0042.nii.gz" -> 42); -1 when there is none.
 long IndexFromFileName(const std::string& name);

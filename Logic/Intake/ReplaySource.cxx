@@ -40,9 +40,7 @@ ReplaySource::ReplaySource(const SourceUri& uri)
       for (const auto& entry : fs::directory_iterator(this->Path, error))
       {
         const std::string name = entry.path().filename().string();
-        if (entry.is_regular_file() && name[0] != '.' &&
-          (name.size() > 4 && (name.substr(name.size() - 4) == ".nii" ||
-            (name.size() > 7 && name.substr(name.size() - 7) == ".nii.gz"))))
+        if (entry.is_regular_file() && name[0] != '.' && IsNiftiFileName(name))
         {
           this->Items.push_back({ IndexFromFileName(name), entry.path().string(), "", "replay:" + this->Path,
             0.0, 0, false });
