@@ -140,6 +140,21 @@ void SlidingWindowActivity::AddVolume(const Volume& volume, double t)
   }
 }
 
+std::vector<std::pair<double, float>> SlidingWindowActivity::TimeCourse(int i, int j, int k) const
+{
+  std::vector<std::pair<double, float>> course;
+  const auto& d = this->Grid.dims;
+  if (i < 0 || j < 0 || k < 0 || i >= d[0] || j >= d[1] || k >= d[2])
+  {
+    return course;
+  }
+  for (const Sample& s : this->Window)
+  {
+    course.emplace_back(s.t, s.volume.At(i, j, k));
+  }
+  return course;
+}
+
 bool SlidingWindowActivity::Ready() const
 {
   const int q = this->Settings.method == ActivityMethod::Cca ? TemporalBasis : 1;

@@ -18,6 +18,7 @@
 
 #include <deque>
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace neuroglow
@@ -67,6 +68,8 @@ public:
   int Samples() const { return static_cast<int>(this->Window.size()); }
   int WindowVolumes() const { return this->Capacity; }
   const std::vector<unsigned char>& Mask() const { return this->BrainMask; }
+  /// Voxel (i, j, k) through the window, oldest first: acquisition times (s) and values.
+  std::vector<std::pair<double, float>> TimeCourse(int i, int j, int k) const;
 
   /// The map from the running sums (the fast path). Without `pvalues` the p-value map is
   /// left at 1 (the tail probabilities cost about a microsecond per voxel).

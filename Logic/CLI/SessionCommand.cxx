@@ -21,12 +21,12 @@ namespace
 {
 struct SessionOptions
 {
-  std::string source, t1, out, method = "cca";
+  std::string source, t1, out, method = "cca", frames;
   std::string t1Tf = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json";
   std::string emissionTf = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
   double periodS = 0.0, windowS = 80.0, trS = 0.0, timeoutS = 0.0, fdrQ = 0.0, showAbove = 0.0;
   long count = 0;
-  bool headless = false, restFirst = false, noIllumination = false;
+  bool headless = false, restFirst = false, noIllumination = false, eachMap = false;
 };
 
 void RunSession(const SessionOptions& o)
@@ -46,6 +46,9 @@ void RunSession(const SessionOptions& o)
   s.illumination = !o.noIllumination;
   s.fdrQ = o.fdrQ;
   s.showAbove = o.showAbove;
+  s.framesFolder = o.frames;
+  s.sliceMosaic = !o.frames.empty(); // nobody looks at it here but the frames
+  s.exportEachMap = o.eachMap;
   s.activity.method = o.method == "glm" ? ActivityMethod::Glm : ActivityMethod::Cca;
   s.activity.windowS = o.windowS;
   s.activity.trS = o.trS;
@@ -148,6 +151,8 @@ void AddSessionCommand(CLI::App& app)
     ->check(CLI::Range(0.0, 1.0))
     ->capture_default_str();
   c->add_flag("--rest-first", o->restFirst, "the run starts with a rest block");
+  c->add_option("--frames", o->frames, "write each map as a slice mosaic PNG here (frame_NNNNNN.png)");
+  c->add_flag("--each-map", o->eachMap, "also export each map: OUT/maps/activity_NNNNNN.nii.gz");
   c->add_flag("--no-illumination", o->noIllumination, "skip AL and AE (no T1 glow)");
   c->add_option("--tf", o->t1Tf, "T1 transfer function (ParaView preset JSON)");
   c->add_option("--emission-tf", o->emissionTf, "activity emission transfer function (preset JSON)");

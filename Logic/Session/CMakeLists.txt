@@ -3,12 +3,13 @@
 add_library(NeuroGlowSession STATIC
   SessionPipeline.cxx
   SessionExports.cxx
+  SliceMosaic.cxx
   LiveSession.cxx)
 target_include_directories(NeuroGlowSession PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(NeuroGlowSession PRIVATE ${NEUROGLOW_WARNINGS})
 target_link_libraries(NeuroGlowSession
   PUBLIC NeuroGlowIntake NeuroGlowRegistration NeuroGlowActivity NeuroGlowIllumination
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json VTK::IOImage)
 
 if(NEUROGLOW_BUILD_TESTING)
   add_subdirectory(Testing)

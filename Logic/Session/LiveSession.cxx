@@ -1,9 +1,11 @@
 #include "LiveSession.h"
 
 #include "InputError.h"
+#include "NiftiIO.h"
 #include "Recorder.h"
 #include "SessionExports.h"
 
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -13,6 +15,43 @@ namespace neuroglow
 namespace
 {
 constexpr std::size_t KeptLogLines = 50;
+constexpr double CueHoldTrs = 3.0; // no volume for this many TR: the scanner has stopped, no cue
+
+std::string Numbered(const char* prefix, long index, const char* suffix)
+{
+  char name[64];
+  std::snprintf(name, sizeof(name), "%s%06ld%s", prefix, index, suffix);
+  return name;
+}
+
+// The voxel of the map's largest value (ties: the first); -1s for an empty or all-zero map.
+std::array<int, 3> PeakVoxel(const Volume& map)
+{
+  const auto& v = map.Data();
+  const auto peak = std::max_element(v.begin(), v.end());
+  if (peak == v.end() || !(*peak > 0.0f))
+  {
+    return { -1, -1, -1 };
+  }
+  const auto& d = map.GetGeometry().dims;
+  const long n = static_cast<long>(peak - v.begin());
+  return { static_cast<int>(n % d[0]), static_cast<int>(n / d[0] % d[1]), static_cast<int>(n / d[0] / d[1]) };
+}
+} // namespace
+
+Cue ParadigmCue(const SessionStatus& status, SteadyTime now)
+{
+  if (status.phase == SessionStatus::Phase::Stopped || status.firstIndex < 0 || !(status.trS > 0.0))
+  {
+    return Cue::None;
+  }
+  const double sinceArrival = std::chrono::duration<double>(now - status.lastArrival).count();
+  if (sinceArrival > CueHoldTrs * status.trS)
+  {
+    return Cue::None;
+  }
+  const double t = static_cast<double>(status.lastIndex - status.firstIndex) * status.trS + std::max(0.0, sinceArrival);
+  return status.paradigm.IsTask(t) ? Cue::Task : Cue::Rest;
 }
 
 const char* PhaseName(SessionStatus::Phase phase)
@@ -53,6 +92,25 @@ LiveSession::LiveSession(const SessionSettings& settings, const std::string& sou
   {
     throw InputError(log + ": cannot write");
   }
+  std::error_code error;
+  if (!settings.framesFolder.empty() && !std::filesystem::create_directories(settings.framesFolder, error) && error)
+  {
+    throw InputError(settings.framesFolder + ": cannot make the frames folder (" + error.message() + ")");
+  }
+  if (settings.exportEachMap && !std::filesystem::create_directories(std::filesystem::path(outFolder) / "maps", error) &&
+    error)
+  {
+    throw InputError(outFolder + "/maps: cannot make the folder (" + error.message() + ")");
+  }
+  auto first = std::make_shared<SessionStatus>();
+  first->paradigm = settings.activity.paradigm;
+  if (settings.sliceMosaic || !settings.framesFolder.empty())
+  {
+    this->Mosaic = std::make_shared<const SliceMosaic>(this->Pipeline.T1());
+    first->mosaicLayout = this->Mosaic;
+    first->mosaic = std::make_shared<const MosaicImage>(this->Mosaic->Compose(nullptr, Eigen::Matrix4d::Identity()));
+  }
+  this->Current = std::move(first);
 }
 
 LiveSession::~LiveSession()
@@ -151,6 +209,9 @@ double LiveSession::Seconds(SteadyTime t) const
 void LiveSession::Deliver(AcquiredVolume volume)
 {
   const SteadyTime recorded = std::chrono::steady_clock::now();
+  const long index = volume.index;
+  const SteadyTime arrival = volume.arrival;
+  const double volumeTrS = volume.trSeconds;
   {
     std::lock_guard<std::mutex> lock(this->QueueMutex);
     this->Queue.push_back({ std::move(volume), recorded });
@@ -163,6 +224,17 @@ void LiveSession::Deliver(AcquiredVolume volume)
     s.recorded = recordedCount;
     s.notRecorded = failed;
     ++s.queued;
+    if (s.firstIndex < 0) // the run's clock, as the pipeline will have it (SessionPipeline::Prepare)
+    {
+      s.firstIndex = index;
+      s.trS = volumeTrS > 0.0 ? volumeTrS
+        : (this->Settings.activity.trS > 0.0 ? this->Settings.activity.trS : this->Settings.defaultTrS);
+    }
+    if (index >= s.lastIndex)
+    {
+      s.lastIndex = index;
+      s.lastArrival = arrival;
+    }
   });
 }
 
@@ -195,7 +267,13 @@ void LiveSession::Work()
     {
       std::unique_lock<std::mutex> lock(this->QueueMutex);
       this->WorkerIdle = true;
-      this->QueueChanged.wait(lock, [&] { return this->StopWorker || !this->Queue.empty(); });
+      this->QueueChanged.wait(lock, [&] { return this->StopWorker || !this->Queue.empty() || this->ProbeChanged; });
+      if (this->Queue.empty() && this->ProbeChanged)
+      {
+        lock.unlock();
+        this->UpdateProbe(); // a pick between volumes shows at once
+        continue;
+      }
       if (this->Queue.empty())
       {
         return; // stopping, nothing left
@@ -234,12 +312,15 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue)
     try
     {
       this->Publish([](SessionStatus& s) { s.phase = SessionStatus::Phase::Preparing; });
-      this->Pipeline.Prepare(volume, [this](const std::string& step, double f) {
-        this->Publish([&](SessionStatus& s) {
-          s.step = step;
-          s.stepFraction = f;
-        });
-      });
+      this->Pipeline.Prepare(
+        volume,
+        [this](const std::string& step, double f) {
+          this->Publish([&](SessionStatus& s) {
+            s.step = step;
+            s.stepFraction = f;
+          });
+        },
+        this->Status()->firstIndex);
       const Eigen::Matrix4d fmriToT1 = this->Pipeline.FmriToT1();
       this->Publish([&](SessionStatus& s) {
         s.phase = SessionStatus::Phase::Live;
@@ -275,9 +356,16 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue)
     {
       line["fdr_p_threshold"] = p.fdrThreshold;
     }
+    std::shared_ptr<const MosaicImage> mosaic;
     if (p.mapComputed)
     {
-      line["displayed_s"] = this->Seconds(done); // the snapshot the views draw from
+      mosaic = this->ShowMap(volume.index);
+    }
+    const SteadyTime displayed = std::chrono::steady_clock::now();
+    if (p.mapComputed)
+    {
+      line["ms"]["mosaic"] = std::chrono::duration<double, std::milli>(displayed - done).count();
+      line["displayed_s"] = this->Seconds(displayed); // the snapshot the views draw from (and the frame)
     }
     if (!p.processed)
     {
@@ -298,7 +386,7 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue)
     const auto map = this->Pipeline.LatestMap();
     const auto shown = this->Pipeline.LatestShown();
     const double totalMs = std::chrono::duration<double, std::milli>(done - begin).count();
-    const double latencyMs = std::chrono::duration<double, std::milli>(done - volume.arrival).count();
+    const double latencyMs = std::chrono::duration<double, std::milli>(displayed - volume.arrival).count();
     this->Publish([&](SessionStatus& s) {
       if (p.processed)
       {
@@ -316,10 +404,21 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue)
         ++s.maps;
         s.map = map;
         s.shown = shown;
+        s.mosaic = mosaic ? mosaic : s.mosaic;
         s.lastLatencyMs = latencyMs;
       }
       s.lastProcessingMs = totalMs;
     });
+    if (p.mapComputed && this->Settings.exportEachMap)
+    {
+      const SteadyTime start = std::chrono::steady_clock::now();
+      this->ExportMap(volume.index);
+      line["ms"]["export"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    }
+    if (p.processed)
+    {
+      this->UpdateProbe();
+    }
     if (catchingUp)
     {
       line["catching_up"] = true;
@@ -345,6 +444,107 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue)
   const std::string text = line.dump() + "\n";
   std::fputs(text.c_str(), this->Timings);
   std::fflush(this->Timings);
+}
+
+std::shared_ptr<const MosaicImage> LiveSession::ShowMap(long index)
+{
+  if (!this->Mosaic)
+  {
+    return nullptr;
+  }
+  auto image = std::make_shared<const MosaicImage>(
+    this->Mosaic->Compose(this->Pipeline.LatestShown().get(), this->Pipeline.FmriToT1()));
+  if (!this->Settings.framesFolder.empty())
+  {
+    const std::string path = (std::filesystem::path(this->Settings.framesFolder) / Numbered("frame_", index, ".png")).string();
+    try
+    {
+      WritePng(path, *image);
+      this->FrameFailed = false;
+    }
+    catch (const std::exception& e)
+    {
+      if (!this->FrameFailed) // once per run of failures, not once per volume
+      {
+        this->Report(LogLevel::Error, std::string(e.what()) + "; the session goes on without frames until one can be written");
+      }
+      this->FrameFailed = true;
+    }
+  }
+  return image;
+}
+
+void LiveSession::ExportMap(long index)
+{
+  const auto map = this->Pipeline.LatestMap();
+  const std::string path = (std::filesystem::path(this->OutFolder) / "maps" / Numbered("activity_", index, ".nii.gz")).string();
+  try
+  {
+    WriteNifti(path, map->value);
+    this->MapExportFailed = false;
+  }
+  catch (const std::exception& e)
+  {
+    if (!this->MapExportFailed)
+    {
+      this->Report(LogLevel::Error, path + ": not written (" + e.what() + "); the session goes on");
+    }
+    this->MapExportFailed = true;
+  }
+}
+
+void LiveSession::SetProbe(const std::optional<Eigen::Vector3d>& t1WorldMm)
+{
+  {
+    std::lock_guard<std::mutex> lock(this->QueueMutex);
+    this->Probe = t1WorldMm;
+    this->ProbeChanged = true;
+  }
+  if (this->Running && !this->Stopped)
+  {
+    this->QueueChanged.notify_all();
+  }
+  else
+  {
+    this->UpdateProbe(); // no worker: the pipeline is this thread's
+  }
+}
+
+void LiveSession::UpdateProbe()
+{
+  std::optional<Eigen::Vector3d> picked;
+  {
+    std::lock_guard<std::mutex> lock(this->QueueMutex);
+    picked = this->Probe;
+    this->ProbeChanged = false;
+  }
+  VoxelTimeCourse course;
+  course.picked = picked.has_value();
+  const auto map = this->Pipeline.LatestMap();
+  if (picked)
+  {
+    if (const auto voxel = this->Pipeline.FmriVoxelAt(*picked))
+    {
+      course.voxel = *voxel;
+    }
+  }
+  else if (map)
+  {
+    course.voxel = PeakVoxel(map->value);
+  }
+  if (course.voxel[0] >= 0)
+  {
+    const auto& v = course.voxel;
+    const Eigen::Vector3d world = this->Pipeline.FmriGrid().IndexToWorld(Eigen::Vector3d(v[0], v[1], v[2]));
+    course.t1WorldMm = (this->Pipeline.FmriToT1() * world.homogeneous()).head<3>();
+    course.mapValue = map ? map->value.At(v[0], v[1], v[2]) : 0.0f;
+    for (const auto& [t, value] : this->Pipeline.TimeCourse(v))
+    {
+      course.timeS.push_back(t);
+      course.value.push_back(value);
+    }
+  }
+  this->Publish([&](SessionStatus& s) { s.probe = std::move(course); });
 }
 
 } // namespace neuroglow

@@ -11,6 +11,7 @@
 
 #include "AcquiredVolume.h"
 #include "SessionPipeline.h"
+#include "SliceMosaic.h"
 #include "Source.h"
 
 #include <condition_variable>
@@ -18,12 +19,24 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 namespace neuroglow
 {
 
 class Recorder;
+
+/// One voxel through the sliding window: what the map at that voxel was computed from.
+struct VoxelTimeCourse
+{
+  bool picked = false;                    // false: the latest map's peak
+  std::array<int, 3> voxel{ -1, -1, -1 }; // fMRI grid index; -1 before the first map
+  Eigen::Vector3d t1WorldMm = Eigen::Vector3d::Zero(); // the voxel's centre in T1 world (RAS)
+  float mapValue = 0.0f;                  // the latest map there (rho or t)
+  std::vector<double> timeS;              // acquisition times, s from the run's start
+  std::vector<float> value;               // the motion-corrected signal
+};
 
 /// What the session looks like now; the GUI's only view of it.
 struct SessionStatus
@@ -53,9 +66,30 @@ struct SessionStatus
   std::vector<std::pair<long, MotionEstimate>> motion; // acquisition index, estimate
   std::vector<std::string> log;                        // the last lines, newest last
   long logLines = 0;                                   // lines ever logged (log holds the newest)
+  std::shared_ptr<const SliceMosaic> mosaicLayout;     // the slice mosaic's layout (for picking)
+  std::shared_ptr<const MosaicImage> mosaic;           // the latest shown map in it (the T1 alone before)
+  VoxelTimeCourse probe;                               // the picked voxel, or the map's peak
+  // The acquisition clock, for the subject's paradigm cue:
+  BlockParadigm paradigm;
+  double trS = 0.0;                 // of the run (0 before the first volume)
+  long firstIndex = -1;             // acquisition index of the run's first volume
+  long lastIndex = -1;              // and of the newest one received
+  SteadyTime lastArrival{};         // when the newest one arrived
 };
 
 const char* PhaseName(SessionStatus::Phase phase);
+
+/// What the subject is asked to do now.
+enum class Cue
+{
+  None, // no run (not started, stopped, or no volume for 3 TR: the scanner has stopped)
+  Task,
+  Rest
+};
+/// The paradigm's block at `now` on the acquisition clock: the newest volume's acquisition
+/// time from the run's start plus the time since it arrived. Arrival comes after the scanner
+/// has reconstructed the volume, so the cue runs late by that (typically well under a TR).
+Cue ParadigmCue(const SessionStatus& status, SteadyTime now);
 
 class LiveSession final : public VolumeSink
 {
@@ -75,6 +109,10 @@ public:
   bool Drained() const;
   /// Blocks until `processed` volumes are processed or skipped, or `seconds` pass; true if reached.
   bool WaitForProcessed(long processed, double seconds);
+  /// The voxel whose time course the status carries: the one at a T1 world point (RAS mm),
+  /// or, with none, the latest map's peak. Taken by the worker at once, also between volumes.
+  /// Call from the thread that starts and stops the session.
+  void SetProbe(const std::optional<Eigen::Vector3d>& t1WorldMm);
 
   // From the recorder (on the source's thread):
   void Deliver(AcquiredVolume volume) override;
@@ -84,6 +122,10 @@ private:
   void Work();
   void ProcessOne(AcquiredVolume volume, bool newestInQueue);
   void Publish(const std::function<void(SessionStatus&)>& change);
+  void UpdateProbe();       // the probe's time course from the window (worker, or no worker running)
+  /// The new map in the slice mosaic, and as a frame when asked for.
+  std::shared_ptr<const MosaicImage> ShowMap(long index);
+  void ExportMap(long index); // OUT/maps/activity_NNNNNN.nii.gz
   double Seconds(SteadyTime t) const;
 
   SessionSettings Settings;
@@ -104,10 +146,14 @@ private:
     SteadyTime recorded;
   };
   std::deque<Queued> Queue;
+  std::optional<Eigen::Vector3d> Probe; // guarded by QueueMutex, as is ProbeChanged
+  bool ProbeChanged = false;
   bool StopWorker = false, WorkerIdle = true;
   bool CatchingUp = false; // the worker's own: said when it starts and ends
   bool SaidWindowFull = false;
   std::thread Worker;
+  std::shared_ptr<const SliceMosaic> Mosaic; // when sliceMosaic or framesFolder is set
+  bool FrameFailed = false, MapExportFailed = false; // said once each
 
   mutable std::mutex StatusMutex;
   std::shared_ptr<const SessionStatus> Current;

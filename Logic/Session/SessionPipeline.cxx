@@ -5,7 +5,10 @@
 #include "Significance.h"
 #include "TransformVolume.h"
 
+#include <Eigen/Geometry>
+
 #include <chrono>
+#include <cmath>
 
 namespace neuroglow
 {
@@ -31,7 +34,7 @@ SessionPipeline::SessionPipeline(const SessionSettings& settings)
   }
 }
 
-void SessionPipeline::Prepare(const AcquiredVolume& first, const Progress& progress)
+void SessionPipeline::Prepare(const AcquiredVolume& first, const Progress& progress, long runStartIndex)
 {
   auto report = [&](const std::string& step, double fraction) {
     if (progress)
@@ -40,7 +43,7 @@ void SessionPipeline::Prepare(const AcquiredVolume& first, const Progress& progr
     }
   };
   this->Grid = first.volume.GetGeometry();
-  this->FirstIndex = first.index;
+  this->FirstIndex = runStartIndex >= 0 && runStartIndex <= first.index ? runStartIndex : first.index;
   if (first.trSeconds > 0.0)
   {
     this->Settings.activity.trS = first.trSeconds;
@@ -153,6 +156,31 @@ std::optional<ActivityMap> SessionPipeline::Map(bool pvalues) const
     return std::nullopt;
   }
   return this->Window->Compute(pvalues);
+}
+
+std::vector<std::pair<double, float>> SessionPipeline::TimeCourse(const std::array<int, 3>& voxel) const
+{
+  return this->Window ? this->Window->TimeCourse(voxel[0], voxel[1], voxel[2])
+                      : std::vector<std::pair<double, float>>{};
+}
+
+std::optional<std::array<int, 3>> SessionPipeline::FmriVoxelAt(const Eigen::Vector3d& t1WorldMm) const
+{
+  if (!this->Prepared())
+  {
+    return std::nullopt;
+  }
+  const Eigen::Vector4d ijk = this->Grid.WorldToIndex() * this->Coregistered.fmriToT1.inverse() * t1WorldMm.homogeneous();
+  std::array<int, 3> voxel;
+  for (int a = 0; a < 3; ++a)
+  {
+    voxel[a] = static_cast<int>(std::lround(ijk[a]));
+    if (voxel[a] < 0 || voxel[a] >= this->Grid.dims[a])
+    {
+      return std::nullopt;
+    }
+  }
+  return voxel;
 }
 
 const std::vector<MotionEstimate>& SessionPipeline::Motion() const

@@ -46,6 +46,10 @@ struct SessionSettings
   /// runs with motion this can leave nothing to show.
   double fdrQ = 0.0;
   double defaultTrS = 2.0;              // when the source does not know the TR
+  // What LiveSession makes of each map besides the glow:
+  bool sliceMosaic = true;              // the map in the slice mosaic (the GUI's 2D view, frames)
+  std::string framesFolder;             // when set: that mosaic as frame_NNNNNN.png per map
+  bool exportEachMap = false;           // OUT/maps/activity_NNNNNN.nii.gz per map
 };
 
 /// What processing one volume did, stage by stage (ms).
@@ -71,15 +75,21 @@ public:
   /// Reads the T1 and the transfer functions; throws InputError when one is unusable.
   explicit SessionPipeline(const SessionSettings& settings);
 
-  /// The pre-live steps on the run's first volume: co-registration and AL. Throws
-  /// InputError when the first volume cannot serve as the reference.
-  void Prepare(const AcquiredVolume& first, const Progress& progress = {});
+  /// The pre-live steps on the run's first usable volume: co-registration and AL. Times
+  /// count from acquisition `runStartIndex` (the run's first volume, which may have been
+  /// unusable; -1: this one). Throws InputError when it cannot serve as the reference.
+  void Prepare(const AcquiredVolume& first, const Progress& progress = {}, long runStartIndex = -1);
   bool Prepared() const { return this->Corrector != nullptr; }
 
   /// Motion correction and the window; with `computeMap` also the map and AE.
   VolumeProcessing Process(const AcquiredVolume& volume, bool computeMap);
   /// The map from the current window (p-values when asked); empty before the window is ready.
   std::optional<ActivityMap> Map(bool pvalues) const;
+
+  /// Voxel (i, j, k) of the fMRI grid through the window: acquisition times (s), motion-corrected values.
+  std::vector<std::pair<double, float>> TimeCourse(const std::array<int, 3>& voxel) const;
+  /// The fMRI voxel holding a T1 world point (RAS mm); empty before Prepare or off the grid.
+  std::optional<std::array<int, 3>> FmriVoxelAt(const Eigen::Vector3d& t1WorldMm) const;
 
   const std::shared_ptr<const ActivityMap>& LatestMap() const { return this->Latest; }
   /// The latest map as shown and glowing: the map where significant, 0 elsewhere.

@@ -1,9 +1,9 @@
 neuroglow_add_logic_test(NeuroGlowSessionTests
-  SOURCES LiveSessionTest.cxx
+  SOURCES LiveSessionTest.cxx SliceMosaicTest.cxx
   LIBS NeuroGlowSession NeuroGlowSimulation)
 target_include_directories(NeuroGlowSessionTests PRIVATE ${PROJECT_SOURCE_DIR}/Logic/Core/Testing
   ${PROJECT_SOURCE_DIR}/Logic/Registration/Testing ${PROJECT_SOURCE_DIR}/Logic/Intake/Testing)
 target_sources(NeuroGlowSessionTests PRIVATE ${PROJECT_SOURCE_DIR}/Logic/Intake/Testing/IntakeFixtures.cxx)
 target_include_directories(NeuroGlowSessionTests SYSTEM PRIVATE ${GDCM_INCLUDE_DIRS})
-target_link_libraries(NeuroGlowSessionTests PRIVATE gdcmMSFF ZLIB::ZLIB)
+target_link_libraries(NeuroGlowSessionTests PRIVATE gdcmMSFF ZLIB::ZLIB VTK::IOImage)
 target_compile_definitions(NeuroGlowSessionTests PRIVATE NEUROGLOW_PRESET_DIR="${PROJECT_SOURCE_DIR}/Resources/Presets")

@@ -65,6 +65,14 @@ bool Logged(const SessionStatus& status, const std::string& text)
     [&](const std::string& line) { return line.find(text) != std::string::npos; });
 }
 
+double Correlation(const std::vector<double>& a, const std::vector<double>& b)
+{
+  const Eigen::Map<const Eigen::VectorXd> x(a.data(), static_cast<Eigen::Index>(a.size()));
+  const Eigen::Map<const Eigen::VectorXd> y(b.data(), static_cast<Eigen::Index>(b.size()));
+  const Eigen::VectorXd dx = x.array() - x.mean(), dy = y.array() - y.mean();
+  return dx.dot(dy) / std::sqrt(dx.squaredNorm() * dy.squaredNorm());
+}
+
 bool WaitUntilDrained(LiveSession& session, double seconds)
 {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
@@ -225,4 +233,99 @@ TEST(SessionExports, WritesTheParadigmAsBidsEventsInOnsetOrder)
   std::string text((std::istreambuf_iterator<char>(in)), {});
   EXPECT_EQ(text, "onset\tduration\ttrial_type\n0\t20\trest\n20\t20\ttask\n40\t20\trest\n60\t20\ttask\n80\t10\trest\n");
   EXPECT_FALSE(problems.empty()); // no map: said so, not written
+}
+
+TEST(LiveSession, WritesAFrameAndAMapPerMapAndFollowsTheMostActiveVoxel)
+{
+  NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
+  NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
+  ScratchDir scratch;
+  const std::string atlasPath = DataFile("aal.nii.gz");
+  const Volume atlas = ReadNiftiVolume(atlasPath);
+  SimulationSettings sim;
+  sim.volumes = 30;
+  sim.cnr = 3.0;
+  sim.motionMm = 0.3;
+  sim.motionDeg = 0.3;
+  sim.paradigm.periodS = 20.0;
+  sim.paradigm.taskS = 10.0;
+  const SimulatedRun run =
+    RunSimulator(Colin27(), LabelMask(atlas, ResolveLabels("Precentral_L,Precentral_R", atlasPath, LabelsPresent(atlas))), sim)
+      .Run();
+  WriteNifti(scratch.File("run.nii.gz"), run.run);
+  SessionSettings settings = Settings(false);
+  settings.framesFolder = scratch.File("frames");
+  settings.exportEachMap = true;
+  settings.showAbove = 0.5;
+  const std::string out = scratch.File("s");
+  // At 5x (0.4 s per volume) the worker keeps up and maps every volume once the window is ready.
+  LiveSession session(settings, "replay:" + scratch.File("run.nii.gz") + "?speed=5", out);
+  session.Start();
+  ASSERT_TRUE(WaitUntilDrained(session, 120.0));
+  session.Stop();
+  const auto status = session.Status();
+  ASSERT_GE(status->maps, 5);
+  auto count = [](const std::string& folder) {
+    return std::distance(fs::directory_iterator(folder), fs::directory_iterator{});
+  };
+  EXPECT_EQ(count(scratch.File("frames")), status->maps);
+  EXPECT_EQ(count(out + "/maps"), status->maps);
+  char name[64];
+  std::snprintf(name, sizeof(name), "/maps/activity_%06d.nii.gz", 29);
+  EXPECT_EQ(ReadNiftiVolume(out + name).Data(), status->map->value.Data()); // the last is the final map
+
+  // The mosaic shows the map: its red pixels are where the shown map is.
+  ASSERT_TRUE(status->mosaic && status->mosaicLayout);
+  long red = 0;
+  for (std::size_t p = 0; p < status->mosaic->rgb.size(); p += 3)
+  {
+    red += status->mosaic->rgb[p] == 255 && status->mosaic->rgb[p + 2] == 0;
+  }
+  EXPECT_GT(red, 20);
+
+  // Without a pick the time course is the peak voxel's: in the activation, following the paradigm.
+  const VoxelTimeCourse& peak = status->probe;
+  EXPECT_FALSE(peak.picked);
+  ASSERT_GE(peak.voxel[0], 0);
+  EXPECT_GT(run.activation.At(peak.voxel[0], peak.voxel[1], peak.voxel[2]), 0.3f);
+  ASSERT_EQ(peak.timeS.size(), 20u); // the window: 40 s at TR 2 s
+  std::vector<double> response, signal;
+  for (std::size_t n = 0; n < peak.timeS.size(); ++n)
+  {
+    response.push_back(sim.paradigm.Response(peak.timeS[n]));
+    signal.push_back(peak.value[n]);
+  }
+  EXPECT_GT(Correlation(response, signal), 0.5);
+
+  // A pick (here, after the stop: no worker) takes the voxel at that T1 point.
+  const auto pixel = status->mosaicLayout->PixelAt(peak.t1WorldMm + Eigen::Vector3d(0.0, -30.0, 0.0));
+  ASSERT_TRUE(pixel);
+  const Eigen::Vector3d picked = *status->mosaicLayout->WorldAt((*pixel)[0], (*pixel)[1]);
+  session.SetProbe(picked);
+  const VoxelTimeCourse& other = session.Status()->probe;
+  EXPECT_TRUE(other.picked);
+  EXPECT_NE(other.voxel, peak.voxel);
+  EXPECT_LT((other.t1WorldMm - picked).norm(), 3.75) << "mm: the centre of the voxel holding the pick";
+  EXPECT_EQ(other.timeS.size(), 20u);
+}
+
+TEST(ParadigmCue, FollowsTheAcquisitionClockAndGoesBlankWhenTheScannerStops)
+{
+  SessionStatus s;
+  EXPECT_EQ(ParadigmCue(s, std::chrono::steady_clock::now()), Cue::None); // no volume yet
+  s.phase = SessionStatus::Phase::Live;
+  s.paradigm.periodS = 40.0;
+  s.paradigm.taskS = 20.0;
+  s.trS = 2.0;
+  s.firstIndex = 3;
+  s.lastIndex = 12; // 18 s into the run
+  s.lastArrival = std::chrono::steady_clock::now();
+  using std::chrono::milliseconds;
+  EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(1000)), Cue::Task);  // 19 s
+  EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(2500)), Cue::Rest);  // 20.5 s
+  EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(7000)), Cue::None);  // 3 TR without a volume
+  s.paradigm.taskFirst = false;
+  EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(1000)), Cue::Rest);
+  s.phase = SessionStatus::Phase::Stopped;
+  EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(1000)), Cue::None);
 }
