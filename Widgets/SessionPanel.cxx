@@ -1,18 +1,23 @@
 #include "SessionPanel.h"
 
 #include "MotionPlot.h"
+#include "SliceMosaicView.h"
 
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFileDialog>
 #include <QFormLayout>
+#include <QGroupBox>
+#include <QGuiApplication>
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QLineEdit>
 #include <QPlainTextEdit>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QScreen>
+#include <QTabWidget>
 #include <QVBoxLayout>
 
 #include <algorithm>
@@ -60,6 +65,14 @@ SessionPanel::SessionPanel(QWidget* parent)
   , CountsLabel(new QLabel(this))
   , StepBar(new QProgressBar(this))
   , Plot(new MotionPlot(this))
+  , Course(new TimeCoursePlot(this))
+  , Mosaic(new SliceMosaicView(this))
+  , Views(new QTabWidget(this))
+  , SubjectShowBox(new QCheckBox(tr("show"), this))
+  , SubjectFullScreenBox(new QCheckBox(tr("full screen"), this))
+  , SubjectCueBox(new QCheckBox(tr("paradigm cue (green task, red rest)"), this))
+  , SubjectScreenBox(new QComboBox(this))
+  , SubjectCameraBox(new QComboBox(this))
   , Log(new QPlainTextEdit(this))
 {
   this->setObjectName("NeuroGlowSessionPanel");
@@ -109,8 +122,39 @@ SessionPanel::SessionPanel(QWidget* parent)
   layout->addWidget(this->StatusLabel);
   layout->addWidget(this->StepBar);
   layout->addWidget(this->CountsLabel);
-  layout->addWidget(new QLabel(tr("Motion: translation (mm), rotation (°), FD"), this));
-  layout->addWidget(this->Plot);
+  // The plots and the 2D display share one place: the operator looks at one at a time.
+  auto* motion = new QWidget(this);
+  auto* motionLayout = new QVBoxLayout(motion);
+  motionLayout->setContentsMargins(0, 0, 0, 0);
+  motionLayout->addWidget(new QLabel(tr("translation (mm), rotation (°), FD (mm)"), motion));
+  motionLayout->addWidget(this->Plot, 1);
+  auto* slices = new QWidget(this);
+  auto* slicesLayout = new QVBoxLayout(slices);
+  slicesLayout->setContentsMargins(0, 0, 0, 0);
+  slicesLayout->addWidget(this->Mosaic, 1);
+  auto* save = new QPushButton(tr("Save PNG…"), slices);
+  save->setObjectName("SaveMosaicButton");
+  slicesLayout->addWidget(save);
+  connect(save, &QPushButton::clicked, this, [this] {
+    const QString path = QFileDialog::getSaveFileName(this, tr("Save the slice mosaic"), this->OutputEdit->text(),
+      tr("PNG (*.png)"));
+    if (!path.isEmpty())
+    {
+      this->SaveMosaic(path);
+    }
+  });
+  auto* course = new QWidget(this);
+  auto* courseLayout = new QVBoxLayout(course);
+  courseLayout->setContentsMargins(0, 0, 0, 0);
+  courseLayout->addWidget(this->Course, 1);
+  courseLayout->addWidget(new QLabel(tr("Click a voxel in the slices to follow it (else: the most active)."), course));
+  this->Views->setObjectName("ViewTabs");
+  this->Views->addTab(motion, tr("Motion"));
+  this->Views->addTab(course, tr("Time course"));
+  this->Views->addTab(slices, tr("Slices"));
+  layout->addWidget(this->Views, 2);
+  connect(this->Mosaic, &SliceMosaicView::PixelPicked, this, &SessionPanel::VoxelPicked);
+  layout->addWidget(this->MakeSubjectControls());
   this->Log->setObjectName("LogView");
   this->Log->setReadOnly(true);
   this->Log->setMaximumBlockCount(200);
@@ -231,6 +275,77 @@ void SessionPanel::ShowStatus(const SessionView& v)
 void SessionPanel::ShowMotion(const QVector<MotionRow>& rows)
 {
   this->Plot->SetRows(rows);
+}
+
+QWidget* SessionPanel::MakeSubjectControls()
+{
+  auto* box = new QGroupBox(tr("Subject display"), this);
+  box->setObjectName("SubjectGroup");
+  auto* form = new QFormLayout(box);
+  this->SubjectShowBox->setObjectName("SubjectShowBox");
+  this->SubjectFullScreenBox->setObjectName("SubjectFullScreenBox");
+  this->SubjectFullScreenBox->setChecked(true);
+  this->SubjectCueBox->setObjectName("SubjectCueBox");
+  this->SubjectCueBox->setChecked(true);
+  this->SubjectScreenBox->setObjectName("SubjectScreenBox");
+  const auto screens = QGuiApplication::screens();
+  for (int n = 0; n < screens.size(); ++n)
+  {
+    const QRect g = screens[n]->geometry();
+    this->SubjectScreenBox->addItem(QString("%1: %2 (%3x%4)").arg(n + 1).arg(screens[n]->name()).arg(g.width()).arg(g.height()));
+  }
+  this->SubjectScreenBox->setCurrentIndex(screens.size() > 1 ? 1 : 0); // the second screen when there is one
+  this->SubjectCameraBox->setObjectName("SubjectCameraBox");
+  this->SubjectCameraBox->addItems({ tr("mirror my camera"), tr("fixed camera"), tr("blank") });
+  auto* row = new QWidget(box);
+  auto* rowLayout = new QHBoxLayout(row);
+  rowLayout->setContentsMargins(0, 0, 0, 0);
+  rowLayout->addWidget(this->SubjectShowBox);
+  rowLayout->addWidget(this->SubjectFullScreenBox);
+  form->addRow(tr("Window"), row);
+  form->addRow(tr("Screen"), this->SubjectScreenBox);
+  form->addRow(tr("Camera"), this->SubjectCameraBox);
+  form->addRow(QString(), this->SubjectCueBox);
+  auto changed = [this] { Q_EMIT this->SubjectDisplayChanged(this->SubjectDisplay()); };
+  for (QCheckBox* check : { this->SubjectShowBox, this->SubjectFullScreenBox, this->SubjectCueBox })
+  {
+    connect(check, &QCheckBox::toggled, this, changed);
+  }
+  for (QComboBox* combo : { this->SubjectScreenBox, this->SubjectCameraBox })
+  {
+    connect(combo, QOverload<int>::of(&QComboBox::currentIndexChanged), this, changed);
+  }
+  return box;
+}
+
+SubjectDisplaySettings SessionPanel::SubjectDisplay() const
+{
+  SubjectDisplaySettings s;
+  s.shown = this->SubjectShowBox->isChecked();
+  s.screen = std::max(0, this->SubjectScreenBox->currentIndex());
+  s.fullScreen = this->SubjectFullScreenBox->isChecked();
+  s.camera = static_cast<SubjectDisplaySettings::Camera>(std::max(0, this->SubjectCameraBox->currentIndex()));
+  s.cue = this->SubjectCueBox->isChecked();
+  return s;
+}
+
+void SessionPanel::ShowMosaic(const QImage& mosaic, const std::optional<QPoint>& marker)
+{
+  this->Mosaic->SetImage(mosaic);
+  this->Mosaic->SetMarker(marker);
+}
+
+void SessionPanel::ShowTimeCourse(const TimeCourseView& course)
+{
+  this->Course->SetCourse(course);
+}
+
+bool SessionPanel::SaveMosaic(const QString& path)
+{
+  const bool saved = this->Mosaic->Save(path);
+  saved ? this->SetStatus(tr("Slice mosaic saved: %1").arg(path))
+        : this->ShowError(tr("Slice mosaic NOT saved to %1 (no image yet, or the file cannot be written)").arg(path));
+  return saved;
 }
 
 void SessionPanel::ShowError(const QString& message)

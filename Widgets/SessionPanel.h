@@ -5,9 +5,15 @@
 // ShowStatus() and ShowMotion(). Inputs are checked here first, with a message naming what
 // is missing, so the operator never starts a session that cannot run.
 
+#include "TimeCoursePlot.h"
+
+#include <QImage>
+#include <QPoint>
 #include <QString>
 #include <QVector>
 #include <QWidget>
+
+#include <optional>
 
 class QCheckBox;
 class QComboBox;
@@ -17,11 +23,13 @@ class QLineEdit;
 class QPlainTextEdit;
 class QProgressBar;
 class QPushButton;
+class QTabWidget;
 
 namespace neuroglow
 {
 
 class MotionPlot;
+class SliceMosaicView;
 
 /// What the operator asked for.
 struct SessionRequest
@@ -53,6 +61,22 @@ struct MotionRow
   double fdMm = 0.0;
 };
 
+/// How the subject's display should look.
+struct SubjectDisplaySettings
+{
+  enum class Camera
+  {
+    Mirror, // follows the operator's view
+    Fixed,  // keeps the camera it had when chosen
+    Blank   // shows nothing but the cue
+  };
+  bool shown = false;
+  int screen = 0;       // index into the screens the panel lists
+  bool fullScreen = true;
+  Camera camera = Camera::Mirror;
+  bool cue = true;      // the paradigm cue (green task, red rest)
+};
+
 class SessionPanel : public QWidget
 {
   Q_OBJECT
@@ -76,13 +100,23 @@ public:
   void ShowMotion(const QVector<MotionRow>& rows);
   /// A failure to show loudly (in the status line and the log).
   void ShowError(const QString& message);
+  /// The slice mosaic (the conventional 2D display), with the followed voxel's pixel marked.
+  void ShowMosaic(const QImage& mosaic, const std::optional<QPoint>& marker);
+  void ShowTimeCourse(const TimeCourseView& course);
+  SubjectDisplaySettings SubjectDisplay() const;
+  /// Writes the slice mosaic shown as PNG; says in the status line where, or why not.
+  bool SaveMosaic(const QString& path);
 
 Q_SIGNALS:
   void StartRequested(const neuroglow::SessionRequest& request);
   void StopRequested();
+  /// The operator clicked the slice mosaic at this image pixel.
+  void VoxelPicked(QPoint mosaicPixel);
+  void SubjectDisplayChanged(const neuroglow::SubjectDisplaySettings& settings);
 
 private:
   void OnStartStop();
+  QWidget* MakeSubjectControls();
 
   QLineEdit *SourceEdit, *T1Edit, *OutputEdit;
   QDoubleSpinBox *PeriodBox, *WindowBox;
@@ -92,6 +126,11 @@ private:
   QLabel *StatusLabel, *CountsLabel;
   QProgressBar* StepBar;
   MotionPlot* Plot;
+  TimeCoursePlot* Course;
+  SliceMosaicView* Mosaic;
+  QTabWidget* Views;
+  QCheckBox *SubjectShowBox, *SubjectFullScreenBox, *SubjectCueBox;
+  QComboBox *SubjectScreenBox, *SubjectCameraBox;
   QPlainTextEdit* Log;
   bool Running = false;
   long LogShown = 0; // of SessionView::logLines
