@@ -40,7 +40,7 @@ if(NEUROGLOW_BUILD_PLUGIN)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/gui_smoke_test.sh
       ${plugin_dir} ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/neuroglow_scene.py ${data}
       ${CMAKE_BINARY_DIR}/Testing/Screenshots)
-  add_test(NAME Plugin.GuiPanelStartsALiveSessionThatGlows
+  add_test(NAME Plugin.GuiPanelRunsSessionsWithTheSubjectDisplayAndSurvivesASourceFault
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/session_gui_test.sh
       ${plugin_dir} $<TARGET_FILE:neuroglow> ${data} ${CMAKE_BINARY_DIR}/Testing/Screenshots/session)
   add_test(NAME Plugin.HeadlessDemoRendersColin27
@@ -54,7 +54,7 @@ if(NEUROGLOW_BUILD_PLUGIN)
   # xvfb-run -a picks a free display number, racily: one Xvfb test at a time.
   set_tests_properties(Plugin.PvbatchReaderMatchesInfo Plugin.PvbatchSessionReplayFindsTheActivationAndRecordsEverything
     Plugin.GlowRepresentationLightsThePrecentralGyri
-    Plugin.GuiWindowShowsDockPanelAndScene Plugin.GuiPanelStartsALiveSessionThatGlows
+    Plugin.GuiWindowShowsDockPanelAndScene Plugin.GuiPanelRunsSessionsWithTheSubjectDisplayAndSurvivesASourceFault
     Plugin.HeadlessDemoRendersColin27 PROPERTIES RESOURCE_LOCK xvfb)
   set_tests_properties(Plugin.GuiWindowShowsDockPanelAndScene PROPERTIES TIMEOUT 400)
 endif()

@@ -298,6 +298,7 @@ QWidget* SessionPanel::MakeSubjectControls()
   this->SubjectCameraBox->setObjectName("SubjectCameraBox");
   this->SubjectCameraBox->addItems({ tr("mirror my camera"), tr("fixed camera"), tr("blank") });
   auto* row = new QWidget(box);
+  row->setObjectName("SubjectWindowRow");
   auto* rowLayout = new QHBoxLayout(row);
   rowLayout->setContentsMargins(0, 0, 0, 0);
   rowLayout->addWidget(this->SubjectShowBox);

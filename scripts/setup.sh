@@ -20,7 +20,7 @@ packages=(
   libinsighttoolkit5-dev libgdcm-tools libeigen3-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libopenigtlink-dev libgdcm-dev libssl-dev
   # headless rendering and screenshots; independent references in test scripts
-  xvfb xauth imagemagick python3-nibabel python3-numpy python3-scipy python3-matplotlib
+  xvfb xauth x11-utils imagemagick python3-nibabel python3-numpy python3-scipy python3-matplotlib
   python3-sklearn python3-pil
   # peers the benchmarks run side by side (registration; DICOM conversion), DICOM fixtures
   elastix mrtrix3 dcm2niix python3-pydicom

@@ -1,5 +1,7 @@
 #include "Paradigm.h"
 
+#include <algorithm>
+
 #include <cmath>
 
 namespace neuroglow
@@ -29,6 +31,31 @@ bool BlockParadigm::IsTask(double t) const
   }
   const double phase = std::fmod(t, this->periodS);
   return this->taskFirst ? phase < this->taskS : phase >= this->periodS - this->taskS;
+}
+
+std::vector<ParadigmBlock> BlockParadigm::Blocks(double fromS, double toS) const
+{
+  std::vector<ParadigmBlock> blocks;
+  if (!(this->periodS > 0.0))
+  {
+    return blocks;
+  }
+  const double from = std::max(0.0, fromS);
+  const double restS = this->periodS - this->taskS;
+  for (double start = std::floor(from / this->periodS) * this->periodS; start < toS; start += this->periodS)
+  {
+    const ParadigmBlock first{ start, this->taskFirst ? this->taskS : restS, this->taskFirst };
+    const ParadigmBlock second{ start + first.durationS, this->periodS - first.durationS, !this->taskFirst };
+    for (ParadigmBlock b : { first, second })
+    {
+      const double begin = std::max(b.onsetS, from), end = std::min(b.onsetS + b.durationS, toS);
+      if (end > begin)
+      {
+        blocks.push_back({ begin, end - begin, b.task });
+      }
+    }
+  }
+  return blocks;
 }
 
 double BlockParadigm::Boxcar(double t) const

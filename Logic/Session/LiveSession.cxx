@@ -154,8 +154,21 @@ void LiveSession::Stop()
   const auto status = this->Status();
   const double runS = status->motion.empty() ? 0.0
     : static_cast<double>(status->motion.back().first - status->motion.front().first + 1) * this->Pipeline.TrS();
-  const auto written = WriteSessionExports(this->OutFolder, this->Pipeline, status->motion,
+  auto written = WriteSessionExports(this->OutFolder, this->Pipeline, status->motion,
     this->Settings.activity.paradigm, runS, problems);
+  if (this->Mosaic) // the last map as the conventional display shows it
+  {
+    try
+    {
+      WritePng((std::filesystem::path(this->OutFolder) / "activity_mosaic.png").string(),
+        this->Mosaic->Compose(this->Pipeline.LatestShown().get(), this->Pipeline.FmriToT1()));
+      written.push_back("activity_mosaic.png");
+    }
+    catch (const std::exception& e)
+    {
+      problems.push_back(std::string("activity_mosaic.png: not written (") + e.what() + ")");
+    }
+  }
   for (const std::string& p : problems)
   {
     this->Report(LogLevel::Warning, p);

@@ -6,8 +6,8 @@
 // its glow only for the newest one, and says so; nothing is ever dropped from the recording.
 // Per volume it appends a line to OUT/timings.jsonl (arrival, recorded, processed and
 // displayed times in seconds from the session's start, ms per stage) and each log line to
-// OUT/session.log. At Stop() it writes
-// the exports for conventional routines into OUT (see WriteSessionExports).
+// OUT/session.log. At Stop() it writes the exports for conventional routines into OUT (see
+// WriteSessionExports) and the last map in the slice mosaic, activity_mosaic.png.
 
 #include "AcquiredVolume.h"
 #include "SessionPipeline.h"

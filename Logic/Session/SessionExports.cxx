@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <tuple>
 #include <fstream>
 
 namespace neuroglow
@@ -71,20 +70,9 @@ std::vector<std::string> WriteSessionExports(const std::string& folder, const Se
   attempt("events.tsv", [&] {
     std::ofstream out(path("events.tsv"));
     out << "onset\tduration\ttrial_type\n";
-    const double restS = paradigm.periodS - paradigm.taskS;
-    std::vector<std::tuple<double, double, const char*>> events;
-    for (double start = 0.0; start < runSeconds; start += paradigm.periodS)
+    for (const ParadigmBlock& b : paradigm.Blocks(0.0, runSeconds))
     {
-      events.emplace_back(paradigm.taskFirst ? start : start + restS, paradigm.taskS, "task");
-      events.emplace_back(paradigm.taskFirst ? start + paradigm.taskS : start, restS, "rest");
-    }
-    std::sort(events.begin(), events.end());
-    for (const auto& [onset, duration, type] : events)
-    {
-      if (onset < runSeconds && duration > 0.0)
-      {
-        out << onset << "\t" << std::min(duration, runSeconds - onset) << "\t" << type << "\n";
-      }
+      out << b.onsetS << "\t" << b.durationS << "\t" << (b.task ? "task" : "rest") << "\n";
     }
     if (!out)
     {

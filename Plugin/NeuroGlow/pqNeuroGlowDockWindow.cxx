@@ -2,32 +2,41 @@
 
 #include "LiveSession.h"
 #include "SessionPanel.h"
+#include "SubjectDisplay.h"
 #include "vtkNeuroGlowSession.h"
 
 #include <pqActiveObjects.h>
 #include <pqApplicationCore.h>
 #include <pqDataRepresentation.h>
+#include <pqEventDispatcher.h>
 #include <pqObjectBuilder.h>
 #include <pqPipelineSource.h>
+#include <pqRenderView.h>
 #include <pqServerManagerModel.h>
 #include <pqView.h>
 #include <vtkDataObject.h>
 #include <vtkPVDataInformation.h>
 #include <vtkSMPVRepresentationProxy.h>
+#include <vtkSMProperty.h>
 #include <vtkSMPropertyHelper.h>
 #include <vtkSMSourceProxy.h>
 #include <vtkSMTransferFunctionManager.h>
 #include <vtkSMTransferFunctionPresets.h>
 #include <vtkSMTransferFunctionProxy.h>
 #include <vtkSMSessionProxyManager.h>
+#include <vtkSMRenderViewProxy.h>
+#include <vtkSMViewLayoutProxy.h>
 #include <vtkSMViewProxy.h>
 
 #include <QDateTime>
+#include <QImage>
 #include <QDir>
 #include <QSet>
 #include <QTimer>
 
+#include <chrono>
 #include <cmath>
+#include <optional>
 
 namespace
 {
@@ -59,16 +68,209 @@ pqNeuroGlowDockWindow::pqNeuroGlowDockWindow(QWidget* parent)
   : Superclass(parent)
   , Panel(new neuroglow::SessionPanel(this))
   , Timer(new QTimer(this))
+  , CueTimer(new QTimer(this))
 {
   this->setWindowTitle(tr("Real-time fMRI"));
   this->setWidget(this->Panel);
   connect(this->Panel, &neuroglow::SessionPanel::StartRequested, this, &pqNeuroGlowDockWindow::Start);
   connect(this->Panel, &neuroglow::SessionPanel::StopRequested, this, &pqNeuroGlowDockWindow::Stop);
+  connect(this->Panel, &neuroglow::SessionPanel::VoxelPicked, this, &pqNeuroGlowDockWindow::FollowVoxel);
+  connect(this->Panel, &neuroglow::SessionPanel::SubjectDisplayChanged, this, &pqNeuroGlowDockWindow::ShowSubjectDisplay);
   connect(this->Timer, &QTimer::timeout, this, &pqNeuroGlowDockWindow::Poll);
   this->Timer->start(250);
+  // The cue changes on the acquisition clock, not when a volume is processed: its own, faster timer.
+  connect(this->CueTimer, &QTimer::timeout, this, &pqNeuroGlowDockWindow::ShowCue);
+  this->CueTimer->start(40);
+  // In a Qt test playback, registered timers fire between the played events (GUI tests).
+  pqEventDispatcher::registerTimer(this->Timer);
+  pqEventDispatcher::registerTimer(this->CueTimer);
 }
 
 pqNeuroGlowDockWindow::~pqNeuroGlowDockWindow() = default;
+
+pqDataRepresentation* pqNeuroGlowDockWindow::ShowGlowingT1(pqPipelineSource* t1, pqPipelineSource* session, pqView* view)
+{
+  pqObjectBuilder* builder = pqApplicationCore::instance()->getObjectBuilder();
+  pqDataRepresentation* rep = builder->createDataRepresentation(t1->getOutputPort(0), view);
+  vtkSMProxy* repProxy = rep->getProxy();
+  vtkSMPVRepresentationProxy::SafeDownCast(repProxy)->SetRepresentationType("NeuroGlow Volume");
+  vtkSMPVRepresentationProxy::SetScalarColoring(repProxy, "intensity", vtkDataObject::POINT);
+  vtkNew<vtkSMTransferFunctionManager> functions;
+  vtkSMSessionProxyManager* pxm = repProxy->GetSessionProxyManager();
+  ApplyPreset(functions->GetColorTransferFunction("intensity", pxm),
+    functions->GetOpacityTransferFunction("intensity", pxm), "T1Brain.json", "NeuroGlow T1 Brain");
+  vtkSMProxy* emission = functions->GetColorTransferFunction("NeuroGlowEmission", pxm);
+  ApplyPreset(emission, functions->GetOpacityTransferFunction("NeuroGlowEmission", pxm), "EmissionRamp.json",
+    "NeuroGlow Emission");
+  vtkSMPropertyHelper(repProxy, "ScalarOpacityUnitDistance").Set(1.0);
+  vtkSMPropertyHelper(repProxy, "Activity").Set(session->getProxy(), 0);
+  vtkSMPropertyHelper(repProxy, "EmissionLookupTable").Set(emission);
+  if (auto* s = ClientSide(session); s && s->GetSnapshot())
+  {
+    double matrix[16];
+    for (int n = 0; n < 16; ++n)
+    {
+      matrix[n] = s->GetSnapshot()->fmriToT1(n / 4, n % 4);
+    }
+    vtkSMPropertyHelper(repProxy, "FmriToT1Matrix").Set(matrix, 16);
+  }
+  repProxy->UpdateVTKObjects();
+  return rep;
+}
+
+pqPipelineSource* pqNeuroGlowDockWindow::LitT1()
+{
+  if (!this->Session)
+  {
+    return nullptr;
+  }
+  auto* model = pqApplicationCore::instance()->getServerManagerModel();
+  for (pqDataRepresentation* rep : model->findItems<pqDataRepresentation*>())
+  {
+    vtkSMProxy* repProxy = rep->getProxy();
+    if (rep->getView() != this->SubjectView && repProxy->GetProperty("Activity") &&
+      vtkSMPropertyHelper(repProxy, "Activity").GetAsProxy() == this->Session->getProxy())
+    {
+      return rep->getInput();
+    }
+  }
+  return nullptr;
+}
+
+void pqNeuroGlowDockWindow::ShowSubjectDisplay(const neuroglow::SubjectDisplaySettings& settings)
+{
+  using Camera = neuroglow::SubjectDisplaySettings::Camera;
+  this->CueShown = settings.cue;
+  if (!settings.shown)
+  {
+    if (this->Subject)
+    {
+      this->Subject->hide();
+    }
+    QObject::disconnect(this->Mirror);
+    return;
+  }
+  pqServer* server = pqActiveObjects::instance().activeServer();
+  if (!this->SubjectView && server)
+  {
+    // A render view of its own, in no layout: the subject's window is its only place.
+    pqObjectBuilder* builder = pqApplicationCore::instance()->getObjectBuilder();
+    pqView* operatorView = pqActiveObjects::instance().activeView();
+    this->SubjectView = builder->createView(pqRenderView::renderViewType(), server);
+    // A new view becomes the active one; the operator's stays where the operator works.
+    pqActiveObjects::instance().setActiveView(operatorView);
+    if (!this->OperatorView)
+    {
+      this->OperatorView = operatorView;
+    }
+    vtkSMViewProxy* viewProxy = this->SubjectView->getViewProxy();
+    if (vtkSMViewLayoutProxy* layout = vtkSMViewLayoutProxy::FindLayout(viewProxy))
+    {
+      layout->RemoveView(viewProxy);
+    }
+    if (viewProxy->GetProperty("UseColorPaletteForBackground"))
+    {
+      vtkSMPropertyHelper(viewProxy, "UseColorPaletteForBackground").Set(0);
+    }
+    const double black[3] = { 0.0, 0.0, 0.0 };
+    vtkSMPropertyHelper(viewProxy, "Background").Set(black, 3);
+    vtkSMPropertyHelper(viewProxy, "OrientationAxesVisibility").Set(0);
+    viewProxy->UpdateVTKObjects();
+    if (pqPipelineSource* t1 = this->LitT1())
+    {
+      this->ShowGlowingT1(t1, this->Session, this->SubjectView);
+    }
+  }
+  if (!this->SubjectView)
+  {
+    this->Panel->ShowError(tr("No subject display: ParaView has no server."));
+    return;
+  }
+  if (!this->Subject)
+  {
+    this->Subject = std::make_unique<neuroglow::SubjectDisplay>();
+    this->Subject->SetView(this->SubjectView->widget());
+  }
+  QObject::disconnect(this->Mirror);
+  if (settings.camera == Camera::Mirror)
+  {
+    if (!this->OperatorView)
+    {
+      this->OperatorView = pqActiveObjects::instance().activeView();
+    }
+    if (this->OperatorView)
+    {
+      this->Mirror = connect(this->OperatorView, &pqView::endRender, this, &pqNeuroGlowDockWindow::MirrorCamera);
+    }
+    this->MirrorCamera();
+  }
+  this->Subject->SetBlank(settings.camera == Camera::Blank);
+  this->Subject->ShowOn(settings.screen, settings.fullScreen);
+  this->SubjectView->render();
+  this->ShowCue();
+}
+
+void pqNeuroGlowDockWindow::MirrorCamera()
+{
+  auto* from = this->OperatorView ? vtkSMRenderViewProxy::SafeDownCast(this->OperatorView->getProxy()) : nullptr;
+  vtkSMProxy* to = this->SubjectView ? this->SubjectView->getProxy() : nullptr;
+  if (!from || !to || !this->Subject || !this->Subject->isVisible())
+  {
+    return;
+  }
+  from->SynchronizeCameraProperties();
+  // Only a camera that moved is copied and drawn: on llvmpipe a frame costs ~0.5 s, and the
+  // operator's view is redrawn on every new map (the subject's view is redrawn then anyway).
+  bool moved = false;
+  for (const char* name : { "CameraPosition", "CameraFocalPoint", "CameraViewUp", "CameraViewAngle", "CameraParallelScale" })
+  {
+    vtkSMPropertyHelper source(from, name), target(to, name);
+    for (unsigned int n = 0; n < source.GetNumberOfElements(); ++n)
+    {
+      moved = moved || source.GetAsDouble(n) != target.GetAsDouble(n);
+    }
+    to->GetProperty(name)->Copy(from->GetProperty(name));
+  }
+  if (moved)
+  {
+    to->UpdateVTKObjects();
+    this->SubjectView->render();
+  }
+}
+
+void pqNeuroGlowDockWindow::ShowCue()
+{
+  if (!this->Subject || !this->Subject->isVisible())
+  {
+    return;
+  }
+  auto* source = ClientSide(this->Session);
+  const auto status = source ? source->GetSnapshot() : nullptr;
+  const neuroglow::Cue cue = status && this->CueShown ? neuroglow::ParadigmCue(*status, std::chrono::steady_clock::now())
+                                                     : neuroglow::Cue::None;
+  this->Subject->SetCue(cue == neuroglow::Cue::Task ? neuroglow::SubjectCue::Task
+      : cue == neuroglow::Cue::Rest               ? neuroglow::SubjectCue::Rest
+                                                  : neuroglow::SubjectCue::None);
+}
+
+void pqNeuroGlowDockWindow::FollowVoxel(QPoint pixel)
+{
+  auto* source = ClientSide(this->Session);
+  const auto status = source ? source->GetSnapshot() : nullptr;
+  if (!status || !status->mosaicLayout)
+  {
+    return;
+  }
+  if (const auto world = status->mosaicLayout->WorldAt(pixel.x(), pixel.y()))
+  {
+    source->FollowVoxelAt(world->x(), world->y(), world->z());
+  }
+  else
+  {
+    source->FollowPeak(); // a click between the slices: back to the most active voxel
+  }
+  this->LastMosaic = nullptr; // redraw the marker
+}
 
 pqPipelineSource* pqNeuroGlowDockWindow::WatchedSession()
 {
@@ -93,6 +295,10 @@ void pqNeuroGlowDockWindow::Start(const neuroglow::SessionRequest& r)
 {
   pqServer* server = pqActiveObjects::instance().activeServer();
   pqView* view = pqActiveObjects::instance().activeView();
+  if (view && view == this->SubjectView) // never the subject's: the operator's scene goes in the operator's view
+  {
+    view = this->OperatorView;
+  }
   if (!server || !view)
   {
     this->Panel->ShowError(tr("Not started: ParaView has no active server or render view."));
@@ -136,27 +342,33 @@ void pqNeuroGlowDockWindow::Start(const neuroglow::SessionRequest& r)
     return;
   }
 
-  // The scene: the T1 as a NeuroGlow Volume, the session's map glowing in it.
-  pqDataRepresentation* rep = builder->createDataRepresentation(t1->getOutputPort(0), view);
-  vtkSMProxy* repProxy = rep->getProxy();
-  vtkSMPVRepresentationProxy::SafeDownCast(repProxy)->SetRepresentationType("NeuroGlow Volume");
-  vtkSMPVRepresentationProxy::SetScalarColoring(repProxy, "intensity", vtkDataObject::POINT);
-  vtkNew<vtkSMTransferFunctionManager> functions;
-  vtkSMSessionProxyManager* pxm = proxy->GetSessionProxyManager();
-  ApplyPreset(functions->GetColorTransferFunction("intensity", pxm),
-    functions->GetOpacityTransferFunction("intensity", pxm), "T1Brain.json", "NeuroGlow T1 Brain");
-  vtkSMProxy* emission = functions->GetColorTransferFunction("NeuroGlowEmission", pxm);
-  ApplyPreset(emission, functions->GetOpacityTransferFunction("NeuroGlowEmission", pxm), "EmissionRamp.json",
-    "NeuroGlow Emission");
-  vtkSMPropertyHelper(repProxy, "ScalarOpacityUnitDistance").Set(1.0);
-  vtkSMPropertyHelper(repProxy, "Activity").Set(proxy, 0);
-  vtkSMPropertyHelper(repProxy, "EmissionLookupTable").Set(emission);
-  repProxy->UpdateVTKObjects();
+  // The scene: the T1 as a NeuroGlow Volume, the session's map glowing in it; the previous
+  // session's scene hidden (kept in the pipeline browser, with its exports on disk).
+  auto* model = pqApplicationCore::instance()->getServerManagerModel();
+  for (pqDataRepresentation* old : model->findItems<pqDataRepresentation*>())
+  {
+    vtkSMProxy* oldProxy = old->getProxy();
+    if (this->Session && oldProxy->GetProperty("Activity") &&
+      vtkSMPropertyHelper(oldProxy, "Activity").GetAsProxy() == this->Session->getProxy())
+    {
+      vtkSMPropertyHelper(oldProxy, "Visibility").Set(0);
+      oldProxy->UpdateVTKObjects();
+    }
+  }
+  this->ShowGlowingT1(t1, session, view);
+  if (this->SubjectView)
+  {
+    this->ShowGlowingT1(t1, session, this->SubjectView);
+    this->SubjectView->resetDisplay();
+    this->SubjectView->render();
+  }
+  this->OperatorView = view;
   view->resetDisplay();
   view->render();
   this->Session = session;
   std::fill(std::begin(this->LastMatrix), std::end(this->LastMatrix), 0.0);
   this->LastMaps = -1;
+  this->LastMosaic = nullptr;
   this->Panel->SetRunning(true);
   this->Panel->SetStatus(tr("Session starting: recording into %1").arg(folder));
 }
@@ -213,6 +425,52 @@ void pqNeuroGlowDockWindow::Poll()
     rows.push_back(row);
   }
   this->Panel->ShowMotion(rows);
+  // The slice mosaic (a new image per map) with the followed voxel marked, and its time course.
+  const auto& probe = status->probe;
+  if (status->mosaic && status->mosaic.get() != this->LastMosaic)
+  {
+    this->LastMosaic = status->mosaic.get();
+    const neuroglow::MosaicImage& m = *status->mosaic;
+    const QImage image = QImage(m.rgb.data(), m.width, m.height, 3 * m.width, QImage::Format_RGB888).copy();
+    std::optional<QPoint> marker;
+    if (status->mosaicLayout && probe.voxel[0] >= 0)
+    {
+      if (const auto pixel = status->mosaicLayout->PixelAt(probe.t1WorldMm))
+      {
+        marker = QPoint((*pixel)[0], (*pixel)[1]);
+      }
+    }
+    this->Panel->ShowMosaic(image, marker);
+  }
+  neuroglow::TimeCourseView course;
+  for (std::size_t n = 0; n < probe.timeS.size(); ++n)
+  {
+    course.timeS.push_back(probe.timeS[n]);
+    course.value.push_back(probe.value[n]);
+  }
+  if (!probe.timeS.empty())
+  {
+    for (const neuroglow::ParadigmBlock& b : status->paradigm.Blocks(probe.timeS.front(), probe.timeS.back()))
+    {
+      if (b.task)
+      {
+        course.task.push_back({ b.onsetS, b.onsetS + b.durationS });
+      }
+    }
+  }
+  if (probe.voxel[0] >= 0)
+  {
+    course.caption = tr("%1 voxel (%2, %3, %4), RAS (%5, %6, %7) mm, map %8")
+                       .arg(probe.picked ? tr("picked") : tr("most active"))
+                       .arg(probe.voxel[0])
+                       .arg(probe.voxel[1])
+                       .arg(probe.voxel[2])
+                       .arg(probe.t1WorldMm.x(), 0, 'f', 0)
+                       .arg(probe.t1WorldMm.y(), 0, 'f', 0)
+                       .arg(probe.t1WorldMm.z(), 0, 'f', 0)
+                       .arg(probe.mapValue, 0, 'f', 2);
+  }
+  this->Panel->ShowTimeCourse(course);
   // The NeuroGlow Volumes lit by this session: the matrix once co-registered, the new map.
   double matrix[16];
   bool matrixChanged = false;

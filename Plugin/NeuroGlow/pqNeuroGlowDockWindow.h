@@ -5,17 +5,29 @@
 // and sets the session running; a timer then takes the session's newest snapshot into the
 // panel (status, log, motion plot) and the views (the map, the fMRI->T1 matrix) without
 // ever waiting for processing. A NeuroGlowSession made by a script is watched the same way.
+// The subject display is a second render view, in no layout, inside the SubjectDisplay
+// window; its camera mirrors the operator's view, stays fixed, or the window goes blank,
+// and a fast timer sets its paradigm cue from the session's acquisition clock.
 
 #include <QDockWidget>
+#include <QMetaObject>
+#include <QPoint>
 #include <QPointer>
 
+#include <memory>
+
 class QTimer;
+class pqDataRepresentation;
 class pqPipelineSource;
+class pqView;
 
 namespace neuroglow
 {
 class SessionPanel;
+class SubjectDisplay;
+struct MosaicImage;
 struct SessionRequest;
+struct SubjectDisplaySettings;
 }
 
 class pqNeuroGlowDockWindow : public QDockWidget
@@ -31,11 +43,26 @@ private:
   void Start(const neuroglow::SessionRequest& request);
   void Stop();
   void Poll();
+  void ShowCue();
+  void FollowVoxel(QPoint mosaicPixel);
+  void ShowSubjectDisplay(const neuroglow::SubjectDisplaySettings& settings);
+  void MirrorCamera();
   pqPipelineSource* WatchedSession();
+  /// The T1 `t1` as a NeuroGlow Volume in `view`, glowing with `session`'s map.
+  pqDataRepresentation* ShowGlowingT1(pqPipelineSource* t1, pqPipelineSource* session, pqView* view);
+  /// The T1 the watched session lights (from a representation in the operator's views).
+  pqPipelineSource* LitT1();
 
   neuroglow::SessionPanel* Panel; // owned by the Qt parent-child tree
   QTimer* Timer;
+  QTimer* CueTimer;
   QPointer<pqPipelineSource> Session;
+  QPointer<pqView> OperatorView; // where the session was started (the active view then)
+  QPointer<pqView> SubjectView;  // the subject's render view, shown in Subject
+  std::unique_ptr<neuroglow::SubjectDisplay> Subject; // a top-level window of its own
+  QMetaObject::Connection Mirror; // operator view rendered -> subject camera
+  bool CueShown = true;
+  const void* LastMosaic = nullptr; // of the image last drawn
   double LastMatrix[16] = { 0 };
   long LastMaps = -1; // of the snapshot last drawn
   int LastPhase = -1;

@@ -1,80 +1,125 @@
 #!/usr/bin/env bash
 # GUI test: the real ParaView window under Xvfb, driven through the "Real-time fMRI" panel's
-# own widgets with ParaView's Qt test player: fill in a replay source (a simulated motor run
-# at 10x), the T1 and a session folder (the default 80 s window), press Start; the panel must say
-# "Session live"; press Stop; the panel must say "Session stopped", and a screenshot of the
-# screen then must show the last map glowing in the render view (red-orange pixels there);
-# the session folder must hold the recording (every volume), timings.jsonl, session.log
-# (saying when the window filled) and the exports.
+# own widgets with ParaView's Qt test player (the panel's timers are registered with it, so
+# the panel updates between the played events):
+#  1. a replay source (a simulated motor run at 5x), the T1 and a session folder, Start; the
+#     panel must say "Session live"; once the window is full a screenshot of the operator's
+#     window must show the glow in the render view;
+#  2. the subject display, switched on before the start (a window on screen 1, mirroring the
+#     camera, with the paradigm cue): a screenshot must show its cue border (green or red) and
+#     the glow inside;
+#  3. Stop: "Session stopped", the session folder holds the recording, timings, log, exports
+#     and the slice mosaic PNG;
+#  4. Start again on a source that fails mid-run (a folder replay with a truncated volume in
+#     the middle): live again, the failure logged and skipped, Stop: "Session stopped" — the
+#     GUI stays usable through a stop/start and a source error.
 # Usage: session_gui_test.sh PLUGIN_DIR NEUROGLOW DATA_DIR OUT_DIR
 set -u
 plugin_dir=$1 ng=$2 data=$3 out=$4
 mkdir -p "$out"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-failures=0
-volumes=50
+failures=0 checks=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); checks=$((checks + 1)); }
+pass() { echo "ok:   $*"; checks=$((checks + 1)); }
+volumes=140
 "$ng" simulate --t1 "$data/ch2.nii.gz" --atlas "$data/aal.nii.gz" --labels Precentral_L,Precentral_R \
   --out "$work/sim" --volumes $volumes --cnr 3 --quiet || { echo "FAIL: simulate"; exit 1; }
+# The second run: 16 volumes as files, the 8th truncated to half its size.
+/usr/bin/python3 - "$work/sim/run.nii.gz" "$work/faulty" <<'PY' || { echo "FAIL: split"; exit 1; }
+import os, sys, nibabel as nib
+run = nib.load(sys.argv[1]); os.makedirs(sys.argv[2])
+for t in range(16):
+    path = os.path.join(sys.argv[2], "vol_%04d.nii" % t)
+    nib.save(nib.Nifti1Image(run.dataobj[..., t], run.affine), path)
+    if t == 7:
+        size = os.path.getsize(path)
+        with open(path, "r+b") as f: f.truncate(size // 2)
+PY
 panel="pqClientMainWindow/pqNeuroGlowDockWindow/NeuroGlowSessionPanel"
+pauses() { for _ in $(seq "$1"); do echo '  <pqevent object="pqClientMainWindow" command="pause" arguments="1000" />'; done; }
 cat > "$work/events.xml" <<XML
 <?xml version="1.0" ?>
 <pqevents>
-  <pqevent object="$panel/SourceEdit" command="set_string" arguments="replay:$work/sim/run.nii.gz?speed=10" />
+  <pqevent object="$panel/SourceEdit" command="set_string" arguments="replay:$work/sim/run.nii.gz?speed=5" />
   <pqevent object="$panel/T1EditRow/T1Edit" command="set_string" arguments="$data/ch2bet.nii.gz" />
   <pqevent object="$panel/OutputEditRow/OutputEdit" command="set_string" arguments="$work/sessions" />
+  <pqevent object="$panel/SubjectGroup/SubjectWindowRow/SubjectFullScreenBox" command="set_boolean" arguments="false" />
+  <pqevent object="$panel/SubjectGroup/SubjectWindowRow/SubjectShowBox" command="set_boolean" arguments="true" />
   <pqevent object="$panel/StartButton" command="activate" arguments="" />
-  <pqevent object="pqClientMainWindow" command="pause" arguments="14000" />
+$(pauses 12)
   <pqcheck object="$panel/StatusLabel" property="text" arguments="Session live" />
-  <pqevent object="pqClientMainWindow" command="pause" arguments="16000" />
+$(pauses 40)
   <pqevent object="$panel/StartButton" command="activate" arguments="" />
-  <pqevent object="pqClientMainWindow" command="pause" arguments="3000" />
+$(pauses 3)
   <pqcheck object="$panel/StatusLabel" property="text" arguments="Session stopped" />
-  <pqevent object="pqClientMainWindow" command="pause" arguments="8000" />
+  <pqevent object="$panel/SourceEdit" command="set_string" arguments="replay:$work/faulty?speed=5&amp;tr=2" />
+  <pqevent object="$panel/StartButton" command="activate" arguments="" />
+$(pauses 10)
+  <pqcheck object="$panel/StatusLabel" property="text" arguments="Session live" />
+  <pqevent object="$panel/StartButton" command="activate" arguments="" />
+$(pauses 3)
+  <pqcheck object="$panel/StatusLabel" property="text" arguments="Session stopped" />
 </pqevents>
 XML
 export PV_PLUGIN_PATH="$plugin_dir"
-shot="$out/session-gui.png"
-rm -f "$shot"
+rm -f "$out"/session-gui*.png "$out"/subject-display.png
+# Screenshots from outside, every 2 s from when the first session's window is full: the
+# GUI draws only between the played events, so some shots are older than others; the checks
+# below take the best one. The subject's window (640x480) covers the operator's top left.
 xvfb-run -a -s "-screen 0 1280x1024x24" bash -c '
-  timeout 180 paraview --dr --test-script="$0" --exit > "$1/session-gui.log" 2>&1 &
+  timeout 400 paraview --dr --test-script="$0" --exit > "$1/session-gui.log" 2>&1 &
   pv=$!
-  sleep 40
-  import -window root "$1/session-gui.png"
-  wait $pv; echo $? > "$1/session-gui.rc"' "$work/events.xml" "$out"
+  for _ in $(seq 900); do
+    grep -qs "the window is full" "$2"/sessions/session-*/session.log && break; sleep 0.1
+  done
+  for n in $(seq 14); do sleep 2; import -window root "$2/shot-$n.png"; done
+  wait $pv; echo $? > "$1/session-gui.rc"' "$work/events.xml" "$out" "$work"
 rc=$(cat "$out/session-gui.rc" 2>/dev/null || echo 99)
 if [ "$rc" -eq 0 ]; then
-  echo "ok:   the panel started a live session and stopped it (Qt test player, exit 0)"
+  pass "the panel started, stopped, started on a faulty source and stopped again (Qt test player, exit 0)"
 else
-  echo "FAIL: panel-driven session (exit $rc)"; grep -v "^$" "$out/session-gui.log" | tail -8
-  failures=$((failures + 1))
+  fail "panel-driven sessions (exit $rc)"; grep -v "^$" "$out/session-gui.log" | tail -8
 fi
-session=$(ls -d "$work"/sessions/session-* 2>/dev/null | head -1)
-recorded=$(ls "$session"/recording/vol_*.nii 2>/dev/null | wc -l)
-cp "$session/session.log" "$session/timings.jsonl" "$out/" 2>/dev/null
-if [ -n "$session" ] && [ "$recorded" -ge 1 ] && [ -s "$session/timings.jsonl" ] && [ -s "$session/motion.tsv" ] &&
-   [ -s "$session/events.tsv" ] && grep -q "the window is full" "$session/session.log"; then
-  echo "ok:   the session folder holds $recorded recorded volumes, timings.jsonl, session.log and the exports"
+sessions=($(ls -d "$work"/sessions/session-* 2>/dev/null))
+if [ ${#sessions[@]} -ne 2 ]; then
+  fail "expected two session folders, found ${#sessions[@]}"
+fi
+first=${sessions[0]:-none} second=${sessions[1]:-none}
+recorded=$(ls "$first"/recording/vol_*.nii 2>/dev/null | wc -l)
+cp "$first/session.log" "$first/timings.jsonl" "$out/" 2>/dev/null
+if [ "$recorded" -ge 40 ] && [ -s "$first/timings.jsonl" ] && [ -s "$first/motion.tsv" ] && [ -s "$first/events.tsv" ] &&
+   [ -s "$first/activity.nii.gz" ] && [ -s "$first/activity_mosaic.png" ] && grep -q "the window is full" "$first/session.log"; then
+  pass "the first session folder holds $recorded recorded volumes, timings, log, exports and the slice mosaic PNG"
 else
-  echo "FAIL: session folder incomplete: '$session', $recorded volumes"; ls -la "$session" 2>/dev/null | head
-  failures=$((failures + 1))
+  fail "first session folder incomplete: '$first', $recorded volumes"; ls -la "$first" 2>/dev/null | head -20
 fi
-if [ "$recorded" -ne "$volumes" ]; then
-  received=$(grep -c '"event":"volume"' "$session/recording/session.jsonl" 2>/dev/null || echo 0)
-  echo "note: $recorded of $volumes volumes recorded when stopped ($received in the log)"
+if grep -q "skipped" "$second/session.log" 2>/dev/null && [ "$(ls "$second"/recording/vol_*.nii 2>/dev/null | wc -l)" -ge 10 ]; then
+  pass "the second session logged the truncated volume ($(grep -m1 skipped "$second/session.log" | cut -c1-90)...) and went on"
+else
+  fail "second session: no skipped volume logged, or too few recorded"; tail -5 "$second/session.log" 2>/dev/null
 fi
-if [ -s "$shot" ]; then
-  # Glow: pixels clearly red-orange (R high, B low) inside the render view (the middle of
-  # the window: the panel's motion plot has red lines of its own).
-  glow=$(convert "$shot" -crop 480x480+310+210 +repage -fx "(r>0.6 && b<0.35 && r-g>0.15) ? 1 : 0" \
-    -format "%[fx:mean*w*h]" info:)
-  if awk -v g="$glow" 'BEGIN { exit !(g > 50) }'; then
-    echo "ok:   the screenshot shows the glow ($glow red-orange pixels): $shot"
-  else
-    echo "FAIL: no glow in the screenshot ($glow red-orange pixels): $shot"; failures=$((failures + 1))
+# Red-orange glow pixels (R high, B low) in a region of a screenshot.
+glow() { convert "$1" -crop "$2" +repage -fx "(r>0.6 && b<0.35 && r-g>0.15) ? 1 : 0" -format "%[fx:mean*w*h]" info:; }
+best_operator=0 best_subject=0 best_border=0
+for shot in "$work"/shot-*.png; do
+  [ -s "$shot" ] || continue
+  g=$(glow "$shot" 420x280+300+490) # the render view below the subject's window, above the orientation axes (red X)
+  if awk -v g="$g" -v b="$best_operator" 'BEGIN { exit !(g > b) }'; then best_operator=$g; cp "$shot" "$out/session-gui.png"; fi
+  # The subject's window at the screen's corner: the cue is its border, the glow inside.
+  border=$(convert "$shot" -crop 600x20+20+10 +repage -fx "((g>0.7 && r<0.2) || (r>0.8 && g<0.2)) ? 1 : 0" -format "%[fx:mean]" info:)
+  g=$(glow "$shot" 540x380+50+50)
+  if awk -v b="$border" -v g="$g" -v s="$best_subject" 'BEGIN { exit !(b > 0.9 && g > s) }'; then
+    best_subject=$g best_border=$border; cp "$shot" "$out/subject-display.png"
   fi
+done
+if awk -v g="$best_operator" 'BEGIN { exit !(g > 50) }'; then pass "the operator's view shows the glow ($best_operator pixels): $out/session-gui.png"
+else fail "no glow in the operator's screenshots (at most $best_operator pixels)"; fi
+if awk -v g="$best_subject" 'BEGIN { exit !(g > 20) }'; then
+  pass "the subject display shows the cue (border ${best_border} green/red) and the glow ($best_subject pixels): $out/subject-display.png"
 else
-  echo "FAIL: no screenshot"; failures=$((failures + 1))
+  fail "subject display: no screenshot with a green/red cue border and the glow"
 fi
-echo "$((3 - failures)) passed, $failures failed"
+cp "$work"/shot-*.png "$out/" 2>/dev/null
+echo "$((checks - failures)) passed, $failures failed"
 [ $failures -eq 0 ]

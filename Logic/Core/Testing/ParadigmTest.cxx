@@ -4,6 +4,7 @@
 
 using neuroglow::BlockParadigm;
 using neuroglow::CanonicalHrf;
+using neuroglow::ParadigmBlock;
 
 TEST(CanonicalHrf, PeaksAtFiveSecondsAndUndershootsAfterwards)
 {
@@ -55,4 +56,24 @@ TEST(BlockParadigm, ResponseIsDelayedAndReachesThePlateauInLongBlocks)
   // never beyond (positive lobe)/(positive - negative lobe) = 1 / (1 - 1/6) = 1.2.
   EXPECT_GT(hi, 1.0);
   EXPECT_LT(hi, 1.2);
+}
+
+TEST(BlockParadigm, ListsTheBlocksOfASpanClippedToIt)
+{
+  BlockParadigm p; // 40 s period, 20 s task first
+  const auto blocks = p.Blocks(30.0, 85.0);
+  ASSERT_EQ(blocks.size(), 4u);
+  EXPECT_DOUBLE_EQ(blocks[0].onsetS, 30.0); // the first rest block, from the span's start
+  EXPECT_DOUBLE_EQ(blocks[0].durationS, 10.0);
+  EXPECT_FALSE(blocks[0].task);
+  EXPECT_DOUBLE_EQ(blocks[1].onsetS, 40.0);
+  EXPECT_TRUE(blocks[1].task);
+  EXPECT_DOUBLE_EQ(blocks[3].onsetS, 80.0);
+  EXPECT_DOUBLE_EQ(blocks[3].durationS, 5.0);
+  EXPECT_TRUE(blocks[3].task);
+  for (const ParadigmBlock& b : blocks) // the same answer as IsTask in each block's middle
+  {
+    EXPECT_EQ(b.task, p.IsTask(b.onsetS + 0.5 * b.durationS));
+  }
+  EXPECT_TRUE(p.Blocks(10.0, 10.0).empty());
 }

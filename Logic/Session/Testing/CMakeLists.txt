@@ -6,4 +6,4 @@ target_include_directories(NeuroGlowSessionTests PRIVATE ${PROJECT_SOURCE_DIR}/L
 target_sources(NeuroGlowSessionTests PRIVATE ${PROJECT_SOURCE_DIR}/Logic/Intake/Testing/IntakeFixtures.cxx)
 target_include_directories(NeuroGlowSessionTests SYSTEM PRIVATE ${GDCM_INCLUDE_DIRS})
 target_link_libraries(NeuroGlowSessionTests PRIVATE gdcmMSFF ZLIB::ZLIB VTK::IOImage)
-target_compile_definitions(NeuroGlowSessionTests PRIVATE NEUROGLOW_PRESET_DIR="${PROJECT_SOURCE_DIR}/Resources/Presets")
+target_compile_definitions(NeuroGlowSessionTests PRIVATE NEUROGLOW_PRESET_DIR="${NEUROGLOW_PRESETS}")

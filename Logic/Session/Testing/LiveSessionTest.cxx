@@ -269,6 +269,7 @@ TEST(LiveSession, WritesAFrameAndAMapPerMapAndFollowsTheMostActiveVoxel)
     return std::distance(fs::directory_iterator(folder), fs::directory_iterator{});
   };
   EXPECT_EQ(count(scratch.File("frames")), status->maps);
+  EXPECT_TRUE(fs::exists(out + "/activity_mosaic.png"));
   EXPECT_EQ(count(out + "/maps"), status->maps);
   char name[64];
   std::snprintf(name, sizeof(name), "/maps/activity_%06d.nii.gz", 29);

@@ -103,6 +103,22 @@ std::shared_ptr<const neuroglow::SessionStatus> vtkNeuroGlowSession::GetSnapshot
   return this->Session ? this->Session->Status() : nullptr;
 }
 
+void vtkNeuroGlowSession::FollowVoxelAt(double x, double y, double z)
+{
+  if (this->Session)
+  {
+    this->Session->SetProbe(Eigen::Vector3d(x, y, z));
+  }
+}
+
+void vtkNeuroGlowSession::FollowPeak()
+{
+  if (this->Session)
+  {
+    this->Session->SetProbe(std::nullopt);
+  }
+}
+
 bool vtkNeuroGlowSession::IsDrained() const
 {
   return this->Session && this->Session->Drained();

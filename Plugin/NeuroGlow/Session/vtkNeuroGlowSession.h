@@ -58,6 +58,11 @@ public:
   /// True once a finite source (a replay) has been processed to its end.
   bool IsDrained() const;
 
+  /// The status's time course follows the voxel at this T1 point (RAS mm) ...
+  void FollowVoxelAt(double x, double y, double z);
+  /// ... or the map's most active voxel (the default).
+  void FollowPeak();
+
 #ifndef __VTK_WRAP__
   /// The newest snapshot (null before a session started), for the operator panel (builtin).
   std::shared_ptr<const neuroglow::SessionStatus> GetSnapshot() const;
