@@ -12,4 +12,9 @@ paraview_plugin_build(
   LIBRARY_DESTINATION "${CMAKE_INSTALL_LIBDIR}"
   LIBRARY_SUBDIRECTORY "paraview-5.11/plugins"
   PLUGINS_FILE_NAME "neuroglow.plugins.xml"
+  AUTOLOAD ${neuroglow_plugins}
   ADD_INSTALL_RPATHS ON)
+# ParaView's GUI reads the plugin lists named in paraview.conf beside its executable.
+file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/paraview.conf"
+  "${CMAKE_INSTALL_FULL_LIBDIR}/paraview-5.11/plugins/neuroglow.plugins.xml\n")
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/paraview.conf" DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -57,4 +57,9 @@ if(NEUROGLOW_BUILD_PLUGIN)
     Plugin.GuiWindowShowsDockPanelAndScene Plugin.GuiPanelRunsSessionsWithTheSubjectDisplayAndSurvivesASourceFault
     Plugin.HeadlessDemoRendersColin27 PROPERTIES RESOURCE_LOCK xvfb)
   set_tests_properties(Plugin.GuiWindowShowsDockPanelAndScene PROPERTIES TIMEOUT 400)
+  # The Debian package, built in a folder of its own and installed for real: nothing else may
+  # run meanwhile (an installed plugin would load in the other tests' ParaView too).
+  add_test(NAME Package.DebianPackageInstallsTheCliAndAPluginParaViewLoads
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Package/debian_package_test.sh ${CMAKE_BINARY_DIR}/package ${data})
+  set_tests_properties(Package.DebianPackageInstallsTheCliAndAPluginParaViewLoads PROPERTIES RUN_SERIAL ON TIMEOUT 2400)
 endif()

@@ -13,8 +13,8 @@ add_executable(neuroglow
 target_compile_options(neuroglow PRIVATE ${NEUROGLOW_WARNINGS})
 target_link_libraries(neuroglow PRIVATE NeuroGlowCore NeuroGlowSimulation NeuroGlowActivity NeuroGlowIllumination NeuroGlowRendering NeuroGlowRegistration NeuroGlowIntake NeuroGlowSession
   CLI11::CLI11 nlohmann_json::nlohmann_json)
-# Presets the commands default to (the source tree; an installed build would point at its share/).
-target_compile_definitions(neuroglow PRIVATE NEUROGLOW_PRESET_DIR="${PROJECT_SOURCE_DIR}/Resources/Presets")
+# Presets the commands default to (NEUROGLOW_PRESETS: the source tree, or share/neuroglow in a package).
+target_compile_definitions(neuroglow PRIVATE NEUROGLOW_PRESET_DIR="${NEUROGLOW_PRESETS}")
 # VTK's object factories (the OpenGL render window, the volume mapper's OpenGL classes).
 vtk_module_autoinit(TARGETS neuroglow MODULES VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2 VTK::RenderingUI)
 install(TARGETS neuroglow RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

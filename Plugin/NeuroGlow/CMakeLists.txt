@@ -17,5 +17,5 @@ paraview_add_plugin(NeuroGlow
 target_link_libraries(NeuroGlow PRIVATE NeuroGlowWidgets NeuroGlowSession NeuroGlow::Session
   ParaView::pqApplicationComponents ParaView::RemotingViews)
 # QT_NO_KEYWORDS: the Logic headers use `signals` as a name (Qt code says Q_SIGNALS)
-target_compile_definitions(NeuroGlow PRIVATE QT_NO_KEYWORDS NEUROGLOW_PRESET_DIR="${PROJECT_SOURCE_DIR}/Resources/Presets")
+target_compile_definitions(NeuroGlow PRIVATE QT_NO_KEYWORDS NEUROGLOW_PRESET_DIR="${NEUROGLOW_PRESETS}")
 target_compile_options(NeuroGlow PRIVATE ${NEUROGLOW_WARNINGS})
