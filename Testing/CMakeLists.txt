@@ -57,6 +57,9 @@ if(NEUROGLOW_BUILD_PLUGIN)
     Plugin.GuiWindowShowsDockPanelAndScene Plugin.GuiPanelRunsSessionsWithTheSubjectDisplayAndSurvivesASourceFault
     Plugin.HeadlessDemoRendersColin27 PROPERTIES RESOURCE_LOCK xvfb)
   set_tests_properties(Plugin.GuiWindowShowsDockPanelAndScene PROPERTIES TIMEOUT 400)
+  # Its screenshots must catch the glow while the cue is on: drawn from the GUI thread between
+  # the played events, slowed by a second render-heavy test beside it; so it runs alone.
+  set_tests_properties(Plugin.GuiPanelRunsSessionsWithTheSubjectDisplayAndSurvivesASourceFault PROPERTIES RUN_SERIAL ON TIMEOUT 900)
   # The Debian package, built in a folder of its own and installed for real: nothing else may
   # run meanwhile (an installed plugin would load in the other tests' ParaView too).
   add_test(NAME Package.DebianPackageInstallsTheCliAndAPluginParaViewLoads

@@ -359,15 +359,24 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue)
     line["ms"] = { { "motion", p.motionMs }, { "realign", p.realignMs }, { "window", p.windowMs },
       { "map", p.mapMs }, { "illumination", p.illuminationMs } };
     line["map"] = p.mapComputed;
+    if (p.mapComputed && p.shownVoxels > 0 && !this->SaidGlowing)
+    {
+      this->SaidGlowing = true;
+      char threshold[32];
+      std::snprintf(threshold, sizeof(threshold), "%.3g", p.showThreshold);
+      this->Report(LogLevel::Info, "the map glows from acquisition " + std::to_string(volume.index) + " (" +
+          std::to_string(p.shownVoxels) + " voxels from " + threshold + " up)");
+    }
     if (p.mapComputed && p.windowFull && !this->SaidWindowFull)
     {
       this->SaidWindowFull = true;
-      this->Report(LogLevel::Info, "the window is full at acquisition " + std::to_string(volume.index) +
-          ": the map glows from now on");
+      this->Report(LogLevel::Info, "the window is full at acquisition " + std::to_string(volume.index));
     }
     if (p.mapComputed)
     {
       line["fdr_p_threshold"] = p.fdrThreshold;
+      line["show_threshold"] = p.showThreshold;
+      line["shown_voxels"] = p.shownVoxels;
     }
     std::shared_ptr<const MosaicImage> mosaic;
     if (p.mapComputed)

@@ -150,7 +150,7 @@ private:
   bool ProbeChanged = false;
   bool StopWorker = false, WorkerIdle = true;
   bool CatchingUp = false; // the worker's own: said when it starts and ends
-  bool SaidWindowFull = false;
+  bool SaidWindowFull = false, SaidGlowing = false;
   std::thread Worker;
   std::shared_ptr<const SliceMosaic> Mosaic; // when sliceMosaic or framesFolder is set
   bool FrameFailed = false, MapExportFailed = false; // said once each

@@ -62,7 +62,9 @@ struct VolumeProcessing
   bool mapComputed = false;
   std::string problem;        // why it was not processed, one line
   double fdrThreshold = 0.0;  // p at or below which the map is shown (0: none passed)
-  bool windowFull = false;    // the shown map glows only from then on
+  bool windowFull = false;
+  double showThreshold = 0.0; // the map is shown from this value up (infinite before the window is full)
+  long shownVoxels = 0;       // voxels at or above it
   double motionMs = 0, realignMs = 0, windowMs = 0, mapMs = 0, illuminationMs = 0;
 };
 
@@ -92,7 +94,7 @@ public:
   std::optional<std::array<int, 3>> FmriVoxelAt(const Eigen::Vector3d& t1WorldMm) const;
 
   const std::shared_ptr<const ActivityMap>& LatestMap() const { return this->Latest; }
-  /// The latest map as shown and glowing: the map where significant, 0 elsewhere.
+  /// The latest map as shown and glowing: the map from the threshold up, 0 elsewhere.
   const std::shared_ptr<const Volume>& LatestShown() const { return this->Shown; }
   const Eigen::Matrix4d& FmriToT1() const { return this->Coregistered.fmriToT1; }
   const CoregistrationResult& Coregistration() const { return this->Coregistered; }

@@ -37,10 +37,14 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <vector>
 
 namespace
 {
 constexpr double Degrees = 180.0 / 3.14159265358979323846;
+// What the subject's camera takes from the operator's in "mirror my camera".
+constexpr const char* MirroredCamera[] = { "CameraPosition", "CameraFocalPoint", "CameraViewUp", "CameraViewAngle",
+  "CameraParallelScale" };
 
 vtkNeuroGlowSession* ClientSide(pqPipelineSource* source)
 {
@@ -202,6 +206,7 @@ void pqNeuroGlowDockWindow::ShowSubjectDisplay(const neuroglow::SubjectDisplaySe
     {
       this->Mirror = connect(this->OperatorView, &pqView::endRender, this, &pqNeuroGlowDockWindow::MirrorCamera);
     }
+    this->MirroredValues.clear();
     this->MirrorCamera();
   }
   this->Subject->SetBlank(settings.camera == Camera::Blank);
@@ -219,23 +224,29 @@ void pqNeuroGlowDockWindow::MirrorCamera()
     return;
   }
   from->SynchronizeCameraProperties();
-  // Only a camera that moved is copied and drawn: on llvmpipe a frame costs ~0.5 s, and the
-  // operator's view is redrawn on every new map (the subject's view is redrawn then anyway).
-  bool moved = false;
-  for (const char* name : { "CameraPosition", "CameraFocalPoint", "CameraViewUp", "CameraViewAngle", "CameraParallelScale" })
+  // Only a camera that moved since it was last copied is copied and drawn: on llvmpipe a
+  // frame costs ~0.5 s, and the operator's view is redrawn on every new map (the subject's
+  // view is redrawn then anyway).
+  std::vector<double> camera;
+  for (const char* name : MirroredCamera)
   {
-    vtkSMPropertyHelper source(from, name), target(to, name);
+    vtkSMPropertyHelper source(from, name);
     for (unsigned int n = 0; n < source.GetNumberOfElements(); ++n)
     {
-      moved = moved || source.GetAsDouble(n) != target.GetAsDouble(n);
+      camera.push_back(source.GetAsDouble(n));
     }
+  }
+  if (camera == this->MirroredValues)
+  {
+    return;
+  }
+  this->MirroredValues = camera;
+  for (const char* name : MirroredCamera)
+  {
     to->GetProperty(name)->Copy(from->GetProperty(name));
   }
-  if (moved)
-  {
-    to->UpdateVTKObjects();
-    this->SubjectView->render();
-  }
+  to->UpdateVTKObjects();
+  this->SubjectView->render();
 }
 
 void pqNeuroGlowDockWindow::ShowCue()
@@ -359,8 +370,8 @@ void pqNeuroGlowDockWindow::Start(const neuroglow::SessionRequest& r)
   if (this->SubjectView)
   {
     this->ShowGlowingT1(t1, session, this->SubjectView);
-    this->SubjectView->resetDisplay();
-    this->SubjectView->render();
+    this->SubjectView->resetDisplay(); // a fixed camera starts on the whole brain; a mirrored one follows below
+    this->MirroredValues.clear();
   }
   this->OperatorView = view;
   view->resetDisplay();

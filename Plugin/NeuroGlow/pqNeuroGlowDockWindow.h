@@ -15,6 +15,7 @@
 #include <QPointer>
 
 #include <memory>
+#include <vector>
 
 class QTimer;
 class pqDataRepresentation;
@@ -61,6 +62,7 @@ private:
   QPointer<pqView> SubjectView;  // the subject's render view, shown in Subject
   std::unique_ptr<neuroglow::SubjectDisplay> Subject; // a top-level window of its own
   QMetaObject::Connection Mirror; // operator view rendered -> subject camera
+  std::vector<double> MirroredValues; // the camera last copied to the subject
   bool CueShown = true;
   const void* LastMosaic = nullptr; // of the image last drawn
   double LastMatrix[16] = { 0 };

@@ -2,7 +2,7 @@
 # GUI test: the real ParaView window under Xvfb, driven through the "Real-time fMRI" panel's
 # own widgets with ParaView's Qt test player (the panel's timers are registered with it, so
 # the panel updates between the played events):
-#  1. a replay source (a simulated motor run at 5x), the T1 and a session folder, Start; the
+#  1. a replay source (a simulated motor run at 4x, still running at the Stop), the T1 and a session folder, Start; the
 #     panel must say "Session live"; once the window is full a screenshot of the operator's
 #     window must show the glow in the render view;
 #  2. the subject display, switched on before the start (a window on screen 1, mirroring the
@@ -22,7 +22,7 @@ trap 'rm -rf "$work"' EXIT
 failures=0 checks=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); checks=$((checks + 1)); }
 pass() { echo "ok:   $*"; checks=$((checks + 1)); }
-volumes=140
+volumes=200
 "$ng" simulate --t1 "$data/ch2.nii.gz" --atlas "$data/aal.nii.gz" --labels Precentral_L,Precentral_R \
   --out "$work/sim" --volumes $volumes --cnr 3 --quiet || { echo "FAIL: simulate"; exit 1; }
 # The second run: 16 volumes as files, the 8th truncated to half its size.
@@ -41,7 +41,7 @@ pauses() { for _ in $(seq "$1"); do echo '  <pqevent object="pqClientMainWindow"
 cat > "$work/events.xml" <<XML
 <?xml version="1.0" ?>
 <pqevents>
-  <pqevent object="$panel/SourceEdit" command="set_string" arguments="replay:$work/sim/run.nii.gz?speed=5" />
+  <pqevent object="$panel/SourceEdit" command="set_string" arguments="replay:$work/sim/run.nii.gz?speed=4" />
   <pqevent object="$panel/T1EditRow/T1Edit" command="set_string" arguments="$data/ch2bet.nii.gz" />
   <pqevent object="$panel/OutputEditRow/OutputEdit" command="set_string" arguments="$work/sessions" />
   <pqevent object="$panel/SubjectGroup/SubjectWindowRow/SubjectFullScreenBox" command="set_boolean" arguments="false" />
@@ -64,7 +64,8 @@ $(pauses 3)
 XML
 export PV_PLUGIN_PATH="$plugin_dir"
 rm -f "$out"/session-gui*.png "$out"/subject-display.png
-# Screenshots from outside, every 2 s from when the first session's window is full: the
+# Screenshots from outside, every 3 s from when the first session's window is full until
+# ParaView exits: the
 # GUI draws only between the played events, so some shots are older than others; the checks
 # below take the best one. The subject's window (640x480) covers the operator's top left.
 xvfb-run -a -s "-screen 0 1280x1024x24" bash -c '
@@ -73,7 +74,9 @@ xvfb-run -a -s "-screen 0 1280x1024x24" bash -c '
   for _ in $(seq 900); do
     grep -qs "the window is full" "$2"/sessions/session-*/session.log && break; sleep 0.1
   done
-  for n in $(seq 14); do sleep 2; import -window root "$2/shot-$n.png"; done
+  for n in $(seq 30); do
+    sleep 3; kill -0 $pv 2>/dev/null || break; import -window root "$2/shot-$n.png"
+  done
   wait $pv; echo $? > "$1/session-gui.rc"' "$work/events.xml" "$out" "$work"
 rc=$(cat "$out/session-gui.rc" 2>/dev/null || echo 99)
 if [ "$rc" -eq 0 ]; then

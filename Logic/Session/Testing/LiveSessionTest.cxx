@@ -330,3 +330,67 @@ TEST(ParadigmCue, FollowsTheAcquisitionClockAndGoesBlankWhenTheScannerStops)
   s.phase = SessionStatus::Phase::Stopped;
   EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(1000)), Cue::None);
 }
+
+TEST(SessionPipeline, GlowsOnceTheWindowIsFullWhereTheActivationIs)
+{
+  NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
+  NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
+  const std::string atlasPath = DataFile("aal.nii.gz");
+  const Volume atlas = ReadNiftiVolume(atlasPath);
+  SimulationSettings sim; // 40 s period, TR 2 s
+  sim.volumes = 44;
+  sim.cnr = 2.0;
+  sim.motionMm = 0.3;
+  sim.motionDeg = 0.3;
+  const SimulatedRun run =
+    RunSimulator(Colin27(), LabelMask(atlas, ResolveLabels("Precentral_L,Precentral_R", atlasPath, LabelsPresent(atlas))), sim)
+      .Run();
+  SessionSettings settings = Settings(false);
+  settings.activity.windowS = 80.0; // 40 volumes: the default show threshold's calibration
+  settings.activity.paradigm = sim.paradigm;
+  SessionPipeline pipeline(settings);
+  AcquiredVolume first;
+  first.volume = run.run.volumes[0];
+  first.trSeconds = 2.0;
+  pipeline.Prepare(first);
+  int firstGlow = -1;
+  for (int t = 0; t < sim.volumes; ++t)
+  {
+    AcquiredVolume v = first;
+    v.index = t;
+    v.volume = run.run.volumes[t];
+    const VolumeProcessing p = pipeline.Process(v, true);
+    if (!p.mapComputed)
+    {
+      continue;
+    }
+    // Shown voxels outside the activation (the truth, in volume 0's pose) within the brain.
+    long noise = 0, brain = 0, active = 0, activeShown = 0;
+    const auto& shown = pipeline.LatestShown()->Data();
+    for (std::size_t n = 0; n < shown.size(); ++n)
+    {
+      const float truth = run.activation.Data()[n];
+      if (truth > 0.5f)
+      {
+        ++active;
+        activeShown += shown[n] != 0.0f;
+      }
+      else if (truth == 0.0f && pipeline.LatestMap()->value.Data()[n] != 0.0f) // in the mask
+      {
+        ++brain;
+        noise += shown[n] != 0.0f;
+      }
+    }
+    EXPECT_LT(static_cast<double>(noise), 0.01 * brain) << "volume " << t << ", threshold " << p.showThreshold;
+    EXPECT_EQ(p.windowFull, t >= 39);
+    if (!p.windowFull)
+    {
+      EXPECT_EQ(p.shownVoxels, 0) << "volume " << t << ": a glow before the window is full";
+    }
+    if (activeShown > 0.1 * active && firstGlow < 0)
+    {
+      firstGlow = t;
+    }
+  }
+  EXPECT_EQ(firstGlow, 39) << "the activation glows from the first full window";
+}
