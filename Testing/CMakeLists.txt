@@ -25,6 +25,13 @@ add_test(NAME CLI.HeadlessSessionRecordsEveryVolumeAndFindsTheActivation
 add_test(NAME CLI.ActivityMapsFindTheSimulatedActivation
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/activity_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 
+# Reliability and security (issue #9; Testing/Reliability/RESULTS.md): a session killed at
+# random moments leaves an intact recording; no process is started from the product's code.
+add_test(NAME Reliability.KilledSessionLeavesAnIntactReplayableRecording
+  COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/Reliability/kill_test.py $<TARGET_FILE:neuroglow> ${data})
+add_test(NAME Reliability.NoShellCommandIsBuiltAnywhere
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Reliability/no_shell_test.sh ${PROJECT_SOURCE_DIR})
+
 if(NEUROGLOW_BUILD_PLUGIN)
   add_test(NAME Plugin.PvbatchReaderMatchesInfo
     COMMAND xvfb-run -a pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/reader_test.py

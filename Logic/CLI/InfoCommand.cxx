@@ -1,6 +1,7 @@
 // neuroglow info FILE: the geometry and value range of a NIfTI file as JSON (RAS mm).
 #include "Commands.h"
 
+#include "JsonText.h"
 #include "NiftiIO.h"
 
 #include <nlohmann/json.hpp>
@@ -56,7 +57,7 @@ void AddInfoCommand(CLI::App& app)
     out["datatype"] = file.storedType;
     out["min"] = std::isfinite(lo) ? nlohmann::json(lo) : nlohmann::json();
     out["max"] = std::isfinite(hi) ? nlohmann::json(hi) : nlohmann::json();
-    std::cout << out.dump(2) << "\n";
+    std::cout << ToJsonText(out, 2) << "\n";
   });
 }
 

@@ -4,6 +4,7 @@
 #include "IgtlSender.h"
 #include "InputError.h"
 #include "Interruption.h"
+#include "JsonText.h"
 #include "NiftiIO.h"
 #include "Recorder.h"
 #include "Source.h"
@@ -114,7 +115,7 @@ void RunReceive(const ReceiveOptions& o)
     { "stopped", stopped }, { "received", tally.Volumes.size() }, { "recorded", recorder.Recorded() },
     { "not_recorded", recorder.Failed() }, { "gaps", tally.Gaps }, { "warnings", tally.Warnings },
     { "errors", tally.Errors }, { "volumes", tally.Volumes } };
-  std::cout << summary.dump(2) << "\n";
+  std::cout << ToJsonText(summary, 2) << "\n";
 }
 
 void RunSendIgtl(const SendOptions& o)
@@ -150,7 +151,7 @@ void RunSendIgtl(const SendOptions& o)
   const nlohmann::json summary = { { "file", o.file }, { "to", o.host + ":" + std::to_string(o.port) },
     { "device", device }, { "sent", sent }, { "tr_s", tr },
     { "sent_monotonic_s", sentAt } };
-  std::cout << summary.dump(2) << "\n";
+  std::cout << ToJsonText(summary, 2) << "\n";
 }
 } // namespace
 

@@ -5,6 +5,7 @@
 #include "AmbientOcclusionVolume.h"
 #include "GridCoarsening.h"
 #include "InputError.h"
+#include "JsonText.h"
 #include "LaoReference.h"
 #include "NiftiIO.h"
 #include "OpticalFields.h"
@@ -135,7 +136,7 @@ void AddLaoCommand(CLI::App& app)
         report["ae_s"] = SecondsSince(start);
         WriteNifti(o->outAe, glow);
       }
-      std::cout << report.dump() << "\n";
+      std::cout << ToJsonText(report) << "\n";
       return;
     }
     // The fast path is the one the renderer uses: AmbientOcclusionVolume.
@@ -179,7 +180,7 @@ void AddLaoCommand(CLI::App& app)
         WriteNifti(o->outAe, lao.AmbientEmission());
       }
     }
-    std::cout << report.dump() << "\n";
+    std::cout << ToJsonText(report) << "\n";
   });
 }
 

@@ -3,6 +3,7 @@
 
 #include "Coregistration.h"
 #include "InputError.h"
+#include "JsonText.h"
 #include "Percentile.h"
 #include "MotionCorrector.h"
 #include "MotionMeasures.h"
@@ -146,7 +147,7 @@ void RunMotionCorrection(const MotionOptions& o)
     { "ms_per_volume", { { "median", Percentile(ms, 0.5) }, { "p95", Percentile(ms, 0.95) },
                            { "max", Percentile(ms, 1.0) } } },
     { "max_fd_mm", Percentile(fd, 1.0) }, { "flagged", flagged }, { "outputs", outputs }, { "ms", ms } };
-  std::cout << report.dump(2) << "\n";
+  std::cout << ToJsonText(report, 2) << "\n";
 }
 
 void RunCoregistration(const CoregisterOptions& o)
@@ -166,7 +167,7 @@ void RunCoregistration(const CoregisterOptions& o)
   const nlohmann::json report = { { "matrix", MatrixJson(r.fmriToT1) }, { "metric", r.metric },
     { "iterations", r.iterations }, { "converged", r.converged }, { "stop", r.stopReason }, { "ms", r.ms },
     { "out", o.out } };
-  std::cout << report.dump(2) << "\n";
+  std::cout << ToJsonText(report, 2) << "\n";
 }
 } // namespace
 

@@ -3,6 +3,7 @@
 #include "Commands.h"
 
 #include "InputError.h"
+#include "JsonText.h"
 #include "LaoSettings.h"
 #include "NiftiIO.h"
 #include "TransferFunction.h"
@@ -325,7 +326,7 @@ void AddRenderCommand(CLI::App& app)
     {
       report["al_computations"] = static_cast<vtkNeuroGlowVolumeMapper*>(mapper.Get())->GetAmbientLightComputations();
     }
-    std::cout << report.dump(2) << std::endl;
+    std::cout << ToJsonText(report, 2) << std::endl;
   });
 }
 

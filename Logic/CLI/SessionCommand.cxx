@@ -2,6 +2,7 @@
 #include "Commands.h"
 
 #include "InputError.h"
+#include "JsonText.h"
 #include "Percentile.h"
 #include "Interruption.h"
 #include "LiveSession.h"
@@ -125,7 +126,7 @@ void RunSession(const SessionOptions& o)
     { "maps_skipped_catching_up", status->mapsSkipped },
     { "arrival_to_display_ms", { { "median", Percentile(latency, 0.5) }, { "p99", Percentile(latency, 0.99) } } },
     { "processing_ms", { { "median", Percentile(processing, 0.5) }, { "p99", Percentile(processing, 0.99) } } } };
-  std::cout << summary.dump(2) << "\n";
+  std::cout << ToJsonText(summary, 2) << "\n";
 }
 } // namespace
 

@@ -1,6 +1,7 @@
 #include "Recorder.h"
 
 #include "InputError.h"
+#include "JsonText.h"
 #include "NiftiIO.h"
 #include "StoredType.h"
 #include "VoxelDigest.h"
@@ -65,7 +66,7 @@ Recorder::Recorder(const std::string& folder, const std::string& sourceDescripti
   nlohmann::json start = { { "event", "start" }, { "source", sourceDescription },
     { "wall_clock_unix_s",
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() } };
-  this->AppendLine(start.dump());
+  this->AppendLine(ToJsonText(start));
 }
 
 Recorder::~Recorder()
@@ -124,7 +125,7 @@ void Recorder::Deliver(AcquiredVolume volume)
       }
       SyncPath(this->Folder, true);
       line["recorded_ms"] = 1e3 * Seconds(std::chrono::steady_clock::now() - begin);
-      this->AppendLine(line.dump());
+      this->AppendLine(ToJsonText(line));
       ++this->Count;
     }
     catch (const std::exception& e)
@@ -145,7 +146,7 @@ void Recorder::Report(LogLevel level, const std::string& message)
     std::lock_guard<std::mutex> lock(this->Mutex);
     const nlohmann::json line = { { "event", "log" }, { "level", LogLevelName(level) },
       { "time_s", Seconds(std::chrono::steady_clock::now() - this->Started) }, { "message", message } };
-    this->AppendLine(line.dump());
+    this->AppendLine(ToJsonText(line));
   }
   this->Next.Report(level, message);
 }

@@ -1,6 +1,7 @@
 #include "LiveSession.h"
 
 #include "InputError.h"
+#include "JsonText.h"
 #include "NiftiIO.h"
 #include "Recorder.h"
 #include "SessionExports.h"
@@ -463,7 +464,7 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue)
   {
     this->Publish([](SessionStatus& s) { ++s.skipped; });
   }
-  const std::string text = line.dump() + "\n";
+  const std::string text = ToJsonText(line) + "\n";
   std::fputs(text.c_str(), this->Timings);
   std::fflush(this->Timings);
 }

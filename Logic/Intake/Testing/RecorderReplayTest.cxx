@@ -14,6 +14,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 using namespace neuroglow;
 using namespace neuroglow::testing;
@@ -196,4 +197,67 @@ TEST(SourceUri, ParsesTheThreeKindsAndRefusesOthers)
   EXPECT_THROW(SourceUri::Parse("folder:"), InputError);
   EXPECT_THROW(SourceUri::Parse("folder:/x?novalue"), InputError);
   EXPECT_THROW(OpenSource("igtl:127.0.0.1"), InputError);
+}
+
+TEST(Recorder, NamesFromTheSourceAreDataNeverPathsAndStrayBytesCostNoLogLine)
+{
+  ScratchDir scratch;
+  const std::string session = scratch.File("session");
+  ChecksFileFirst next(session);
+  {
+    Recorder recorder(session, "igtl://127.0.0.1:18944", next);
+    AcquiredVolume hostile = Acquired(7, 0.0f, "int16");
+    hostile.series = "../../escape";    // an IGTL device name, a DICOM SeriesInstanceUID
+    hostile.origin = "/etc/passwd";
+    recorder.Deliver(hostile);
+    AcquiredVolume stray = Acquired(8, 1.0f, "int16");
+    stray.series = "epi\xff\xfe\"}\n";   // not UTF-8, quotes and a newline
+    stray.origin = "/data/vol\x80.dcm"; // Linux file names are bytes
+    recorder.Deliver(stray);
+    recorder.Report(LogLevel::Warning, "refused /data/\xc3(.dcm"); // a message quoting such a name
+    EXPECT_EQ(recorder.Recorded(), 2u);
+    EXPECT_EQ(recorder.Failed(), 0u);
+  }
+  std::set<std::string> names;
+  for (const auto& entry : fs::directory_iterator(session))
+  {
+    names.insert(entry.path().filename().string());
+  }
+  EXPECT_EQ(names, (std::set<std::string>{ "vol_000007.nii", "vol_000008.nii", SessionLogName }));
+  EXPECT_EQ(std::distance(fs::directory_iterator(scratch.Get()), fs::directory_iterator{}), 1); // "session" only
+  const auto lines = LogLines(session); // every line valid JSON
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines[1]["series"], "../../escape");
+  EXPECT_EQ(lines[2]["series"].get<std::string>().rfind("epi", 0), 0u);
+  EXPECT_EQ(lines[3]["event"], "log");
+  std::vector<std::string> notes;
+  EXPECT_EQ(ReadSessionLog(session, notes).size(), 2u); // and it replays
+  EXPECT_TRUE(notes.empty()) << ::testing::PrintToString(notes);
+}
+
+TEST(ReadSessionLog, RefusesAFileNameThatLeavesTheRecording)
+{
+  ScratchDir scratch;
+  const std::string session = scratch.File("session");
+  ChecksFileFirst next(session);
+  {
+    Recorder recorder(session, "test:source", next);
+    recorder.Deliver(Acquired(0, 0.0f, "int16"));
+  }
+  WriteNifti(scratch.File("outside.nii"), PatternVolume(9, 8, 7, 5.0f));
+  const std::string logPath = (fs::path(session) / SessionLogName).string();
+  std::ifstream original(logPath);
+  const std::string genuine((std::istreambuf_iterator<char>(original)), {});
+  original.close();
+  for (const std::string& hostile : { std::string("../outside.nii"), scratch.File("outside.nii"), std::string("a/../../outside.nii") })
+  {
+    std::ofstream log(logPath, std::ios::trunc); // the genuine log, then one edited line
+    log << genuine << nlohmann::json({ { "event", "volume" }, { "index", 1 }, { "file", hostile } }).dump() << "\n";
+    log.close();
+    std::vector<std::string> notes;
+    const auto volumes = ReadSessionLog(session, notes);
+    EXPECT_EQ(volumes.size(), 1u) << hostile; // the genuine one, then the log stops
+    ASSERT_EQ(notes.size(), 1u) << hostile;
+    EXPECT_NE(notes[0].find("not a plain name"), std::string::npos) << notes[0];
+  }
 }

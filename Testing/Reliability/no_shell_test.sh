@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Security: no shell command is ever built from input, because none is built at all: the
+# product's code (Logic, Widgets, Plugin; tests and scripts aside) calls no system(), popen()
+# or exec*(). Usage: no_shell_test.sh SOURCE_DIR
+set -u
+src=$1
+hits=$(grep -rnE '(^|[^A-Za-z0-9_])(std::)?(system|popen|execl|execlp|execle|execv|execvp|execve|execvpe)[[:space:]]*\(' \
+  "$src/Logic" "$src/Widgets" "$src/Plugin" --include=*.cxx --include=*.h | grep -v "/Testing/")
+if [ -z "$hits" ]; then
+  echo "ok:   no system/popen/exec call in Logic, Widgets or Plugin"; echo "1 passed, 0 failed"
+else
+  echo "FAIL: a process is started from the product's code:"; echo "$hits"; echo "0 passed, 1 failed"; exit 1
+fi
