@@ -80,13 +80,16 @@ void ReadScalars(const unsigned char* p, std::size_t count, bool swap, std::vect
   }
 }
 
+// The voxels start inside the message (after its 58- and 72-byte headers), so `out` need not
+// be aligned for T: each value is copied in bytewise (UBSan found the aligned stores).
 template <typename T>
 void WriteScalars(const std::vector<float>& in, void* out)
 {
-  T* p = static_cast<T*>(out);
+  auto* p = static_cast<unsigned char*>(out);
   for (std::size_t n = 0; n < in.size(); ++n)
   {
-    p[n] = static_cast<T>(in[n]);
+    const T v = static_cast<T>(in[n]);
+    std::memcpy(p + n * sizeof(T), &v, sizeof(T));
   }
 }
 } // namespace

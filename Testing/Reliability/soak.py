@@ -1,14 +1,18 @@
 #!/usr/bin/env python3
 """Soak: N volumes (default 1000) of a simulated motor run through `neuroglow session
---headless` at full speed (replay speed 0, AE on), resident memory sampled every 0.5 s from
+--headless`, AE on, replayed at SPEED x the TR (default 4: a volume every 0.5 s, about what
+the pipeline with a map and its AE per volume sustains here, so that the map path runs for
+nearly every volume; at speed 0 the replay queues the whole run in memory within seconds and
+the worker, catching up, maps only the last volume), resident memory sampled every 0.5 s from
 /proc. Checks that no volume is lost (recorded and processed = N), that resident memory after
 warm-up (the first fifth of the run) grows by at most 5%, and that processing time per volume
 stays stable (median of the last tenth within 25% of the second tenth's). Writes
-OUT/soak.json with the figures. Usage: soak.py NEUROGLOW DATA_DIR OUT_DIR [VOLUMES]"""
+OUT/soak.json with the figures. Usage: soak.py NEUROGLOW DATA_DIR OUT_DIR [VOLUMES [SPEED]]"""
 import json, os, platform, statistics, subprocess, sys, tempfile, time
 
 ng, data, out = sys.argv[1], sys.argv[2], sys.argv[3]
 volumes = int(sys.argv[4]) if len(sys.argv) > 4 else 1000
+speed = sys.argv[5] if len(sys.argv) > 5 else "4"
 os.makedirs(out, exist_ok=True)
 work = tempfile.mkdtemp(prefix="neuroglow-soak-")
 subprocess.run([ng, "simulate", "--t1", os.path.join(data, "ch2.nii.gz"), "--atlas", os.path.join(data, "aal.nii.gz"),
@@ -16,7 +20,7 @@ subprocess.run([ng, "simulate", "--t1", os.path.join(data, "ch2.nii.gz"), "--atl
                 str(volumes), "--cnr", "2", "--quiet"], check=True)
 session = os.path.join(work, "session")
 started = time.time()
-proc = subprocess.Popen([ng, "session", "--headless", "--source", f"replay:{work}/sim/run.nii.gz?speed=0",
+proc = subprocess.Popen([ng, "session", "--headless", "--source", f"replay:{work}/sim/run.nii.gz?speed={speed}",
                          "--t1", os.path.join(data, "ch2bet.nii.gz"), "--period", "40", "--out", session],
                         stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
 samples = []  # (seconds, recorded volumes, RSS kB)
@@ -36,7 +40,7 @@ warm = [s for s in samples if s[1] >= volumes // 5]
 rss_warm, rss_end = (warm[0][2], max(s[2] for s in warm)) if warm else (0, 0)
 growth = (rss_end - rss_warm) / rss_warm if rss_warm else float("inf")
 early, late = statistics.median(processing[tenth:2 * tenth]), statistics.median(processing[-tenth:])
-figures = {"volumes": volumes, "received": summary["received"], "recorded": summary["recorded"],
+figures = {"volumes": volumes, "replay_speed": speed, "received": summary["received"], "recorded": summary["recorded"],
            "processed": summary["processed"], "skipped": summary["skipped"], "maps": summary["maps"],
            "wall_s": round(time.time() - started, 1), "rss_after_warmup_mb": round(rss_warm / 1024, 1),
            "rss_peak_after_warmup_mb": round(rss_end / 1024, 1), "rss_growth_percent": round(100 * growth, 2),

@@ -30,9 +30,13 @@ TEST(MotionCorrector, RecoversSimulatedHeadMotionWithinATenthOfAMillimetre)
         ParametersFromMatrix(sim.motion[t], corrector.Centre()));
     EXPECT_EQ(e.flags & ~(MotionNotConverged | MotionLargeDisplacement), MotionOk) << "volume " << t << ": " << e.note;
     if (e.flags & MotionLargeDisplacement)
+    {
       EXPECT_GT(truthFd, 0.8) << "volume " << t << " flagged, but the head moved " << truthFd << " mm";
+    }
     if (truthFd > 1.1)
+    {
       EXPECT_TRUE(e.flags & MotionLargeDisplacement) << "volume " << t << " moved " << truthFd << " mm";
+    }
   }
   // The truth itself moves by more than a millimetre somewhere in the run.
   double truthPeak = 0.0;

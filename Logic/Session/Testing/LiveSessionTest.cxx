@@ -258,13 +258,15 @@ TEST(LiveSession, WritesAFrameAndAMapPerMapAndFollowsTheMostActiveVoxel)
   settings.exportEachMap = true;
   settings.showAbove = 0.5;
   const std::string out = scratch.File("s");
-  // At 5x (0.4 s per volume) the worker keeps up and maps every volume once the window is ready.
+  // At 5x (0.4 s per volume) the worker keeps up here and maps nearly every volume once the
+  // window is ready; on a slower build (sanitizers) it catches up and maps fewer: what counts
+  // is one frame and one export per map, and the last volume mapped.
   LiveSession session(settings, "replay:" + scratch.File("run.nii.gz") + "?speed=5", out);
   session.Start();
   ASSERT_TRUE(WaitUntilDrained(session, 120.0));
   session.Stop();
   const auto status = session.Status();
-  ASSERT_GE(status->maps, 5);
+  ASSERT_GE(status->maps, 2);
   auto count = [](const std::string& folder) {
     return std::distance(fs::directory_iterator(folder), fs::directory_iterator{});
   };
