@@ -241,8 +241,7 @@ void LiveSession::Deliver(AcquiredVolume volume)
     if (s.firstIndex < 0) // the run's clock, as the pipeline will have it (SessionPipeline::Prepare)
     {
       s.firstIndex = index;
-      s.trS = volumeTrS > 0.0 ? volumeTrS
-        : (this->Settings.activity.trS > 0.0 ? this->Settings.activity.trS : this->Settings.defaultTrS);
+      s.trS = RunTrS(volumeTrS, this->Settings);
     }
     if (index >= s.lastIndex)
     {

@@ -23,6 +23,12 @@ const std::vector<MotionEstimate> NoMotion;
 const Eigen::Vector3d NoCentre = Eigen::Vector3d::Zero();
 } // namespace
 
+double RunTrS(double firstVolumeTrS, const SessionSettings& settings)
+{
+  return firstVolumeTrS > 0.0 ? firstVolumeTrS
+    : (settings.activity.trS > 0.0 ? settings.activity.trS : settings.defaultTrS);
+}
+
 SessionPipeline::SessionPipeline(const SessionSettings& settings)
   : Settings(settings)
   , Lao(settings.lao)
@@ -45,14 +51,7 @@ void SessionPipeline::Prepare(const AcquiredVolume& first, const Progress& progr
   };
   this->Grid = first.volume.GetGeometry();
   this->FirstIndex = runStartIndex >= 0 && runStartIndex <= first.index ? runStartIndex : first.index;
-  if (first.trSeconds > 0.0)
-  {
-    this->Settings.activity.trS = first.trSeconds;
-  }
-  else if (!(this->Settings.activity.trS > 0.0))
-  {
-    this->Settings.activity.trS = this->Settings.defaultTrS;
-  }
+  this->Settings.activity.trS = RunTrS(first.trSeconds, this->Settings);
   report("co-registration", 0.0);
   this->Coregistered = Coregister(first.volume, this->Anatomy, this->Settings.coregistration,
     [&](double f) { report("co-registration", f); });

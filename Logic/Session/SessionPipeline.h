@@ -52,6 +52,9 @@ struct SessionSettings
   bool exportEachMap = false;           // OUT/maps/activity_NNNNNN.nii.gz per map
 };
 
+/// The run's TR (s): the first volume's when it carries one, else the settings', else their default.
+double RunTrS(double firstVolumeTrS, const SessionSettings& settings);
+
 /// What processing one volume did, stage by stage (ms).
 struct VolumeProcessing
 {
