@@ -31,6 +31,12 @@ add_test(NAME Reliability.KilledSessionLeavesAnIntactReplayableRecording
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/Reliability/kill_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME Reliability.NoShellCommandIsBuiltAnywhere
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Reliability/no_shell_test.sh ${PROJECT_SOURCE_DIR})
+# The libFuzzer targets (their own clang build in BUILD/fuzz): the kept findings replayed, then
+# a short run of each with a fixed seed; longer runs: Testing/Fuzz/fuzz.sh SECONDS.
+add_test(NAME Reliability.FuzzTargetsFindNothingInAShortRunOfEach
+  COMMAND ${CMAKE_COMMAND} -E env FUZZ_SEED=1 NEUROGLOW_DATA=${data}
+    bash ${CMAKE_CURRENT_SOURCE_DIR}/Fuzz/fuzz.sh 30 ${CMAKE_BINARY_DIR}/fuzz ${CMAKE_BINARY_DIR}/fuzz/fuzz-summary.txt)
+set_tests_properties(Reliability.FuzzTargetsFindNothingInAShortRunOfEach PROPERTIES TIMEOUT 2400)
 
 if(NEUROGLOW_BUILD_PLUGIN)
   add_test(NAME Plugin.PvbatchReaderMatchesInfo

@@ -22,6 +22,8 @@ packages=(
   # headless rendering and screenshots; independent references in test scripts
   xvfb xauth x11-utils imagemagick python3-nibabel python3-numpy python3-scipy python3-matplotlib
   python3-sklearn python3-pil
+  # the fuzz targets (Testing/Fuzz): clang with libFuzzer and the sanitizer runtimes
+  clang libclang-rt-14-dev
   # peers the benchmarks run side by side (registration; DICOM conversion), DICOM fixtures
   elastix mrtrix3 dcm2niix python3-pydicom
 )

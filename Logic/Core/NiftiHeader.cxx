@@ -175,6 +175,19 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
       throw InputError(path + ": NIfTI pixdim[" + std::to_string(d) + "] is not a number");
     }
   }
+  // ITK (vnl) aborts the process on a non-finite orientation; a scanner never writes one.
+  if (!std::isfinite(hdr.pixdim[0]))
+  {
+    throw InputError(path + ": NIfTI pixdim[0] (qfac) is not a number");
+  }
+  for (int offset = 256; offset < 328; offset += 4) // quatern_b..qoffset_z, srow_x..srow_z
+  {
+    if (!std::isfinite(Field<float>(h, offset, swap)))
+    {
+      throw InputError(path + ": NIfTI " + (offset < 280 ? "qform" : "sform") +
+        " orientation holds a value that is not a number");
+    }
+  }
   if (!(hdr.voxOffset >= HeaderBytes) || hdr.voxOffset > (1 << 30))
   {
     throw InputError(path + ": NIfTI vox_offset is not a plausible byte offset");

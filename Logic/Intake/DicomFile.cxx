@@ -1,8 +1,8 @@
 #include "DicomFile.h"
 
 #include "InputError.h"
+#include "SiemensCsaHeader.h"
 
-#include <gdcmCSAHeader.h>
 #include <gdcmDataSet.h>
 #include <gdcmImageReader.h>
 #include <gdcmSequenceOfItems.h>
@@ -235,14 +235,24 @@ Pixels Decode(const gdcm::Image& image, const std::string& path)
 }
 
 // CSA image header of a Siemens file: the named element's values, empty when absent.
-std::vector<double> CsaNumbers(gdcm::CSAHeader& csa, const char* name)
+std::vector<double> CsaNumbers(const CsaElements& csa, const char* name)
 {
-  if (!csa.FindCSAElementByName(name))
+  const auto element = csa.find(name);
+  if (element == csa.end())
   {
     return {};
   }
-  const gdcm::ByteValue* bv = csa.GetCSAElementByName(name).GetByteValue();
-  return bv ? Numbers(std::string(bv->GetPointer(), bv->GetLength())) : std::vector<double>();
+  std::vector<double> values;
+  for (const std::string& item : element->second)
+  {
+    const std::vector<double> v = Numbers(item);
+    if (v.size() != 1)
+    {
+      return {};
+    }
+    values.push_back(v[0]);
+  }
+  return values;
 }
 
 Geometry SliceGeometry(const Orientation& o, const Eigen::Vector3d& firstLps,
@@ -270,7 +280,7 @@ std::vector<double> RequiredSpacing(std::vector<double> spacing, const std::stri
   return spacing;
 }
 
-void ReadMosaic(const gdcm::DataSet& ds, const Pixels& px, long tiles, gdcm::CSAHeader& csa,
+void ReadMosaic(const gdcm::DataSet& ds, const Pixels& px, long tiles, const CsaElements& csa,
   const std::string& path, DicomImage& out)
 {
   const Orientation o = ParseOrientation(Numbers(ds, gdcm::Tag(0x0020, 0x0037)), path);
@@ -546,6 +556,16 @@ private:
         this->Truncated(at);
       }
       const std::string vr(reinterpret_cast<const char*>(this->Bytes) + at + 4, 2);
+      // GDCM reads an element without a valid VR as implicit (a 32-bit length), so its
+      // length would not be the one checked here: such a file is refused (found by fuzzing:
+      // GDCM then allocated a 2 GB value).
+      static const std::string vrs = "AE AS AT CS DA DS DT FL FD IS LO LT OB OD OF OL OV OW PN SH SL SQ SS ST SV TM "
+                                     "UC UI UL UN UR US UT UV";
+      if (vr[0] < 'A' || vr[0] > 'Z' || vr[1] < 'A' || vr[1] > 'Z' || vrs.find(vr) == std::string::npos)
+      {
+        throw InputError(this->What + ": malformed (the element at byte " + std::to_string(start) +
+          " has no valid VR in an explicit-VR file)");
+      }
       static const char* longForms[] = { "OB", "OD", "OF", "OL", "OV", "OW", "SQ", "UC", "UN", "UR", "UT", "SV", "UV" };
       const bool longForm = std::any_of(std::begin(longForms), std::end(longForms), [&](const char* v) { return vr == v; });
       if (longForm)
@@ -701,7 +721,10 @@ DicomImage ReadDicom(const std::string& path)
   const std::vector<char> bytes{ std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>() };
   CheckDicomStructure(bytes, path);
   static const bool quiet = [] {
-    gdcm::Trace::SetWarning(false); // GDCM's multi-line warnings would drown the log
+    // GDCM's multi-line warnings and errors would drown the log; a file it cannot read is
+    // refused with our one line (InputError) instead.
+    gdcm::Trace::SetWarning(false);
+    gdcm::Trace::SetError(false);
     gdcm::Trace::SetDebug(false);
     return true;
   }();
@@ -733,13 +756,19 @@ DicomImage ReadDicom(const std::string& path)
   }
   out.trSeconds = tr.size() == 1 && tr[0] > 0.0 ? tr[0] / 1000.0 : 0.0;
 
-  gdcm::CSAHeader csa;
-  const gdcm::PrivateTag& csaTag = gdcm::CSAHeader::GetCSAImageHeaderInfoTag();
-  std::vector<double> tiles;
-  if (ds.FindDataElement(csaTag) && csa.LoadFromDataElement(ds.GetDataElement(csaTag)))
+  // The CSA image header (0029,xx10) of the private creator "SIEMENS CSA HEADER".
+  CsaElements csa;
+  static const gdcm::PrivateTag csaTag(0x0029, 0x0010, "SIEMENS CSA HEADER");
+  if (ds.FindDataElement(csaTag))
   {
-    tiles = CsaNumbers(csa, "NumberOfImagesInMosaic");
+    const gdcm::ByteValue* bv = ds.GetDataElement(csaTag).GetByteValue();
+    if (bv && bv->GetLength() > 0)
+    {
+      csa = ReadSiemensCsaHeader(reinterpret_cast<const unsigned char*>(bv->GetPointer()), bv->GetLength(),
+        path + ": (0029,xx10)");
+    }
   }
+  const std::vector<double> tiles = CsaNumbers(csa, "NumberOfImagesInMosaic");
   if (tiles.size() == 1 && tiles[0] >= 1.0)
   {
     ReadMosaic(ds, px, static_cast<long>(tiles[0]), csa, path, out);

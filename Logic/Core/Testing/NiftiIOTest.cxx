@@ -153,6 +153,43 @@ TEST(Nifti, RefusesAHeaderClaimingAbsurdDimensions)
   EXPECT_NE(InputErrorOf([&] { ReadNifti(dir.File("h.nii")); }).find("dim[1]"), std::string::npos);
 }
 
+// Found by the NIfTI fuzz target (Testing/Fuzz/Regressions/nifti/): a NaN in srow_x made
+// ITK's SVD of the orientation abort the process. Every orientation field is checked first.
+TEST(Nifti, RefusesANonFiniteOrientationInsteadOfAbortingInItk)
+{
+  ScratchDir dir;
+  const struct
+  {
+    int offset;
+    float value;
+    const char* said;
+  } hostile[] = { { 292, std::nanf(""), "sform" }, { 260, INFINITY, "qform" }, { 268, -INFINITY, "qform" },
+    { 76, std::nanf(""), "pixdim[0]" } };
+  for (const auto& h : hostile)
+  {
+    WriteNifti(dir.File("h.nii"), ObliqueVolume());
+    {
+      std::fstream f(dir.File("h.nii"), std::ios::in | std::ios::out | std::ios::binary);
+      f.seekp(h.offset);
+      f.write(reinterpret_cast<const char*>(&h.value), 4);
+    }
+    const std::string said = InputErrorOf([&] { ReadNifti(dir.File("h.nii")); });
+    EXPECT_NE(said.find(h.said), std::string::npos) << "offset " << h.offset << ": " << said;
+  }
+  // And the fuzzer's own inputs (Testing/Fuzz/Regressions/nifti, named in its README).
+  const std::filesystem::path kept = std::filesystem::path(NEUROGLOW_SOURCE_DIR) / "Testing/Fuzz/Regressions/nifti";
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kept))
+  {
+    if (entry.path().extension() == ".nii")
+    {
+      ++files;
+      EXPECT_NE(InputErrorOf([&] { ReadNifti(entry.path().string()); }), "") << entry.path();
+    }
+  }
+  EXPECT_GE(files, 1);
+}
+
 TEST(Nifti, RefusesA4DFileWhereA3DVolumeIsNeeded)
 {
   ScratchDir dir;

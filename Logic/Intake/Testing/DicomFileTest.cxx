@@ -2,17 +2,24 @@
 // in many transfer syntaxes, and broken files.
 #include "DicomFile.h"
 #include "InputError.h"
+#include "SiemensCsaHeader.h"
 #include "IntakeFixtures.h"
 #include "TestData.h"
 
 #include <gdcmImageReader.h>
+#include <gdcmPrivateTag.h>
+#include <gdcmReader.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
 
 using namespace neuroglow;
 using namespace neuroglow::testing;
+namespace fs = std::filesystem;
 
 namespace
 {
@@ -133,6 +140,45 @@ TEST(DicomFile, RefusesTruncatedAndJunkFilesWithAReason)
   EXPECT_THROW(ReadDicom(scratch.File("missing.dcm")), InputError);
 }
 
+// Every input the DICOM fuzz target found a fault with (Testing/Fuzz/Regressions/dicom, each
+// named in its README) is refused with one line naming the file, or read when it is still an
+// image, and GDCM prints nothing of its own. The fuzz build replays them too, under ASan with its memory limit.
+TEST(DicomFile, RefusesEachFileTheFuzzerFoundAFaultWithInOneLine)
+{
+  const fs::path kept = fs::path(NEUROGLOW_SOURCE_DIR) / "Testing/Fuzz/Regressions/dicom";
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(kept))
+  {
+    if (entry.path().extension() != ".dcm")
+    {
+      continue;
+    }
+    ++files;
+    std::ostringstream printed; // GDCM's own error lines go to std::cerr: there must be none
+    std::streambuf* const console = std::cerr.rdbuf(printed.rdbuf());
+    std::string message;
+    try
+    {
+      ReadDicom(entry.path().string());
+    }
+    catch (const InputError& e)
+    {
+      message = e.what();
+    }
+    std::cerr.rdbuf(console);
+    // The CSA one is a readable slice once its header is read with bounds (ours): read.
+    if (entry.path().filename() == "csa_header_assert.dcm")
+    {
+      EXPECT_EQ(message, "") << entry.path();
+      continue;
+    }
+    EXPECT_NE(message.find(entry.path().filename().string()), std::string::npos) << entry.path() << ": " << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    EXPECT_EQ(printed.str(), "") << entry.path();
+  }
+  EXPECT_GE(files, 4);
+}
+
 TEST(StackSlices, OrdersSlicesAlongTheNormalAndRefusesAMissingOne)
 {
   std::vector<Volume> slices;
@@ -155,4 +201,62 @@ TEST(StackSlices, OrdersSlicesAlongTheNormalAndRefusesAMissingOne)
     EXPECT_EQ(v.At(1, 1, k), static_cast<float>(k));
   }
   EXPECT_THROW(StackSlices(withGap, "test"), InputError);
+}
+
+namespace
+{
+// The real mosaic's CSA image header bytes, through GDCM's data set (not its CSA reader).
+std::vector<unsigned char> MosaicCsaBytes()
+{
+  gdcm::Reader reader;
+  reader.SetFileName(MosaicTemplate().c_str());
+  EXPECT_TRUE(reader.Read());
+  const gdcm::DataSet& ds = reader.GetFile().GetDataSet();
+  const gdcm::PrivateTag tag(0x0029, 0x0010, "SIEMENS CSA HEADER");
+  EXPECT_TRUE(ds.FindDataElement(tag));
+  const gdcm::ByteValue* bv = ds.GetDataElement(tag).GetByteValue();
+  return std::vector<unsigned char>(bv->GetPointer(), bv->GetPointer() + bv->GetLength());
+}
+} // namespace
+
+TEST(SiemensCsaHeader, ReadsTheMosaicsSliceCountAndNormal)
+{
+  NEUROGLOW_REQUIRE_DATA(MosaicTemplate());
+  const std::vector<unsigned char> bytes = MosaicCsaBytes();
+  const CsaElements csa = ReadSiemensCsaHeader(bytes.data(), bytes.size(), "mosaic");
+  ASSERT_EQ(csa.count("NumberOfImagesInMosaic"), 1u);
+  EXPECT_EQ(csa.at("NumberOfImagesInMosaic"), std::vector<std::string>{ "35" });
+  ASSERT_EQ(csa.at("SliceNormalVector").size(), 3u);
+  EXPECT_GT(csa.size(), 50u);
+}
+
+// GDCM's own CSA reader asserted (aborting the process) on a header the DICOM fuzz target
+// made (Regressions/dicom/csa_header_assert.dcm). Ours is given the real header cut at
+// every length and with its counts and lengths made hostile: each is read or refused with
+// InputError, never read past its bytes (the fuzz build checks that under ASan).
+TEST(SiemensCsaHeader, RefusesEveryCutAndHostileCountWithoutReadingPastTheBytes)
+{
+  NEUROGLOW_REQUIRE_DATA(MosaicTemplate());
+  const std::vector<unsigned char> bytes = MosaicCsaBytes();
+  int refused = 0;
+  for (std::size_t cut = 0; cut < bytes.size(); cut += 7)
+  {
+    const std::vector<unsigned char> part(bytes.begin(), bytes.begin() + static_cast<long>(cut));
+    try
+    {
+      ReadSiemensCsaHeader(part.data(), part.size(), "cut");
+    }
+    catch (const InputError& e)
+    {
+      ++refused;
+      EXPECT_NE(std::string(e.what()).find("cut"), std::string::npos);
+    }
+  }
+  EXPECT_EQ(refused, static_cast<int>((bytes.size() + 6) / 7)) << "every cut header is refused";
+  for (const std::size_t at : { std::size_t(8), std::size_t(16 + 64 + 12), std::size_t(16 + 84 + 4) })
+  {
+    std::vector<unsigned char> hostile = bytes;
+    hostile[at] = hostile[at + 1] = hostile[at + 2] = hostile[at + 3] = 0xFF; // a count or length of 4 G
+    EXPECT_THROW(ReadSiemensCsaHeader(hostile.data(), hostile.size(), "hostile"), InputError) << "byte " << at;
+  }
 }
