@@ -20,9 +20,11 @@ namespace neuroglow::cli
 {
 namespace
 {
+// The settings of a session, as given on the command line; kept in OUT/session_command.json
+// so that `--resume OUT` continues with exactly them.
 struct SessionOptions
 {
-  std::string source, t1, out, method = "cca", frames;
+  std::string source, t1, out, method = "cca", frames, resume;
   std::string t1Tf = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json";
   std::string emissionTf = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
   double periodS = 0.0, windowS = 80.0, trS = 0.0, timeoutS = 0.0, fdrQ = 0.0, showAbove = 0.0;
@@ -30,11 +32,71 @@ struct SessionOptions
   bool headless = false, restFirst = false, noIllumination = false, eachMap = false;
 };
 
-void RunSession(const SessionOptions& o)
+constexpr const char* SettingsFileName = "session_command.json";
+
+nlohmann::json SettingsJson(const SessionOptions& o)
+{
+  return { { "source", o.source }, { "t1", o.t1 }, { "period_s", o.periodS }, { "window_s", o.windowS },
+    { "method", o.method }, { "tr_s", o.trS }, { "show_above", o.showAbove }, { "fdr_q", o.fdrQ },
+    { "rest_first", o.restFirst }, { "frames", o.frames }, { "each_map", o.eachMap },
+    { "no_illumination", o.noIllumination }, { "tf", o.t1Tf }, { "emission_tf", o.emissionTf } };
+}
+
+// The options a session folder was started with (its session_command.json), for --resume.
+SessionOptions SettingsOf(const std::string& folder)
+{
+  const std::string path = (std::filesystem::path(folder) / SettingsFileName).string();
+  std::ifstream in(path);
+  if (!in)
+  {
+    throw InputError("session: --resume " + folder + ": no " + SettingsFileName +
+      " there (not a folder `neuroglow session` recorded)");
+  }
+  SessionOptions o;
+  try
+  {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    o.source = j.at("source").get<std::string>();
+    o.t1 = j.at("t1").get<std::string>();
+    o.periodS = j.at("period_s").get<double>();
+    o.windowS = j.at("window_s").get<double>();
+    o.method = j.at("method").get<std::string>();
+    o.trS = j.at("tr_s").get<double>();
+    o.showAbove = j.at("show_above").get<double>();
+    o.fdrQ = j.at("fdr_q").get<double>();
+    o.restFirst = j.at("rest_first").get<bool>();
+    o.frames = j.at("frames").get<std::string>();
+    o.eachMap = j.at("each_map").get<bool>();
+    o.noIllumination = j.at("no_illumination").get<bool>();
+    o.t1Tf = j.at("tf").get<std::string>();
+    o.emissionTf = j.at("emission_tf").get<std::string>();
+  }
+  catch (const nlohmann::json::exception& e)
+  {
+    throw InputError(path + ": not the settings of a session (" + e.what() + ")");
+  }
+  o.out = folder;
+  return o;
+}
+
+void RunSession(SessionOptions o)
 {
   if (!o.headless)
   {
     throw InputError("session: the operator's GUI runs in ParaView; here only --headless is available");
+  }
+  const bool resume = !o.resume.empty();
+  if (resume)
+  {
+    const SessionOptions given = o;
+    o = SettingsOf(o.resume);
+    o.headless = true;
+    o.count = given.count;
+    o.timeoutS = given.timeoutS;
+  }
+  else if (o.source.empty() || o.t1.empty() || o.out.empty())
+  {
+    throw InputError("session: --source, --t1, --period and --out are needed (or --resume DIR)");
   }
   if (!(o.periodS > 0.0) || !(o.windowS > 0.0) || o.trS < 0.0)
   {
@@ -56,7 +118,11 @@ void RunSession(const SessionOptions& o)
   s.activity.paradigm.periodS = o.periodS;
   s.activity.paradigm.taskS = 0.5 * o.periodS;
   s.activity.paradigm.taskFirst = !o.restFirst;
-  LiveSession session(s, o.source, o.out);
+  LiveSession session(s, o.source, o.out, resume ? RecordingStart::Resume : RecordingStart::New);
+  if (!resume)
+  {
+    std::ofstream((std::filesystem::path(o.out) / SettingsFileName).string()) << ToJsonText(SettingsJson(o), 2) << "\n";
+  }
   CatchInterruptions();
   session.Start();
   std::string stopped = "interrupted";
@@ -111,6 +177,10 @@ void RunSession(const SessionOptions& o)
   for (std::string text; std::getline(timings, text);)
   {
     const auto line = nlohmann::json::parse(text);
+    if (line.value("refill", false))
+    {
+      continue; // a resume's reprocessing of the recording: no arrival to measure from
+    }
     if (line.contains("displayed_s"))
     {
       latency.push_back(1e3 * (line["displayed_s"].get<double>() - line["arrival_s"].get<double>()));
@@ -121,6 +191,7 @@ void RunSession(const SessionOptions& o)
     }
   }
   const nlohmann::json summary = { { "source", o.source }, { "out", o.out }, { "stopped", stopped },
+    { "resumed", resume }, { "refilled", status->refilled },
     { "received", status->received }, { "recorded", status->recorded }, { "not_recorded", status->notRecorded },
     { "processed", status->processed }, { "skipped", status->skipped }, { "flagged", status->flagged }, { "maps", status->maps },
     { "maps_skipped_catching_up", status->mapsSkipped },
@@ -135,28 +206,39 @@ void AddSessionCommand(CLI::App& app)
   auto o = std::make_shared<SessionOptions>();
   CLI::App* c = app.add_subcommand("session",
     "Run the live pipeline (record, motion-correct, CCA, glow) on a source, without the GUI");
-  c->add_option("--source", o->source, "replay:..., folder:... or igtl://... (see receive)")->required();
-  c->add_option("--t1", o->t1, "the subject's T1 (NIfTI)")->required();
-  c->add_option("--period", o->periodS, "task + rest period, s")->required();
-  c->add_option("--out", o->out, "session folder: recording/, timings.jsonl, exports")->required();
+  // The session's settings: needed unless --resume (checked in RunSession, with one line),
+  // which takes them from the folder and so refuses them on the command line.
+  std::vector<CLI::Option*> settings = {
+    c->add_option("--source", o->source, "replay:..., folder:... or igtl://... (see receive)"),
+    c->add_option("--t1", o->t1, "the subject's T1 (NIfTI)"),
+    c->add_option("--period", o->periodS, "task + rest period, s"),
+    c->add_option("--out", o->out, "session folder: recording/, timings.jsonl, exports"),
+    c->add_option("--window", o->windowS, "sliding window, s")->capture_default_str(),
+    c->add_option("--method", o->method, "cca or glm")->check(CLI::IsMember({ "cca", "glm" }))->capture_default_str(),
+    c->add_option("--tr", o->trS, "TR in s when the source does not carry it"),
+    c->add_option("--show-above", o->showAbove, "the glow shows the map from this value up (default: rho 0.9, t 5)")
+      ->check(CLI::NonNegativeNumber),
+    c->add_option("--fdr", o->fdrQ, "and only where significant at this FDR q (0: no p-value test)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str(),
+    c->add_flag("--rest-first", o->restFirst, "the run starts with a rest block"),
+    c->add_option("--frames", o->frames, "write each map as a slice mosaic PNG here (frame_NNNNNN.png)"),
+    c->add_flag("--each-map", o->eachMap, "also export each map: OUT/maps/activity_NNNNNN.nii.gz"),
+    c->add_flag("--no-illumination", o->noIllumination, "skip AL and AE (no T1 glow)"),
+    c->add_option("--tf", o->t1Tf, "T1 transfer function (ParaView preset JSON)"),
+    c->add_option("--emission-tf", o->emissionTf, "activity emission transfer function (preset JSON)"),
+  };
+  CLI::Option* resume = c->add_option("--resume", o->resume,
+    "continue the session in this folder (after a crash or a stop) with its own settings "
+    "(its session_command.json): the recording goes on, its volumes refill the window first");
+  for (CLI::Option* setting : settings)
+  {
+    resume->excludes(setting);
+  }
   c->add_flag("--headless", o->headless, "no GUI (the only mode of this command)");
   c->add_option("--count", o->count, "stop after this many volumes (0: no limit)")->check(CLI::NonNegativeNumber);
   c->add_option("--timeout", o->timeoutS, "stop after this many seconds without a volume (0: never)")
     ->check(CLI::NonNegativeNumber);
-  c->add_option("--window", o->windowS, "sliding window, s")->capture_default_str();
-  c->add_option("--method", o->method, "cca or glm")->check(CLI::IsMember({ "cca", "glm" }))->capture_default_str();
-  c->add_option("--tr", o->trS, "TR in s when the source does not carry it");
-  c->add_option("--show-above", o->showAbove, "the glow shows the map from this value up (default: rho 0.9, t 5)")
-    ->check(CLI::NonNegativeNumber);
-  c->add_option("--fdr", o->fdrQ, "and only where significant at this FDR q (0: no p-value test)")
-    ->check(CLI::Range(0.0, 1.0))
-    ->capture_default_str();
-  c->add_flag("--rest-first", o->restFirst, "the run starts with a rest block");
-  c->add_option("--frames", o->frames, "write each map as a slice mosaic PNG here (frame_NNNNNN.png)");
-  c->add_flag("--each-map", o->eachMap, "also export each map: OUT/maps/activity_NNNNNN.nii.gz");
-  c->add_flag("--no-illumination", o->noIllumination, "skip AL and AE (no T1 glow)");
-  c->add_option("--tf", o->t1Tf, "T1 transfer function (ParaView preset JSON)");
-  c->add_option("--emission-tf", o->emissionTf, "activity emission transfer function (preset JSON)");
   c->callback([o] { RunSession(*o); });
 }
 

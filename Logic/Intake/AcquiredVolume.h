@@ -28,6 +28,11 @@ struct AcquiredVolume
   std::string series;           // SeriesInstanceUID, IGTL device name, or the file's name
   std::string origin;           // where it came from: a file path, a peer address
   std::string storedType = "float32"; // the voxels' type at the source: float32, int16, ...
+  /// Set by the Recorder once the volume is safely on disk: its file and the SHA-256 of its
+  /// voxels (VoxelSha256); empty when it could not be recorded. A queue can then keep the
+  /// file's name instead of the voxels, and check them when it reads them back.
+  std::string recordedFile;
+  std::string recordedSha256;
 };
 
 enum class LogLevel

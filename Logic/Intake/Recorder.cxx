@@ -11,7 +11,10 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <climits>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -41,12 +44,18 @@ double Seconds(std::chrono::steady_clock::duration d)
 }
 } // namespace
 
-Recorder::Recorder(const std::string& folder, const std::string& sourceDescription, VolumeSink& next)
+Recorder::Recorder(const std::string& folder, const std::string& sourceDescription, VolumeSink& next,
+  RecordingStart start)
   : Folder(folder)
   , SourceDescription(sourceDescription)
   , Next(next)
   , Started(std::chrono::steady_clock::now())
 {
+  if (start == RecordingStart::Resume)
+  {
+    this->OpenForResume();
+    return;
+  }
   std::error_code error;
   fs::create_directories(folder, error);
   if (!fs::is_directory(folder, error))
@@ -63,10 +72,140 @@ Recorder::Recorder(const std::string& folder, const std::string& sourceDescripti
   {
     throw InputError(log + ": cannot write (" + std::strerror(errno) + ")");
   }
-  nlohmann::json start = { { "event", "start" }, { "source", sourceDescription },
+  nlohmann::json started = { { "event", "start" }, { "source", sourceDescription },
     { "wall_clock_unix_s",
       std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() } };
-  this->AppendLine(ToJsonText(start));
+  this->AppendLine(ToJsonText(started));
+}
+
+void Recorder::OpenForResume()
+{
+  const fs::path folder(this->Folder);
+  const std::string log = (folder / SessionLogName).string();
+  std::error_code error;
+  if (!fs::exists(log, error))
+  {
+    throw InputError(this->Folder + ": no " + SessionLogName + " to resume (not a recorded session)");
+  }
+  // A crash can leave the last line half written: cut it off (appending after it would
+  // make it a broken line in the middle of the log), and keep its text in the resume line.
+  std::string text;
+  {
+    std::ifstream in(log, std::ios::binary);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  std::string tornTail;
+  if (!text.empty() && text.back() != '\n')
+  {
+    const std::size_t end = text.rfind('\n');
+    const std::size_t keep = end == std::string::npos ? 0 : end + 1;
+    tornTail = text.substr(keep);
+    fs::resize_file(log, keep, error);
+    if (error)
+    {
+      throw InputError(log + ": cannot cut off its torn last line (" + error.message() + ")");
+    }
+  }
+  std::vector<std::string> notes;
+  this->Before = ReadSessionLog(this->Folder, notes);
+  if (!notes.empty())
+  {
+    throw InputError(notes.front() + "; a session damaged before its end is not resumed (replay it instead)");
+  }
+  // Unfinished writes (hidden temporary names) are incomplete by construction: removed. A
+  // file with its final name is complete (renamed after fsync) even if its line is missing.
+  long removed = 0;
+  std::vector<fs::path> unlogged;
+  for (const auto& entry : fs::directory_iterator(folder, error))
+  {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(".tmp-vol_", 0) == 0)
+    {
+      fs::remove(entry.path(), error);
+      ++removed;
+    }
+    else if (name.rfind("vol_", 0) == 0 && entry.path().extension() == ".nii" &&
+      std::none_of(this->Before.begin(), this->Before.end(), [&](const RecordedVolume& v) { return v.file == name; }))
+    {
+      unlogged.push_back(entry.path());
+    }
+  }
+  std::sort(unlogged.begin(), unlogged.end());
+
+  this->Log = std::fopen(log.c_str(), "a");
+  if (!this->Log)
+  {
+    throw InputError(log + ": cannot write (" + std::strerror(errno) + ")");
+  }
+  nlohmann::json resume = { { "event", "resume" }, { "source", this->SourceDescription },
+    { "wall_clock_unix_s",
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() },
+    { "volumes_before", this->Before.size() }, { "incomplete_files_removed", removed },
+    { "unlogged_files_recovered", unlogged.size() } };
+  if (!tornTail.empty())
+  {
+    resume["torn_line_cut_off"] = tornTail;
+  }
+  this->AppendLine(ToJsonText(resume));
+  for (const fs::path& path : unlogged)
+  {
+    RecordedVolume v;
+    v.file = path.filename().string();
+    v.index = std::strtol(v.file.c_str() + 4, nullptr, 10);
+    const NiftiFile file = ReadNifti(path.string()); // complete, or InputError: nothing to guess
+    if (file.series.volumes.size() != 1)
+    {
+      throw InputError(path.string() + ": not one volume; the recording holds something else");
+    }
+    v.sha256 = VoxelSha256(file.series.volumes.front());
+    v.storedType = file.storedType;
+    v.series = this->Before.empty() ? "" : this->Before.back().series;
+    v.trSeconds = this->Before.empty() ? file.series.trSeconds : this->Before.back().trSeconds;
+    v.recovered = true;
+    const nlohmann::json line = { { "event", "volume" }, { "index", v.index }, { "file", v.file },
+      { "sha256", v.sha256 }, { "series", v.series }, { "tr_s", v.trSeconds }, { "stored_type", v.storedType },
+      { "missing_before", 0 }, { "late", false }, { "recovered", true },
+      { "dims", file.series.volumes.front().GetGeometry().dims } };
+    this->AppendLine(ToJsonText(line));
+    this->Before.push_back(std::move(v));
+  }
+  for (const RecordedVolume& v : this->Before)
+  {
+    this->ShaBefore[v.index] = v.sha256;
+    this->LastIndexBefore = std::max(this->LastIndexBefore, v.index);
+  }
+  this->Count = this->Before.size();
+}
+
+bool Recorder::TakeAfterResume(AcquiredVolume& volume, const std::string& sha256)
+{
+  volume.index += this->IndexShift;
+  const auto recorded = this->ShaBefore.find(volume.index);
+  if (recorded == this->ShaBefore.end())
+  {
+    return true;
+  }
+  if (recorded->second == sha256)
+  {
+    if (!this->SaidTakenBefore)
+    {
+      this->SaidTakenBefore = true;
+      this->Next.Report(LogLevel::Info, "acquisition " + std::to_string(volume.index) +
+          " is in the recording from before the resume: not taken again (nor any other such)");
+    }
+    return false;
+  }
+  const long shift = this->LastIndexBefore + 1 - volume.index;
+  this->IndexShift += shift;
+  volume.index += shift;
+  if (!this->SaidRenumbered)
+  {
+    this->SaidRenumbered = true;
+    this->Next.Report(LogLevel::Warning, "the source numbers its volumes from the start again (it counts arrivals): "
+      "recorded on from acquisition " + std::to_string(volume.index) +
+        "; the paradigm's clock takes no account of volumes missed while the session was stopped");
+  }
+  return true;
 }
 
 Recorder::~Recorder()
@@ -92,6 +231,11 @@ void Recorder::Deliver(AcquiredVolume volume)
 {
   {
     std::lock_guard<std::mutex> lock(this->Mutex);
+    const std::string sha256 = VoxelSha256(volume.volume);
+    if (!this->ShaBefore.empty() && !this->TakeAfterResume(volume, sha256))
+    {
+      return;
+    }
     char name[64];
     std::snprintf(name, sizeof(name), "vol_%06ld.nii", volume.index);
     const fs::path final = fs::path(this->Folder) / name;
@@ -109,7 +253,7 @@ void Recorder::Deliver(AcquiredVolume volume)
       {
         throw InputError(final.string() + " exists already (acquisition recorded twice)");
       }
-      line["sha256"] = VoxelSha256(volume.volume);
+      line["sha256"] = sha256;
       // Kept in the type it arrived in when every value fits (bit for bit either way).
       const std::string type =
         FitsStoredType(volume.volume, volume.storedType) ? volume.storedType : "float32";
@@ -127,6 +271,8 @@ void Recorder::Deliver(AcquiredVolume volume)
       line["recorded_ms"] = 1e3 * Seconds(std::chrono::steady_clock::now() - begin);
       this->AppendLine(ToJsonText(line));
       ++this->Count;
+      volume.recordedFile = final.string();
+      volume.recordedSha256 = sha256;
     }
     catch (const std::exception& e)
     {
@@ -177,16 +323,35 @@ std::vector<RecordedVolume> ReadSessionLog(const std::string& folder, std::vecto
       {
         continue;
       }
+      // Integers only: nlohmann converts a number like 3e61 to long with undefined behaviour
+      // (found by fuzzing the log).
+      auto integer = [&](const char* key, long otherwise) {
+        if (!line.contains(key))
+        {
+          if (otherwise < 0)
+          {
+            throw InputError(std::string("no ") + key);
+          }
+          return otherwise;
+        }
+        const nlohmann::json& value = line[key];
+        if (!value.is_number_integer() || (value.is_number_unsigned() && value.get<std::uint64_t>() > LONG_MAX))
+        {
+          throw InputError(std::string(key) + " is not an integer");
+        }
+        return value.get<long>();
+      };
       RecordedVolume v;
-      v.index = line.at("index").get<long>();
+      v.index = integer("index", -1);
       v.file = line.at("file").get<std::string>();
       v.sha256 = line.value("sha256", "");
       v.series = line.value("series", "");
       v.storedType = line.value("stored_type", "float32");
       v.trSeconds = line.value("tr_s", 0.0);
       v.arrivalSeconds = line.value("arrival_s", 0.0);
-      v.missingBefore = line.value("missing_before", 0L);
+      v.missingBefore = integer("missing_before", 0);
       v.late = line.value("late", false);
+      v.recovered = line.value("recovered", false);
       if (v.file.empty() || v.file.find('/') != std::string::npos || v.file.find("..") != std::string::npos)
       {
         throw InputError("file name '" + v.file + "' is not a plain name in the folder");
@@ -195,8 +360,13 @@ std::vector<RecordedVolume> ReadSessionLog(const std::string& folder, std::vecto
     }
     catch (const std::exception& e)
     {
+      std::string reason = e.what(); // nlohmann's "[json.exception.parse_error.101] ..." is for programmers
+      if (reason.rfind("[json.exception.", 0) == 0 && reason.find("] ") != std::string::npos)
+      {
+        reason.erase(0, reason.find("] ") + 2);
+      }
       notes.push_back(path + ": line " + std::to_string(lineNumber) + " is not a complete volume entry (" +
-        e.what() + "); the log is read up to there");
+        reason + "); the log is read up to there");
       break;
     }
   }

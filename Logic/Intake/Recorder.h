@@ -9,40 +9,13 @@
 #include "AcquiredVolume.h"
 
 #include <cstdio>
+#include <map>
 #include <mutex>
 #include <string>
 #include <vector>
 
 namespace neuroglow
 {
-
-class Recorder final : public VolumeSink
-{
-public:
-  /// Creates `folder` if needed. Throws InputError when it cannot, or when it already holds a
-  /// recording (a session is never overwritten). `next` receives each volume once recorded.
-  Recorder(const std::string& folder, const std::string& sourceDescription, VolumeSink& next);
-  ~Recorder() override;
-  Recorder(const Recorder&) = delete;
-  Recorder& operator=(const Recorder&) = delete;
-
-  void Deliver(AcquiredVolume volume) override;
-  void Report(LogLevel level, const std::string& message) override;
-
-  std::size_t Recorded() const { return this->Count; }
-  std::size_t Failed() const { return this->Failures; }
-
-private:
-  void AppendLine(const std::string& json);
-
-  std::string Folder;
-  std::string SourceDescription;
-  VolumeSink& Next;
-  std::FILE* Log = nullptr;
-  std::mutex Mutex;
-  SteadyTime Started;
-  std::size_t Count = 0, Failures = 0;
-};
 
 /// One volume line of a session log.
 struct RecordedVolume
@@ -56,6 +29,62 @@ struct RecordedVolume
   double arrivalSeconds = 0.0; // since the recording started
   long missingBefore = 0;
   bool late = false;
+  bool recovered = false; // logged at a resume: the file was complete, its line had not been written
+};
+
+enum class RecordingStart
+{
+  New,   // a new recording: the folder must not hold one
+  Resume // append to the recording in the folder (after a crash or a stop)
+};
+
+class Recorder final : public VolumeSink
+{
+public:
+  /// Creates `folder` if needed. Throws InputError when it cannot, or when it already holds a
+  /// recording (a session is never overwritten). `next` receives each volume once recorded.
+  /// With RecordingStart::Resume the folder must hold a recording, which is continued: a log
+  /// line torn by a crash is cut off (and kept in the resume line), hidden temporary files of
+  /// unfinished writes are removed, a complete volume file the log does not name yet (killed
+  /// between its rename and its line) gets its line, and a resume line is appended. Throws
+  /// InputError when there is nothing to resume or the log is damaged before its last line.
+  /// A resumed recorder does not take a volume twice: one with the index and the voxels of a
+  /// recorded one is dropped (said once); one whose index is taken by other voxels (a source
+  /// that counts arrivals from 1 again, as IGTL does) is numbered on after the last recorded.
+  Recorder(const std::string& folder, const std::string& sourceDescription, VolumeSink& next,
+    RecordingStart start = RecordingStart::New);
+  ~Recorder() override;
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  void Deliver(AcquiredVolume volume) override;
+  void Report(LogLevel level, const std::string& message) override;
+
+  /// Volumes in the recording, those from before a resume included.
+  std::size_t Recorded() const { return this->Count; }
+  std::size_t Failed() const { return this->Failures; }
+  /// Resumed: the volumes the recording held when it was opened, in log order.
+  const std::vector<RecordedVolume>& RecordedBefore() const { return this->Before; }
+
+private:
+  void AppendLine(const std::string& json);
+  void OpenForResume(); // the resume steps of the constructor
+  /// Resumed: false when the volume is already in the recording (drops it); renumbers a
+  /// volume whose index the recording holds with other voxels. `sha256` is its digest.
+  bool TakeAfterResume(AcquiredVolume& volume, const std::string& sha256);
+
+  std::string Folder;
+  std::string SourceDescription;
+  VolumeSink& Next;
+  std::FILE* Log = nullptr;
+  std::mutex Mutex;
+  SteadyTime Started;
+  std::size_t Count = 0, Failures = 0;
+  std::vector<RecordedVolume> Before;
+  std::map<long, std::string> ShaBefore; // index -> voxel digest, of Before
+  long LastIndexBefore = 0;
+  long IndexShift = 0;                   // added to the source's indices once they restart
+  bool SaidTakenBefore = false, SaidRenumbered = false;
 };
 
 /// The name of the log inside a session folder.

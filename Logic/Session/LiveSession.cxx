@@ -5,6 +5,7 @@
 #include "NiftiIO.h"
 #include "Recorder.h"
 #include "SessionExports.h"
+#include "VoxelDigest.h"
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
@@ -71,7 +72,8 @@ const char* PhaseName(SessionStatus::Phase phase)
   return "?";
 }
 
-LiveSession::LiveSession(const SessionSettings& settings, const std::string& sourceUri, const std::string& outFolder)
+LiveSession::LiveSession(const SessionSettings& settings, const std::string& sourceUri, const std::string& outFolder,
+  RecordingStart start)
   : Settings(settings)
   , OutFolder(outFolder)
   , Input(OpenSource(sourceUri))
@@ -80,9 +82,10 @@ LiveSession::LiveSession(const SessionSettings& settings, const std::string& sou
   , Current(std::make_shared<SessionStatus>())
 {
   this->Recording = std::make_unique<Recorder>((std::filesystem::path(outFolder) / "recording").string(),
-    this->Input->Describe(), *this);
+    this->Input->Describe(), *this, start);
+  this->Resuming = start == RecordingStart::Resume;
   const std::string timings = (std::filesystem::path(outFolder) / "timings.jsonl").string();
-  this->Timings = std::fopen(timings.c_str(), "w");
+  this->Timings = std::fopen(timings.c_str(), this->Resuming ? "a" : "w");
   if (!this->Timings)
   {
     throw InputError(timings + ": cannot write");
@@ -132,6 +135,45 @@ void LiveSession::Start()
   if (this->Running || this->Stopped)
   {
     return;
+  }
+  if (this->Resuming) // the recording first, in its order, as files (nothing read yet)
+  {
+    const std::vector<RecordedVolume>& before = this->Recording->RecordedBefore();
+    const std::filesystem::path folder = std::filesystem::path(this->OutFolder) / "recording";
+    {
+      std::lock_guard<std::mutex> lock(this->QueueMutex);
+      for (const RecordedVolume& r : before)
+      {
+        Queued q;
+        q.volume.index = r.index;
+        q.volume.missingBefore = r.missingBefore;
+        q.volume.late = r.late;
+        q.volume.trSeconds = r.trSeconds;
+        q.volume.arrival = std::chrono::steady_clock::now();
+        q.volume.series = r.series;
+        q.volume.origin = (folder / r.file).string();
+        q.volume.storedType = r.storedType;
+        q.volume.recordedFile = q.volume.origin;
+        q.volume.recordedSha256 = r.sha256;
+        q.recorded = q.volume.arrival;
+        q.parked = true;
+        q.refill = true;
+        this->Queue.push_back(std::move(q));
+      }
+    }
+    const long recorded = static_cast<long>(this->Recording->Recorded());
+    this->Publish([&](SessionStatus& s) {
+      s.recorded = recorded;
+      s.queued += static_cast<long>(before.size());
+      s.queuedOnDisk += static_cast<long>(before.size());
+      if (!before.empty())
+      {
+        s.firstIndex = before.front().index;
+        s.trS = RunTrS(before.front().trSeconds, this->Settings);
+      }
+    });
+    this->Report(LogLevel::Info, "resumed: the " + std::to_string(before.size()) +
+        " recorded volume(s) refill the window first (motion-corrected again, mapped at the newest)");
   }
   this->Input->Start(*this->Recording); // may refuse (a missing folder, a port in use)
   this->Worker = std::thread([this] { this->Work(); });
@@ -226,9 +268,25 @@ void LiveSession::Deliver(AcquiredVolume volume)
   const long index = volume.index;
   const SteadyTime arrival = volume.arrival;
   const double volumeTrS = volume.trSeconds;
+  bool parked = false;
   {
     std::lock_guard<std::mutex> lock(this->QueueMutex);
-    this->Queue.push_back({ std::move(volume), recorded });
+    Queued q;
+    q.volume = std::move(volume);
+    q.recorded = recorded;
+    // Beyond the in-memory bound a recorded volume waits as its file; one that could not
+    // be recorded stays in memory (there is no other copy).
+    if (this->InMemory >= this->Settings.queuedInMemory && !q.volume.recordedFile.empty())
+    {
+      q.parked = parked = true;
+      q.grid = q.volume.volume.GetGeometry();
+      q.volume.volume = Volume();
+    }
+    else
+    {
+      ++this->InMemory;
+    }
+    this->Queue.push_back(std::move(q));
   }
   this->QueueChanged.notify_all();
   const long recordedCount = static_cast<long>(this->Recording->Recorded());
@@ -238,6 +296,7 @@ void LiveSession::Deliver(AcquiredVolume volume)
     s.recorded = recordedCount;
     s.notRecorded = failed;
     ++s.queued;
+    s.queuedOnDisk += parked ? 1 : 0;
     if (s.firstIndex < 0) // the run's clock, as the pipeline will have it (SessionPipeline::Prepare)
     {
       s.firstIndex = index;
@@ -295,11 +354,30 @@ void LiveSession::Work()
       this->Queue.pop_front();
       newest = this->Queue.empty();
       this->WorkerIdle = false;
+      this->InMemory -= next.parked ? 0 : 1;
     }
-    this->Publish([](SessionStatus& s) { --s.queued; });
+    this->Publish([&](SessionStatus& s) {
+      --s.queued;
+      s.queuedOnDisk -= next.parked ? 1 : 0;
+      s.refilled += next.refill ? 1 : 0;
+    });
     try
     {
-      this->ProcessOne(std::move(next.volume), newest);
+      if (next.parked)
+      {
+        next.volume.volume = ReadBack(next);
+      }
+    }
+    catch (const std::exception& e)
+    {
+      this->Report(LogLevel::Error, "acquisition " + std::to_string(next.volume.index) + " cannot be read back (" +
+          e.what() + "): not processed; the session goes on");
+      this->Publish([](SessionStatus& s) { ++s.skipped; });
+      continue;
+    }
+    try
+    {
+      this->ProcessOne(std::move(next.volume), newest, next.refill);
     }
     catch (const std::exception& e)
     {
@@ -308,12 +386,36 @@ void LiveSession::Work()
   }
 }
 
-void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue)
+Volume LiveSession::ReadBack(const Queued& queued)
+{
+  Volume back = ReadNiftiVolume(queued.volume.recordedFile);
+  if (VoxelSha256(back) != queued.volume.recordedSha256)
+  {
+    throw InputError(queued.volume.recordedFile + ": its voxels are not those recorded (SHA-256 differs)");
+  }
+  if (!queued.grid)
+  {
+    return back; // from a resumed recording: the file's grid is all there is
+  }
+  if (queued.grid->dims != back.GetGeometry().dims)
+  {
+    throw InputError(queued.volume.recordedFile + ": not the grid the volume came on");
+  }
+  Volume volume(*queued.grid, back.GetComponents());
+  volume.Data() = std::move(back.Data());
+  return volume;
+}
+
+void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue, bool refill)
 {
   const SteadyTime begin = std::chrono::steady_clock::now();
   nlohmann::json line = { { "index", volume.index }, { "arrival_s", this->Seconds(volume.arrival) },
     { "processing_started_s", this->Seconds(begin) }, { "late", volume.late },
     { "missing_before", volume.missingBefore } };
+  if (refill)
+  {
+    line["refill"] = true; // resumed: recorded before, processed again (arrival_s is the resume's)
+  }
   if (volume.late)
   {
     this->Report(LogLevel::Warning, "acquisition " + std::to_string(volume.index) +

@@ -4,12 +4,17 @@
 // immutable SessionStatus snapshots and never blocks on the worker. If processing falls
 // behind, the worker still motion-corrects and windows every volume but computes the map and
 // its glow only for the newest one, and says so; nothing is ever dropped from the recording.
+// The queue holds at most SessionSettings::queuedInMemory volumes' voxels; the others wait as
+// their recorded files and are read back (SHA-256 checked) when their turn comes, so a long
+// backlog costs disk reads, not memory. A session can be resumed in its folder (after a
+// crash or a stop): the recording is continued and its volumes refill the window first.
 // Per volume it appends a line to OUT/timings.jsonl (arrival, recorded, processed and
 // displayed times in seconds from the session's start, ms per stage) and each log line to
 // OUT/session.log. At Stop() it writes the exports for conventional routines into OUT (see
 // WriteSessionExports) and the last map in the slice mosaic, activity_mosaic.png.
 
 #include "AcquiredVolume.h"
+#include "Recorder.h"
 #include "SessionPipeline.h"
 #include "SliceMosaic.h"
 #include "Source.h"
@@ -24,8 +29,6 @@
 
 namespace neuroglow
 {
-
-class Recorder;
 
 /// One voxel through the sliding window: what the map at that voxel was computed from.
 struct VoxelTimeCourse
@@ -57,6 +60,8 @@ struct SessionStatus
   long flagged = 0;       // processed with a motion quality flag
   long maps = 0;
   long queued = 0;        // waiting for processing
+  long queuedOnDisk = 0;  // of those, waiting as their recorded files (not held in memory)
+  long refilled = 0;      // resumed: volumes of the recording processed again to refill the window
   long mapsSkipped = 0;   // volumes processed without a map while catching up
   double lastProcessingMs = 0.0;  // motion .. AE of the last volume
   double lastLatencyMs = 0.0;     // arrival -> map shown, last map
@@ -95,8 +100,12 @@ class LiveSession final : public VolumeSink
 {
 public:
   /// Opens the source and reads the T1 (not yet started). Throws InputError on a bad source,
-  /// T1, transfer function, or an output folder that holds a session.
-  LiveSession(const SessionSettings& settings, const std::string& sourceUri, const std::string& outFolder);
+  /// T1, transfer function, or an output folder that holds a session. With
+  /// RecordingStart::Resume, `outFolder` must hold a session: its recording is continued (see
+  /// Recorder) and Start() first queues the recorded volumes, which are motion-corrected
+  /// again (against the same first volume) and refill the window; timings and the log go on.
+  LiveSession(const SessionSettings& settings, const std::string& sourceUri, const std::string& outFolder,
+    RecordingStart start = RecordingStart::New);
   ~LiveSession() override;
   LiveSession(const LiveSession&) = delete;
   LiveSession& operator=(const LiveSession&) = delete;
@@ -120,7 +129,7 @@ public:
 
 private:
   void Work();
-  void ProcessOne(AcquiredVolume volume, bool newestInQueue);
+  void ProcessOne(AcquiredVolume volume, bool newestInQueue, bool refill);
   void Publish(const std::function<void(SessionStatus&)>& change);
   void UpdateProbe();       // the probe's time course from the window (worker, or no worker running)
   /// The new map in the slice mosaic, and as a frame when asked for.
@@ -142,10 +151,17 @@ private:
   std::condition_variable QueueChanged;
   struct Queued
   {
-    AcquiredVolume volume;
+    AcquiredVolume volume;          // no voxels while parked
     SteadyTime recorded;
+    bool parked = false;            // waiting as its recorded file (volume.recordedFile)
+    std::optional<Geometry> grid;   // parked from memory: the grid as it came (the file's is float32)
+    bool refill = false;            // from the recording before a resume
   };
+  /// A parked volume's voxels, read back from its recorded file and checked against its digest.
+  static Volume ReadBack(const Queued& queued);
   std::deque<Queued> Queue;
+  std::size_t InMemory = 0; // queued volumes holding their voxels
+  bool Resuming = false;
   std::optional<Eigen::Vector3d> Probe; // guarded by QueueMutex, as is ProbeChanged
   bool ProbeChanged = false;
   bool StopWorker = false, WorkerIdle = true;

@@ -50,6 +50,10 @@ struct SessionSettings
   bool sliceMosaic = true;              // the map in the slice mosaic (the GUI's 2D view, frames)
   std::string framesFolder;             // when set: that mosaic as frame_NNNNNN.png per map
   bool exportEachMap = false;           // OUT/maps/activity_NNNNNN.nii.gz per map
+  /// Volumes waiting for processing whose voxels LiveSession keeps in memory; the others wait
+  /// as their recorded files. 8 fMRI volumes are a few MB; a scanner paced at its TR leaves
+  /// only the pre-live steps' backlog (a few volumes).
+  std::size_t queuedInMemory = 8;
 };
 
 /// The run's TR (s): the first volume's when it carries one, else the settings', else their default.

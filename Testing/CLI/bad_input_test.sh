@@ -108,6 +108,18 @@ expect_refusal "session: 4D T1" "3D volume is needed" "$ng" session --headless -
 expect_refusal "session: bad source" "unknown kind" "$ng" session --headless --source "ftp:x" --t1 "$t1" --period 40 --out "$work/sess4"
 expect_refusal "session: no period" "must be positive" "$ng" session --headless --source "replay:$data/fmri1.nii.gz" --t1 "$t1" --period 0 --out "$work/sess5"
 expect_refusal "session: missing transfer function" "no such file" "$ng" session --headless --source "replay:$data/fmri1.nii.gz" --t1 "$t1" --period 40 --tf "$work/absent.json" --out "$work/sess6"
+expect_refusal "session: no source" "are needed" "$ng" session --headless --t1 "$t1" --period 40 --out "$work/sess7"
+expect_refusal "session: resume a folder that holds no session" "session_command.json" "$ng" session --headless --resume "$work/sess-none"
+expect_refusal "session: resume with settings of its own" "excludes" "$ng" session --headless --resume "$work/existing-session" --t1 "$t1"
+presets=$(cd "$(dirname "$0")/../../Resources/Presets" && pwd)
+mkdir -p "$work/no-recording" &&
+  printf '{"source":"replay:%s","t1":"%s","period_s":40,"window_s":80,"method":"cca","tr_s":0,"show_above":0,"fdr_q":0,"rest_first":false,"frames":"","each_map":false,"no_illumination":true,"tf":"%s","emission_tf":"%s"}\n' \
+    "$data/fmri1.nii.gz" "$t1" "$presets/T1Brain.json" "$presets/EmissionRamp.json" > "$work/no-recording/session_command.json"
+expect_refusal "session: resume a folder whose recording is gone" "no session.jsonl to resume" "$ng" session --headless --resume "$work/no-recording"
+printf '{"event":"start"}\n{broken\n{"event":"volume","index":1,"file":"vol_000001.nii"}\n' > "$work/damaged.jsonl"
+mkdir -p "$work/damaged/recording" && cp "$work/no-recording/session_command.json" "$work/damaged/" &&
+  cp "$work/damaged.jsonl" "$work/damaged/recording/session.jsonl"
+expect_refusal "session: resume a log damaged before its end" "not resumed" "$ng" session --headless --resume "$work/damaged"
 [ -e "$work/x.txt" ] && { echo "FAIL: a refused co-registration wrote a matrix"; failures=$((failures + 1)); }
 [ "$(cat "$work/existing-session/session.jsonl")" = '{"event":"start"}' ] || { echo "FAIL: an existing session was touched"; failures=$((failures + 1)); }
 [ -e "$work/sim/run.nii.gz" ] && { echo "FAIL: a refused simulation left output behind"; failures=$((failures + 1)); }

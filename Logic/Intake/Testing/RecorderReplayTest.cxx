@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -259,5 +260,139 @@ TEST(ReadSessionLog, RefusesAFileNameThatLeavesTheRecording)
     EXPECT_EQ(volumes.size(), 1u) << hostile; // the genuine one, then the log stops
     ASSERT_EQ(notes.size(), 1u) << hostile;
     EXPECT_NE(notes[0].find("not a plain name"), std::string::npos) << notes[0];
+  }
+}
+
+// A crash leaves: a torn last log line, a hidden temporary file of an unfinished write, and a
+// complete file whose line was not written yet. A resume repairs each, says what it did in
+// its resume line, and goes on without taking a recorded volume twice.
+TEST(Recorder, ResumesAKilledRecordingRepairingWhatTheKillLeft)
+{
+  ScratchDir scratch;
+  const std::string session = scratch.File("session");
+  ChecksFileFirst first(session);
+  {
+    Recorder recorder(session, "test:source", first);
+    for (long i = 0; i < 3; ++i)
+    {
+      recorder.Deliver(Acquired(i, 10.0f * i, "int16"));
+    }
+  }
+  // What a kill can leave: vol 3 renamed but not logged, vol 4 half written, a torn line.
+  WriteNifti((fs::path(session) / "vol_000003.nii").string(), Acquired(3, 30.0f, "int16").volume, "int16");
+  WriteBytes((fs::path(session) / ".tmp-vol_000004.nii").string(), "half", 4);
+  const std::string torn = R"({"event":"volume","index":4,"fi)";
+  WriteBytes((fs::path(session) / SessionLogName).string(), torn.data(), torn.size(), true);
+
+  ChecksFileFirst next(session);
+  {
+    Recorder recorder(session, "test:source", next, RecordingStart::Resume);
+    ASSERT_EQ(recorder.RecordedBefore().size(), 4u);
+    EXPECT_TRUE(recorder.RecordedBefore().back().recovered);
+    EXPECT_EQ(recorder.RecordedBefore().back().sha256, VoxelSha256(Acquired(3, 30.0f, "int16").volume));
+    EXPECT_EQ(recorder.Recorded(), 4u);
+    recorder.Deliver(Acquired(2, 20.0f, "int16")); // the source starts over: already recorded
+    recorder.Deliver(Acquired(3, 30.0f, "int16"));
+    recorder.Deliver(Acquired(4, 40.0f, "int16")); // new
+    EXPECT_EQ(recorder.Recorded(), 5u);
+  }
+  ASSERT_EQ(next.Volumes.size(), 1u);
+  EXPECT_EQ(next.Volumes[0].index, 4);
+  EXPECT_EQ(next.Volumes[0].recordedFile, (fs::path(session) / "vol_000004.nii").string());
+  EXPECT_EQ(std::count_if(next.Lines.begin(), next.Lines.end(),
+              [](const std::string& l) { return l.find("not taken again") != std::string::npos; }),
+    1);
+  EXPECT_FALSE(fs::exists(fs::path(session) / ".tmp-vol_000004.nii"));
+
+  const auto lines = LogLines(session); // parses every line: the torn one is gone
+  const auto resume = std::find_if(lines.begin(), lines.end(), [](const auto& l) { return l["event"] == "resume"; });
+  ASSERT_NE(resume, lines.end());
+  EXPECT_EQ((*resume)["torn_line_cut_off"], torn);
+  EXPECT_EQ((*resume)["incomplete_files_removed"], 1);
+  EXPECT_EQ((*resume)["unlogged_files_recovered"], 1);
+  std::vector<std::string> notes;
+  const auto volumes = ReadSessionLog(session, notes);
+  EXPECT_TRUE(notes.empty());
+  ASSERT_EQ(volumes.size(), 5u);
+  for (long i = 0; i < 5; ++i)
+  {
+    EXPECT_EQ(volumes[i].index, i);
+    EXPECT_EQ(ReadNiftiVolume((fs::path(session) / volumes[i].file).string()).Data(),
+      Acquired(i, 10.0f * i, "int16").volume.Data());
+  }
+}
+
+// IGTL numbers volumes by arrival: after a restart its indices start again with new voxels.
+TEST(Recorder, NumbersOnAfterTheRecordingWhenTheSourceCountsAgainFromTheStart)
+{
+  ScratchDir scratch;
+  const std::string session = scratch.File("session");
+  ChecksFileFirst first(session);
+  {
+    Recorder recorder(session, "igtl", first);
+    recorder.Deliver(Acquired(1, 1.0f, "int16"));
+    recorder.Deliver(Acquired(2, 2.0f, "int16"));
+  }
+  ChecksFileFirst next(session);
+  {
+    Recorder recorder(session, "igtl", next, RecordingStart::Resume);
+    recorder.Deliver(Acquired(1, 3.0f, "int16"));
+    recorder.Deliver(Acquired(2, 4.0f, "int16"));
+  }
+  ASSERT_EQ(next.Volumes.size(), 2u);
+  EXPECT_EQ(next.Volumes[0].index, 3);
+  EXPECT_EQ(next.Volumes[1].index, 4);
+  EXPECT_EQ(ReadNiftiVolume((fs::path(session) / "vol_000004.nii").string()).Data(),
+    Acquired(0, 4.0f, "int16").volume.Data());
+  EXPECT_NE(next.Lines.at(0).find("from the start again"), std::string::npos) << next.Lines.at(0);
+}
+
+TEST(Recorder, RefusesToResumeNothingOrALogDamagedBeforeItsEnd)
+{
+  ScratchDir scratch;
+  ChecksFileFirst next(scratch.File("none"));
+  EXPECT_THROW(Recorder(scratch.File("none"), "x", next, RecordingStart::Resume), InputError);
+  EXPECT_FALSE(fs::exists(scratch.File("none"))); // a failed resume makes no folder
+  const std::string session = scratch.File("session");
+  {
+    Recorder recorder(session, "x", next);
+    recorder.Deliver(Acquired(0, 0.0f, "int16"));
+  }
+  const std::string log = (fs::path(session) / SessionLogName).string();
+  const std::vector<char> bytes = FileBytes(log);
+  std::string text(bytes.begin(), bytes.end());
+  text.insert(text.find('\n') + 1, "{broken\n"); // a broken line that is not the last
+  WriteBytes(log, text.data(), text.size());
+  try
+  {
+    Recorder recorder(session, "x", next, RecordingStart::Resume);
+    FAIL() << "resumed after a damaged line";
+  }
+  catch (const InputError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("not resumed"), std::string::npos) << e.what();
+  }
+}
+
+// Found by the session-log fuzz target (Testing/Fuzz/Regressions/session): an index of 3e61
+// was converted to long with undefined behaviour. A number that is not an integer in range
+// ends the log there with a note, like any damaged line (the fuzz build replays the
+// fuzzer's own input under UBSan).
+TEST(ReadSessionLog, StopsAtAnIndexThatIsNotAnInteger)
+{
+  ScratchDir scratch;
+  const std::string session = scratch.File("session");
+  fs::create_directories(session);
+  for (const std::string& index : { std::string("3e61"), std::string("1.5"), std::string("18446744073709551615"),
+         std::string("\"7\"") })
+  {
+    std::ofstream(fs::path(session) / SessionLogName, std::ios::trunc)
+      << R"({"event":"volume","index":0,"file":"vol_000000.nii"})" << "\n"
+      << R"({"event":"volume","index":)" << index << R"(,"file":"vol_000001.nii"})" << "\n";
+    std::vector<std::string> notes;
+    const auto volumes = ReadSessionLog(session, notes);
+    EXPECT_EQ(volumes.size(), 1u) << index;
+    ASSERT_EQ(notes.size(), 1u) << index;
+    EXPECT_NE(notes[0].find("line 2"), std::string::npos) << notes[0];
   }
 }

@@ -396,3 +396,65 @@ TEST(SessionPipeline, GlowsOnceTheWindowIsFullWhereTheActivationIs)
   }
   EXPECT_EQ(firstGlow, 39) << "the activation glows from the first full window";
 }
+
+// A backlog beyond SessionSettings::queuedInMemory waits as its recorded files, and a
+// session stopped half-way and resumed on its source continues its recording; either way
+// every motion estimate and the final map equal those of an uninterrupted session.
+TEST(LiveSession, KeepsItsBacklogOnDiskAndResumesToTheResultsOfAnUninterruptedSession)
+{
+  NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
+  ScratchDir scratch;
+  const SimulatedRun sim = SimulatedEpiRun(24, 1.0, 1.0, 5);
+  WriteNifti(scratch.File("run.nii.gz"), sim.run);
+  VolumeSeries half = sim.run;
+  half.volumes.resize(12);
+  WriteNifti(scratch.File("half.nii.gz"), half);
+
+  struct Outcome
+  {
+    std::shared_ptr<const SessionStatus> status;
+    long mostOnDisk = 0;
+  };
+  auto run = [&](std::size_t inMemory, const std::string& file, const std::string& out, RecordingStart start) {
+    SessionSettings settings = Settings(false);
+    settings.queuedInMemory = inMemory;
+    LiveSession session(settings, "replay:" + scratch.File(file) + "?speed=0", out, start);
+    session.Start();
+    Outcome o;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (!session.Drained() && std::chrono::steady_clock::now() < until)
+    {
+      o.mostOnDisk = std::max(o.mostOnDisk, session.Status()->queuedOnDisk);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    session.Stop();
+    o.status = session.Status();
+    return o;
+  };
+  const Outcome reference = run(1000, "run.nii.gz", scratch.File("reference"), RecordingStart::New);
+  const Outcome bounded = run(2, "run.nii.gz", scratch.File("bounded"), RecordingStart::New);
+  run(1000, "half.nii.gz", scratch.File("resumed"), RecordingStart::New);
+  const Outcome resumed = run(1000, "run.nii.gz", scratch.File("resumed"), RecordingStart::Resume);
+
+  EXPECT_EQ(reference.mostOnDisk, 0);
+  EXPECT_GE(bounded.mostOnDisk, 10) << "of the 24 volumes recorded at once, most wait on disk";
+  EXPECT_EQ(resumed.status->refilled, 12);
+  EXPECT_EQ(resumed.status->received, 12); // the source's first 12 were recorded already
+  EXPECT_EQ(resumed.status->recorded, 24);
+  const auto truth = ReadMotionTsv(scratch.File("reference") + "/motion.tsv");
+  ASSERT_EQ(truth.size(), 24u);
+  for (const char* name : { "bounded", "resumed" })
+  {
+    const Outcome& o = std::string(name) == "bounded" ? bounded : resumed;
+    EXPECT_EQ(o.status->processed, 24) << name;
+    EXPECT_EQ(o.status->skipped, 0) << name;
+    const auto motion = ReadMotionTsv(scratch.File(name) + "/motion.tsv");
+    ASSERT_EQ(motion.size(), 24u) << name;
+    for (std::size_t t = 0; t < 24; ++t)
+    {
+      EXPECT_TRUE(motion[t].isApprox(truth[t], 1e-9)) << name << " volume " << t;
+    }
+    ASSERT_TRUE(o.status->map) << name;
+    EXPECT_EQ(o.status->map->value.Data(), reference.status->map->value.Data()) << name;
+  }
+}
