@@ -2,10 +2,11 @@
 """Soak: N volumes (default 1000) of a simulated motor run through `neuroglow session
 --headless`, AE on, replayed at SPEED x the TR (default 4: a volume every 0.5 s, about what
 the pipeline with a map and its AE per volume sustains here, so that the map path runs for
-nearly every volume; at speed 0 the replay queues the whole run in memory within seconds and
-the worker, catching up, maps only the last volume), resident memory sampled every 0.5 s from
+nearly every volume; at speed 0 the replay records the whole run within seconds, the queue
+keeps 8 volumes in memory and the rest as their recorded files, and the worker, catching up,
+maps only the last volume), resident memory sampled every 0.5 s from
 /proc. Checks that no volume is lost (recorded and processed = N), that resident memory after
-warm-up (the first fifth of the run) grows by at most 5%, and that processing time per volume
+warm-up (once the first fifth of the run is processed) grows by at most 5%, and that processing time per volume
 stays stable (median of the last tenth within 25% of the second tenth's). Writes
 OUT/soak.json with the figures. Usage: soak.py NEUROGLOW DATA_DIR OUT_DIR [VOLUMES [SPEED]]"""
 import json, os, platform, statistics, subprocess, sys, tempfile, time
@@ -23,12 +24,13 @@ started = time.time()
 proc = subprocess.Popen([ng, "session", "--headless", "--source", f"replay:{work}/sim/run.nii.gz?speed={speed}",
                          "--t1", os.path.join(data, "ch2bet.nii.gz"), "--period", "40", "--out", session],
                         stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
-samples = []  # (seconds, recorded volumes, RSS kB)
+samples = []  # (seconds, recorded volumes, processed volumes, RSS kB)
 while proc.poll() is None:
     try:
         rss = next(int(l.split()[1]) for l in open(f"/proc/{proc.pid}/status") if l.startswith("VmRSS:"))
         recorded = sum(1 for f in os.listdir(os.path.join(session, "recording")) if f.startswith("vol_"))
-        samples.append((time.time() - started, recorded, rss))
+        processed = sum(1 for _ in open(os.path.join(session, "timings.jsonl")))
+        samples.append((time.time() - started, recorded, processed, rss))
     except (OSError, StopIteration):
         pass
     time.sleep(0.5)
@@ -36,17 +38,19 @@ summary = json.loads(proc.stdout.read())
 timings = [json.loads(l) for l in open(os.path.join(session, "timings.jsonl"))]
 processing = [1e3 * (t["processed_s"] - t["processing_started_s"]) for t in timings if "processed_s" in t]
 tenth = max(1, len(processing) // 10)
-warm = [s for s in samples if s[1] >= volumes // 5]
-rss_warm, rss_end = (warm[0][2], max(s[2] for s in warm)) if warm else (0, 0)
+warm = [s for s in samples if s[2] >= volumes // 5]  # after the first fifth is processed
+rss_warm, rss_end = (warm[0][3], max(s[3] for s in warm)) if warm else (0, 0)
+rss_all_peak = max(s[3] for s in samples) if samples else 0
 growth = (rss_end - rss_warm) / rss_warm if rss_warm else float("inf")
 early, late = statistics.median(processing[tenth:2 * tenth]), statistics.median(processing[-tenth:])
 figures = {"volumes": volumes, "replay_speed": speed, "received": summary["received"], "recorded": summary["recorded"],
            "processed": summary["processed"], "skipped": summary["skipped"], "maps": summary["maps"],
            "wall_s": round(time.time() - started, 1), "rss_after_warmup_mb": round(rss_warm / 1024, 1),
            "rss_peak_after_warmup_mb": round(rss_end / 1024, 1), "rss_growth_percent": round(100 * growth, 2),
+           "rss_peak_whole_run_mb": round(rss_all_peak / 1024, 1),
            "processing_ms_median_second_tenth": round(early, 1), "processing_ms_median_last_tenth": round(late, 1),
            "machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cores",
-           "rss_samples": [(round(t, 1), v, k) for t, v, k in samples[::4]]}
+           "rss_samples_s_recorded_processed_kb": [(round(t, 1), r, p, k) for t, r, p, k in samples[::4]]}
 json.dump(figures, open(os.path.join(out, "soak.json"), "w"), indent=1)
 passed = failed = 0
 for ok, text in [

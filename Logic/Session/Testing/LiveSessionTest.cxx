@@ -458,3 +458,38 @@ TEST(LiveSession, KeepsItsBacklogOnDiskAndResumesToTheResultsOfAnUninterruptedSe
     EXPECT_EQ(o.status->map->value.Data(), reference.status->map->value.Data()) << name;
   }
 }
+
+// A waiting volume kept as its recorded file is checked when it is read back: changed on
+// disk meanwhile, it is reported and skipped, and the session goes on with the others.
+TEST(LiveSession, ReportsAndSkipsAQueuedVolumeWhoseRecordedFileChangedOnDisk)
+{
+  NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
+  ScratchDir scratch;
+  const SimulatedRun sim = SimulatedEpiRun(24, 1.0, 1.0, 5);
+  WriteNifti(scratch.File("run.nii.gz"), sim.run);
+  SessionSettings settings = Settings(false);
+  settings.queuedInMemory = 0; // every waiting volume waits as its file
+  const std::string out = scratch.File("s");
+  LiveSession session(settings, "replay:" + scratch.File("run.nii.gz") + "?speed=0", out);
+  session.Start();
+  // All 24 are recorded within a fraction of a second; the co-registration before the first
+  // is processed takes seconds, so the last one is still waiting when it is changed.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (session.Status()->recorded < 24 && std::chrono::steady_clock::now() < until)
+  {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_EQ(session.Status()->recorded, 24);
+  ASSERT_LT(session.Status()->processed, 23) << "the last volume was processed before it could be changed";
+  const std::string last = out + "/recording/vol_000023.nii";
+  Volume changed = ReadNiftiVolume(last);
+  changed.Data()[0] += 1.0f;
+  WriteNifti(last, changed);
+  ASSERT_TRUE(WaitUntilDrained(session, 120.0));
+  session.Stop();
+  const auto status = session.Status();
+  EXPECT_EQ(status->processed, 23);
+  EXPECT_EQ(status->skipped, 1);
+  EXPECT_TRUE(Logged(*status, "acquisition 23 cannot be read back")) << "the log says which and why";
+  EXPECT_TRUE(Logged(*status, "SHA-256"));
+}
