@@ -36,7 +36,13 @@ add_test(NAME Reliability.NoShellCommandIsBuiltAnywhere
 add_test(NAME Reliability.FuzzTargetsFindNothingInAShortRunOfEach
   COMMAND ${CMAKE_COMMAND} -E env FUZZ_SEED=1 NEUROGLOW_DATA=${data}
     bash ${CMAKE_CURRENT_SOURCE_DIR}/Fuzz/fuzz.sh 30 ${CMAKE_BINARY_DIR}/fuzz ${CMAKE_BINARY_DIR}/fuzz/fuzz-summary.txt)
-set_tests_properties(Reliability.FuzzTargetsFindNothingInAShortRunOfEach PROPERTIES TIMEOUT 2400)
+# The Logic tests under ASan + UBSan (a build of their own in BUILD/sanitizers, ~15 min here).
+add_test(NAME Reliability.LogicTestsRunCleanUnderAddressAndUndefinedBehaviourSanitizers
+  COMMAND ${CMAKE_COMMAND} -E env NEUROGLOW_DATA=${data}
+    bash ${CMAKE_CURRENT_SOURCE_DIR}/Reliability/sanitizers.sh ${CMAKE_BINARY_DIR}/sanitizers ${CMAKE_BINARY_DIR}/sanitizers)
+# Both build with -j2 of their own: alone, so that the timed and GUI tests are not starved.
+set_tests_properties(Reliability.FuzzTargetsFindNothingInAShortRunOfEach
+  Reliability.LogicTestsRunCleanUnderAddressAndUndefinedBehaviourSanitizers PROPERTIES TIMEOUT 3600 RUN_SERIAL TRUE)
 
 if(NEUROGLOW_BUILD_PLUGIN)
   add_test(NAME Plugin.PvbatchReaderMatchesInfo

@@ -4,6 +4,9 @@
 
 #include <zlib.h>
 
+#include <Eigen/Core>
+#include <Eigen/LU>
+
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -17,6 +20,8 @@ namespace
 constexpr int HeaderBytes = 348;
 constexpr std::int64_t MaxDim = 1 << 16;            // per axis
 constexpr std::uint64_t MaxDataBytes = 1ull << 36; // 64 GiB: anything larger is hostile
+constexpr double MaxMm = 1e5;                        // voxel sizes and positions: 100 m
+constexpr double MinMm = 1e-4;                       // a voxel axis shorter is degenerate
 
 struct GzCloser
 {
@@ -186,6 +191,55 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
     {
       throw InputError(path + ": NIfTI " + (offset < 280 ? "qform" : "sform") +
         " orientation holds a value that is not a number");
+    }
+  }
+  // ITK's SVD of the orientation also ran for longer than a fuzz input is given (> 10 s) on
+  // an sform of values from 1e-40 to 4e34: refuse what no scanner writes, voxel sizes and
+  // positions beyond metres.
+  for (int d = 1; d <= std::min<std::int64_t>(hdr.dim[0], 3); ++d)
+  {
+    if (std::abs(hdr.pixdim[d]) > MaxMm)
+    {
+      throw InputError(path + ": NIfTI pixdim[" + std::to_string(d) + "] is not a plausible voxel size (mm)");
+    }
+  }
+  if (hdr.sformCode > 0)
+  {
+    Eigen::Matrix3d axes;
+    for (int r = 0; r < 3; ++r)
+    {
+      for (int c = 0; c < 4; ++c)
+      {
+        const double v = Field<float>(h, 280 + 16 * r + 4 * c, swap);
+        if (std::abs(v) > MaxMm)
+        {
+          throw InputError(path + ": NIfTI sform holds a value beyond " + std::to_string(int(MaxMm)) + " mm");
+        }
+        if (c < 3)
+        {
+          axes(r, c) = v;
+        }
+      }
+    }
+    const double a = axes.col(0).norm(), b = axes.col(1).norm(), c = axes.col(2).norm();
+    if (std::min({ a, b, c }) < MinMm || std::abs(axes.determinant()) < 1e-6 * a * b * c)
+    {
+      throw InputError(path + ": NIfTI sform is degenerate (a voxel axis of no length, or axes in one plane)");
+    }
+  }
+  if (hdr.qformCode > 0)
+  {
+    const double b = Field<float>(h, 256, swap), c = Field<float>(h, 260, swap), d = Field<float>(h, 264, swap);
+    if (b * b + c * c + d * d > 1.0 + 1e-4)
+    {
+      throw InputError(path + ": NIfTI qform quaternion is not a rotation (b^2 + c^2 + d^2 > 1)");
+    }
+    for (int offset = 268; offset < 280; offset += 4)
+    {
+      if (std::abs(Field<float>(h, offset, swap)) > MaxMm)
+      {
+        throw InputError(path + ": NIfTI qform offset beyond " + std::to_string(int(MaxMm)) + " mm");
+      }
     }
   }
   if (!(hdr.voxOffset >= HeaderBytes) || hdr.voxOffset > (1 << 30))

@@ -578,6 +578,14 @@ private:
         length = this->U16(at + 6, big);
         at += 8;
       }
+      const bool pixelData = group == 0x7FE0 && this->U16(start + 2, big) == 0x0010;
+      // What GDCM asserts on (aborting the process; found by fuzzing): Pixel Data as a
+      // sequence, and an undefined length on OB/OW anywhere but Pixel Data (encapsulated).
+      if ((pixelData && vr == "SQ") || (length == 0xFFFFFFFF && !pixelData && (vr == "OB" || vr == "OW")))
+      {
+        throw InputError(this->What + ": malformed (the element at byte " + std::to_string(start) + " is " +
+          (pixelData ? "Pixel Data as a sequence" : "OB/OW of undefined length that is not Pixel Data") + ")");
+      }
       sequence = vr == "SQ" || (length == 0xFFFFFFFF && (vr == "UN" || vr == "OB" || vr == "OW"));
       unknownVr = vr == "UN";
     }

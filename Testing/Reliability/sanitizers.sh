@@ -19,6 +19,7 @@ cmake --build "$build" -j2 --target "${programs[@]}" >/dev/null || { echo "FAIL:
 export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=0
 export LSAN_OPTIONS=suppressions=$root/Testing/Reliability/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+mkdir -p "$out"
 summary="$out/sanitizers.txt"
 echo "ASan + UBSan, $(date -u +%Y-%m-%d), $(uname -m), $(nproc) cores, g++ $(g++ -dumpversion)" > "$summary"
 failures=0

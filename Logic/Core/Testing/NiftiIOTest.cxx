@@ -154,8 +154,10 @@ TEST(Nifti, RefusesAHeaderClaimingAbsurdDimensions)
 }
 
 // Found by the NIfTI fuzz target (Testing/Fuzz/Regressions/nifti/): a NaN in srow_x made
-// ITK's SVD of the orientation abort the process. Every orientation field is checked first.
-TEST(Nifti, RefusesANonFiniteOrientationInsteadOfAbortingInItk)
+// ITK's SVD of the orientation abort the process, and an sform of values from 1e-40 to 4e34
+// kept it busy for more than 10 s. The orientation is checked first: finite, within 100 m,
+// not degenerate, a rotation quaternion.
+TEST(Nifti, RefusesAnOrientationNoScannerWritesBeforeItkSeesIt)
 {
   ScratchDir dir;
   const struct
@@ -164,7 +166,7 @@ TEST(Nifti, RefusesANonFiniteOrientationInsteadOfAbortingInItk)
     float value;
     const char* said;
   } hostile[] = { { 292, std::nanf(""), "sform" }, { 260, INFINITY, "qform" }, { 268, -INFINITY, "qform" },
-    { 76, std::nanf(""), "pixdim[0]" } };
+    { 76, std::nanf(""), "pixdim[0]" }, { 284, 4e34f, "sform" }, { 80, 1e30f, "pixdim[1]" }, { 256, 1.5f, "quaternion" } };
   for (const auto& h : hostile)
   {
     WriteNifti(dir.File("h.nii"), ObliqueVolume());
@@ -176,6 +178,18 @@ TEST(Nifti, RefusesANonFiniteOrientationInsteadOfAbortingInItk)
     const std::string said = InputErrorOf([&] { ReadNifti(dir.File("h.nii")); });
     EXPECT_NE(said.find(h.said), std::string::npos) << "offset " << h.offset << ": " << said;
   }
+  // A degenerate sform: its first voxel axis of no length (a zero column).
+  WriteNifti(dir.File("h.nii"), ObliqueVolume());
+  {
+    std::fstream f(dir.File("h.nii"), std::ios::in | std::ios::out | std::ios::binary);
+    const float zero = 0.0f;
+    for (const int offset : { 280, 296, 312 })
+    {
+      f.seekp(offset);
+      f.write(reinterpret_cast<const char*>(&zero), 4);
+    }
+  }
+  EXPECT_NE(InputErrorOf([&] { ReadNifti(dir.File("h.nii")); }).find("degenerate"), std::string::npos);
   // And the fuzzer's own inputs (Testing/Fuzz/Regressions/nifti, named in its README).
   const std::filesystem::path kept = std::filesystem::path(NEUROGLOW_SOURCE_DIR) / "Testing/Fuzz/Regressions/nifti";
   int files = 0;
