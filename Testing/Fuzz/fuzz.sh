@@ -61,10 +61,14 @@ run() { # TARGET CORPUS
   fi
   echo "$line"; echo "$line" >> "$summary"
 }
-run FuzzNifti nifti
-run FuzzDicom dicom
-run FuzzIgtlMessage igtl
-run FuzzTransferFunction tf
-run FuzzSessionLog session
-echo "$(( 5 - failures )) passed, $failures failed" | tee -a "$summary"
+# FUZZ_TARGETS (e.g. "FuzzNifti FuzzDicom") runs only those.
+ran=0
+for pair in FuzzNifti:nifti FuzzDicom:dicom FuzzIgtlMessage:igtl FuzzTransferFunction:tf FuzzSessionLog:session; do
+  target=${pair%%:*}
+  if [ -z "${FUZZ_TARGETS:-}" ] || [[ " $FUZZ_TARGETS " == *" $target "* ]]; then
+    run "$target" "${pair#*:}"
+    ran=$((ran + 1))
+  fi
+done
+echo "$(( ran - failures )) passed, $failures failed" | tee -a "$summary"
 [ $failures -eq 0 ]

@@ -258,10 +258,11 @@ TEST(LiveSession, WritesAFrameAndAMapPerMapAndFollowsTheMostActiveVoxel)
   settings.exportEachMap = true;
   settings.showAbove = 0.5;
   const std::string out = scratch.File("s");
-  // At 5x (0.4 s per volume) the worker keeps up here and maps nearly every volume once the
-  // window is ready; on a slower build (sanitizers) it catches up and maps fewer: what counts
-  // is one frame and one export per map, and the last volume mapped.
-  LiveSession session(settings, "replay:" + scratch.File("run.nii.gz") + "?speed=5", out);
+  // At 3x (0.67 s per volume) the worker keeps up here and maps nearly every volume once the
+  // window is ready; on a slower build (sanitizers, with other work on the machine) it
+  // catches up and maps fewer (at 5x it once mapped only the last): what counts is one frame
+  // and one export per map, and the last volume mapped.
+  LiveSession session(settings, "replay:" + scratch.File("run.nii.gz") + "?speed=3", out);
   session.Start();
   ASSERT_TRUE(WaitUntilDrained(session, 120.0));
   session.Stop();
