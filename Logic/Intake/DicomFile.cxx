@@ -463,6 +463,7 @@ public:
   StructureWalk(const std::vector<char>& bytes, const std::string& what)
     : Bytes(reinterpret_cast<const unsigned char*>(bytes.data()))
     , Size(bytes.size())
+    , End(bytes.size())
     , What(what)
   {
   }
@@ -502,11 +503,12 @@ private:
   [[noreturn]] void Truncated(std::size_t at) const
   {
     throw InputError(this->What + ": truncated (an element at byte " + std::to_string(at) +
-      " runs past the end of the " + std::to_string(this->Size) + "-byte file)");
+      " runs past the end of " + (this->End < this->Size ? "its sequence" : "the " + std::to_string(this->Size) + "-byte file") +
+      ")");
   }
   std::uint16_t U16(std::size_t at, bool big) const
   {
-    if (at + 2 > this->Size)
+    if (at + 2 > this->End)
     {
       this->Truncated(at);
     }
@@ -515,14 +517,15 @@ private:
   }
   std::uint32_t U32(std::size_t at, bool big) const
   {
-    const std::uint32_t a = this->U16(at, big), b = this->U16(at + 2, big);
-    return big ? (a << 16 | b) : (b << 16 | a);
+    const std::uint16_t a = this->U16(at, big), b = this->U16(at + 2, big);
+    return big ? (std::uint32_t(a) << 16 | b) : (std::uint32_t(b) << 16 | a);
   }
+  std::size_t Left(std::size_t at) const { return this->End - std::min(at, this->End); }
 
-  // Walks elements to the end of the bytes, or to the item delimiter when `inItem`.
+  // Walks elements to the end of what is walked (End), or to the item delimiter when `inItem`.
   void Walk(std::size_t& at, bool explicitVr, bool big, bool inItem, int depth)
   {
-    while (at < this->Size)
+    while (at < this->End)
     {
       if (inItem && this->U16(at, big) == 0xFFFE && this->U16(at + 2, big) == 0xE00D)
       {
@@ -537,11 +540,14 @@ private:
     }
   }
 
-  // Skips one element (descending into undefined-length sequences); returns its value length.
+  // Skips one element, descending into sequences (GDCM parses their items' data sets, so
+  // their elements must be checked too: an element inside a defined-length sequence claiming
+  // 2 GB was found by fuzzing); returns its value length.
   std::size_t Element(std::size_t& at, bool explicitVr, bool big, int depth)
   {
     const std::size_t start = at;
     const std::uint16_t group = this->U16(at, big);
+    const bool pixelData = group == 0x7FE0 && this->U16(start + 2, big) == 0x0010;
     bool unknownVr = !explicitVr;
     std::uint32_t length = 0;
     bool sequence = false;
@@ -551,7 +557,7 @@ private:
     }
     if (explicitVr)
     {
-      if (at + 6 > this->Size)
+      if (at + 6 > this->End)
       {
         this->Truncated(at);
       }
@@ -578,7 +584,6 @@ private:
         length = this->U16(at + 6, big);
         at += 8;
       }
-      const bool pixelData = group == 0x7FE0 && this->U16(start + 2, big) == 0x0010;
       // What GDCM asserts on (aborting the process; found by fuzzing): Pixel Data as a
       // sequence, and an undefined length on OB/OW anywhere but Pixel Data (encapsulated).
       if ((pixelData && vr == "SQ") || (length == 0xFFFFFFFF && !pixelData && (vr == "OB" || vr == "OW")))
@@ -595,27 +600,47 @@ private:
       at += 8;
       sequence = length == 0xFFFFFFFF;
     }
+    // The contents of an undefined-length UN are implicit VR little endian.
+    const bool itemExplicit = explicitVr && !unknownVr;
     if (length != 0xFFFFFFFF)
     {
-      if (length > this->Size - std::min(at, this->Size))
+      if (length > this->Left(at))
       {
         this->Truncated(start);
       }
-      at += length;
+      if (sequence) // a defined-length SQ (explicit VR): its items are data sets
+      {
+        this->Items(at, at + length, itemExplicit, big, depth, true);
+      }
+      else
+      {
+        at += length;
+      }
       return length;
     }
     if (!sequence)
     {
       throw InputError(this->What + ": malformed (undefined length on a non-sequence at byte " + std::to_string(start) + ")");
     }
+    // Encapsulated Pixel Data has the shape of a sequence, but its items are fragments of
+    // compressed bytes, not data sets.
+    this->Items(at, NoEnd, itemExplicit, big, depth, !pixelData);
+    return 0;
+  }
+
+  // The items of a sequence: to `end` (a defined length) or to the sequence delimiter (NoEnd).
+  void Items(std::size_t& at, std::size_t end, bool explicitVr, bool big, int depth, bool dataSets)
+  {
     if (depth > 16)
     {
       throw InputError(this->What + ": sequences nested more than 16 deep");
     }
-    // Items until the sequence delimiter (encapsulated pixel data has the same shape). The
-    // contents of an undefined-length UN are implicit VR little endian.
-    const bool itemExplicit = explicitVr && !unknownVr;
-    for (;;)
+    const std::size_t outer = this->End;
+    if (end != NoEnd)
+    {
+      this->End = end;
+    }
+    while (end == NoEnd || at < end)
     {
       const std::uint16_t g = this->U16(at, big), e = this->U16(at + 2, big);
       const std::uint32_t itemLength = this->U32(at + 4, big);
@@ -626,7 +651,11 @@ private:
       at += 8;
       if (e == 0xE0DD)
       {
-        return 0;
+        if (end == NoEnd)
+        {
+          break;
+        }
+        continue; // a delimiter in a defined-length sequence: tolerated, as GDCM does
       }
       if (e != 0xE000)
       {
@@ -634,21 +663,37 @@ private:
       }
       if (itemLength == 0xFFFFFFFF)
       {
-        this->Walk(at, itemExplicit, big, true, depth + 1);
+        if (!dataSets)
+        {
+          throw InputError(this->What + ": malformed (a pixel data fragment of undefined length at byte " +
+            std::to_string(at - 8) + ")");
+        }
+        this->Walk(at, explicitVr, big, true, depth + 1);
+        continue;
+      }
+      if (itemLength > this->Left(at))
+      {
+        this->Truncated(at - 8);
+      }
+      if (dataSets)
+      {
+        const std::size_t sequenceEnd = this->End;
+        this->End = at + itemLength;
+        this->Walk(at, explicitVr, big, false, depth + 1);
+        this->End = sequenceEnd;
       }
       else
       {
-        if (itemLength > this->Size - std::min(at, this->Size))
-        {
-          this->Truncated(at - 8);
-        }
         at += itemLength;
       }
     }
+    this->End = outer;
   }
 
+  static constexpr std::size_t NoEnd = ~std::size_t(0);
   const unsigned char* Bytes;
   std::size_t Size;
+  std::size_t End; // of what is walked: the file, or the defined-length sequence or item inside it
   std::string What;
 };
 } // namespace
