@@ -5,6 +5,7 @@
 
 #include <gdcmDataSet.h>
 #include <gdcmImageReader.h>
+#include <gdcmReader.h>
 #include <gdcmSequenceOfItems.h>
 #include <gdcmTrace.h>
 
@@ -99,6 +100,49 @@ const gdcm::DataSet* FirstItem(const gdcm::DataSet& ds, const gdcm::Tag& tag)
     return nullptr;
   }
   return &sq->GetItem(1).GetNestedDataSet();
+}
+
+bool IsSequence(const gdcm::DataElement& element)
+{
+  return !element.IsEmpty() && dynamic_cast<const gdcm::SequenceOfItems*>(&element.GetValue()) != nullptr;
+}
+
+// What GDCM 3.0's image reader asserts on in a structurally sound file (found by fuzzing):
+// an enhanced image whose functional groups are no sequence, or that has no Image
+// Orientation (Patient) of 6 numbers in them nor at the top (ComputeZSpacingFromIPP).
+void CheckWhatGdcmAssertsOn(const gdcm::DataSet& ds, const std::string& path)
+{
+  const gdcm::Tag shared(0x5200, 0x9229), perFrame(0x5200, 0x9230), planeOrientation(0x0020, 0x9116),
+    orientation(0x0020, 0x0037);
+  bool enhanced = false, oriented = Numbers(ds, orientation).size() == 6;
+  for (const gdcm::Tag& groups : { shared, perFrame })
+  {
+    if (!ds.FindDataElement(groups))
+    {
+      continue;
+    }
+    enhanced = true;
+    const gdcm::DataElement& element = ds.GetDataElement(groups);
+    if (!IsSequence(element)) // not read as a sequence: GDCM would reinterpret its bytes
+    {
+      throw InputError(path + ": malformed (functional groups that are not a sequence)");
+    }
+    const gdcm::SmartPointer<gdcm::SequenceOfItems> items = element.GetValueAsSQ();
+    if (items && items->GetNumberOfItems() > 0)
+    {
+      const gdcm::DataSet& group = items->GetItem(1).GetNestedDataSet();
+      if (group.FindDataElement(planeOrientation) && IsSequence(group.GetDataElement(planeOrientation)))
+      {
+        const gdcm::SmartPointer<gdcm::SequenceOfItems> planes = group.GetDataElement(planeOrientation).GetValueAsSQ();
+        oriented = oriented ||
+          (planes->GetNumberOfItems() > 0 && Numbers(planes->GetItem(1).GetNestedDataSet(), orientation).size() == 6);
+      }
+    }
+  }
+  if (enhanced && !oriented)
+  {
+    throw InputError(path + ": an enhanced image without a usable Image Orientation (Patient)");
+  }
 }
 
 // A value looked up in a functional group: the frame's own item first, then the shared one.
@@ -782,6 +826,18 @@ DicomImage ReadDicom(const std::string& path)
     return true;
   }();
   (void)quiet;
+  {
+    // The data set alone first: GDCM's image reader asserts (aborting the process) on some
+    // structurally sound files; those are refused here.
+    std::istringstream plainStream(std::string(bytes.begin(), bytes.end()));
+    gdcm::Reader plain;
+    plain.SetStream(plainStream);
+    if (!plain.Read())
+    {
+      throw InputError(path + ": DICOM cannot be read (truncated, or not an image)");
+    }
+    CheckWhatGdcmAssertsOn(plain.GetFile().GetDataSet(), path);
+  }
   std::istringstream stream(std::string(bytes.begin(), bytes.end()));
   gdcm::ImageReader reader;
   reader.SetStream(stream);
