@@ -6,6 +6,7 @@
 #include <gdcmDataSet.h>
 #include <gdcmImageReader.h>
 #include <gdcmReader.h>
+#include <gdcmSequenceOfFragments.h>
 #include <gdcmSequenceOfItems.h>
 #include <gdcmTrace.h>
 
@@ -102,6 +103,59 @@ const gdcm::DataSet* FirstItem(const gdcm::DataSet& ds, const gdcm::Tag& tag)
   return &sq->GetItem(1).GetNestedDataSet();
 }
 
+// A binary US element (little endian, as the encapsulated syntaxes are), or -1.
+long Unsigned16(const gdcm::DataSet& ds, const gdcm::Tag& tag)
+{
+  const gdcm::ByteValue* bv = ds.FindDataElement(tag) ? ds.GetDataElement(tag).GetByteValue() : nullptr;
+  if (!bv || bv->GetLength() != 2)
+  {
+    return -1;
+  }
+  const auto* b = reinterpret_cast<const unsigned char*>(bv->GetPointer());
+  return long(b[0]) | long(b[1]) << 8;
+}
+
+// OpenJPEG (inside GDCM) allocates for the image size a JPEG 2000 codestream claims before
+// anything checks it against Rows and Columns: a 6 kB file claiming 64 x 4128832 pixels cost
+// 1.7 GB and 14 s (found by fuzzing). Each fragment that starts a codestream (SOC, SIZ) must
+// claim the image's own size and one component.
+void CheckJpeg2000Sizes(const gdcm::DataSet& ds, const std::string& path)
+{
+  const gdcm::Tag pixelData(0x7FE0, 0x0010);
+  if (!ds.FindDataElement(pixelData))
+  {
+    return;
+  }
+  const gdcm::SequenceOfFragments* fragments = ds.GetDataElement(pixelData).GetSequenceOfFragments();
+  if (!fragments)
+  {
+    return;
+  }
+  const long rows = Unsigned16(ds, gdcm::Tag(0x0028, 0x0010)), columns = Unsigned16(ds, gdcm::Tag(0x0028, 0x0011));
+  for (unsigned f = 0; f < fragments->GetNumberOfFragments(); ++f)
+  {
+    const gdcm::ByteValue* bv = fragments->GetFragment(f).GetByteValue();
+    if (!bv || bv->GetLength() < 42)
+    {
+      continue;
+    }
+    const auto* b = reinterpret_cast<const unsigned char*>(bv->GetPointer());
+    if (!(b[0] == 0xFF && b[1] == 0x4F && b[2] == 0xFF && b[3] == 0x51)) // not a codestream's start
+    {
+      continue;
+    }
+    auto u32 = [&](int at) { return std::uint32_t(b[at]) << 24 | std::uint32_t(b[at + 1]) << 16 | std::uint32_t(b[at + 2]) << 8 | b[at + 3]; };
+    const std::uint32_t width = u32(8) - std::min(u32(8), u32(16)), height = u32(12) - std::min(u32(12), u32(20));
+    const unsigned components = unsigned(b[40]) << 8 | b[41];
+    if (long(width) != columns || long(height) != rows || components != 1)
+    {
+      throw InputError(path + ": its JPEG 2000 stream claims " + std::to_string(width) + " x " + std::to_string(height) +
+        " pixels of " + std::to_string(components) + " component(s), the image " + std::to_string(columns) + " x " +
+        std::to_string(rows) + " of 1");
+    }
+  }
+}
+
 bool IsSequence(const gdcm::DataElement& element)
 {
   return !element.IsEmpty() && dynamic_cast<const gdcm::SequenceOfItems*>(&element.GetValue()) != nullptr;
@@ -143,6 +197,7 @@ void CheckWhatGdcmAssertsOn(const gdcm::DataSet& ds, const std::string& path)
   {
     throw InputError(path + ": an enhanced image without a usable Image Orientation (Patient)");
   }
+  CheckJpeg2000Sizes(ds, path);
 }
 
 // A value looked up in a functional group: the frame's own item first, then the shared one.
