@@ -1,5 +1,6 @@
 #include "DicomFile.h"
 
+#include "ChildProcessTrial.h"
 #include "InputError.h"
 #include "SiemensCsaHeader.h"
 
@@ -862,6 +863,11 @@ void CheckDicomStructure(const std::vector<char>& bytes, const std::string& what
   StructureWalk(bytes, what).Run();
 }
 
+namespace
+{
+DicomImage DecodeDicom(const std::vector<char>& bytes, const std::string& path);
+} // namespace
+
 DicomImage ReadDicom(const std::string& path)
 {
   std::ifstream file(path, std::ios::binary);
@@ -872,6 +878,21 @@ DicomImage ReadDicom(const std::string& path)
   // One read: the check and the parse see the same bytes even if a writer is still at work.
   const std::vector<char> bytes{ std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>() };
   CheckDicomStructure(bytes, path);
+  // GDCM asserts (aborting the process) on files the checks above do not foresee: the
+  // decode is tried in a child process first (ChildProcessTrial.h).
+  const ChildProcessTrial trial = TryInChildProcess([&] { DecodeDicom(bytes, path); }, 10.0);
+  if (trial.outcome == ChildProcessTrial::Outcome::Died)
+  {
+    throw InputError(path + ": the DICOM decoder (GDCM) crashes on this file" +
+      (trial.signal ? " (signal " + std::to_string(trial.signal) + ")" : std::string()) + "; refused");
+  }
+  return DecodeDicom(bytes, path);
+}
+
+namespace
+{
+DicomImage DecodeDicom(const std::vector<char>& bytes, const std::string& path)
+{
   static const bool quiet = [] {
     // GDCM's multi-line warnings and errors would drown the log; a file it cannot read is
     // refused with our one line (InputError) instead.
@@ -952,5 +973,6 @@ DicomImage ReadDicom(const std::string& path)
   }
   return out;
 }
+} // namespace
 
 } // namespace neuroglow

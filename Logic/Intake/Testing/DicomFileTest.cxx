@@ -1,5 +1,6 @@
 // DICOM decoding on real files: the Siemens mosaic, Philips enhanced multi-frame, one MR slice
 // in many transfer syntaxes, and broken files.
+#include "ChildProcessTrial.h"
 #include "DicomFile.h"
 #include "InputError.h"
 #include "SiemensCsaHeader.h"
@@ -12,7 +13,11 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <thread>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -259,4 +264,20 @@ TEST(SiemensCsaHeader, RefusesEveryCutAndHostileCountWithoutReadingPastTheBytes)
     hostile[at] = hostile[at + 1] = hostile[at + 2] = hostile[at + 3] = 0xFF; // a count or length of 4 G
     EXPECT_THROW(ReadSiemensCsaHeader(hostile.data(), hostile.size(), "hostile"), InputError) << "byte " << at;
   }
+}
+
+// The decode is tried in a child first (GDCM's asserts abort the process that runs them):
+// the trial tells an abort from a return, a throw and a hang.
+TEST(ChildProcessTrial, TellsAnAbortFromAReturnAThrowAndAHang)
+{
+  EXPECT_EQ(TryInChildProcess([] {}, 10.0).outcome, ChildProcessTrial::Outcome::Completed);
+  EXPECT_EQ(TryInChildProcess([] { throw InputError("refused"); }, 10.0).outcome,
+    ChildProcessTrial::Outcome::Completed);
+  const ChildProcessTrial aborted = TryInChildProcess([] { std::abort(); }, 10.0);
+  EXPECT_EQ(aborted.outcome, ChildProcessTrial::Outcome::Died);
+  EXPECT_EQ(aborted.signal, SIGABRT);
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_EQ(TryInChildProcess([] { std::this_thread::sleep_for(std::chrono::seconds(30)); }, 0.5).outcome,
+    ChildProcessTrial::Outcome::Undecided);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5)) << "the hung child is killed";
 }
