@@ -179,6 +179,10 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
     {
       throw InputError(path + ": NIfTI pixdim[" + std::to_string(d) + "] is not a number");
     }
+    if (std::abs(hdr.pixdim[d]) > MaxMm) // see the sform's limits below
+    {
+      throw InputError(path + ": NIfTI pixdim[" + std::to_string(d) + "] is not a plausible voxel size (mm)");
+    }
   }
   // ITK (vnl) aborts the process on a non-finite orientation; a scanner never writes one.
   if (!std::isfinite(hdr.pixdim[0]))
@@ -194,15 +198,8 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
     }
   }
   // ITK's SVD of the orientation also ran for longer than a fuzz input is given (> 10 s) on
-  // an sform of values from 1e-40 to 4e34: refuse what no scanner writes, voxel sizes and
-  // positions beyond metres.
-  for (int d = 1; d <= std::min<std::int64_t>(hdr.dim[0], 3); ++d)
-  {
-    if (std::abs(hdr.pixdim[d]) > MaxMm)
-    {
-      throw InputError(path + ": NIfTI pixdim[" + std::to_string(d) + "] is not a plausible voxel size (mm)");
-    }
-  }
+  // an sform of values from 1e-40 to 4e34: refuse what no scanner writes, voxel sizes (above)
+  // and positions beyond metres.
   if (hdr.sformCode > 0)
   {
     Eigen::Matrix3d axes;
