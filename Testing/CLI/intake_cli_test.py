@@ -35,6 +35,9 @@ neuroglow, data = sys.argv[1], sys.argv[2]
 work = tempfile.mkdtemp(prefix="neuroglow-intake-")
 results = []
 random.seed(7)
+# Seconds a watched folder holds a volume for the ones before it: longer than a shuffled drop
+# takes on a loaded machine, so that "in order, none late, no gap" is the only right outcome.
+DROP_GAP_WAIT_S = 5.0
 
 
 def check(what, ok, detail=""):
@@ -99,7 +102,10 @@ for a in acquisitions:
 mosaic_fixtures.make_mosaic(template, base, 99, os.path.join(staging, "other.dcm"),
                             series_uid="1.2.826.0.1.3680043.2.1125.99")
 record = os.path.join(work, "mosaic-session")
-process = receive("folder:%s?gap_wait=0.8&settle=1" % export, record, len(acquisitions))
+# The gap wait must outlast the drop below (about 1 s idle, 2 to 3 s under load; acquisition 1
+# is its ninth file), or acquisition 1 would rightly be declared missing and then late. (CI
+# once saw [2, 1, 3, ...] with 0.8 s.) Holding and gaps have their own unit tests.
+process = receive("folder:%s?gap_wait=%g&settle=1" % (export, DROP_GAP_WAIT_S), record, len(acquisitions))
 
 
 def drop_files():
@@ -177,7 +183,7 @@ for t in range(count):
     nibabel.save(nibabel.Nifti1Image(frames[..., t], run.affine, run.header),
                  os.path.join(nifti_staging, "vol%04d.nii.gz" % t))
 record = os.path.join(work, "nifti-session")
-process = receive("folder:%s?gap_wait=0.8" % nifti_export, record, count)
+process = receive("folder:%s?gap_wait=%g" % (nifti_export, DROP_GAP_WAIT_S), record, count)
 order = list(range(count))
 random.shuffle(order)
 for n, t in enumerate(order):
