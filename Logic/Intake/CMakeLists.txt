@@ -9,7 +9,7 @@ add_library(NeuroGlowIntake STATIC
   AcquisitionOrder.cxx
   SeriesGuard.cxx
   DicomFile.cxx
-  ChildProcessTrial.cxx
+  ChildProcessWorker.cxx
   SiemensCsaHeader.cxx
   SliceAssembler.cxx
   FolderWatcher.cxx

@@ -1,6 +1,6 @@
 #include "DicomFile.h"
 
-#include "ChildProcessTrial.h"
+#include "ChildProcessWorker.h"
 #include "InputError.h"
 #include "SiemensCsaHeader.h"
 
@@ -14,12 +14,16 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <numeric>
 #include <sstream>
+#include <stdexcept>
+#include <type_traits>
 
 namespace neuroglow
 {
@@ -866,26 +870,204 @@ void CheckDicomStructure(const std::vector<char>& bytes, const std::string& what
 namespace
 {
 DicomImage DecodeDicom(const std::vector<char>& bytes, const std::string& path);
-} // namespace
 
-DicomImage ReadDicom(const std::string& path)
+// Requests to and images from the decoder process (ChildProcessWorker) as bytes. Native
+// byte order: both ends are this program on this machine.
+class WireWriter
+{
+public:
+  template <typename T>
+  void Put(const T& value)
+  {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const char* p = reinterpret_cast<const char*>(&value);
+    this->Bytes.insert(this->Bytes.end(), p, p + sizeof(T));
+  }
+  void PutText(const std::string& text)
+  {
+    this->Put<std::uint64_t>(text.size());
+    this->Bytes.insert(this->Bytes.end(), text.begin(), text.end());
+  }
+  void PutRaw(const void* data, std::size_t size)
+  {
+    const char* p = static_cast<const char*>(data);
+    this->Bytes.insert(this->Bytes.end(), p, p + size);
+  }
+  std::vector<char> Bytes;
+};
+
+// Reads what WireWriter wrote; a short or inconsistent reply is a fault of ours (logic_error).
+class WireReader
+{
+public:
+  explicit WireReader(const std::vector<char>& bytes)
+    : Bytes(bytes)
+  {
+  }
+  template <typename T>
+  T Get()
+  {
+    T value;
+    std::memcpy(&value, this->Take(sizeof(T)), sizeof(T));
+    return value;
+  }
+  std::string GetText()
+  {
+    const auto size = this->Get<std::uint64_t>();
+    const char* p = this->Take(size);
+    return std::string(p, p + size);
+  }
+  const char* Take(std::uint64_t size)
+  {
+    if (size > this->Bytes.size() - this->At)
+    {
+      throw std::logic_error("the DICOM decoder process sent back a short reply");
+    }
+    const char* p = this->Bytes.data() + this->At;
+    this->At += size;
+    return p;
+  }
+  bool AtEnd() const { return this->At == this->Bytes.size(); }
+
+private:
+  const std::vector<char>& Bytes;
+  std::size_t At = 0;
+};
+
+std::vector<char> ImageToBytes(const DicomImage& image)
+{
+  WireWriter w;
+  w.Put(static_cast<std::int32_t>(image.layout));
+  w.PutText(image.seriesUid);
+  for (const long n : { image.acquisitionNumber, image.instanceNumber, image.temporalPosition,
+         image.imagesInAcquisition })
+  {
+    w.Put<std::int64_t>(n);
+  }
+  w.Put(image.trSeconds);
+  w.PutText(image.storedType);
+  w.Put<std::uint64_t>(image.volumes.size());
+  for (const Volume& v : image.volumes)
+  {
+    const Geometry& g = v.GetGeometry();
+    w.Put(g.dims);
+    w.Put(g.spacing);
+    w.Put(g.origin);
+    w.PutRaw(g.direction.data(), 9 * sizeof(double));
+    w.Put<std::int32_t>(v.GetComponents());
+    w.Put<std::uint64_t>(v.Data().size());
+    w.PutRaw(v.Data().data(), v.Data().size() * sizeof(float));
+  }
+  w.Put<std::uint64_t>(image.temporalIndices.size());
+  for (const long t : image.temporalIndices)
+  {
+    w.Put<std::int64_t>(t);
+  }
+  return std::move(w.Bytes);
+}
+
+DicomImage ImageFromBytes(const std::vector<char>& bytes)
+{
+  WireReader r(bytes);
+  DicomImage image;
+  image.layout = static_cast<DicomImage::Layout>(r.Get<std::int32_t>());
+  image.seriesUid = r.GetText();
+  for (long* n : { &image.acquisitionNumber, &image.instanceNumber, &image.temporalPosition,
+         &image.imagesInAcquisition })
+  {
+    *n = static_cast<long>(r.Get<std::int64_t>());
+  }
+  image.trSeconds = r.Get<double>();
+  image.storedType = r.GetText();
+  const auto volumes = r.Get<std::uint64_t>();
+  for (std::uint64_t n = 0; n < volumes; ++n)
+  {
+    Geometry g;
+    g.dims = r.Get<std::array<int, 3>>();
+    g.spacing = r.Get<std::array<double, 3>>();
+    g.origin = r.Get<std::array<double, 3>>();
+    std::memcpy(g.direction.data(), r.Take(9 * sizeof(double)), 9 * sizeof(double));
+    const auto components = r.Get<std::int32_t>();
+    const auto count = r.Get<std::uint64_t>();
+    Volume v(g, components);
+    if (count != v.Data().size())
+    {
+      throw std::logic_error("the DICOM decoder process sent back a volume that does not fill its grid");
+    }
+    std::memcpy(v.Data().data(), r.Take(count * sizeof(float)), count * sizeof(float));
+    image.volumes.push_back(std::move(v));
+  }
+  const auto indices = r.Get<std::uint64_t>();
+  for (std::uint64_t n = 0; n < indices; ++n)
+  {
+    image.temporalIndices.push_back(static_cast<long>(r.Get<std::int64_t>()));
+  }
+  if (!r.AtEnd())
+  {
+    throw std::logic_error("the DICOM decoder process sent back more than an image");
+  }
+  return image;
+}
+
+// The decoder process's request: the path (for messages) and the file's bytes.
+std::vector<char> DecodeRequest(const std::vector<char>& bytes, const std::string& path)
+{
+  WireWriter w;
+  w.PutText(path);
+  w.PutRaw(bytes.data(), bytes.size());
+  return std::move(w.Bytes);
+}
+
+std::vector<char> DecodeInWorker(const std::vector<char>& request)
+{
+  WireReader r(request);
+  const std::string path = r.GetText();
+  const std::size_t pathBytes = sizeof(std::uint64_t) + path.size();
+  const std::vector<char> bytes(request.begin() + static_cast<long>(pathBytes), request.end());
+  return ImageToBytes(DecodeDicom(bytes, path));
+}
+
+std::vector<char> ReadBytes(const std::string& path)
 {
   std::ifstream file(path, std::ios::binary);
   if (!file)
   {
     throw InputError(path + ": no such file or not readable");
   }
-  // One read: the check and the parse see the same bytes even if a writer is still at work.
-  const std::vector<char> bytes{ std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>() };
+  return { std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>() };
+}
+} // namespace
+
+DicomImage ReadDicom(const std::string& path)
+{
+  // One read: the check and the decode see the same bytes even if a writer is still at work.
+  const std::vector<char> bytes = ReadBytes(path);
   CheckDicomStructure(bytes, path);
-  // GDCM asserts (aborting the process) on files the checks above do not foresee: the
-  // decode is tried in a child process first (ChildProcessTrial.h).
-  const ChildProcessTrial trial = TryInChildProcess([&] { DecodeDicom(bytes, path); }, 10.0);
-  if (trial.outcome == ChildProcessTrial::Outcome::Died)
+  // GDCM asserts (aborting the process) on files the checks above do not foresee: the decode
+  // runs in a worker process kept for the purpose (ChildProcessWorker.h), one for the whole
+  // program, started on the first file and again after a file has killed it.
+  static ChildProcessWorker decoder(DecodeInWorker);
+  const ChildProcessWorker::Reply reply = decoder.Run(DecodeRequest(bytes, path), 10.0);
+  switch (reply.outcome)
   {
-    throw InputError(path + ": the DICOM decoder (GDCM) crashes on this file" +
-      (trial.signal ? " (signal " + std::to_string(trial.signal) + ")" : std::string()) + "; refused");
+    case ChildProcessWorker::Reply::Outcome::Completed:
+      return ImageFromBytes(reply.bytes);
+    case ChildProcessWorker::Reply::Outcome::Threw:
+      throw InputError(reply.message);
+    case ChildProcessWorker::Reply::Outcome::Died:
+      throw InputError(path + ": the DICOM decoder (GDCM) crashes on this file" +
+        (reply.signal ? " (signal " + std::to_string(reply.signal) + ")" : std::string()) + "; refused");
+    case ChildProcessWorker::Reply::Outcome::Undecided:
+      break;
   }
+  // No worker could be had (fork refused), or it ran past 10 s: decode here, as without one.
+  return DecodeDicom(bytes, path);
+}
+
+DicomImage ReadDicomInThisProcess(const std::string& path)
+{
+  const std::vector<char> bytes = ReadBytes(path);
+  CheckDicomStructure(bytes, path);
   return DecodeDicom(bytes, path);
 }
 

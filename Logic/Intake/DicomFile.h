@@ -55,7 +55,13 @@ void CheckDicomStructure(const std::vector<char>& bytes, const std::string& what
 bool LooksLikeDicom(const std::string& path);
 
 /// Decodes a DICOM MR image file. Throws InputError with a one-line reason: unreadable or
-/// truncated, not an image, colour, inconsistent mosaic, frames that do not make a grid.
+/// truncated, not an image, colour, inconsistent mosaic, frames that do not make a grid, or
+/// a file the decoder crashes on. The decode runs in a worker process (ChildProcessWorker),
+/// so that a file GDCM asserts on costs that file only.
 DicomImage ReadDicom(const std::string& path);
+
+/// ReadDicom without the worker process: a file GDCM asserts on ends the calling process.
+/// For the fuzz target, whose coverage and sanitizers must see the decode itself.
+DicomImage ReadDicomInThisProcess(const std::string& path);
 
 } // namespace neuroglow

@@ -1,5 +1,5 @@
 neuroglow_add_logic_test(NeuroGlowIntakeTests
-  SOURCES IntakeFixtures.cxx DicomFileTest.cxx OrderingTest.cxx FolderSourceTest.cxx IgtlTest.cxx
+  SOURCES IntakeFixtures.cxx DicomFileTest.cxx ChildProcessWorkerTest.cxx OrderingTest.cxx FolderSourceTest.cxx IgtlTest.cxx
     RecorderReplayTest.cxx
   LIBS NeuroGlowIntake gdcmMSFF ZLIB::ZLIB)
 target_include_directories(NeuroGlowIntakeTests PRIVATE ${PROJECT_SOURCE_DIR}/Logic/Core/Testing)

@@ -1,6 +1,5 @@
 // DICOM decoding on real files: the Siemens mosaic, Philips enhanced multi-frame, one MR slice
 // in many transfer syntaxes, and broken files.
-#include "ChildProcessTrial.h"
 #include "DicomFile.h"
 #include "InputError.h"
 #include "SiemensCsaHeader.h"
@@ -13,11 +12,7 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
-#include <csignal>
-#include <cstdlib>
-#include <thread>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -159,8 +154,6 @@ TEST(DicomFile, RefusesEachFileTheFuzzerFoundAFaultWithInOneLine)
       continue;
     }
     ++files;
-    std::ostringstream printed; // GDCM's own error lines go to std::cerr: there must be none
-    std::streambuf* const console = std::cerr.rdbuf(printed.rdbuf());
     std::string message;
     try
     {
@@ -170,7 +163,26 @@ TEST(DicomFile, RefusesEachFileTheFuzzerFoundAFaultWithInOneLine)
     {
       message = e.what();
     }
-    std::cerr.rdbuf(console);
+    // The same decode in this process, where GDCM's own error lines would reach std::cerr
+    // (the worker's go to /dev/null): there must be none, and the same verdict. Not for the
+    // files that kill the decoder: they would end this test.
+    if (message.find("crashes on this file") == std::string::npos)
+    {
+      std::ostringstream printed;
+      std::streambuf* const console = std::cerr.rdbuf(printed.rdbuf());
+      std::string here;
+      try
+      {
+        ReadDicomInThisProcess(entry.path().string());
+      }
+      catch (const InputError& e)
+      {
+        here = e.what();
+      }
+      std::cerr.rdbuf(console);
+      EXPECT_EQ(here, message) << entry.path();
+      EXPECT_EQ(printed.str(), "") << entry.path();
+    }
     // The CSA one is a readable slice once its header is read with bounds (ours): read.
     if (entry.path().filename() == "csa_header_assert.dcm")
     {
@@ -179,7 +191,6 @@ TEST(DicomFile, RefusesEachFileTheFuzzerFoundAFaultWithInOneLine)
     }
     EXPECT_NE(message.find(entry.path().filename().string()), std::string::npos) << entry.path() << ": " << message;
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-    EXPECT_EQ(printed.str(), "") << entry.path();
   }
   EXPECT_GE(files, 4);
 }
@@ -266,18 +277,46 @@ TEST(SiemensCsaHeader, RefusesEveryCutAndHostileCountWithoutReadingPastTheBytes)
   }
 }
 
-// The decode is tried in a child first (GDCM's asserts abort the process that runs them):
-// the trial tells an abort from a return, a throw and a hang.
-TEST(ChildProcessTrial, TellsAnAbortFromAReturnAThrowAndAHang)
+// ReadDicom decodes in a worker process and gets the image back as bytes: what comes back is
+// the image the same decode gives in this process, field for field and voxel for voxel, for
+// each layout (mosaic, enhanced multi-frame, classic slice).
+TEST(DicomFile, ReadsInItsWorkerProcessExactlyWhatTheDecodeGivesInThisProcess)
 {
-  EXPECT_EQ(TryInChildProcess([] {}, 10.0).outcome, ChildProcessTrial::Outcome::Completed);
-  EXPECT_EQ(TryInChildProcess([] { throw InputError("refused"); }, 10.0).outcome,
-    ChildProcessTrial::Outcome::Completed);
-  const ChildProcessTrial aborted = TryInChildProcess([] { std::abort(); }, 10.0);
-  EXPECT_EQ(aborted.outcome, ChildProcessTrial::Outcome::Died);
-  EXPECT_EQ(aborted.signal, SIGABRT);
-  const auto start = std::chrono::steady_clock::now();
-  EXPECT_EQ(TryInChildProcess([] { std::this_thread::sleep_for(std::chrono::seconds(30)); }, 0.5).outcome,
-    ChildProcessTrial::Outcome::Undecided);
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5)) << "the hung child is killed";
+  NEUROGLOW_REQUIRE_DATA(MosaicTemplate());
+  const std::string gz = DataFile("philips_mprage.dcm.gz");
+  NEUROGLOW_REQUIRE_DATA(gz);
+  const std::string slice = DataFile("MR_small.dcm");
+  NEUROGLOW_REQUIRE_DATA(slice);
+  ScratchDir scratch;
+  const std::string enhanced = scratch.File("philips_mprage.dcm");
+  Gunzip(gz, enhanced);
+  for (const std::string& path : { MosaicTemplate(), enhanced, slice })
+  {
+    SCOPED_TRACE(path);
+    const DicomImage worker = ReadDicom(path);
+    const DicomImage here = ReadDicomInThisProcess(path);
+    EXPECT_EQ(worker.layout, here.layout);
+    EXPECT_EQ(worker.seriesUid, here.seriesUid);
+    EXPECT_FALSE(here.seriesUid.empty());
+    EXPECT_EQ(worker.acquisitionNumber, here.acquisitionNumber);
+    EXPECT_EQ(worker.instanceNumber, here.instanceNumber);
+    EXPECT_EQ(worker.temporalPosition, here.temporalPosition);
+    EXPECT_EQ(worker.imagesInAcquisition, here.imagesInAcquisition);
+    EXPECT_EQ(worker.trSeconds, here.trSeconds);
+    EXPECT_EQ(worker.storedType, here.storedType);
+    EXPECT_EQ(worker.temporalIndices, here.temporalIndices);
+    ASSERT_EQ(worker.volumes.size(), here.volumes.size());
+    ASSERT_FALSE(here.volumes.empty());
+    for (std::size_t n = 0; n < here.volumes.size(); ++n)
+    {
+      const Geometry& a = worker.volumes[n].GetGeometry();
+      const Geometry& b = here.volumes[n].GetGeometry();
+      EXPECT_EQ(a.dims, b.dims);
+      EXPECT_EQ(a.spacing, b.spacing);
+      EXPECT_EQ(a.origin, b.origin);
+      EXPECT_EQ(a.direction, b.direction);
+      EXPECT_EQ(worker.volumes[n].GetComponents(), here.volumes[n].GetComponents());
+      EXPECT_EQ(worker.volumes[n].Data(), here.volumes[n].Data());
+    }
+  }
 }
