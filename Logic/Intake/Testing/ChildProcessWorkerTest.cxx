@@ -129,7 +129,8 @@ TEST(ChildProcessWorker, ReplacesAChildKilledBetweenRequestsWithoutBlamingTheNex
   ASSERT_EQ(worker.Run(Bytes("x"), 10.0).outcome, Outcome::Completed);
   const pid_t first = worker.ChildPid();
   ASSERT_EQ(kill(first, SIGKILL), 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(100)); // dead before the request goes
+  siginfo_t dead{};
+  ASSERT_EQ(waitid(P_PID, static_cast<id_t>(first), &dead, WEXITED | WNOWAIT), 0); // dead (not reaped) before the request goes
   const ChildProcessWorker::Reply reply = worker.Run(Bytes("abc"), 10.0);
   EXPECT_EQ(reply.outcome, Outcome::Completed);
   EXPECT_EQ(Text(reply.bytes), "cba");
