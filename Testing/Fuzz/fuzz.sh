@@ -70,5 +70,8 @@ for pair in FuzzNifti:nifti FuzzDicom:dicom FuzzIgtlMessage:igtl FuzzTransferFun
     ran=$((ran + 1))
   fi
 done
+if [ $ran -eq 0 ]; then
+  echo "FAIL: FUZZ_TARGETS ($FUZZ_TARGETS) names none of the targets" | tee -a "$summary"; exit 1
+fi
 echo "$(( ran - failures )) passed, $failures failed" | tee -a "$summary"
 [ $failures -eq 0 ]
