@@ -240,7 +240,7 @@ ChildProcessWorker::Reply ChildProcessWorker::Run(const std::vector<char>& reque
   {
     if (this->Child < 0 && !this->Start())
     {
-      return reply; // Undecided: no child could be made
+      return reply; // Unavailable: no child could be made
     }
     const std::uint64_t size = request.size();
     Io sent = Send(this->Socket, &size, sizeof size, deadline);
@@ -252,12 +252,18 @@ ChildProcessWorker::Reply ChildProcessWorker::Run(const std::vector<char>& reque
     {
       break;
     }
-    // The child takes a request whole before it works on it: one that will not take it was
-    // gone before this request (killed from outside) or is stuck. Not the request's fault.
     this->Stop();
-    if (sent == Io::TimedOut || attempt == 1)
+    if (sent == Io::TimedOut)
     {
-      return reply; // Undecided
+      // An idle child is always reading: the time went on moving the request itself.
+      reply.outcome = Reply::Outcome::TimedOut;
+      return reply;
+    }
+    // The child takes a request whole before it works on it: one that will not take it was
+    // gone before this request (killed from outside). Not the request's fault: once more.
+    if (attempt == 1)
+    {
+      return reply; // Unavailable
     }
   }
   char header[1 + sizeof(std::uint64_t)];
@@ -272,8 +278,9 @@ ChildProcessWorker::Reply ChildProcessWorker::Run(const std::vector<char>& reque
   if (received == Io::TimedOut)
   {
     this->Stop();
+    reply.outcome = Reply::Outcome::TimedOut;
     reply.bytes.clear();
-    return reply; // Undecided: ran past the limit, killed
+    return reply;
   }
   if (received == Io::Closed)
   {

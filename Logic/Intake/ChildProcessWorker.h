@@ -37,9 +37,10 @@ public:
       Completed, // the work returned `bytes`
       Threw,     // the work threw; `message` is its what()
       Died,      // the child ended while on this request (killed by `signal`, or exited)
-      Undecided  // no child could be started, or it ran past the time limit (it is killed)
+      TimedOut,  // the child ran past the time limit on this request (it is killed)
+      Unavailable // no child could be started, or none would take the request
     };
-    Outcome outcome = Outcome::Undecided;
+    Outcome outcome = Outcome::Unavailable;
     std::vector<char> bytes;
     std::string message;
     int signal = 0;

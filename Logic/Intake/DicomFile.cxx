@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <iomanip>
 #include <iterator>
 #include <numeric>
 #include <sstream>
@@ -869,7 +870,7 @@ void CheckDicomStructure(const std::vector<char>& bytes, const std::string& what
 
 namespace
 {
-DicomImage DecodeDicom(const std::vector<char>& bytes, const std::string& path);
+DicomImage DecodeDicom(const char* bytes, std::size_t size, const std::string& path);
 
 // Requests to and images from the decoder process (ChildProcessWorker) as bytes. Native
 // byte order: both ends are this program on this machine.
@@ -937,6 +938,12 @@ private:
 std::vector<char> ImageToBytes(const DicomImage& image)
 {
   WireWriter w;
+  std::size_t voxels = 0;
+  for (const Volume& v : image.volumes)
+  {
+    voxels += v.Data().size();
+  }
+  w.Bytes.reserve(voxels * sizeof(float) + image.volumes.size() * 128 + 256); // one allocation
   w.Put(static_cast<std::int32_t>(image.layout));
   w.PutText(image.seriesUid);
   for (const long n : { image.acquisitionNumber, image.instanceNumber, image.temporalPosition,
@@ -1013,6 +1020,7 @@ DicomImage ImageFromBytes(const std::vector<char>& bytes)
 std::vector<char> DecodeRequest(const std::vector<char>& bytes, const std::string& path)
 {
   WireWriter w;
+  w.Bytes.reserve(sizeof(std::uint64_t) + path.size() + bytes.size());
   w.PutText(path);
   w.PutRaw(bytes.data(), bytes.size());
   return std::move(w.Bytes);
@@ -1023,8 +1031,7 @@ std::vector<char> DecodeInWorker(const std::vector<char>& request)
   WireReader r(request);
   const std::string path = r.GetText();
   const std::size_t pathBytes = sizeof(std::uint64_t) + path.size();
-  const std::vector<char> bytes(request.begin() + static_cast<long>(pathBytes), request.end());
-  return ImageToBytes(DecodeDicom(bytes, path));
+  return ImageToBytes(DecodeDicom(request.data() + pathBytes, request.size() - pathBytes, path));
 }
 
 std::vector<char> ReadBytes(const std::string& path)
@@ -1038,7 +1045,7 @@ std::vector<char> ReadBytes(const std::string& path)
 }
 } // namespace
 
-DicomImage ReadDicom(const std::string& path)
+DicomImage ReadDicom(const std::string& path, double decodeLimitS)
 {
   // One read: the check and the decode see the same bytes even if a writer is still at work.
   const std::vector<char> bytes = ReadBytes(path);
@@ -1047,7 +1054,8 @@ DicomImage ReadDicom(const std::string& path)
   // runs in a worker process kept for the purpose (ChildProcessWorker.h), one for the whole
   // program, started on the first file and again after a file has killed it.
   static ChildProcessWorker decoder(DecodeInWorker);
-  const ChildProcessWorker::Reply reply = decoder.Run(DecodeRequest(bytes, path), 10.0);
+  const double limitS = decodeLimitS > 0.0 ? decodeLimitS : 10.0 + 1e-6 * double(bytes.size());
+  const ChildProcessWorker::Reply reply = decoder.Run(DecodeRequest(bytes, path), limitS);
   switch (reply.outcome)
   {
     case ChildProcessWorker::Reply::Outcome::Completed:
@@ -1056,24 +1064,32 @@ DicomImage ReadDicom(const std::string& path)
       throw InputError(reply.message);
     case ChildProcessWorker::Reply::Outcome::Died:
       throw InputError(path + ": the DICOM decoder (GDCM) crashes on this file" +
-        (reply.signal ? " (signal " + std::to_string(reply.signal) + ")" : std::string()) + "; refused");
-    case ChildProcessWorker::Reply::Outcome::Undecided:
+        (reply.signal ? " (signal " + std::to_string(reply.signal) + ")" : std::string()));
+    case ChildProcessWorker::Reply::Outcome::TimedOut:
+    {
+      // Not decoded here instead: a decode that never ends would stop the whole intake.
+      std::ostringstream limit;
+      limit << std::setprecision(3) << limitS;
+      throw InputError(path + ": the DICOM decoder (GDCM) ran for more than " + limit.str() +
+        " s on this file");
+    }
+    case ChildProcessWorker::Reply::Outcome::Unavailable:
       break;
   }
-  // No worker could be had (fork refused), or it ran past 10 s: decode here, as without one.
-  return DecodeDicom(bytes, path);
+  // No worker could be had (fork refused): decode here, as a program without one would.
+  return DecodeDicom(bytes.data(), bytes.size(), path);
 }
 
 DicomImage ReadDicomInThisProcess(const std::string& path)
 {
   const std::vector<char> bytes = ReadBytes(path);
   CheckDicomStructure(bytes, path);
-  return DecodeDicom(bytes, path);
+  return DecodeDicom(bytes.data(), bytes.size(), path);
 }
 
 namespace
 {
-DicomImage DecodeDicom(const std::vector<char>& bytes, const std::string& path)
+DicomImage DecodeDicom(const char* bytes, std::size_t size, const std::string& path)
 {
   static const bool quiet = [] {
     // GDCM's multi-line warnings and errors would drown the log; a file it cannot read is
@@ -1087,7 +1103,7 @@ DicomImage DecodeDicom(const std::vector<char>& bytes, const std::string& path)
   {
     // The data set alone first: GDCM's image reader asserts (aborting the process) on some
     // structurally sound files; those are refused here.
-    std::istringstream plainStream(std::string(bytes.begin(), bytes.end()));
+    std::istringstream plainStream(std::string(bytes, size));
     gdcm::Reader plain;
     plain.SetStream(plainStream);
     if (!plain.Read())
@@ -1096,7 +1112,7 @@ DicomImage DecodeDicom(const std::vector<char>& bytes, const std::string& path)
     }
     CheckWhatGdcmAssertsOn(plain.GetFile().GetDataSet(), path);
   }
-  std::istringstream stream(std::string(bytes.begin(), bytes.end()));
+  std::istringstream stream(std::string(bytes, size));
   gdcm::ImageReader reader;
   reader.SetStream(stream);
   if (!reader.Read())

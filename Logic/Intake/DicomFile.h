@@ -55,10 +55,13 @@ void CheckDicomStructure(const std::vector<char>& bytes, const std::string& what
 bool LooksLikeDicom(const std::string& path);
 
 /// Decodes a DICOM MR image file. Throws InputError with a one-line reason: unreadable or
-/// truncated, not an image, colour, inconsistent mosaic, frames that do not make a grid, or
-/// a file the decoder crashes on. The decode runs in a worker process (ChildProcessWorker),
-/// so that a file GDCM asserts on costs that file only.
-DicomImage ReadDicom(const std::string& path);
+/// truncated, not an image, colour, inconsistent mosaic, frames that do not make a grid, a
+/// file the decoder crashes on or takes more than `decodeLimitS` seconds with. The decode
+/// runs in a worker process (ChildProcessWorker), so that such a file costs that file only.
+/// decodeLimitS 0: 10 s plus 1 s per MB of file (an fMRI volume decodes in milliseconds;
+/// the 23 MB enhanced T1 among the test files in about 2 s here, several times that under
+/// AddressSanitizer).
+DicomImage ReadDicom(const std::string& path, double decodeLimitS = 0.0);
 
 /// ReadDicom without the worker process: a file GDCM asserts on ends the calling process.
 /// For the fuzz target, whose coverage and sanitizers must see the decode itself.

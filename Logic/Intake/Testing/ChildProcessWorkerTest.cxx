@@ -115,7 +115,7 @@ TEST(ChildProcessWorker, KillsAChildThatRunsPastTheTimeLimitAndGoesOn)
 {
   ChildProcessWorker worker(Work);
   const auto start = std::chrono::steady_clock::now();
-  EXPECT_EQ(worker.Run(Bytes("hang"), 0.5).outcome, Outcome::Undecided);
+  EXPECT_EQ(worker.Run(Bytes("hang"), 0.5).outcome, Outcome::TimedOut);
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5)) << "the hung child is killed";
   EXPECT_EQ(worker.ChildPid(), -1);
   EXPECT_EQ(Text(worker.Run(Bytes("ok"), 10.0).bytes), "ko");

@@ -27,6 +27,19 @@ Eigen::Vector3d Vec(const std::array<double, 3>& a)
 {
   return Eigen::Vector3d(a[0], a[1], a[2]);
 }
+
+// The Philips enhanced T1 (kept gzipped in the data cache) unpacked into `scratch`; the path
+// does not exist when the cache lacks it.
+std::string PhilipsEnhanced(ScratchDir& scratch)
+{
+  const std::string gz = DataFile("philips_mprage.dcm.gz");
+  const std::string path = scratch.File("philips_mprage.dcm");
+  if (fs::exists(gz))
+  {
+    Gunzip(gz, path);
+  }
+  return path;
+}
 } // namespace
 
 TEST(DicomFile, UnmosaicsTheSiemensMosaicIntoItsThirtyFiveSlices)
@@ -76,11 +89,9 @@ TEST(DicomFile, UnmosaicsTheSiemensMosaicIntoItsThirtyFiveSlices)
 
 TEST(DicomFile, PlacesEveryFrameOfAnEnhancedMultiFrameImage)
 {
-  const std::string gz = DataFile("philips_mprage.dcm.gz");
-  NEUROGLOW_REQUIRE_DATA(gz);
   ScratchDir scratch;
-  const std::string path = scratch.File("philips_mprage.dcm");
-  Gunzip(gz, path);
+  const std::string path = PhilipsEnhanced(scratch);
+  NEUROGLOW_REQUIRE_DATA(path);
   const DicomImage image = ReadDicom(path);
   ASSERT_EQ(image.layout, DicomImage::Layout::MultiFrame);
   ASSERT_EQ(image.volumes.size(), 1u);
@@ -283,13 +294,11 @@ TEST(SiemensCsaHeader, RefusesEveryCutAndHostileCountWithoutReadingPastTheBytes)
 TEST(DicomFile, ReadsInItsWorkerProcessExactlyWhatTheDecodeGivesInThisProcess)
 {
   NEUROGLOW_REQUIRE_DATA(MosaicTemplate());
-  const std::string gz = DataFile("philips_mprage.dcm.gz");
-  NEUROGLOW_REQUIRE_DATA(gz);
+  ScratchDir scratch;
+  const std::string enhanced = PhilipsEnhanced(scratch);
+  NEUROGLOW_REQUIRE_DATA(enhanced);
   const std::string slice = DataFile("MR_small.dcm");
   NEUROGLOW_REQUIRE_DATA(slice);
-  ScratchDir scratch;
-  const std::string enhanced = scratch.File("philips_mprage.dcm");
-  Gunzip(gz, enhanced);
   for (const std::string& path : { MosaicTemplate(), enhanced, slice })
   {
     SCOPED_TRACE(path);
@@ -319,4 +328,23 @@ TEST(DicomFile, ReadsInItsWorkerProcessExactlyWhatTheDecodeGivesInThisProcess)
       EXPECT_EQ(worker.volumes[n].Data(), here.volumes[n].Data());
     }
   }
+}
+
+// A decode that runs past its limit is refused with one line (a file that made GDCM loop
+// would otherwise stop the whole intake), and the next file is decoded as usual.
+TEST(DicomFile, RefusesAFileWhoseDecodeRunsPastItsLimitAndReadsTheNext)
+{
+  ScratchDir scratch;
+  const std::string path = PhilipsEnhanced(scratch);
+  NEUROGLOW_REQUIRE_DATA(path);
+  try
+  {
+    ReadDicom(path, 0.05); // 23 MB in, 46 MB of voxels back: far more than 50 ms
+    FAIL() << "a decode past its limit was accepted";
+  }
+  catch (const InputError& e)
+  {
+    EXPECT_EQ(std::string(e.what()), path + ": the DICOM decoder (GDCM) ran for more than 0.05 s on this file");
+  }
+  EXPECT_EQ(ReadDicom(path).volumes.size(), 1u) << "within the default limit (33 s for this file)";
 }
