@@ -60,6 +60,7 @@ SessionPanel::SessionPanel(QWidget* parent)
   , WindowBox(new QDoubleSpinBox(this))
   , MethodBox(new QComboBox(this))
   , TaskFirstBox(new QCheckBox(tr("task block first"), this))
+  , ResumeBox(new QCheckBox(tr("continue the session recorded in this folder (after a crash)"), this))
   , StartButton(new QPushButton(tr("Start"), this))
   , StatusLabel(new QLabel(this))
   , CountsLabel(new QLabel(this))
@@ -106,6 +107,10 @@ SessionPanel::SessionPanel(QWidget* parent)
   form->addRow(tr("Window"), this->WindowBox);
   form->addRow(tr("Method"), this->MethodBox);
   form->addRow(QString(), this->TaskFirstBox);
+  this->ResumeBox->setObjectName("ResumeBox");
+  this->ResumeBox->setToolTip(tr("The session folder is then the folder of that session (session-...): "
+                                 "its recorded volumes refill the window, and the source goes on."));
+  form->addRow(QString(), this->ResumeBox);
   layout->addLayout(form);
 
   this->StartButton->setObjectName("StartButton");
@@ -195,6 +200,7 @@ SessionRequest SessionPanel::Request() const
   r.windowS = this->WindowBox->value();
   r.glm = this->MethodBox->currentIndex() == 1;
   r.taskFirst = this->TaskFirstBox->isChecked();
+  r.resume = this->ResumeBox->isChecked();
   return r;
 }
 
@@ -205,7 +211,7 @@ void SessionPanel::SetRunning(bool running)
   for (QWidget* w : { static_cast<QWidget*>(this->SourceEdit), static_cast<QWidget*>(this->T1Edit),
          static_cast<QWidget*>(this->OutputEdit), static_cast<QWidget*>(this->PeriodBox),
          static_cast<QWidget*>(this->WindowBox), static_cast<QWidget*>(this->MethodBox),
-         static_cast<QWidget*>(this->TaskFirstBox) })
+         static_cast<QWidget*>(this->TaskFirstBox), static_cast<QWidget*>(this->ResumeBox) })
   {
     w->setEnabled(!running);
   }

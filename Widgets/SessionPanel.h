@@ -39,6 +39,7 @@ struct SessionRequest
   QString outputFolder; // the session folder (recording, exports)
   double periodS = 40.0, windowS = 80.0;
   bool glm = false, taskFirst = true;
+  bool resume = false;  // continue the session recorded in outputFolder itself (after a crash)
 };
 
 /// What the session says, for the panel to show.
@@ -122,6 +123,7 @@ private:
   QDoubleSpinBox *PeriodBox, *WindowBox;
   QComboBox* MethodBox;
   QCheckBox* TaskFirstBox;
+  QCheckBox* ResumeBox;
   QPushButton* StartButton;
   QLabel *StatusLabel, *CountsLabel;
   QProgressBar* StepBar;

@@ -16,7 +16,7 @@
         <Documentation>The subject's T1 (NIfTI).</Documentation>
       </StringVectorProperty>
       <StringVectorProperty name="OutputFolder" command="SetOutputFolder" number_of_elements="1">
-        <Documentation>Session folder to create: recording/, timings.jsonl, the exports.</Documentation>
+        <Documentation>Session folder to create (or, with Resume, to continue): recording/, timings.jsonl, the exports.</Documentation>
       </StringVectorProperty>
       <DoubleVectorProperty name="Period" command="SetPeriod" number_of_elements="1" default_values="40">
         <DoubleRangeDomain name="range" min="1"/>
@@ -48,6 +48,10 @@
       <IntVectorProperty name="Illumination" command="SetIllumination" number_of_elements="1" default_values="1">
         <BooleanDomain name="bool"/>
         <Documentation>Compute the T1's ambient light and the activity's glow.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="Resume" command="SetResume" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Continue the session recorded in OutputFolder (after a crash): its recorded volumes refill the window first, then the source goes on; a volume recorded already is not taken twice.</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="Running" command="SetRunning" number_of_elements="1" default_values="0">
         <BooleanDomain name="bool"/>

@@ -333,10 +333,12 @@ void pqNeuroGlowDockWindow::Start(const neuroglow::SessionRequest& r)
   vtkSMProxy* proxy = session->getProxy();
   vtkSMPropertyHelper(proxy, "Source").Set(r.source.toUtf8().constData());
   vtkSMPropertyHelper(proxy, "T1FileName").Set(r.t1.toUtf8().constData());
-  // The session folder holds one session: each start records into a new subfolder.
-  const QString folder = QDir(r.outputFolder).filePath(
+  // The session folder holds one session: each start records into a new subfolder, and a
+  // resume continues the session folder it is given.
+  const QString folder = r.resume ? r.outputFolder : QDir(r.outputFolder).filePath(
     QStringLiteral("session-%1").arg(QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss")));
   vtkSMPropertyHelper(proxy, "OutputFolder").Set(folder.toUtf8().constData());
+  vtkSMPropertyHelper(proxy, "Resume").Set(r.resume ? 1 : 0);
   vtkSMPropertyHelper(proxy, "Period").Set(r.periodS);
   vtkSMPropertyHelper(proxy, "Window").Set(r.windowS);
   vtkSMPropertyHelper(proxy, "Method").Set(r.glm ? 1 : 0);

@@ -2,9 +2,12 @@
 speed from ParaView's own proxies: updated while it runs, its status goes live and counts
 up; stopped at the end, every volume was recorded, the motion table has a row per volume,
 and the final activity map (output 0, fetched to the client) finds the simulated activation
-(AUC against the truth, numpy only). A source that cannot start says why in its status.
+(AUC against the truth, numpy only). Resumed in the same folder, it refills its window from
+the recording, takes no volume twice and ends with the same map. A source that cannot start
+says why in its status.
 Usage: pvbatch session_source_test.py PLUGIN NEUROGLOW DATA_DIR
 """
+import json
 import os
 import shutil
 import subprocess
@@ -89,6 +92,34 @@ hits = shown[(truth > 0.5) & brain]
 check("the shown map glows in the activation and hardly outside it",
       np.mean(hits > 0) > 0.3 and np.mean(shown[(truth == 0) & brain] > 0) < 0.05,
       "(%.2f of active voxels shown, %.3f of the rest)" % (np.mean(hits > 0), np.mean(shown[(truth == 0) & brain] > 0)))
+
+# Resume (after a crash, from the panel): the same source into the same session folder. The
+# recorded volumes refill the window; the replay's volumes are the recorded ones again, so
+# none is taken twice, and the final map is the first session's.
+first_map = np.asarray(nibabel.load(os.path.join(out, "activity.nii.gz")).dataobj).copy()
+resumed = NeuroGlowSession(Source="replay:%s?speed=10" % os.path.join(sim, "run.nii.gz"),
+                           T1FileName="%s/ch2.nii.gz" % data, OutputFolder=out, Period=40, Window=80, Resume=1)
+resumed.Running = 1
+deadline = time.time() + 300
+while time.time() < deadline and status_of(resumed).get("drained") != 1:
+    time.sleep(0.25)
+resumed.Running = 0
+status = status_of(resumed)
+check("a resumed session refills its window from the recording", status.get("refilled") == volumes and
+      not status.get("phase", "").startswith("failed"), "(%s refilled, phase %s)" % (status.get("refilled"), status.get("phase")))
+logged = [json.loads(l) for l in open(os.path.join(out, "recording", "session.jsonl"))]
+indices = [l["index"] for l in logged if l.get("event") == "volume"]
+check("and takes no volume twice", sorted(indices) == list(range(volumes)) and
+      len([f for f in os.listdir(os.path.join(out, "recording")) if f.startswith("vol_")]) == volumes,
+      "(%d volume lines)" % len(indices))
+again = np.asarray(nibabel.load(os.path.join(out, "activity.nii.gz")).dataobj)
+check("its final map is the uninterrupted session's", again.shape == first_map.shape and
+      float(np.abs(again - first_map).max()) < 1e-5, "(largest difference %.2g)" % float(np.abs(again - first_map).max()))
+not_there = NeuroGlowSession(Source="replay:%s" % os.path.join(sim, "run.nii.gz"), T1FileName="%s/ch2.nii.gz" % data,
+                             OutputFolder=os.path.join(work, "never-recorded"), Resume=1)
+not_there.Running = 1
+phase = status_of(not_there).get("phase", "")
+check("resuming a folder without a session says so and starts nothing", phase.startswith("failed:"), "(%s)" % phase)
 
 bad = NeuroGlowSession(Source="folder:%s/absent" % work, T1FileName="%s/ch2.nii.gz" % data,
                        OutputFolder=os.path.join(work, "bad"))

@@ -5,6 +5,7 @@
 #include "MotionPlot.h"
 
 #include <QApplication>
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QImage>
@@ -55,6 +56,30 @@ TEST(SessionPanel, AsksForASessionWithWhatTheOperatorEntered)
   QTest::mouseClick(panel.findChild<QPushButton*>("StartButton"), Qt::LeftButton);
   EXPECT_TRUE(stopped);
   EXPECT_EQ(asked.size(), 1);
+}
+
+// After a crash the operator points the session folder at the session that was running and
+// ticks "continue": that request resumes; any other starts a new session.
+TEST(SessionPanel, AsksToContinueARecordedSessionOnlyWhenTold)
+{
+  neuroglow::SessionPanel panel;
+  QVector<neuroglow::SessionRequest> asked;
+  QObject::connect(&panel, &neuroglow::SessionPanel::StartRequested,
+    [&](const neuroglow::SessionRequest& r) { asked.push_back(r); });
+  panel.findChild<QLineEdit*>("T1Edit")->setText("/data/t1.nii.gz");
+  panel.findChild<QLineEdit*>("OutputEdit")->setText("/data/sessions/session-20261217-091500");
+  QTest::mouseClick(panel.findChild<QPushButton*>("StartButton"), Qt::LeftButton);
+  auto* resume = panel.findChild<QCheckBox*>("ResumeBox");
+  ASSERT_NE(resume, nullptr);
+  EXPECT_FALSE(resume->isChecked()) << "a new session unless the operator says otherwise";
+  resume->setChecked(true);
+  QTest::mouseClick(panel.findChild<QPushButton*>("StartButton"), Qt::LeftButton);
+  ASSERT_EQ(asked.size(), 2);
+  EXPECT_FALSE(asked[0].resume);
+  EXPECT_TRUE(asked[1].resume);
+  EXPECT_EQ(asked[1].outputFolder, "/data/sessions/session-20261217-091500");
+  panel.SetRunning(true);
+  EXPECT_FALSE(resume->isEnabled()) << "locked with the rest of the form while a session runs";
 }
 
 TEST(SessionPanel, RefusesToStartWithoutAT1AndSaysWhatIsMissing)

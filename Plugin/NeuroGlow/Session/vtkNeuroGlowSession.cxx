@@ -83,7 +83,8 @@ void vtkNeuroGlowSession::SetRunning(int running)
       throw neuroglow::InputError("no output folder for the session");
     }
     this->Session.reset(); // a stopped session's snapshot goes with it
-    this->Session = std::make_unique<neuroglow::LiveSession>(s, this->Source, this->OutputFolder);
+    this->Session = std::make_unique<neuroglow::LiveSession>(s, this->Source, this->OutputFolder,
+      this->Resume ? neuroglow::RecordingStart::Resume : neuroglow::RecordingStart::New);
     this->Session->Start();
     this->LastError.clear();
     this->Running = 1;
@@ -244,6 +245,7 @@ int vtkNeuroGlowSession::RequestData(vtkInformationVector* outputs)
     addNumber("flagged", status->flagged);
     addNumber("maps", status->maps);
     addNumber("queued", status->queued);
+    addNumber("refilled", status->refilled);
     addNumber("processing_ms", status->lastProcessingMs);
     addNumber("latency_ms", status->lastLatencyMs);
     addNumber("drained", this->IsDrained() ? 1 : 0);

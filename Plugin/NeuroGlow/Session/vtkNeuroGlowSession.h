@@ -7,6 +7,8 @@
 //             "activity", with "pvalue"; empty before the first map
 //   output 1: the motion table (acquisition, time_s, tx ty tz mm, rx ry rz rad, fd_mm, flags)
 //   output 2: the status (one row: phase, counts, processing ms, latency ms, last log line)
+// With `Resume`, starting continues the session recorded in the output folder: its recorded
+// volumes refill the window first (LiveSession, RecordingStart::Resume).
 // The GUI polls it (the Real-time fMRI panel, or a script calling UpdatePipeline()).
 
 #include "NeuroGlowSessionSourceModule.h"
@@ -48,6 +50,8 @@ public:
   vtkGetMacro(Fdr, double);
   vtkSetMacro(Illumination, int);             // AL and AE (the glow)
   vtkGetMacro(Illumination, int);
+  vtkSetMacro(Resume, int);                   // 1: continue the session recorded in OutputFolder
+  vtkGetMacro(Resume, int);                   //    (after a crash) instead of starting one there
 
   /// 1 starts the session with the current properties, 0 stops it (the exports are written).
   void SetRunning(int running);
@@ -84,7 +88,7 @@ private:
 
   std::string Source, T1FileName, OutputFolder, LastError;
   double Period = 40.0, Window = 80.0, ShowAbove = 0.0, Fdr = 0.0;
-  int Method = 0, TaskFirst = 1, Illumination = 1, Running = 0;
+  int Method = 0, TaskFirst = 1, Illumination = 1, Resume = 0, Running = 0;
   std::unique_ptr<neuroglow::LiveSession> Session;
   std::shared_ptr<const neuroglow::SessionStatus> Seen; // the snapshot the outputs show
   vtkTimeStamp SnapshotTime;
