@@ -62,12 +62,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   {
     return 0;
   }
-  const Outcome isolated = Try(neuroglow::ReadDicom, path);
+  const Outcome isolated = Try([](const std::string& p) { return neuroglow::ReadDicom(p); }, path);
   if (isolated.refusal.find("crashes on this file") != std::string::npos)
   {
     return 0; // refused as the product refuses it; here it would end the fuzzer
   }
-  const Outcome here = Try(neuroglow::ReadDicomInThisProcess, path);
+  const Outcome here = Try([](const std::string& p) { return neuroglow::ReadDicomInThisProcess(p); }, path);
   if (isolated.refusal != here.refusal || (here.refusal.empty() && !SameImage(isolated.image, here.image)))
   {
     __builtin_trap(); // the worker's answer is not the decode's
