@@ -52,14 +52,15 @@ session = NeuroGlowSession(Source="replay:%s?speed=10" % os.path.join(sim, "run.
 session.Running = 1
 seen_live, counts = False, []
 deadline = time.time() + 300
-while time.time() < deadline:
+drained = False
+while time.time() < deadline and not drained:
     status = status_of(session)
     seen_live = seen_live or status.get("phase") == "live"
     counts.append(status.get("processed", 0))
-    if status.get("drained") == 1:
-        break
+    drained = status.get("drained") == 1
     time.sleep(0.25)
 check("the status goes live while the replay runs", seen_live)
+check("and says when the replay has been processed to its end", drained)
 check("the processed count only goes up", all(b >= a for a, b in zip(counts, counts[1:])) and counts[-1] == volumes,
       "(%d updates, last %s)" % (len(counts), counts[-1]))
 session.Running = 0
@@ -101,8 +102,11 @@ resumed = NeuroGlowSession(Source="replay:%s?speed=10" % os.path.join(sim, "run.
                            T1FileName="%s/ch2.nii.gz" % data, OutputFolder=out, Period=40, Window=80, Resume=1)
 resumed.Running = 1
 deadline = time.time() + 300
-while time.time() < deadline and status_of(resumed).get("drained") != 1:
+drained = False
+while time.time() < deadline and not drained:
+    drained = status_of(resumed).get("drained") == 1
     time.sleep(0.25)
+check("a resumed session says when its replay has been processed to its end", drained)
 resumed.Running = 0
 status = status_of(resumed)
 check("a resumed session refills its window from the recording", status.get("refilled") == volumes and

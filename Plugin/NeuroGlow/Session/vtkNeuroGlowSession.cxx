@@ -127,13 +127,18 @@ bool vtkNeuroGlowSession::IsDrained() const
 
 vtkMTimeType vtkNeuroGlowSession::GetMTime()
 {
-  // A new snapshot is a change of this source's output: the next update re-executes.
+  // A new snapshot is a change of this source's output: the next update re-executes. So is
+  // the end of a finite source: it comes with no snapshot of its own (a resumed replay's
+  // last volumes are ones recorded before, which change nothing), and the status's
+  // "drained" must not wait for a snapshot that may never come.
   if (this->Session)
   {
     auto status = this->Session->Status();
-    if (status != this->Seen)
+    const bool drained = this->IsDrained();
+    if (status != this->Seen || drained != this->SeenDrained)
     {
       this->Seen = std::move(status);
+      this->SeenDrained = drained;
       this->SnapshotTime.Modified();
     }
   }
@@ -248,7 +253,7 @@ int vtkNeuroGlowSession::RequestData(vtkInformationVector* outputs)
     addNumber("refilled", status->refilled);
     addNumber("processing_ms", status->lastProcessingMs);
     addNumber("latency_ms", status->lastLatencyMs);
-    addNumber("drained", this->IsDrained() ? 1 : 0);
+    addNumber("drained", this->SeenDrained ? 1 : 0);
     addText("last_log", status->log.empty() ? std::string() : status->log.back());
   }
   else

@@ -91,6 +91,7 @@ private:
   int Method = 0, TaskFirst = 1, Illumination = 1, Resume = 0, Running = 0;
   std::unique_ptr<neuroglow::LiveSession> Session;
   std::shared_ptr<const neuroglow::SessionStatus> Seen; // the snapshot the outputs show
+  bool SeenDrained = false;                             // and whether the source had ended
   vtkTimeStamp SnapshotTime;
 };
 
