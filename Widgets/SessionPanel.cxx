@@ -252,11 +252,18 @@ void SessionPanel::ShowStatus(const SessionView& v)
 {
   this->SetStatus(tr("Session %1").arg(v.phase));
   const bool preparing = !v.step.isEmpty() && v.stepFraction < 1.0 && v.phase == "preparing";
-  this->StepBar->setVisible(preparing);
+  const bool lighting = v.lightFraction < 1.0;
+  this->StepBar->setVisible(preparing || lighting);
   if (preparing)
   {
     this->StepBar->setFormat(v.step + " %p%");
     this->StepBar->setValue(static_cast<int>(100 * v.stepFraction));
+  }
+  else if (lighting)
+  {
+    // In the background; the views keep the previous lighting meanwhile.
+    this->StepBar->setFormat(tr("ambient light (LAO) %p%"));
+    this->StepBar->setValue(static_cast<int>(100 * v.lightFraction));
   }
   QString counts = tr("%1 received, %2 recorded, %3 processed, %4 flagged; processing %5 ms, display latency %6 ms")
                      .arg(v.received)
@@ -276,6 +283,11 @@ void SessionPanel::ShowStatus(const SessionView& v)
     this->Log->appendPlainText(v.log[static_cast<int>(n - firstKept)]);
   }
   this->LogShown = std::max(this->LogShown, v.logLines);
+}
+
+QString SessionPanel::ShownCounts() const
+{
+  return this->CountsLabel->text();
 }
 
 void SessionPanel::ShowMotion(const QVector<MotionRow>& rows)

@@ -49,7 +49,9 @@ struct SessionView
   QString step;                  // pre-live step, with stepFraction 0..1
   double stepFraction = 0.0;
   long received = 0, recorded = 0, processed = 0, flagged = 0, notRecorded = 0;
-  double processingMs = 0.0, latencyMs = 0.0;
+  double processingMs = 0.0;     // motion .. map of the last volume
+  double latencyMs = 0.0;        // arrival -> displayed of the last map shown
+  double lightFraction = 1.0;    // < 1 while the T1's ambient light is recomputed (the old one shown)
   QVector<QString> log;          // the newest lines, newest last
   long logLines = 0;             // lines ever logged (log holds the last of them)
 };
@@ -98,6 +100,8 @@ public:
   /// The host says whether a session runs (the button reads Start or Stop).
   void SetRunning(bool running);
   void ShowStatus(const SessionView& view);
+  /// The counts line as shown (received, recorded, ..., display latency).
+  QString ShownCounts() const;
   void ShowMotion(const QVector<MotionRow>& rows);
   /// A failure to show loudly (in the status line and the log).
   void ShowError(const QString& message);

@@ -1,6 +1,7 @@
 // neuroglow render: the glowing brain rendered offscreen with the glow mapper (or, for
 // comparisons, with VTK's own GPU ray caster, the one ParaView's volume representation uses).
 #include "Commands.h"
+#include "GlowLightingWorker.h"
 
 #include "InputError.h"
 #include "JsonText.h"
@@ -185,8 +186,7 @@ void AddRenderCommand(CLI::App& app)
     property->SetSpecularPower(o->specularPower);
 
     vtkSmartPointer<vtkOpenGLGPUVolumeRayCastMapper> mapper;
-    TransferFunction etf;
-    vtkNew<vtkMatrix4x4> xfm;
+    std::shared_ptr<GlowLightingWorker> lighting; // the glow's lighting, as a live session computes it
     if (glow)
     {
       auto glowMapper = vtkSmartPointer<vtkNeuroGlowVolumeMapper>::New();
@@ -207,19 +207,17 @@ void AddRenderCommand(CLI::App& app)
         glowMapper->AddGlowClipPlane(p[0], p[1], p[2], p[3]);
       }
       glowMapper->SetClipSignal(o->clipSignal);
+      lighting = GlowLightingWorker::Start();
+      lighting->SetAnatomy(std::make_shared<const Volume>(t1));
       if (!o->activity.empty())
       {
-        const Volume activity = ReadNiftiVolume(o->activity);
-        etf = TransferFunction::ReadPreset(o->emissionTf);
-        if (!o->xfm.empty())
-        {
-          ToVtkMatrix(ReadMatrixFile(o->xfm), xfm);
-        }
-        glowMapper->SetActivity(ToImageData(activity, "activity"));
-        glowMapper->SetFmriToT1(xfm);
+        const TransferFunction etf = TransferFunction::ReadPreset(o->emissionTf);
         glowMapper->SetEmissionColor(etf.GetColorFunction());
         glowMapper->SetEmissionOpacity(etf.GetOpacityFunction());
+        const Eigen::Matrix4d xfm = o->xfm.empty() ? Eigen::Matrix4d::Identity() : ReadMatrixFile(o->xfm);
+        lighting->SetActivity(std::make_shared<const Volume>(ReadNiftiVolume(o->activity)), xfm, 0);
       }
+      glowMapper->SetLight(lighting->Current());
       mapper = glowMapper;
     }
     else
@@ -275,9 +273,23 @@ void AddRenderCommand(CLI::App& app)
     };
 
     auto t0 = std::chrono::steady_clock::now();
-    window->Render();
+    window->Render(); // the glow mapper says what it draws with: its lighting is computed now
     checkFailure();
     const double first = SecondsSince(t0);
+    double lightingS = 0.0;
+    if (lighting)
+    {
+      // The picture asked for is the finished one: wait for the lighting, then draw it.
+      t0 = std::chrono::steady_clock::now();
+      if (!lighting->WaitUntilIdle(3600.0))
+      {
+        throw InputError("render: the lighting did not finish within an hour");
+      }
+      lightingS = SecondsSince(t0);
+      static_cast<vtkNeuroGlowVolumeMapper*>(mapper.Get())->SetLight(lighting->Current());
+      window->Render();
+      checkFailure();
+    }
     std::vector<double> times;
     for (int f = 0; f < o->frames; ++f)
     {
@@ -324,7 +336,8 @@ void AddRenderCommand(CLI::App& app)
     }
     if (glow)
     {
-      report["al_computations"] = static_cast<vtkNeuroGlowVolumeMapper*>(mapper.Get())->GetAmbientLightComputations();
+      report["lighting_s"] = lightingS; // AL, cE and AE, after the first frame was drawn without them
+      report["al_computations"] = lighting->Current()->ambientLightComputations;
     }
     std::cout << ToJsonText(report, 2) << std::endl;
   });

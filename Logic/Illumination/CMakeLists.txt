@@ -6,10 +6,13 @@ add_library(NeuroGlowIllumination STATIC
   GridCoarsening.cxx
   LaoReference.cxx
   ShearedRayLao.cxx
-  AmbientOcclusionVolume.cxx)
+  AmbientOcclusionVolume.cxx
+  GlowLighting.cxx
+  GlowLightingWorker.cxx)
 target_include_directories(NeuroGlowIllumination PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(NeuroGlowIllumination PRIVATE ${NEUROGLOW_WARNINGS})
-target_link_libraries(NeuroGlowIllumination PUBLIC NeuroGlowCore VTK::CommonCore)
+find_package(Threads REQUIRED)
+target_link_libraries(NeuroGlowIllumination PUBLIC NeuroGlowCore VTK::CommonCore PRIVATE Threads::Threads)
 
 if(NEUROGLOW_BUILD_TESTING)
   add_subdirectory(Testing)

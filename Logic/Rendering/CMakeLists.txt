@@ -13,7 +13,8 @@ endforeach()
 add_library(NeuroGlowRendering STATIC
   TextureFrames.cxx
   GlowTextures.cxx
-  GlowIllumination.cxx
+  GlowViewRequest.cxx
+  ImageGlowLighting.cxx
   GlowShaderSource.cxx
   vtkNeuroGlowVolumeMapper.cxx
   ${glow_shader_sources})

@@ -44,10 +44,11 @@ void GlowShaderSource::Install(vtkOpenGLShaderProperty* property, const GlowVari
   property->AddFragmentShaderReplacement(
     "//VTK::Shading::Exit", true, std::string("//VTK::Shading::Exit\n") + GlowUniformsInUse, false);
   // After VTK's: the int declarations of the texture units become samplers.
-  property->AddFragmentShaderReplacement(IntDeclaration(LightEmissionSampler), false,
-    std::string("uniform sampler3D ") + LightEmissionSampler + ";", false);
-  property->AddFragmentShaderReplacement(IntDeclaration(EmissionSampler), false,
-    std::string("uniform sampler3D ") + EmissionSampler + ";", false);
+  for (const char* sampler : { AmbientLightSampler, AmbientEmissionSampler, EmissionSampler })
+  {
+    property->AddFragmentShaderReplacement(
+      IntDeclaration(sampler), false, std::string("uniform sampler3D ") + sampler + ";", false);
+  }
 }
 
 } // namespace neuroglow

@@ -38,8 +38,9 @@ class GlowShaderSource
 {
 public:
   /// The custom uniforms holding texture units (redeclared as samplers).
-  static constexpr const char* LightEmissionSampler = "ng_lightEmission"; // sampler3D: AE rgb, AL a
-  static constexpr const char* EmissionSampler = "ng_emission";           // sampler3D: cE on its box
+  static constexpr const char* AmbientLightSampler = "ng_ambientLight";       // sampler3D: AL (r), T1 grid
+  static constexpr const char* AmbientEmissionSampler = "ng_ambientEmission"; // sampler3D: AE (rgb), its box
+  static constexpr const char* EmissionSampler = "ng_emission";               // sampler3D: cE (rgb), its box
 
   /// Sets the replacements of `variant` on `property` (replacing those of another variant;
   /// the property's shader is then rebuilt once).

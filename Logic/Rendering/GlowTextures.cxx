@@ -5,14 +5,14 @@
 #include <vtkOpenGLRenderWindow.h>
 #include <vtkTextureObject.h>
 
-#include <algorithm>
-#include <cmath>
-
 namespace neuroglow
 {
 
 namespace
 {
+constexpr int Components[GlowTextures::Kinds] = { 1, 3, 3 };
+constexpr const char* Names[GlowTextures::Kinds] = { "AL", "AE", "cE" };
+
 vtkSmartPointer<vtkTextureObject> NewTexture(vtkOpenGLRenderWindow* window)
 {
   auto t = vtkSmartPointer<vtkTextureObject>::New();
@@ -24,16 +24,6 @@ vtkSmartPointer<vtkTextureObject> NewTexture(vtkOpenGLRenderWindow* window)
   t->SetWrapR(vtkTextureObject::ClampToEdge);
   return t;
 }
-
-void Create3D(vtkTextureObject* t, const Geometry& g, int components, std::vector<float>& data)
-{
-  if (!t->Create3DFromRaw(static_cast<unsigned>(g.dims[0]), static_cast<unsigned>(g.dims[1]),
-        static_cast<unsigned>(g.dims[2]), components, VTK_FLOAT, data.data()))
-  {
-    throw InputError("glow mapper: could not create a " + std::to_string(g.dims[0]) + "x" +
-      std::to_string(g.dims[1]) + "x" + std::to_string(g.dims[2]) + " texture (out of graphics memory?)");
-  }
-}
 } // namespace
 
 GlowTextures::GlowTextures() = default;
@@ -41,96 +31,76 @@ GlowTextures::~GlowTextures() = default;
 
 bool GlowTextures::SetContext(vtkOpenGLRenderWindow* window)
 {
-  if (window == this->Context && this->LightEmission)
+  if (window == this->Context && this->Textures[0])
   {
     return false;
   }
   this->Context = window;
-  this->LightEmission = NewTexture(window);
-  this->Emission = NewTexture(window);
-  this->ClearLightEmission();
-  this->UploadEmission(Volume());
+  for (int k = 0; k < Kinds; ++k)
+  {
+    this->Textures[k] = NewTexture(window);
+    this->Upload(static_cast<Kind>(k), nullptr);
+  }
   return true;
 }
 
-void GlowTextures::ClearLightEmission()
+void GlowTextures::Upload(Kind kind, const Volume* volume)
 {
-  Geometry one;
-  one.dims = { 1, 1, 1 };
-  std::vector<float> lit{ 0.0f, 0.0f, 0.0f, 1.0f };
-  Create3D(this->LightEmission, one, 4, lit);
-}
-
-void GlowTextures::UploadLightEmission(const Volume& light, const Volume* glow)
-{
-  const Geometry& g = light.GetGeometry();
-  if (glow && (glow->GetComponents() != 3 || !glow->GetGeometry().SameGrid(g)))
+  const int n = Components[kind];
+  if (!volume || volume->Empty())
   {
-    throw InputError("glow mapper: AE must be RGB on the AL grid");
-  }
-  std::vector<float> packed(light.Data().size() * 4);
-  const auto& al = light.Data();
-  for (std::size_t v = 0; v < al.size(); ++v)
-  {
-    for (int c = 0; c < 3; ++c)
-    {
-      packed[4 * v + c] = glow ? glow->Data()[3 * v + c] : 0.0f;
-    }
-    packed[4 * v + 3] = al[v];
-  }
-  Create3D(this->LightEmission, g, 4, packed);
-}
-
-void GlowTextures::UploadEmission(const Volume& emission)
-{
-  if (emission.Empty())
-  {
-    Geometry one;
-    one.dims = { 1, 1, 1 };
-    std::vector<float> dark(3, 0.0f);
-    Create3D(this->Emission, one, 3, dark);
+    // One neutral texel: AL = 1 (lit as in empty space), no emission.
+    float neutral[3] = { kind == AmbientLight ? 1.0f : 0.0f, 0.0f, 0.0f };
+    this->Textures[kind]->Create3DFromRaw(1, 1, 1, n, VTK_FLOAT, neutral);
     return;
   }
-  if (emission.GetComponents() != 3)
+  if (volume->GetComponents() != n)
   {
-    throw InputError("glow mapper: cE must be RGB");
+    throw InputError(std::string("glow mapper: ") + Names[kind] + " must have " + std::to_string(n) +
+      " component(s), not " + std::to_string(volume->GetComponents()));
   }
-  std::vector<float> rgb = emission.Data();
-  Create3D(this->Emission, emission.GetGeometry(), 3, rgb);
+  const auto& d = volume->GetGeometry().dims;
+  // VTK takes a non-const pointer but only reads from it.
+  if (!this->Textures[kind]->Create3DFromRaw(static_cast<unsigned>(d[0]), static_cast<unsigned>(d[1]),
+        static_cast<unsigned>(d[2]), n, VTK_FLOAT, const_cast<float*>(volume->Data().data())))
+  {
+    throw InputError(std::string("glow mapper: could not create the ") + Names[kind] + " texture of " +
+      std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]) +
+      " voxels (out of graphics memory?)");
+  }
 }
 
 void GlowTextures::Activate()
 {
-  this->LightEmission->Activate();
-  this->Emission->Activate();
+  for (auto& t : this->Textures)
+  {
+    t->Activate();
+  }
 }
 
 void GlowTextures::Deactivate()
 {
-  this->LightEmission->Deactivate();
-  this->Emission->Deactivate();
+  for (auto& t : this->Textures)
+  {
+    t->Deactivate();
+  }
 }
 
-int GlowTextures::LightEmissionUnit() const
+int GlowTextures::Unit(Kind kind) const
 {
-  return this->LightEmission->GetTextureUnit();
-}
-int GlowTextures::EmissionUnit() const
-{
-  return this->Emission->GetTextureUnit();
+  return this->Textures[kind]->GetTextureUnit();
 }
 
 void GlowTextures::ReleaseGraphicsResources(vtkWindow* window)
 {
-  for (vtkTextureObject* t : { this->LightEmission.Get(), this->Emission.Get() })
+  for (auto& t : this->Textures)
   {
     if (t)
     {
       t->ReleaseGraphicsResources(window);
     }
+    t = nullptr;
   }
-  this->LightEmission = nullptr;
-  this->Emission = nullptr;
   this->Context = nullptr;
 }
 

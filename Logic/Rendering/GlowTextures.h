@@ -1,9 +1,9 @@
 #pragma once
-// The glow shader's own textures, beside the T1 texture VTK uploads:
-//  - light/emission (T1 grid, RGBA float): AE in rgb, AL in a, one fetch per sample;
-//  - the emission cE (RGB float) on the box of T1 voxels that may glow: the activity map
-//    sampled through the fMRI->T1 matrix and the emission TF once per activity map (on the
-//    CPU, the cE that AE integrates), instead of once per ray sample.
+// The glow shader's own textures, beside the T1 texture VTK uploads, each from a volume of a
+// GlowLight and uploaded only when that changed:
+//  - AL (scalar float) on the T1 grid;
+//  - AE (RGB float) on its box of the emission grid (the GPU interpolates it, coarser or not);
+//  - cE (RGB float) on its box of the T1 grid.
 // Until something is uploaded each holds one neutral texel (AL = 1, no emission), so every
 // sampler always has a texture of its own type bound.
 
@@ -22,6 +22,14 @@ namespace neuroglow
 class GlowTextures
 {
 public:
+  enum Kind
+  {
+    AmbientLight,    // AL
+    AmbientEmission, // AE
+    Emission,        // cE
+    Kinds
+  };
+
   GlowTextures();
   ~GlowTextures();
   GlowTextures(const GlowTextures&) = delete;
@@ -31,24 +39,19 @@ public:
   /// when it did, so everything must be uploaded again.
   bool SetContext(vtkOpenGLRenderWindow* window);
 
-  /// AL (scalar) and AE (RGB, or null for none) on the same grid.
-  void UploadLightEmission(const Volume& light, const Volume* glow);
-  /// Back to AL = 1 and no AE (LAO off).
-  void ClearLightEmission();
-  /// cE (RGB) on its box grid; an empty volume uploads "no emission".
-  void UploadEmission(const Volume& emission);
+  /// Uploads `volume` (AL: 1 component, AE and cE: 3), or the neutral texel for null.
+  void Upload(Kind kind, const Volume* volume);
 
   /// Binds the textures to free units (for one render) and releases them.
   void Activate();
   void Deactivate();
-  int LightEmissionUnit() const;
-  int EmissionUnit() const;
+  int Unit(Kind kind) const;
 
   void ReleaseGraphicsResources(vtkWindow* window);
 
 private:
   vtkWeakPointer<vtkOpenGLRenderWindow> Context;
-  vtkSmartPointer<vtkTextureObject> LightEmission, Emission;
+  vtkSmartPointer<vtkTextureObject> Textures[Kinds];
 };
 
 } // namespace neuroglow

@@ -1,13 +1,14 @@
 #include "vtkNeuroGlowVolumeMapper.h"
 
 #include "GlowShaderSource.h"
+#include "InputError.h"
 #include "TextureFrames.h"
 #include "VolumeImageData.h"
 
+#include <vtkCallbackCommand.h>
 #include <vtkColorTransferFunction.h>
 #include <vtkDataArray.h>
 #include <vtkImageData.h>
-#include <vtkMatrix4x4.h>
 #include <vtkObjectFactory.h>
 #include <vtkOpenGLRenderWindow.h>
 #include <vtkOpenGLShaderProperty.h>
@@ -19,6 +20,7 @@
 #include <vtkVolumeProperty.h>
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 vtkStandardNewMacro(vtkNeuroGlowVolumeMapper);
@@ -28,7 +30,13 @@ vtkStandardNewMacro(vtkNeuroGlowVolumeMapper);
 // makes block-local in partitioned rendering. Partitions are therefore never set here.
 vtkNeuroGlowVolumeMapper::vtkNeuroGlowVolumeMapper() = default;
 
-vtkNeuroGlowVolumeMapper::~vtkNeuroGlowVolumeMapper() = default;
+vtkNeuroGlowVolumeMapper::~vtkNeuroGlowVolumeMapper()
+{
+  if (this->ObservedWindow)
+  {
+    this->ObservedWindow->RemoveObserver(this->FrameObserverTag);
+  }
+}
 
 void vtkNeuroGlowVolumeMapper::AddGlowClipPlane(double nx, double ny, double nz, double d)
 {
@@ -57,71 +65,101 @@ void vtkNeuroGlowVolumeMapper::ReleaseGraphicsResources(vtkWindow* window)
   this->Superclass::ReleaseGraphicsResources(window);
 }
 
-bool vtkNeuroGlowVolumeMapper::UpdateIllumination(vtkRenderer*, vtkVolume* vol)
+void vtkNeuroGlowVolumeMapper::SetLight(std::shared_ptr<const neuroglow::GlowLight> light)
 {
+  if (light != this->Light)
+  {
+    this->Light = std::move(light);
+    this->Modified();
+  }
+}
+
+void vtkNeuroGlowVolumeMapper::Report(const std::string& problem)
+{
+  // Once per distinct problem, not on every frame.
+  if (this->LastProblem != problem)
+  {
+    this->LastProblem = problem;
+    vtkErrorMacro(<< "NeuroGlow: " << problem << "; drawing without LAO and glow");
+  }
+}
+
+void vtkNeuroGlowVolumeMapper::SendRequest(vtkVolume* vol)
+{
+  auto owner = this->Light ? this->Light->feedback.lock() : nullptr;
+  if (!owner)
+  {
+    return;
+  }
+  if (owner != this->RequestedFrom.lock())
+  {
+    this->ViewRequest.Reset(); // a new owner hears everything
+    this->RequestedFrom = owner;
+  }
+  neuroglow::GlowViewRequest::Inputs in;
+  in.property = vol->GetProperty();
+  in.emissionColor = this->EmissionColor;
+  in.emissionOpacity = this->EmissionOpacity;
+  in.lao.rays = this->LaoRays;
+  in.lao.radiusMm = this->LaoRadiusMm;
+  in.lao.offsetMm = this->LaoOffsetMm;
+  in.lao.steps = this->LaoSteps;
+  in.lao.emissionGridFactor = this->LaoEmissionGrid;
+  in.ambientLight = this->AmbientOcclusion;
+  in.ambientEmission = this->AmbientEmission;
+  if (const auto request = this->ViewRequest.Changed(in))
+  {
+    owner->Request(*request);
+  }
+}
+
+bool vtkNeuroGlowVolumeMapper::UpdateTextures(vtkVolume* vol)
+{
+  using neuroglow::GlowTextures;
   vtkImageData* input = vtkImageData::SafeDownCast(this->GetInput());
   int cellFlag = 0;
   vtkDataArray* scalars = input ? vtkAbstractMapper::GetScalars(input, this->ScalarMode, this->ArrayAccessMode,
                                     this->ArrayId, this->ArrayName, cellFlag)
                                 : nullptr;
-  if (!scalars || cellFlag != 0)
-  {
-    const std::string problem = "the T1 must be point scalars";
-    if (this->LastProblem != problem)
-    {
-      this->LastProblem = problem;
-      vtkErrorMacro(<< "NeuroGlow: " << problem << "; drawing without LAO and glow");
-    }
-    return false;
-  }
-  neuroglow::GlowIllumination::Inputs in;
-  in.t1 = input;
-  in.t1Scalars = scalars;
-  in.property = vol->GetProperty();
-  in.activity = this->Activity;
-  in.fmriToT1 = this->FmriToT1;
-  in.emissionColor = this->EmissionColor;
-  in.emissionOpacity = this->EmissionOpacity;
-  in.settings.rays = this->LaoRays;
-  in.settings.radiusMm = this->LaoRadiusMm;
-  in.settings.offsetMm = this->LaoOffsetMm;
-  in.settings.steps = this->LaoSteps;
-  in.settings.emissionGridFactor = this->LaoEmissionGrid;
-  in.ambientOcclusion = this->AmbientOcclusion;
-  in.ambientEmission = this->AmbientEmission;
   try
   {
-    auto changes = this->Illumination.Update(in);
-    if (this->UploadAll)
+    if (!scalars || cellFlag != 0 || scalars->GetNumberOfComponents() != 1)
     {
-      changes.lightEmission = changes.emission = true;
-      this->UploadAll = false;
+      throw neuroglow::InputError("the T1 must be one-component point scalars");
     }
-    if (changes.lightEmission)
+    this->SendRequest(vol);
+    const neuroglow::GlowLight none;
+    const neuroglow::GlowLight& light = this->Light ? *this->Light : none;
+    const neuroglow::Geometry t1 = neuroglow::GeometryOf(input);
+    if (light.ambientLight && !light.ambientLight->GetGeometry().SameGrid(t1, 1e-3))
     {
-      if (this->AmbientOcclusion)
+      throw neuroglow::InputError("the lighting was computed for another T1 grid than the one shown");
+    }
+    const std::shared_ptr<const neuroglow::Volume> wanted[GlowTextures::Kinds] = { light.ambientLight,
+      light.ambientEmission, light.emission };
+    bool glowUploaded = false;
+    for (int k = 0; k < GlowTextures::Kinds; ++k)
+    {
+      if (wanted[k] != this->Uploaded[k] || this->UploadAll)
       {
-        this->Textures.UploadLightEmission(this->Illumination.AmbientLight(), this->Illumination.AmbientEmission());
-      }
-      else
-      {
-        this->Textures.ClearLightEmission();
+        this->Textures.Upload(static_cast<GlowTextures::Kind>(k), wanted[k].get());
+        this->Uploaded[k] = wanted[k];
+        glowUploaded = glowUploaded || k != GlowTextures::AmbientLight;
       }
     }
-    if (changes.emission)
+    this->UploadAll = false;
+    if (glowUploaded && light.mapId >= 0 && light.mapId != this->ShownMap)
     {
-      this->Textures.UploadEmission(this->Illumination.EmissionOnT1Box());
+      // This frame is the first to draw the map: its owner hears of it when the frame is done.
+      this->PendingMap = light.mapId;
+      this->PendingUploaded = neuroglow::GlowFeedback::Clock::now();
+      this->PendingOwner = light.feedback;
     }
   }
   catch (const std::exception& e)
   {
-    // Once per distinct problem, not on every frame; the next good frame uploads everything
-    // (this one may have stopped half way).
-    if (this->LastProblem != e.what())
-    {
-      this->LastProblem = e.what();
-      vtkErrorMacro(<< "NeuroGlow: " << e.what() << "; drawing without LAO and glow");
-    }
+    // The next good frame uploads everything (this one may have stopped half way).
+    this->Report(e.what());
     this->UploadAll = true;
     return false;
   }
@@ -129,16 +167,82 @@ bool vtkNeuroGlowVolumeMapper::UpdateIllumination(vtkRenderer*, vtkVolume* vol)
   return true;
 }
 
-void vtkNeuroGlowVolumeMapper::SetUniforms(vtkVolume* vol, bool lit)
+void vtkNeuroGlowVolumeMapper::ObserveFrames(vtkRenderWindow* window)
 {
+  if (window == this->ObservedWindow)
+  {
+    return;
+  }
+  if (this->ObservedWindow)
+  {
+    this->ObservedWindow->RemoveObserver(this->FrameObserverTag);
+  }
+  this->FrameObserver->SetClientData(this);
+  this->FrameObserver->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
+    static_cast<vtkNeuroGlowVolumeMapper*>(self)->FrameDone();
+  });
+  this->FrameObserverTag = window->AddObserver(vtkCommand::EndEvent, this->FrameObserver);
+  this->ObservedWindow = window;
+}
+
+void vtkNeuroGlowVolumeMapper::FrameDone()
+{
+  if (this->PendingMap < 0)
+  {
+    return;
+  }
+  const long map = this->PendingMap;
+  this->PendingMap = -1;
+  this->ShownMap = map;
+  if (auto owner = this->PendingOwner.lock())
+  {
+    owner->Displayed(map, this->PendingUploaded, neuroglow::GlowFeedback::Clock::now());
+  }
+}
+
+namespace
+{
+// T1 texture coordinates -> those of a volume on a box of a grid with the T1's axes (its own
+// spacing): t' = t * scale + offset per axis. A volume on other axes is refused.
+void BoxTextureMap(const neuroglow::Geometry& t1, const neuroglow::Volume* box, float scale[3], float offset[3])
+{
+  if (!box)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      scale[a] = 0.0f;
+      offset[a] = -1.0f; // always outside: nothing there
+    }
+    return;
+  }
+  const Eigen::Matrix4d m = neuroglow::T1TextureToActivityTexture(t1, box->GetGeometry(), Eigen::Matrix4d::Identity());
+  for (int r = 0; r < 3; ++r)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      if (r != c && std::abs(m(r, c)) > 1e-6 * std::abs(m(r, r)))
+      {
+        throw neuroglow::InputError("a glow volume is not on the T1 grid's axes");
+      }
+    }
+    scale[r] = static_cast<float>(m(r, r));
+    offset[r] = static_cast<float>(m(r, 3));
+  }
+}
+} // namespace
+
+void vtkNeuroGlowVolumeMapper::SetUniforms(vtkVolume* vol)
+{
+  using neuroglow::GlowShaderSource;
+  using neuroglow::GlowTextures;
   vtkUniforms* u = vol->GetShaderProperty()->GetFragmentCustomUniforms();
   vtkVolumeProperty* property = vol->GetProperty();
   const neuroglow::Geometry t1 = neuroglow::GeometryOf(vtkImageData::SafeDownCast(this->GetInput()));
 
-  u->SetUniformi(neuroglow::GlowShaderSource::LightEmissionSampler, this->Textures.LightEmissionUnit());
-  u->SetUniformi(neuroglow::GlowShaderSource::EmissionSampler, this->Textures.EmissionUnit());
+  u->SetUniformi(GlowShaderSource::AmbientLightSampler, this->Textures.Unit(GlowTextures::AmbientLight));
+  u->SetUniformi(GlowShaderSource::AmbientEmissionSampler, this->Textures.Unit(GlowTextures::AmbientEmission));
+  u->SetUniformi(GlowShaderSource::EmissionSampler, this->Textures.Unit(GlowTextures::Emission));
 
-  const bool glow = lit && this->Illumination.HasActivity();
   // Without LAO: the constant ambient when shaded, the plain colour when not (as VTK draws).
   u->SetUniformf("ng_ambient", property->GetShade(0) ? static_cast<float>(property->GetAmbient(0)) : 1.0f);
   u->SetUniformf("ng_diffuse", static_cast<float>(property->GetDiffuse(0)));
@@ -158,26 +262,14 @@ void vtkNeuroGlowVolumeMapper::SetUniforms(vtkVolume* vol, bool lit)
   u->SetUniform3f("ng_texelStep", texel);
   u->SetUniform3f("ng_voxelMm", voxel);
 
-  // The T1 texture box that may glow, and T1 texture -> cE box texture coordinates
-  // (voxel i of the T1 is voxel i - lo of the box: t_box = (t N - lo) / M).
-  float emitMin[3] = { 1.0f, 1.0f, 1.0f }, emitMax[3] = { 0.0f, 0.0f, 0.0f };
-  float boxScale[3] = { 1.0f, 1.0f, 1.0f }, boxOffset[3] = { 0.0f, 0.0f, 0.0f };
-  const neuroglow::IndexBox& box = this->Illumination.EmittingVoxels();
-  if (glow && !box.Empty())
-  {
-    for (int a = 0; a < 3; ++a)
-    {
-      const double m = box.hi[a] - box.lo[a] + 1;
-      emitMin[a] = static_cast<float>((box.lo[a] - 0.5) / t1.dims[a]);
-      emitMax[a] = static_cast<float>((box.hi[a] + 1.5) / t1.dims[a]);
-      boxScale[a] = static_cast<float>(t1.dims[a] / m);
-      boxOffset[a] = static_cast<float>(-box.lo[a] / m);
-    }
-  }
-  u->SetUniform3f("ng_emittingMin", emitMin);
-  u->SetUniform3f("ng_emittingMax", emitMax);
-  u->SetUniform3f("ng_emissionScale", boxScale);
-  u->SetUniform3f("ng_emissionOffset", boxOffset);
+  // The glow's two boxes, in the T1's texture coordinates.
+  float scale[3], offset[3];
+  BoxTextureMap(t1, this->HasGlow ? this->Uploaded[GlowTextures::Emission].get() : nullptr, scale, offset);
+  u->SetUniform3f("ng_emissionScale", scale);
+  u->SetUniform3f("ng_emissionOffset", offset);
+  BoxTextureMap(t1, this->HasGlow ? this->Uploaded[GlowTextures::AmbientEmission].get() : nullptr, scale, offset);
+  u->SetUniform3f("ng_ambientEmissionScale", scale);
+  u->SetUniform3f("ng_ambientEmissionOffset", offset);
 
   float matrix[16];
   neuroglow::ToColumnMajor(neuroglow::TextureToWorld(t1), matrix);
@@ -188,10 +280,10 @@ void vtkNeuroGlowVolumeMapper::SetUniforms(vtkVolume* vol, bool lit)
     texMin[a] = 0.0f;
     texMax[a] = 1.0f;
   }
-  if (glow)
+  if (this->HasGlow)
   {
-    const neuroglow::Geometry& fmri = this->Illumination.ActivityMap().GetGeometry();
-    toActivity = neuroglow::T1TextureToActivityTexture(t1, fmri, this->Illumination.FmriToT1());
+    const neuroglow::Geometry& fmri = this->Light->activityGrid;
+    toActivity = neuroglow::T1TextureToActivityTexture(t1, fmri, this->Light->fmriToT1);
     for (int a = 0; a < 3; ++a)
     {
       // The field of view is the box of the fMRI voxel centres (as Logic's emission).
@@ -218,6 +310,7 @@ void vtkNeuroGlowVolumeMapper::SetUniforms(vtkVolume* vol, bool lit)
 
 void vtkNeuroGlowVolumeMapper::GPURender(vtkRenderer* ren, vtkVolume* vol)
 {
+  using neuroglow::GlowTextures;
   auto* window = vtkOpenGLRenderWindow::SafeDownCast(ren->GetRenderWindow());
   auto* shaderProperty = vtkOpenGLShaderProperty::SafeDownCast(vol->GetShaderProperty());
   if (!window || !shaderProperty || !vtkImageData::SafeDownCast(this->GetInput()))
@@ -225,12 +318,15 @@ void vtkNeuroGlowVolumeMapper::GPURender(vtkRenderer* ren, vtkVolume* vol)
     this->Superclass::GPURender(ren, vol);
     return;
   }
-  // New textures in a new context: everything must go up again (AL/AE stay computed).
+  // New textures in a new context: everything must go up again.
   this->UploadAll = this->Textures.SetContext(window) || this->UploadAll;
-  const bool lit = this->UpdateIllumination(ren, vol);
+  this->ObserveFrames(window);
+  const bool lit = this->UpdateTextures(vol);
+  this->HasLight = lit && this->Uploaded[GlowTextures::AmbientLight] != nullptr;
+  this->HasGlow = lit && this->Uploaded[GlowTextures::Emission] != nullptr;
   neuroglow::GlowVariant variant;
-  variant.activity = lit && this->Illumination.HasActivity();
-  variant.lao = lit && this->AmbientOcclusion;
+  variant.activity = this->HasGlow;
+  variant.lao = this->HasLight && this->AmbientOcclusion;
   variant.shade = vol->GetProperty()->GetShade(0) != 0;
   variant.visibility = variant.activity && this->VisibilityEnhancement;
   variant.clip = !this->ClipPlanes.empty();
@@ -254,7 +350,14 @@ void vtkNeuroGlowVolumeMapper::GPURender(vtkRenderer* ren, vtkVolume* vol)
     }
   }
   this->Textures.Activate();
-  this->SetUniforms(vol, lit);
+  try
+  {
+    this->SetUniforms(vol);
+  }
+  catch (const std::exception& e)
+  {
+    this->Report(e.what()); // drawn without the glow volume on foreign axes
+  }
   this->Superclass::GPURender(ren, vol);
   this->Textures.Deactivate();
 }

@@ -1,36 +1,43 @@
 #pragma once
-// The glow mapper: VTK's GPU ray caster with NeuroGlow's shading (method.md):
+// The glow mapper: VTK's GPU ray caster with NeuroGlow's shading (docs/method.md):
 //   A(s) = (AL(s) + AE(s)) c(s) + cE(s), plus Blinn-Phong diffuse/specular from the T1
 // gradient (headlight), where c is the T1's classified colour (the volume property, as
-// ParaView's editor sets it), AL/AE the local ambient occlusion of the T1 and of the glow
-// (Logic/Illumination, recomputed only when their inputs change) and cE the activity map's
-// emission (colour x opacity of the emission TF, per mm), taken in world space through the
-// fMRI->T1 matrix at the T1 voxels that may glow, once per activity map (the cE that AE
-// integrates), trilinear in between. Visibility enhancement inside the fMRI field of view;
-// clip planes that cut the anatomy only (the glow stays whole) or both.
+// ParaView's editor sets it), AL/AE the local ambient occlusion of the T1 and of the glow and
+// cE the activity map's emission (colour x opacity of the emission TF, per mm) at the T1
+// voxels that may glow, trilinear in between. Visibility enhancement inside the fMRI field of
+// view; clip planes that cut the anatomy only (the glow stays whole) or both.
 //
-// Structure: GlowIllumination keeps AL/AE/cE in step with the inputs, GlowTextures uploads
-// the extra textures, GlowShaderSource injects the GLSL (one shader per combination of
-// switches); this class binds them around the superclass's render. The volume is rendered
-// as one block (no SetPartitions): the extra textures share the T1 texture's coordinates.
+// The mapper computes no lighting: AL, AE and cE come finished in a GlowLight from their one
+// owner (the live session's lighting worker, or the representation's own), and the mapper
+// uploads what changed and draws. It tells the owner back what it draws with (the T1's
+// opacity, the emission TF, the LAO settings: GlowViewRequest), so the owner relights in the
+// background, and when a map's glow was first drawn (its textures uploaded, and the frame done).
+//
+// Structure: GlowTextures uploads the extra textures, GlowShaderSource injects the GLSL (one
+// shader per combination of switches), GlowViewRequest builds what is sent back; this class
+// binds them around the superclass's render. The volume is rendered as one block (no
+// SetPartitions): the extra textures share the T1 texture's coordinates.
 
-#include "GlowIllumination.h"
+#include "GlowLight.h"
 #include "GlowShaderSource.h"
 #include "GlowTextures.h"
+#include "GlowViewRequest.h"
 #include "LaoSettings.h"
 
+#include <vtkNew.h>
 #include <vtkOpenGLGPUVolumeRayCastMapper.h>
 #include <vtkSmartPointer.h>
 #include <vtkWeakPointer.h>
 
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
+class vtkCallbackCommand;
 class vtkColorTransferFunction;
-class vtkImageData;
-class vtkMatrix4x4;
 class vtkPiecewiseFunction;
+class vtkRenderWindow;
 class vtkShaderProperty;
 
 class vtkNeuroGlowVolumeMapper : public vtkOpenGLGPUVolumeRayCastMapper
@@ -40,14 +47,14 @@ public:
   vtkTypeMacro(vtkNeuroGlowVolumeMapper, vtkOpenGLGPUVolumeRayCastMapper);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
+  /// The lighting to draw (AL, and the newest map's cE and AE with its field of view), from
+  /// its owner; null: no LAO and no glow. The T1 it was computed for must be this input's grid.
+  void SetLight(std::shared_ptr<const neuroglow::GlowLight> light);
+  std::shared_ptr<const neuroglow::GlowLight> GetLight() const { return this->Light; }
+
   ///@{
-  /// The activity map (fMRI grid, one point scalar per voxel, with its geometry), the matrix
-  /// mapping fMRI world to T1 world (RAS mm; none = identity) and the emission transfer
-  /// function (colour, and opacity; none = no glow).
-  vtkSetSmartPointerMacro(Activity, vtkImageData);
-  vtkGetSmartPointerMacro(Activity, vtkImageData);
-  vtkSetSmartPointerMacro(FmriToT1, vtkMatrix4x4);
-  vtkGetSmartPointerMacro(FmriToT1, vtkMatrix4x4);
+  /// The emission transfer function the view draws the glow with (colour, and opacity; none =
+  /// no glow), sent to the lighting's owner, which computes cE and AE through it.
   vtkSetSmartPointerMacro(EmissionColor, vtkColorTransferFunction);
   vtkGetSmartPointerMacro(EmissionColor, vtkColorTransferFunction);
   vtkSetSmartPointerMacro(EmissionOpacity, vtkPiecewiseFunction);
@@ -55,7 +62,8 @@ public:
   ///@}
 
   ///@{
-  /// LAO: rays K, radius R (mm), offset a (mm), steps S, and the grid factor of AE (1..4).
+  /// LAO: rays K, radius R (mm), offset a (mm), steps S, and the grid factor of AE (1..4),
+  /// sent to the lighting's owner.
   vtkSetClampMacro(LaoRays, int, 1, 4096);
   vtkGetMacro(LaoRays, int);
   vtkSetClampMacro(LaoRadiusMm, double, 0.1, 1000.0);
@@ -112,29 +120,32 @@ public:
   vtkBooleanMacro(InteractiveAdjustSampleDistances, bool);
   ///@}
 
-  /// How many times AL has been computed (a T1 colour-only change must not recompute it).
-  int GetAmbientLightComputations() const { return this->Illumination.AmbientLightComputations(); }
-
   void ReleaseGraphicsResources(vtkWindow* window) override;
 
 protected:
   vtkNeuroGlowVolumeMapper();
   ~vtkNeuroGlowVolumeMapper() override;
 
-  /// Updates AL/AE and the textures, binds them, sets the uniforms, then renders as VTK does.
+  /// Sends what the view draws with, uploads what changed, binds the textures, sets the
+  /// uniforms, then renders as VTK does.
   void GPURender(vtkRenderer* ren, vtkVolume* vol) override;
 
 private:
   vtkNeuroGlowVolumeMapper(const vtkNeuroGlowVolumeMapper&) = delete;
   void operator=(const vtkNeuroGlowVolumeMapper&) = delete;
 
-  /// False (with an error logged) when the inputs cannot be lit; the frame is then drawn
-  /// without LAO and glow rather than not at all.
-  bool UpdateIllumination(vtkRenderer* ren, vtkVolume* vol);
-  void SetUniforms(vtkVolume* vol, bool lit);
+  /// False (with an error logged once) when the lighting cannot be drawn with this input;
+  /// the frame is then drawn without LAO and glow rather than not at all.
+  bool UpdateTextures(vtkVolume* vol);
+  /// Tells the lighting's owner what this view draws with, when that changed.
+  void SendRequest(vtkVolume* vol);
+  void SetUniforms(vtkVolume* vol);
+  /// After a frame: tells the owner that the map uploaded for it has been drawn.
+  void FrameDone();
+  void ObserveFrames(vtkRenderWindow* window);
+  void Report(const std::string& problem);
 
-  vtkSmartPointer<vtkImageData> Activity;
-  vtkSmartPointer<vtkMatrix4x4> FmriToT1;
+  std::shared_ptr<const neuroglow::GlowLight> Light;
   vtkSmartPointer<vtkColorTransferFunction> EmissionColor;
   vtkSmartPointer<vtkPiecewiseFunction> EmissionOpacity;
   int LaoRays = 32;
@@ -151,10 +162,20 @@ private:
   bool ClipSignal = false;
   bool InteractiveAdjustSampleDistances = true;
 
-  neuroglow::GlowIllumination Illumination;
+  neuroglow::GlowViewRequest ViewRequest;
+  std::weak_ptr<neuroglow::GlowFeedback> RequestedFrom; // the owner last sent the request
   neuroglow::GlowTextures Textures;
+  std::shared_ptr<const neuroglow::Volume> Uploaded[neuroglow::GlowTextures::Kinds]; // what the textures hold
   bool UploadAll = false;
+  bool HasLight = false, HasGlow = false; // AL / cE uploaded and drawable
   std::string LastProblem; // the last input problem reported (each is reported once)
+  // The map first drawn in this frame, told to its owner when the frame is done.
+  long ShownMap = -1, PendingMap = -1;
+  neuroglow::GlowFeedback::Clock::time_point PendingUploaded;
+  std::weak_ptr<neuroglow::GlowFeedback> PendingOwner;
+  vtkWeakPointer<vtkRenderWindow> ObservedWindow;
+  vtkNew<vtkCallbackCommand> FrameObserver;
+  unsigned long FrameObserverTag = 0;
   vtkWeakPointer<vtkShaderProperty> InstalledOn; // the property carrying InstalledVariant
   neuroglow::GlowVariant InstalledVariant;
 };

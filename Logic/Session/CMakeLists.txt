@@ -1,9 +1,10 @@
 # Logic/Session: the live pipeline (source -> recorder -> motion correction -> window -> CCA ->
-# emission -> AE) on a worker thread, immutable status snapshots, the exports at the end.
+# the shown map -> its lighting: cE, AE, on the lighting's own thread) on a worker thread, immutable status snapshots, the exports at the end.
 add_library(NeuroGlowSession STATIC
   SessionPipeline.cxx
   SessionExports.cxx
   SliceMosaic.cxx
+  TimingsLog.cxx
   LiveSession.cxx)
 target_include_directories(NeuroGlowSession PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(NeuroGlowSession PRIVATE ${NEUROGLOW_WARNINGS})

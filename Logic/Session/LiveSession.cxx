@@ -90,6 +90,7 @@ LiveSession::LiveSession(const SessionSettings& settings, const std::string& sou
   {
     throw InputError(timings + ": cannot write");
   }
+  this->TimingLines = std::make_unique<TimingsLog>(this->Timings, this->Started);
   const std::string log = (std::filesystem::path(outFolder) / "session.log").string();
   this->LogFile = std::fopen(log.c_str(), "a");
   if (!this->LogFile)
@@ -115,11 +116,69 @@ LiveSession::LiveSession(const SessionSettings& settings, const std::string& sou
     first->mosaic = std::make_shared<const MosaicImage>(this->Mosaic->Compose(nullptr, Eigen::Matrix4d::Identity()));
   }
   this->Current = std::move(first);
+  if (settings.illumination)
+  {
+    this->StartLighting();
+  }
+}
+
+void LiveSession::StartLighting()
+{
+  // What to light for until a view says what it draws with: the session's own presets. AL
+  // starts at once, while the session waits for its first volume.
+  GlowRequest initial;
+  initial.t1 = TransferFunction::ReadPreset(this->Settings.t1TransferFunction);
+  initial.emission = TransferFunction::ReadPreset(this->Settings.emissionTransferFunction);
+  initial.haveEmission = true;
+  initial.lao = this->Settings.lao;
+  this->Lighting = GlowLightingWorker::Start(initial);
+  GlowLightingWorker::Observer told;
+  told.published = [this](const std::shared_ptr<const GlowLight>& light, double glowMs) {
+    const auto latency = this->TimingLines->Lit(light->mapId, std::chrono::steady_clock::now(), glowMs);
+    this->Publish([&](SessionStatus& s) {
+      s.light = light;
+      s.lightFraction = 1.0;
+    });
+    this->PublishLatency(latency, light->mapId);
+  };
+  told.lightProgress = [this](double f) { this->Publish([f](SessionStatus& s) { s.lightFraction = f; }); };
+  told.requested = [this] { this->TimingLines->ViewTakesPart(); };
+  told.displayed = [this](long mapId, SteadyTime uploaded, SteadyTime frameDone) {
+    this->PublishLatency(this->TimingLines->Displayed(mapId, uploaded, frameDone), mapId);
+  };
+  told.problem = [this](const std::string& problem) { this->Report(LogLevel::Warning, problem); };
+  this->Lighting->SetObserver(std::move(told));
+  this->Lighting->SetAnatomy(this->Pipeline.SharedT1());
+  const auto light = this->Lighting->Current();
+  this->Publish([&](SessionStatus& s) {
+    s.light = light;
+    s.lightFraction = 0.0;
+  });
+}
+
+void LiveSession::PublishLatency(std::optional<double> latencyMs, long mapId)
+{
+  if (latencyMs)
+  {
+    this->Publish([&](SessionStatus& s) {
+      s.lastLatencyMs = *latencyMs;
+      s.lastShownMap = mapId;
+    });
+  }
 }
 
 LiveSession::~LiveSession()
 {
   this->Stop();
+  if (this->Lighting)
+  {
+    this->Lighting->SetObserver({}); // views may hold its lighting longer than this session lives
+    this->Lighting->Stop();
+  }
+  if (this->TimingLines)
+  {
+    this->TimingLines->Close();
+  }
   if (this->Timings)
   {
     std::fclose(this->Timings);
@@ -162,6 +221,11 @@ void LiveSession::Start()
       }
     }
     const long recorded = static_cast<long>(this->Recording->Recorded());
+    if (!before.empty())
+    {
+      std::lock_guard<std::mutex> lock(this->QueueMutex);
+      this->RunFirstIndex = before.front().index;
+    }
     this->Publish([&](SessionStatus& s) {
       s.recorded = recorded;
       s.queued += static_cast<long>(before.size());
@@ -193,11 +257,12 @@ void LiveSession::Stop()
   }
   this->QueueChanged.notify_all();
   this->Worker.join(); // processes what is queued
+  this->TimingLines->Flush();
   std::vector<std::string> problems;
-  const auto status = this->Status();
-  const double runS = status->motion.empty() ? 0.0
-    : static_cast<double>(status->motion.back().first - status->motion.front().first + 1) * this->Pipeline.TrS();
-  auto written = WriteSessionExports(this->OutFolder, this->Pipeline, status->motion,
+  const auto& motion = this->MotionByAcquisition;
+  const double runS = motion.empty() ? 0.0
+    : static_cast<double>(motion.back().first - motion.front().first + 1) * this->Pipeline.TrS();
+  auto written = WriteSessionExports(this->OutFolder, this->Pipeline, motion,
     this->Settings.activity.paradigm, runS, problems);
   if (this->Mosaic) // the last map as the conventional display shows it
   {
@@ -246,8 +311,15 @@ void LiveSession::Publish(const std::function<void(SessionStatus&)>& change)
 
 bool LiveSession::Drained() const
 {
-  std::lock_guard<std::mutex> lock(this->QueueMutex);
-  return this->Input->Finished() && this->Queue.empty() && this->WorkerIdle;
+  {
+    std::lock_guard<std::mutex> lock(this->QueueMutex);
+    if (!(this->Input->Finished() && this->Queue.empty() && this->WorkerIdle))
+    {
+      return false;
+    }
+  }
+  return !this->Lighting || this->Lighting->Idle(); // the last map lit too
+
 }
 
 bool LiveSession::WaitForProcessed(long processed, double seconds)
@@ -271,6 +343,10 @@ void LiveSession::Deliver(AcquiredVolume volume)
   bool parked = false;
   {
     std::lock_guard<std::mutex> lock(this->QueueMutex);
+    if (this->RunFirstIndex < 0)
+    {
+      this->RunFirstIndex = index; // the run's clock, as the pipeline will have it (SessionPipeline::Prepare)
+    }
     Queued q;
     q.volume = std::move(volume);
     q.recorded = recorded;
@@ -297,7 +373,7 @@ void LiveSession::Deliver(AcquiredVolume volume)
     s.notRecorded = failed;
     ++s.queued;
     s.queuedOnDisk += parked ? 1 : 0;
-    if (s.firstIndex < 0) // the run's clock, as the pipeline will have it (SessionPipeline::Prepare)
+    if (s.firstIndex < 0) // a copy for the views' paradigm cue
     {
       s.firstIndex = index;
       s.trS = RunTrS(volumeTrS, this->Settings);
@@ -406,6 +482,121 @@ Volume LiveSession::ReadBack(const Queued& queued)
   return volume;
 }
 
+bool LiveSession::PrepareOn(const AcquiredVolume& volume)
+{
+  long firstIndex = -1;
+  {
+    std::lock_guard<std::mutex> lock(this->QueueMutex);
+    firstIndex = this->RunFirstIndex;
+  }
+  try
+  {
+    this->Publish([](SessionStatus& s) { s.phase = SessionStatus::Phase::Preparing; });
+    this->Pipeline.Prepare(
+      volume,
+      [this](const std::string& step, double f) {
+        this->Publish([&](SessionStatus& s) {
+          s.step = step;
+          s.stepFraction = f;
+        });
+      },
+      firstIndex);
+  }
+  catch (const InputError& e)
+  {
+    this->Publish([](SessionStatus& s) { s.phase = SessionStatus::Phase::Waiting; });
+    this->Report(LogLevel::Error, std::string("acquisition ") + std::to_string(volume.index) +
+        " cannot start the session (" + e.what() + "); trying the next volume");
+    return false;
+  }
+  const Eigen::Matrix4d fmriToT1 = this->Pipeline.FmriToT1();
+  this->Publish([&](SessionStatus& s) {
+    s.phase = SessionStatus::Phase::Live;
+    s.fmriToT1 = fmriToT1;
+  });
+  this->Report(LogLevel::Info, "live: acquisition " + std::to_string(volume.index) +
+      " is the motion reference; co-registered to the T1 (MI " +
+      std::to_string(this->Pipeline.Coregistration().metric) + ")");
+  return true;
+}
+
+void LiveSession::Describe(const VolumeProcessing& p, nlohmann::json& line)
+{
+  line["ms"] = { { "motion", p.motionMs }, { "realign", p.realignMs }, { "window", p.windowMs }, { "map", p.mapMs } };
+  line["map"] = p.mapComputed;
+  if (p.mapComputed)
+  {
+    line["fdr_p_threshold"] = p.fdrThreshold;
+    line["show_threshold"] = p.showThreshold;
+    line["shown_voxels"] = p.shownVoxels;
+    if (p.shownVoxels > 0 && !this->SaidGlowing)
+    {
+      this->SaidGlowing = true;
+      char threshold[32];
+      std::snprintf(threshold, sizeof(threshold), "%.3g", p.showThreshold);
+      this->Report(LogLevel::Info, "the map glows from acquisition " + std::to_string(p.index) + " (" +
+          std::to_string(p.shownVoxels) + " voxels from " + threshold + " up)");
+    }
+    if (p.windowFull && !this->SaidWindowFull)
+    {
+      this->SaidWindowFull = true;
+      this->Report(LogLevel::Info, "the window is full at acquisition " + std::to_string(p.index));
+    }
+  }
+  if (!p.processed)
+  {
+    line["skipped"] = p.problem;
+    this->Report(LogLevel::Warning, p.problem + "; not processed");
+    return;
+  }
+  line["fd_mm"] = p.motion.fdMm;
+  line["flags"] = MotionFlagNames(p.motion.flags);
+  if (p.motion.flags != MotionOk)
+  {
+    this->Report(LogLevel::Warning, "acquisition " + std::to_string(p.index) + ": motion " +
+        MotionFlagNames(p.motion.flags) + (p.motion.note.empty() ? "" : " (" + p.motion.note + ")"));
+  }
+}
+
+std::shared_ptr<const MosaicImage> LiveSession::ShowNewMap(long index, nlohmann::json& line)
+{
+  if (this->Lighting)
+  {
+    // Lit on the lighting's thread while this one goes on with the next volume.
+    this->TimingLines->Expect(index);
+    this->Lighting->SetActivity(this->Pipeline.LatestShown(), this->Pipeline.FmriToT1(), index);
+  }
+  const SteadyTime start = std::chrono::steady_clock::now();
+  auto mosaic = this->ShowMap(index);
+  line["ms"]["mosaic"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (this->Settings.exportEachMap)
+  {
+    const SteadyTime exportStart = std::chrono::steady_clock::now();
+    this->ExportMap(index);
+    line["ms"]["export"] =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - exportStart).count();
+  }
+  return mosaic;
+}
+
+void LiveSession::SayCatchingUp(bool catchingUp, long index)
+{
+  if (catchingUp == this->CatchingUp)
+  {
+    return;
+  }
+  this->CatchingUp = catchingUp;
+  long behind = 0;
+  {
+    std::lock_guard<std::mutex> lock(this->QueueMutex);
+    behind = static_cast<long>(this->Queue.size());
+  }
+  this->Report(catchingUp ? LogLevel::Warning : LogLevel::Info,
+    catchingUp ? "processing is " + std::to_string(behind) +
+        " volume(s) behind: catching up (every volume motion-corrected and recorded, maps only for the newest)"
+               : "caught up at acquisition " + std::to_string(index));
+}
+
 void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue, bool refill)
 {
   const SteadyTime begin = std::chrono::steady_clock::now();
@@ -416,158 +607,71 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue, bool ref
   {
     line["refill"] = true; // resumed: recorded before, processed again (arrival_s is the resume's)
   }
-  if (volume.late)
+  const bool usable = !volume.late && (this->Pipeline.Prepared() || this->PrepareOn(volume));
+  if (!usable)
   {
-    this->Report(LogLevel::Warning, "acquisition " + std::to_string(volume.index) +
-        " came late: recorded, not processed (the window has moved on)");
-    line["skipped"] = "late";
+    if (volume.late)
+    {
+      this->Report(LogLevel::Warning, "acquisition " + std::to_string(volume.index) +
+          " came late: recorded, not processed (the window has moved on)");
+    }
+    line["skipped"] = volume.late ? "late" : "not a usable reference";
+    this->Publish([](SessionStatus& s) { ++s.skipped; });
+    this->TimingLines->Processed(volume.index, std::move(line), volume.arrival, false);
+    return;
   }
-  else if (!this->Pipeline.Prepared())
+  const VolumeProcessing p = this->Pipeline.Process(volume, newestInQueue);
+  line["processed_s"] = this->Seconds(std::chrono::steady_clock::now());
+  this->Describe(p, line);
+  const auto mosaic = p.mapComputed ? this->ShowNewMap(volume.index, line) : nullptr;
+  if (p.processed)
   {
-    try
-    {
-      this->Publish([](SessionStatus& s) { s.phase = SessionStatus::Phase::Preparing; });
-      this->Pipeline.Prepare(
-        volume,
-        [this](const std::string& step, double f) {
-          this->Publish([&](SessionStatus& s) {
-            s.step = step;
-            s.stepFraction = f;
-          });
-        },
-        this->Status()->firstIndex);
-      const Eigen::Matrix4d fmriToT1 = this->Pipeline.FmriToT1();
-      this->Publish([&](SessionStatus& s) {
-        s.phase = SessionStatus::Phase::Live;
-        s.fmriToT1 = fmriToT1;
-      });
-      this->Report(LogLevel::Info, "live: acquisition " + std::to_string(volume.index) +
-          " is the motion reference; co-registered to the T1 (MI " +
-          std::to_string(this->Pipeline.Coregistration().metric) + ")");
-    }
-    catch (const InputError& e)
-    {
-      this->Publish([](SessionStatus& s) { s.phase = SessionStatus::Phase::Waiting; });
-      this->Report(LogLevel::Error, std::string("acquisition ") + std::to_string(volume.index) +
-          " cannot start the session (" + e.what() + "); trying the next volume");
-      line["skipped"] = "not a usable reference";
-    }
+    this->MotionByAcquisition.emplace_back(volume.index, p.motion);
   }
-  if (this->Pipeline.Prepared() && !volume.late)
-  {
-    const VolumeProcessing p = this->Pipeline.Process(volume, newestInQueue);
-    const SteadyTime done = std::chrono::steady_clock::now();
-    line["processed_s"] = this->Seconds(done);
-    line["ms"] = { { "motion", p.motionMs }, { "realign", p.realignMs }, { "window", p.windowMs },
-      { "map", p.mapMs }, { "illumination", p.illuminationMs } };
-    line["map"] = p.mapComputed;
-    if (p.mapComputed && p.shownVoxels > 0 && !this->SaidGlowing)
+  const bool catchingUp = p.processed && !newestInQueue;
+  const auto map = this->Pipeline.LatestMap();
+  const auto shown = this->Pipeline.LatestShown();
+  const double totalMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
+  this->Publish([&](SessionStatus& s) {
+    if (p.processed)
     {
-      this->SaidGlowing = true;
-      char threshold[32];
-      std::snprintf(threshold, sizeof(threshold), "%.3g", p.showThreshold);
-      this->Report(LogLevel::Info, "the map glows from acquisition " + std::to_string(volume.index) + " (" +
-          std::to_string(p.shownVoxels) + " voxels from " + threshold + " up)");
-    }
-    if (p.mapComputed && p.windowFull && !this->SaidWindowFull)
-    {
-      this->SaidWindowFull = true;
-      this->Report(LogLevel::Info, "the window is full at acquisition " + std::to_string(volume.index));
-    }
-    if (p.mapComputed)
-    {
-      line["fdr_p_threshold"] = p.fdrThreshold;
-      line["show_threshold"] = p.showThreshold;
-      line["shown_voxels"] = p.shownVoxels;
-    }
-    std::shared_ptr<const MosaicImage> mosaic;
-    if (p.mapComputed)
-    {
-      mosaic = this->ShowMap(volume.index);
-    }
-    const SteadyTime displayed = std::chrono::steady_clock::now();
-    if (p.mapComputed)
-    {
-      line["ms"]["mosaic"] = std::chrono::duration<double, std::milli>(displayed - done).count();
-      line["displayed_s"] = this->Seconds(displayed); // the snapshot the views draw from (and the frame)
-    }
-    if (!p.processed)
-    {
-      line["skipped"] = p.problem;
-      this->Report(LogLevel::Warning, p.problem + "; not processed");
+      ++s.processed;
+      s.motion.emplace_back(volume.index, p.motion);
+      s.flagged += p.motion.flags != MotionOk ? 1 : 0;
     }
     else
     {
-      line["fd_mm"] = p.motion.fdMm;
-      line["flags"] = MotionFlagNames(p.motion.flags);
-      if (p.motion.flags != MotionOk)
-      {
-        this->Report(LogLevel::Warning, "acquisition " + std::to_string(volume.index) + ": motion " +
-            MotionFlagNames(p.motion.flags) + (p.motion.note.empty() ? "" : " (" + p.motion.note + ")"));
-      }
+      ++s.skipped;
     }
-    const bool catchingUp = p.processed && !newestInQueue;
-    const auto map = this->Pipeline.LatestMap();
-    const auto shown = this->Pipeline.LatestShown();
-    const double totalMs = std::chrono::duration<double, std::milli>(done - begin).count();
-    const double latencyMs = std::chrono::duration<double, std::milli>(displayed - volume.arrival).count();
-    this->Publish([&](SessionStatus& s) {
-      if (p.processed)
-      {
-        ++s.processed;
-        s.motion.emplace_back(volume.index, p.motion);
-        s.flagged += p.motion.flags != MotionOk ? 1 : 0;
-      }
-      else
-      {
-        ++s.skipped;
-      }
-      s.mapsSkipped += catchingUp ? 1 : 0;
-      if (p.mapComputed)
-      {
-        ++s.maps;
-        s.map = map;
-        s.shown = shown;
-        s.mosaic = mosaic ? mosaic : s.mosaic;
-        s.lastLatencyMs = latencyMs;
-      }
-      s.lastProcessingMs = totalMs;
-    });
-    if (p.mapComputed && this->Settings.exportEachMap)
+    s.mapsSkipped += catchingUp ? 1 : 0;
+    if (p.mapComputed)
     {
-      const SteadyTime start = std::chrono::steady_clock::now();
-      this->ExportMap(volume.index);
-      line["ms"]["export"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      ++s.maps;
+      s.map = map;
+      s.shown = shown;
+      s.mosaic = mosaic ? mosaic : s.mosaic;
     }
-    if (p.processed)
-    {
-      this->UpdateProbe();
-    }
-    if (catchingUp)
-    {
-      line["catching_up"] = true;
-    }
-    if (catchingUp != this->CatchingUp)
-    {
-      this->CatchingUp = catchingUp;
-      long behind = 0;
-      {
-        std::lock_guard<std::mutex> lock(this->QueueMutex);
-        behind = static_cast<long>(this->Queue.size());
-      }
-      this->Report(catchingUp ? LogLevel::Warning : LogLevel::Info,
-        catchingUp ? "processing is " + std::to_string(behind) +
-            " volume(s) behind: catching up (every volume motion-corrected and recorded, maps only for the newest)"
-                   : "caught up at acquisition " + std::to_string(volume.index));
-    }
-  }
-  else
+    s.lastProcessingMs = totalMs;
+  });
+  if (p.processed)
   {
-    this->Publish([](SessionStatus& s) { ++s.skipped; });
+    this->UpdateProbe();
   }
-  const std::string text = ToJsonText(line) + "\n";
-  std::fputs(text.c_str(), this->Timings);
-  std::fflush(this->Timings);
+  if (catchingUp)
+  {
+    line["catching_up"] = true;
+  }
+  this->SayCatchingUp(catchingUp, volume.index);
+  // Without lighting the map is complete here: it is what the views are given.
+  if (p.mapComputed && !this->Lighting)
+  {
+    line["displayed_s"] = line["processed_s"];
+    this->PublishLatency(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - volume.arrival).count(),
+      volume.index);
+  }
+  this->PublishLatency(
+    this->TimingLines->Processed(volume.index, std::move(line), volume.arrival, p.mapComputed && this->Lighting),
+    volume.index);
 }
 
 std::shared_ptr<const MosaicImage> LiveSession::ShowMap(long index)

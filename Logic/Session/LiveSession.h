@@ -1,23 +1,29 @@
 #pragma once
 // A live session: source -> recorder (disk first) -> a queue -> the SessionPipeline on one
-// worker thread. The source's thread never waits for processing; the GUI (or the CLI) reads
-// immutable SessionStatus snapshots and never blocks on the worker. If processing falls
-// behind, the worker still motion-corrects and windows every volume but computes the map and
-// its glow only for the newest one, and says so; nothing is ever dropped from the recording.
+// worker thread -> the shown map to the GlowLightingWorker, the one owner of the glow's
+// lighting (AL from the T1 once and whenever a view's opacity changes, cE and AE per map, on
+// its own thread, so the next volume is motion-corrected while the last map is lit) -> an
+// immutable GlowLight in the status, which the views upload and draw. The source's thread
+// never waits for processing; the GUI (or the CLI) reads immutable SessionStatus snapshots
+// and never blocks on the worker. If processing falls behind, the worker still
+// motion-corrects and windows every volume but computes the map only for the newest one, and
+// says so; nothing is ever dropped from the recording.
 // The queue holds at most SessionSettings::queuedInMemory volumes' voxels; the others wait as
 // their recorded files and are read back (SHA-256 checked) when their turn comes, so a long
 // backlog costs disk reads, not memory. A session can be resumed in its folder (after a
 // crash or a stop): the recording is continued and its volumes refill the window first.
-// Per volume it appends a line to OUT/timings.jsonl (arrival, recorded, processed and
-// displayed times in seconds from the session's start, ms per stage) and each log line to
-// OUT/session.log. At Stop() it writes the exports for conventional routines into OUT (see
+// Per volume it appends a line to OUT/timings.jsonl (TimingsLog: arrival, processed, lit,
+// displayed and frame-done times in seconds from the session's start, ms per stage) and each
+// log line to OUT/session.log. At Stop() it writes the exports for conventional routines into OUT (see
 // WriteSessionExports) and the last map in the slice mosaic, activity_mosaic.png.
 
 #include "AcquiredVolume.h"
+#include "GlowLightingWorker.h"
 #include "Recorder.h"
 #include "SessionPipeline.h"
 #include "SliceMosaic.h"
 #include "Source.h"
+#include "TimingsLog.h"
 
 #include <condition_variable>
 #include <cstdio>
@@ -25,6 +31,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <utility>
 #include <thread>
 
 namespace neuroglow
@@ -52,8 +59,9 @@ struct SessionStatus
     Stopped
   };
   Phase phase = Phase::Waiting;
-  std::string step;       // pre-live step being done ("co-registration", "AL")
+  std::string step;       // pre-live step being done ("co-registration")
   double stepFraction = 0.0;
+  double lightFraction = 1.0; // < 1 while AL is being computed (the previous AL, if any, still shown)
   long received = 0, recorded = 0, notRecorded = 0;
   long processed = 0;     // motion-corrected and in the window
   long skipped = 0;       // recorded but not processed (late, unusable)
@@ -63,10 +71,12 @@ struct SessionStatus
   long queuedOnDisk = 0;  // of those, waiting as their recorded files (not held in memory)
   long refilled = 0;      // resumed: volumes of the recording processed again to refill the window
   long mapsSkipped = 0;   // volumes processed without a map while catching up
-  double lastProcessingMs = 0.0;  // motion .. AE of the last volume
-  double lastLatencyMs = 0.0;     // arrival -> map shown, last map
+  double lastProcessingMs = 0.0;  // motion .. map of the last volume
+  double lastLatencyMs = 0.0;     // arrival -> displayed (TimingsLog), the last map shown
+  long lastShownMap = -1;         // its acquisition index
   std::shared_ptr<const ActivityMap> map;               // the latest map (value, p)
   std::shared_ptr<const Volume> shown;                 // as shown: from the threshold up
+  std::shared_ptr<const GlowLight> light;              // its lighting, for the views (null: no illumination)
   Eigen::Matrix4d fmriToT1 = Eigen::Matrix4d::Identity(); // once co-registered (RAS mm)
   std::vector<std::pair<long, MotionEstimate>> motion; // acquisition index, estimate
   std::vector<std::string> log;                        // the last lines, newest last
@@ -77,7 +87,7 @@ struct SessionStatus
   // The acquisition clock, for the subject's paradigm cue:
   BlockParadigm paradigm;
   double trS = 0.0;                 // of the run (0 before the first volume)
-  long firstIndex = -1;             // acquisition index of the run's first volume
+  long firstIndex = -1;             // acquisition index of the run's first volume (a copy: the session keeps its own)
   long lastIndex = -1;              // and of the newest one received
   SteadyTime lastArrival{};         // when the newest one arrived
 };
@@ -114,7 +124,7 @@ public:
   /// Stops the source, processes what is queued, writes the exports. Idempotent.
   void Stop();
   std::shared_ptr<const SessionStatus> Status() const;
-  /// True once the source is finished (a replay at its end) and everything is processed.
+  /// True once the source is finished (a replay at its end) and everything is processed and lit.
   bool Drained() const;
   /// Blocks until `processed` volumes are processed or skipped, or `seconds` pass; true if reached.
   bool WaitForProcessed(long processed, double seconds);
@@ -130,6 +140,15 @@ public:
 private:
   void Work();
   void ProcessOne(AcquiredVolume volume, bool newestInQueue, bool refill);
+  /// The pre-live step on `volume`; false (reported) when it cannot be the motion reference.
+  bool PrepareOn(const AcquiredVolume& volume);
+  /// Stage times, motion and the window's news into the volume's timings line and the log.
+  void Describe(const VolumeProcessing& p, nlohmann::json& line);
+  /// The new map to the lighting, the slice mosaic and the exports.
+  std::shared_ptr<const MosaicImage> ShowNewMap(long index, nlohmann::json& line);
+  void SayCatchingUp(bool catchingUp, long index);
+  void StartLighting();
+  void PublishLatency(std::optional<double> latencyMs, long mapId);
   void Publish(const std::function<void(SessionStatus&)>& change);
   void UpdateProbe();       // the probe's time course from the window (worker, or no worker running)
   /// The new map in the slice mosaic, and as a frame when asked for.
@@ -144,6 +163,7 @@ private:
   SessionPipeline Pipeline;
   SteadyTime Started;
   std::FILE* Timings = nullptr;
+  std::unique_ptr<TimingsLog> TimingLines; // writes into Timings
   std::FILE* LogFile = nullptr; // OUT/session.log: every line the session reports
   std::mutex LogMutex;
 
@@ -167,6 +187,9 @@ private:
   bool StopWorker = false, WorkerIdle = true;
   bool CatchingUp = false; // the worker's own: said when it starts and ends
   bool SaidWindowFull = false, SaidGlowing = false;
+  long RunFirstIndex = -1; // the run's first acquisition (guarded by QueueMutex)
+  std::vector<std::pair<long, MotionEstimate>> MotionByAcquisition; // the worker's
+  std::shared_ptr<GlowLightingWorker> Lighting; // null without illumination
   std::thread Worker;
   std::shared_ptr<const SliceMosaic> Mosaic; // when sliceMosaic or framesFolder is set
   bool FrameFailed = false, MapExportFailed = false; // said once each

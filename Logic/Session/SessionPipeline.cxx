@@ -31,14 +31,8 @@ double RunTrS(double firstVolumeTrS, const SessionSettings& settings)
 
 SessionPipeline::SessionPipeline(const SessionSettings& settings)
   : Settings(settings)
-  , Lao(settings.lao)
+  , Anatomy(std::make_shared<const Volume>(ReadNiftiVolume(settings.t1Path)))
 {
-  this->Anatomy = ReadNiftiVolume(settings.t1Path);
-  if (settings.illumination)
-  {
-    this->T1Tf = TransferFunction::ReadPreset(settings.t1TransferFunction);
-    this->EmissionTf = TransferFunction::ReadPreset(settings.emissionTransferFunction);
-  }
 }
 
 void SessionPipeline::Prepare(const AcquiredVolume& first, const Progress& progress, long runStartIndex)
@@ -53,19 +47,9 @@ void SessionPipeline::Prepare(const AcquiredVolume& first, const Progress& progr
   this->FirstIndex = runStartIndex >= 0 && runStartIndex <= first.index ? runStartIndex : first.index;
   this->Settings.activity.trS = RunTrS(first.trSeconds, this->Settings);
   report("co-registration", 0.0);
-  this->Coregistered = Coregister(first.volume, this->Anatomy, this->Settings.coregistration,
+  this->Coregistered = Coregister(first.volume, *this->Anatomy, this->Settings.coregistration,
     [&](double f) { report("co-registration", f); });
   report("co-registration", 1.0);
-  if (this->Settings.illumination)
-  {
-    report("AL", 0.0);
-    this->Lao.SetAnatomy(this->Anatomy);
-    this->Lao.SetTransferFunction(this->T1Tf);
-    this->Lao.SetProgress([&](double f) { report("AL", f); });
-    this->Lao.AmbientLight();
-    this->Lao.SetProgress({});
-    report("AL", 1.0);
-  }
   this->Corrector = std::make_unique<MotionCorrector>(first.volume, this->Settings.motion);
   this->Window = std::make_unique<SlidingWindowActivity>(this->Grid, this->Settings.activity);
 }
@@ -140,12 +124,6 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
       }
     }
     p.mapMs = MsSince(start);
-    if (this->Settings.illumination)
-    {
-      start = std::chrono::steady_clock::now();
-      this->Lao.SetActivity(*shown, this->Coregistered.fmriToT1, this->EmissionTf);
-      p.illuminationMs = MsSince(start);
-    }
     this->Latest = std::move(map);
     this->Shown = std::move(shown);
     p.mapComputed = true;

@@ -1,14 +1,15 @@
 #pragma once
 // The processing of one live run, volume by volume, with no threads of its own (LiveSession
-// runs it on its worker): before the live phase, the T1 is read, the first volume is
-// co-registered to it (Mattes MI) and the T1's ambient light (AL) computed; then each volume
-// is motion-corrected to the first (rigid, warm start), realigned, added to the sliding
-// window, and, when asked, the activity map is computed and its glow (AE) updated.
+// runs it on its worker): before the live phase, the T1 is read and the first volume is
+// co-registered to it (Mattes MI); then each volume is motion-corrected to the first (rigid,
+// warm start), realigned, added to the sliding window, and, when asked, the activity map is
+// computed with the map as shown (from the display threshold up). The shown map's lighting
+// (AL, cE, AE) is not computed here: LiveSession hands it to its GlowLightingWorker.
 // Times are seconds from the run's start (index x TR); stage times in milliseconds.
 
 #include "AcquiredVolume.h"
-#include "AmbientOcclusionVolume.h"
 #include "Coregistration.h"
+#include "LaoSettings.h"
 #include "MotionCorrector.h"
 #include "SlidingWindowActivity.h"
 #include "TransferFunction.h"
@@ -31,7 +32,7 @@ struct SessionSettings
   std::string t1Path;                   // the subject's T1 (NIfTI)
   std::string t1TransferFunction;       // ParaView preset for the T1 (AL)
   std::string emissionTransferFunction; // ParaView preset for the activity's emission (AE)
-  bool illumination = true;             // compute AL once and AE per map
+  bool illumination = true;             // light the shown map: AL, and cE and AE per map (GlowLightingWorker)
   /// The glow shows the map once the window is full, where it reaches `showAbove` (rho for CCA, t for GLM; <= 0 takes
   /// the method's default: rho 0.9, t 5). Noise voxels of a windowed CCA map are far from 0
   /// (the 90th percentile of rho in the brain is about 0.7 on the simulated runs, the 99th
@@ -72,25 +73,25 @@ struct VolumeProcessing
   bool windowFull = false;
   double showThreshold = 0.0; // the map is shown from this value up (infinite before the window is full)
   long shownVoxels = 0;       // voxels at or above it
-  double motionMs = 0, realignMs = 0, windowMs = 0, mapMs = 0, illuminationMs = 0;
+  double motionMs = 0, realignMs = 0, windowMs = 0, mapMs = 0;
 };
 
 class SessionPipeline
 {
 public:
-  /// Progress of the pre-live steps: step name ("T1", "co-registration", "AL") and 0..1.
+  /// Progress of the pre-live step: its name ("co-registration") and 0..1.
   using Progress = std::function<void(const std::string&, double)>;
 
-  /// Reads the T1 and the transfer functions; throws InputError when one is unusable.
+  /// Reads the T1; throws InputError when it is unusable.
   explicit SessionPipeline(const SessionSettings& settings);
 
-  /// The pre-live steps on the run's first usable volume: co-registration and AL. Times
+  /// The pre-live step on the run's first usable volume: co-registration. Times
   /// count from acquisition `runStartIndex` (the run's first volume, which may have been
   /// unusable; -1: this one). Throws InputError when it cannot serve as the reference.
   void Prepare(const AcquiredVolume& first, const Progress& progress = {}, long runStartIndex = -1);
   bool Prepared() const { return this->Corrector != nullptr; }
 
-  /// Motion correction and the window; with `computeMap` also the map and AE.
+  /// Motion correction and the window; with `computeMap` also the map and the map as shown.
   VolumeProcessing Process(const AcquiredVolume& volume, bool computeMap);
   /// The map from the current window (p-values when asked); empty before the window is ready.
   std::optional<ActivityMap> Map(bool pvalues) const;
@@ -109,14 +110,12 @@ public:
   const Eigen::Vector3d& MotionCentre() const;
   const Geometry& FmriGrid() const { return this->Grid; }
   double TrS() const { return this->Settings.activity.trS; }
-  const Volume& T1() const { return this->Anatomy; }
-  AmbientOcclusionVolume& Illumination() { return this->Lao; }
+  const Volume& T1() const { return *this->Anatomy; }
+  const std::shared_ptr<const Volume>& SharedT1() const { return this->Anatomy; }
 
 private:
   SessionSettings Settings;
-  Volume Anatomy;
-  TransferFunction T1Tf, EmissionTf;
-  AmbientOcclusionVolume Lao;
+  std::shared_ptr<const Volume> Anatomy;
   CoregistrationResult Coregistered;
   Geometry Grid;
   long FirstIndex = 0;

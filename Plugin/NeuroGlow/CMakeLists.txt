@@ -14,7 +14,7 @@ paraview_add_plugin(NeuroGlow
   UI_INTERFACES ${dock_interfaces}
   SOURCES ${dock_sources} pqNeuroGlowDockWindow.cxx pqNeuroGlowDockWindow.h
   XML_DOCUMENTATION ON)
-target_link_libraries(NeuroGlow PRIVATE NeuroGlowWidgets NeuroGlowSession NeuroGlow::Session
+target_link_libraries(NeuroGlow PRIVATE NeuroGlowWidgets NeuroGlowSession NeuroGlow::Session NeuroGlow::Representation
   ParaView::pqApplicationComponents ParaView::RemotingViews)
 # QT_NO_KEYWORDS: the Logic headers use `signals` as a name (Qt code says Q_SIGNALS)
 target_compile_definitions(NeuroGlow PRIVATE QT_NO_KEYWORDS NEUROGLOW_PRESET_DIR="${NEUROGLOW_PRESETS}")

@@ -5,9 +5,11 @@
       base_proxygroup="representations" base_proxyname="UniformGridVolumeRepresentation">
       <Documentation short_help="The T1 lit with local ambient occlusion, glowing where the activity map is active.">
         ParaView's volume representation with NeuroGlow's glow mapper: the T1 (colour and
-        opacity from the usual editor) shaded with local ambient occlusion (AL, recomputed when
-        the opacity changes), the activity map's emission (cE) and the glow's own ambient
-        emission (AE) lighting the tissue around it. Builtin sessions only.
+        opacity from the usual editor) shaded with local ambient occlusion (AL, recomputed in
+        the background when the opacity changes), the activity map's emission (cE) and the
+        glow's own ambient emission (AE) lighting the tissue around it. A live session's map
+        brings the session's lighting; any other map is lit on a thread of this
+        representation's own. Builtin sessions only.
       </Documentation>
       <InputProperty name="Activity" command="SetInputConnection" port_index="1">
         <DataTypeDomain name="input_type">
@@ -83,8 +85,12 @@
       <IntVectorProperty name="AmbientLightComputations" command="GetAmbientLightComputations"
         information_only="1" panel_visibility="never">
         <SimpleIntInformationHelper/>
-        <Documentation>How many times AL has been computed (an opacity edit recomputes it).</Documentation>
+        <Documentation>How many times the lighting drawn has had its AL computed (an opacity edit recomputes it).</Documentation>
       </IntVectorProperty>
+      <Property name="WaitForLighting" command="WaitForLighting" panel_visibility="never">
+        <Documentation>Waits until the representation's own lighting (without a live session) is
+          computed, so that the next render shows it (scripts: InvokeCommand).</Documentation>
+      </Property>
     </RepresentationProxy>
 
     <Extension name="UniformGridRepresentation">
@@ -117,6 +123,7 @@
             <Property name="ClipSignal"/>
           </PropertyGroup>
           <Property name="AmbientLightComputations"/>
+          <Property name="WaitForLighting"/>
         </ExposedProperties>
       </SubProxy>
     </Extension>

@@ -4,6 +4,7 @@
 #include "SessionPanel.h"
 #include "SubjectDisplay.h"
 #include "vtkNeuroGlowSession.h"
+#include "vtkNeuroGlowVolumeRepresentation.h"
 
 #include <pqActiveObjects.h>
 #include <pqApplicationCore.h>
@@ -14,6 +15,7 @@
 #include <pqRenderView.h>
 #include <pqServerManagerModel.h>
 #include <pqView.h>
+#include <vtkCompositeRepresentation.h>
 #include <vtkDataObject.h>
 #include <vtkPVDataInformation.h>
 #include <vtkSMPVRepresentationProxy.h>
@@ -29,6 +31,7 @@
 #include <vtkSMViewProxy.h>
 
 #include <QDateTime>
+#include <QFile>
 #include <QImage>
 #include <QDir>
 #include <QSet>
@@ -343,7 +346,6 @@ void pqNeuroGlowDockWindow::Start(const neuroglow::SessionRequest& r)
   vtkSMPropertyHelper(proxy, "Window").Set(r.windowS);
   vtkSMPropertyHelper(proxy, "Method").Set(r.glm ? 1 : 0);
   vtkSMPropertyHelper(proxy, "TaskFirst").Set(r.taskFirst ? 1 : 0);
-  vtkSMPropertyHelper(proxy, "Illumination").Set(0); // the view's glow mapper lights the map itself
   proxy->UpdateVTKObjects();
   vtkSMPropertyHelper(proxy, "Running").Set(1);
   proxy->UpdateVTKObjects();
@@ -398,8 +400,49 @@ void pqNeuroGlowDockWindow::Stop()
   this->Panel->SetRunning(false);
 }
 
+void pqNeuroGlowDockWindow::RecordShownCounts()
+{
+  // NEUROGLOW_PANEL_RECORD=FILE: each counts line the panel shows, as it changes, with the
+  // monotonic time (s): what the operator saw, for tests and audits.
+  static const QByteArray path = qgetenv("NEUROGLOW_PANEL_RECORD");
+  const QString shown = this->Panel->ShownCounts();
+  if (path.isEmpty() || shown == this->LastCounts)
+  {
+    return;
+  }
+  this->LastCounts = shown;
+  QFile file(QString::fromLocal8Bit(path));
+  if (file.open(QIODevice::Append | QIODevice::Text))
+  {
+    const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    file.write(QString("%1\t%2\n").arg(now, 0, 'f', 3).arg(shown).toUtf8());
+  }
+}
+
+void pqNeuroGlowDockWindow::RenderNewOwnLighting()
+{
+  // A NeuroGlow Volume without a session lights itself in the background: draw it when done.
+  QSet<pqView*> views;
+  auto* model = pqApplicationCore::instance()->getServerManagerModel();
+  for (pqDataRepresentation* rep : model->findItems<pqDataRepresentation*>())
+  {
+    auto* composite = vtkCompositeRepresentation::SafeDownCast(rep->getProxy()->GetClientSideObject());
+    auto* object =
+      composite ? vtkNeuroGlowVolumeRepresentation::SafeDownCast(composite->GetActiveRepresentation()) : nullptr;
+    if (object && object->GetLightingToDraw() && rep->getView())
+    {
+      views.insert(rep->getView());
+    }
+  }
+  for (pqView* view : views)
+  {
+    view->render();
+  }
+}
+
 void pqNeuroGlowDockWindow::Poll()
 {
+  this->RenderNewOwnLighting();
   pqPipelineSource* session = this->WatchedSession();
   vtkNeuroGlowSession* source = ClientSide(session);
   const auto status = source ? source->GetSnapshot() : nullptr;
@@ -419,12 +462,14 @@ void pqNeuroGlowDockWindow::Poll()
   v.flagged = status->flagged;
   v.processingMs = status->lastProcessingMs;
   v.latencyMs = status->lastLatencyMs;
+  v.lightFraction = status->lightFraction;
   for (const std::string& line : status->log)
   {
     v.log.push_back(QString::fromStdString(line));
   }
   v.logLines = status->logLines;
   this->Panel->ShowStatus(v);
+  this->RecordShownCounts();
   QVector<neuroglow::MotionRow> rows;
   for (const auto& [index, e] : status->motion)
   {
@@ -493,10 +538,14 @@ void pqNeuroGlowDockWindow::Poll()
     matrixChanged = matrixChanged || matrix[n] != this->LastMatrix[n];
   }
   std::copy(matrix, matrix + 16, this->LastMatrix);
+  // A new lighting (AL, or a map's glow) is what the views must show: the session publishes
+  // it when it is finished, after the map itself.
+  const bool newLight = status->light.get() != this->LastLight;
+  this->LastLight = status->light.get();
   const bool newMap = status->maps != this->LastMaps || static_cast<int>(status->phase) != this->LastPhase;
   this->LastMaps = status->maps;
   this->LastPhase = static_cast<int>(status->phase);
-  if (newMap || matrixChanged)
+  if (newMap || newLight || matrixChanged)
   {
     QSet<pqView*> views;
     auto* model = pqApplicationCore::instance()->getServerManagerModel();

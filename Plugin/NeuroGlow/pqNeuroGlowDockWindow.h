@@ -3,8 +3,9 @@
 // ParaView's proxies. Start builds the scene (the T1 through the NeuroGlow reader as a
 // "NeuroGlow Volume" in the active view, lit by a NeuroGlowSession source as its activity)
 // and sets the session running; a timer then takes the session's newest snapshot into the
-// panel (status, log, motion plot) and the views (the map, the fMRI->T1 matrix) without
-// ever waiting for processing. A NeuroGlowSession made by a script is watched the same way.
+// panel (status, log, motion plot) and the views (the map with its finished lighting, the
+// fMRI->T1 matrix) without ever waiting for processing or lighting. A NeuroGlow Volume
+// lit by its own representation (no session) is redrawn when its lighting is done. A NeuroGlowSession made by a script is watched the same way.
 // The subject display is a second render view, in no layout, inside the SubjectDisplay
 // window; its camera mirrors the operator's view, stays fixed, or the window goes blank,
 // and a fast timer sets its paradigm cue from the session's acquisition clock.
@@ -13,6 +14,7 @@
 #include <QMetaObject>
 #include <QPoint>
 #include <QPointer>
+#include <QString>
 
 #include <memory>
 #include <vector>
@@ -44,6 +46,8 @@ private:
   void Start(const neuroglow::SessionRequest& request);
   void Stop();
   void Poll();
+  void RenderNewOwnLighting();
+  void RecordShownCounts();
   void ShowCue();
   void FollowVoxel(QPoint mosaicPixel);
   void ShowSubjectDisplay(const neuroglow::SubjectDisplaySettings& settings);
@@ -67,5 +71,7 @@ private:
   const void* LastMosaic = nullptr; // of the image last drawn
   double LastMatrix[16] = { 0 };
   long LastMaps = -1; // of the snapshot last drawn
+  const void* LastLight = nullptr; // the lighting last drawn
+  QString LastCounts;              // the panel's counts line last recorded
   int LastPhase = -1;
 };

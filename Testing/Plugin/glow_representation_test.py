@@ -1,12 +1,14 @@
 """pvbatch test: the "NeuroGlow Volume" representation renders the real Colin27 T1 with a
 simulated motor activation glowing over the precentral gyri, takes its emission from a
-ParaView lookup table, recomputes AL when the T1's opacity is edited (not its colours), and
-cuts the anatomy with its clip plane.
+ParaView lookup table, draws its first frame at once and its lighting (computed on a thread
+of its own) when it is done, recomputes AL when the T1's opacity is edited (not its colours),
+keeping the previous AL on screen meanwhile, and cuts the anatomy with its clip plane.
 Usage: pvbatch glow_representation_test.py PLUGIN NEUROGLOW DATA_DIR SOURCE_DIR OUT_DIR
 """
 import os
 import sys
 import tempfile
+import time
 
 import nibabel
 import numpy
@@ -28,7 +30,15 @@ def check(what, ok, detail=""):
     print("%s: %s %s" % ("ok  " if ok else "FAIL", what, detail))
 
 
-def picture(view, name):
+def lit(rep):
+    """Waits for the representation's own lighting to finish what the last frame asked for."""
+    rep.SMProxy.InvokeCommand("WaitForLighting")
+
+
+def picture(view, name, rep=None):
+    if rep is not None:  # a frame says what it draws with; the finished lighting is drawn next
+        Render(view)
+        lit(rep)
     path = os.path.join(out, name)
     SaveScreenshot(path, view, ImageResolution=[400, 400])
     reader = vtkPNGReader()
@@ -74,12 +84,18 @@ camera.SetFocalPoint(0.0, -18.0, 18.0)
 camera.SetPosition(0.0, -18.0, 600.0)  # from above, anterior up
 camera.SetViewUp(0.0, 1.0, 0.0)
 camera.SetParallelScale(110.0)
-plain = picture(view, "representation_anatomy.png")
+start = time.time()
+Render(view)
+first_frame_s = time.time() - start
+rep.UpdatePropertyInformation()
+check("the first frame comes before the lighting (AL in the background)",
+      rep.GetPropertyValue("AmbientLightComputations") == 0, "(%.2f s)" % first_frame_s)
+plain = picture(view, "representation_anatomy.png", rep)
 
 rep.Activity = activity
 rep.FmriToT1Matrix = matrix
 rep.EmissionLookupTable = emission
-glowing = picture(view, "representation_glow.png")
+glowing = picture(view, "representation_glow.png", rep)
 
 # Where the glow must be: the precentral activation's world centroids, each hemisphere,
 # projected through the view's camera.
@@ -109,17 +125,27 @@ rep.UpdatePropertyInformation()
 before = rep.GetPropertyValue("AmbientLightComputations")
 GetColorTransferFunction("intensity").RGBPoints[5] = 0.2  # a colour edit
 Render(view)
+lit(rep)
+Render(view)
 rep.UpdatePropertyInformation()
 after_colour = rep.GetPropertyValue("AmbientLightComputations")
 points = list(t1_opacity.Points)
 points[-3] = 0.5  # the densest node's opacity
 t1_opacity.Points = points
+start = time.time()
+Render(view)  # asks for the new AL and draws with the previous one
+edit_frame_s = time.time() - start
+rep.UpdatePropertyInformation()
+during = rep.GetPropertyValue("AmbientLightComputations")
+lit(rep)
 Render(view)
 rep.UpdatePropertyInformation()
 after_opacity = rep.GetPropertyValue("AmbientLightComputations")
 check("AL computed once for the first frames", before == 1, "(%s)" % before)
 check("a colour edit keeps AL", after_colour == before, "(%s)" % after_colour)
 check("an opacity edit recomputes AL", after_opacity == before + 1, "(%s)" % after_opacity)
+check("the frame after the edit draws the previous AL, not waiting for the new one", during == before,
+      "(%s; %.2f s)" % (during, edit_frame_s))
 
 rep.GlowClip = 1
 rep.GlowClipPlane = [0.0, 0.0, -1.0, 40.0]  # keep z <= -40... i.e. cut away everything above

@@ -12,7 +12,10 @@
 #     and the slice mosaic PNG;
 #  4. Start again on a source that fails mid-run (a folder replay with a truncated volume in
 #     the middle): live again, the failure logged and skipped, Stop: "Session stopped" — the
-#     GUI stays usable through a stop/start and a source error.
+#     GUI stays usable through a stop/start and a source error;
+#  5. the panel's display latency figures (recorded as shown, NEUROGLOW_PANEL_RECORD) are the
+#     first session's arrival -> displayed times in its timings.jsonl, where displayed is
+#     when the view held the map's glow, and the session kept up at 4x (no catching up).
 # Usage: session_gui_test.sh PLUGIN_DIR NEUROGLOW DATA_DIR OUT_DIR
 set -u
 plugin_dir=$1 ng=$2 data=$3 out=$4
@@ -62,7 +65,7 @@ $(pauses 3)
   <pqcheck object="$panel/StatusLabel" property="text" arguments="Session stopped" />
 </pqevents>
 XML
-export PV_PLUGIN_PATH="$plugin_dir"
+export PV_PLUGIN_PATH="$plugin_dir" NEUROGLOW_PANEL_RECORD="$work/panel.txt"
 rm -f "$out"/session-gui*.png "$out"/subject-display.png
 # Screenshots from outside, every 3 s from when the first session's window is full until
 # ParaView exits: the
@@ -101,6 +104,29 @@ if grep -q "skipped" "$second/session.log" 2>/dev/null && [ "$(ls "$second"/reco
   pass "the second session logged the truncated volume ($(grep -m1 skipped "$second/session.log" | cut -c1-90)...) and went on"
 else
   fail "second session: no skipped volume logged, or too few recorded"; tail -5 "$second/session.log" 2>/dev/null
+fi
+cp "$work/panel.txt" "$out/" 2>/dev/null
+if /usr/bin/python3 - "$work/panel.txt" "$first/timings.jsonl" "$first/session.log" <<'PY'; then
+import json, re, sys
+panel, timings, log = sys.argv[1:4]
+lines = [json.loads(l) for l in open(timings)]
+shown = [t for t in lines if "frame_done_s" in t]
+truth = {round(1000 * (t["displayed_s"] - t["arrival_s"])) for t in shown}
+figures = [int(m.group(1)) for m in re.finditer(r"display latency (\d+) ms", open(panel).read())]
+figures = [f for f in figures if f > 0]
+unmatched = [f for f in figures if not any(abs(f - t) <= 1 for t in truth)]
+late = [l for l in open(log) if "catching up" in l]
+ok = len(shown) >= 5 and len(figures) >= 5 and not unmatched
+ok = ok and all(t["frame_done_s"] >= t["displayed_s"] >= t["lit_s"] >= t["processed_s"] for t in shown)
+print("%d maps shown by the view; panel figures %s; not in timings.jsonl: %s; median %d ms" % (
+    len(shown), figures[:12], unmatched, sorted(truth)[len(truth) // 2] if truth else -1))
+if late:
+    print("catching up: " + late[0].strip())
+sys.exit(0 if ok and not late else 1)
+PY
+  pass "the panel's latency figures are timings.jsonl's arrival -> displayed, and the session kept up at 4x"
+else
+  fail "panel latency against timings.jsonl, or the session fell behind (above)"
 fi
 # Red-orange glow pixels (R high, B low) in a region of a screenshot.
 glow() { convert "$1" -crop "$2" +repage -fx "(r>0.6 && b<0.35 && r-g>0.15) ? 1 : 0" -format "%[fx:mean*w*h]" info:; }

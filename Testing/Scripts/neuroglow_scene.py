@@ -65,8 +65,8 @@ def live_session(data, t1):
                     "--cnr", "2", "--out", os.path.join(work, "sim"), "--quiet"], check=True)
     session = NeuroGlowSession(registrationName="live session",
                                Source="replay:%s?speed=4" % os.path.join(work, "sim", "run.nii.gz"),
-                               T1FileName=t1, OutputFolder=os.path.join(work, "session"), Period=40, Window=80,
-                               Illumination=0)  # the view's glow mapper lights the map itself
+                               T1FileName=t1, OutputFolder=os.path.join(work, "session"), Period=40, Window=80)
+    # The session lights its maps (AL, cE, AE on a thread of its own); the view draws that.
     return session, "live demo session replaying a simulated motor run at 4x; exports in %s" % (
         os.path.join(work, "session"))
 

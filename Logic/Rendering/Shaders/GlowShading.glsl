@@ -22,9 +22,10 @@ if (!g_skip)
   // cE comes precomputed on the box of T1 voxels that may glow (outside it there is none);
   // visibility enhancement also needs the fMRI field of view, tested through the matrix.
   vec3 emission = vec3(0.0);
-  if (all(greaterThanEqual(g_dataPos, ng_emittingMin)) && all(lessThanEqual(g_dataPos, ng_emittingMax)))
+  vec3 emissionPos = g_dataPos * ng_emissionScale + ng_emissionOffset;
+  if (all(greaterThanEqual(emissionPos, vec3(0.0))) && all(lessThanEqual(emissionPos, vec3(1.0))))
   {
-    emission = texture3D(ng_emission, g_dataPos * ng_emissionScale + ng_emissionOffset).rgb;
+    emission = texture3D(ng_emission, emissionPos).rgb;
   }
 #if NG_VISIBILITY
   vec3 a = (ng_textureToActivity * vec4(g_dataPos, 1.0)).xyz;
@@ -56,8 +57,14 @@ if (!g_skip)
   {
     vec3 c = texture2D(in_colorTransferFunc_0[0], vec2(scalar.w, 0.0)).rgb;
 #if NG_LAO
-    vec4 light = texture3D(ng_lightEmission, g_dataPos); // rgb = AE, a = AL
-    vec3 shade = (light.a + light.rgb) * c;
+    // AL on the T1 grid; AE on its own box (of the T1's or a coarser grid), zero outside it.
+    vec3 ambient = vec3(texture3D(ng_ambientLight, g_dataPos).r);
+    vec3 aePos = g_dataPos * ng_ambientEmissionScale + ng_ambientEmissionOffset;
+    if (all(greaterThanEqual(aePos, vec3(0.0))) && all(lessThanEqual(aePos, vec3(1.0))))
+    {
+      ambient += texture3D(ng_ambientEmission, aePos).rgb;
+    }
+    vec3 shade = ambient * c;
 #else
     vec3 shade = ng_ambient * c;
 #endif

@@ -4,9 +4,11 @@
 // pixel, not per sample.
 if (g_fragColor.a < -1.0)
 {
-  g_fragColor += texture3D(ng_lightEmission, vec3(0.5)) + texture3D(ng_emission, vec3(0.5)).rgbr +
+  g_fragColor += texture3D(ng_ambientLight, vec3(0.5)) + texture3D(ng_ambientEmission, vec3(0.5)).rgbr +
+    texture3D(ng_emission, vec3(0.5)).rgbr +
     vec4(ng_diffuse + ng_specular + ng_specularPower + ng_ambient + ng_alphaMin + ng_emissionThreshold +
-      float(ng_clipPlaneCount) + ng_clipPlanes[0].x + ng_emissionScale.x + ng_emissionOffset.x + ng_textureToWorld[0][0] +
+      float(ng_clipPlaneCount) + ng_clipPlanes[0].x + ng_emissionScale.x + ng_emissionOffset.x +
+      ng_ambientEmissionScale.x + ng_ambientEmissionOffset.x + ng_textureToWorld[0][0] +
       ng_textureToActivity[0][0] + ng_textureExtentMm.x + ng_texelStep.x + ng_voxelMm.x + ng_activityTexMin.x +
-      ng_activityTexMax.x + ng_emittingMin.x + ng_emittingMax.x);
+      ng_activityTexMax.x);
 }

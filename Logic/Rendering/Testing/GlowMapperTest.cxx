@@ -3,6 +3,7 @@
 // compares the picture with its baseline (Baselines/, regenerate with
 // NEUROGLOW_WRITE_BASELINES=1 after a deliberate change and look at them).
 #include "AtlasLabels.h"
+#include "GlowLightingWorker.h"
 #include "NiftiIO.h"
 #include "TestData.h"
 #include "TransferFunction.h"
@@ -34,6 +35,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <mutex>
 #include <optional>
 
 using namespace neuroglow;
@@ -212,15 +214,17 @@ Picture Render(const Scene& scene)
   mapper->SetLaoRays(16);
   mapper->SetLaoRadiusMm(8.0);
   mapper->SetLaoSteps(16);
-  vtkNew<vtkMatrix4x4> xfm;
+  // The lighting as a live session computes it: on its own worker, from what the mapper says
+  // it draws with (its first frame), then drawn finished.
+  auto lighting = GlowLightingWorker::Start();
+  lighting->SetAnatomy(std::make_shared<const Volume>(scene.t1));
   if (scene.activity)
   {
-    ToVtkMatrix(scene.fmriToT1, xfm);
-    mapper->SetActivity(ToImageData(*scene.activity, "activity"));
-    mapper->SetFmriToT1(xfm);
+    lighting->SetActivity(std::make_shared<const Volume>(*scene.activity), scene.fmriToT1, 0);
     mapper->SetEmissionColor(scene.emissionTf.GetColorFunction());
     mapper->SetEmissionOpacity(scene.emissionTf.GetOpacityFunction());
   }
+  mapper->SetLight(lighting->Current());
   if (scene.configure)
   {
     scene.configure(mapper);
@@ -248,6 +252,9 @@ Picture Render(const Scene& scene)
       : 0.55 * std::max({ b[1] - b[0], b[3] - b[2], b[5] - b[4] }));
   renderer->ResetCameraClippingRange();
   window->Render();
+  EXPECT_TRUE(lighting->WaitUntilIdle(120.0)) << "the lighting did not finish";
+  mapper->SetLight(lighting->Current());
+  window->Render();
 
   vtkNew<vtkWindowToImageFilter> grab;
   grab->SetInput(window);
@@ -258,7 +265,7 @@ Picture Render(const Scene& scene)
   picture.pixels->DeepCopy(grab->GetOutput());
   picture.worldToNdc =
     ToEigen(camera->GetCompositeProjectionTransformMatrix(static_cast<double>(scene.width) / scene.height, -1.0, 1.0));
-  picture.ambientLightComputations = mapper->GetAmbientLightComputations();
+  picture.ambientLightComputations = lighting->Current()->ambientLightComputations;
   renderer->RemoveAllViewProps();
   return picture;
 }
@@ -610,7 +617,8 @@ TEST(GlowMapper, ColinGlowSitsOverThePrecentralGyrus)
 
 namespace
 {
-/// Renders one mapper (kept across frames, as in an application) in the shared window.
+/// Renders one mapper (kept across frames, as in an application) in the shared window, lit
+/// by a worker of its own that records what it is told.
 struct LiveScene
 {
   vtkNew<vtkNeuroGlowVolumeMapper> mapper;
@@ -618,15 +626,31 @@ struct LiveScene
   vtkNew<vtkVolumeProperty> property;
   vtkRenderer* renderer = nullptr;
   vtkRenderWindow* window = nullptr;
+  std::shared_ptr<GlowLightingWorker> lighting = GlowLightingWorker::Start();
+  std::mutex toldMutex;
+  std::vector<std::string> problems;
+  std::vector<std::pair<long, double>> displayed; // map, frame done - uploaded (s)
 
   LiveScene(const Volume& t1, const TransferFunction& tf)
   {
+    GlowLightingWorker::Observer told;
+    told.problem = [this](const std::string& p) {
+      std::lock_guard<std::mutex> lock(this->toldMutex);
+      this->problems.push_back(p);
+    };
+    told.displayed = [this](long map, GlowFeedback::Clock::time_point uploaded, GlowFeedback::Clock::time_point done) {
+      std::lock_guard<std::mutex> lock(this->toldMutex);
+      this->displayed.emplace_back(map, std::chrono::duration<double>(done - uploaded).count());
+    };
+    this->lighting->SetObserver(told);
+    this->lighting->SetAnatomy(std::make_shared<const Volume>(t1));
     this->property->SetColor(tf.GetColorFunction());
     this->property->SetScalarOpacity(tf.GetOpacityFunction());
     this->mapper->SetInputData(ToImageData(t1, "T1"));
     this->mapper->SetLaoRays(8);
     this->mapper->SetLaoRadiusMm(6.0);
     this->mapper->SetLaoSteps(8);
+    this->mapper->SetLight(this->lighting->Current());
     this->volume->SetMapper(this->mapper);
     this->volume->SetProperty(this->property);
     this->window = SharedWindow(this->renderer);
@@ -635,39 +659,102 @@ struct LiveScene
     this->window->SetSize(64, 64);
     this->renderer->ResetCamera();
   }
-  ~LiveScene() { this->renderer->RemoveAllViewProps(); }
+  ~LiveScene()
+  {
+    this->lighting->SetObserver({});
+    this->renderer->RemoveAllViewProps();
+  }
+  /// A frame as the view draws it now (it says what it draws with).
   void Render() { this->window->Render(); }
+  /// Waits for the lighting to finish what the last frame asked for, then draws it.
+  void RenderLit()
+  {
+    this->Render();
+    EXPECT_TRUE(this->lighting->WaitUntilIdle(60.0));
+    this->mapper->SetLight(this->lighting->Current());
+    this->Render();
+  }
+  int AmbientLightComputations() const { return this->lighting->Current()->ambientLightComputations; }
+  /// The green of the picture's centre pixel (0..255).
+  int CentreGreen()
+  {
+    vtkNew<vtkWindowToImageFilter> grab;
+    grab->SetInput(this->window);
+    grab->ReadFrontBufferOff();
+    grab->Update();
+    return static_cast<unsigned char*>(grab->GetOutput()->GetScalarPointer(32, 32, 0))[1];
+  }
 };
+
+Volume Ball()
+{
+  return Phantom(CentredGrid(24, 24, 24, 1.0), [](const Eigen::Vector3d& x) { return x.norm() < 8.0 ? 200.0f : 0.0f; });
+}
+TransferFunction BallTf()
+{
+  return Tf({ { 0.0, 0.5, 0.5, 0.5, 0.0 }, { 200.0, 0.9, 0.9, 0.9, 0.8 } });
+}
 } // namespace
 
 TEST(GlowMapper, RecomputesAmbientLightOnlyWhenTheOpacityChanges)
 {
-  LiveScene live(Phantom(CentredGrid(24, 24, 24, 1.0), [](const Eigen::Vector3d& x) { return x.norm() < 8.0 ? 200.0f : 0.0f; }),
-    Tf({ { 0.0, 0.5, 0.5, 0.5, 0.0 }, { 200.0, 0.9, 0.9, 0.9, 0.8 } }));
-  live.Render();
-  live.Render();
-  EXPECT_EQ(live.mapper->GetAmbientLightComputations(), 1) << "a second frame reuses AL";
+  LiveScene live(Ball(), BallTf());
+  live.RenderLit();
+  live.RenderLit();
+  EXPECT_EQ(live.AmbientLightComputations(), 1) << "a second frame reuses AL";
   live.property->GetRGBTransferFunction(0)->AddRGBPoint(100.0, 1.0, 0.0, 0.0);
-  live.Render();
-  EXPECT_EQ(live.mapper->GetAmbientLightComputations(), 1) << "a colour-only change keeps AL";
+  live.RenderLit();
+  EXPECT_EQ(live.AmbientLightComputations(), 1) << "a colour-only change keeps AL";
   live.property->GetScalarOpacity(0)->AddPoint(100.0, 0.5);
-  live.Render();
-  EXPECT_EQ(live.mapper->GetAmbientLightComputations(), 2) << "an opacity change recomputes AL";
+  live.RenderLit();
+  EXPECT_EQ(live.AmbientLightComputations(), 2) << "an opacity change recomputes AL";
   live.mapper->AmbientOcclusionOff();
   live.property->GetScalarOpacity(0)->AddPoint(150.0, 0.7);
-  live.Render();
-  EXPECT_EQ(live.mapper->GetAmbientLightComputations(), 2) << "with LAO off nothing is computed";
+  live.RenderLit();
+  EXPECT_EQ(live.AmbientLightComputations(), 2) << "with LAO off nothing is computed";
+  EXPECT_EQ(live.lighting->Current()->ambientLight, nullptr) << "nor kept";
 }
 
-TEST(GlowMapper, AnUnusableActivityMapIsReportedAndTheAnatomyStillDrawn)
+TEST(GlowMapper, DrawsAtOnceAndTheFinishedLightingWhenItArrives)
 {
-  LiveScene live(Phantom(CentredGrid(24, 24, 24, 1.0), [](const Eigen::Vector3d& x) { return x.norm() < 8.0 ? 200.0f : 0.0f; }),
-    Tf({ { 0.0, 0.5, 0.5, 0.5, 0.0 }, { 200.0, 0.9, 0.9, 0.9, 0.8 } }));
-  Volume rgb(CentredGrid(8, 8, 8, 3.0), 3); // three components: not an activity map
+  LiveScene live(Ball(), BallTf());
+  live.Render();
+  EXPECT_EQ(live.mapper->GetLight()->ambientLight, nullptr) << "the first frame comes before any lighting";
+  const int unlit = live.CentreGreen();
+  EXPECT_GT(unlit, 50) << "and shows the anatomy (constant ambient)";
+  live.RenderLit();
+  ASSERT_NE(live.mapper->GetLight()->ambientLight, nullptr);
+  EXPECT_NE(live.CentreGreen(), unlit) << "the finished AL changes the shading";
+}
+
+TEST(GlowMapper, TellsTheLightingOwnerWhenEachMapIsFirstShown)
+{
+  LiveScene live(Ball(), BallTf());
   const TransferFunction emission = OrangeEmission();
-  live.mapper->SetActivity(ToImageData(rgb, "rgb"));
   live.mapper->SetEmissionColor(emission.GetColorFunction());
   live.mapper->SetEmissionOpacity(emission.GetOpacityFunction());
+  const Volume map = Phantom(CentredGrid(8, 8, 8, 3.0), [](const Eigen::Vector3d& x) { return x.norm() < 4.0 ? 1.0f : 0.0f; });
+  live.lighting->SetActivity(std::make_shared<const Volume>(map), Eigen::Matrix4d::Identity(), 7);
+  live.RenderLit();
+  live.Render();
+  live.lighting->SetActivity(std::make_shared<const Volume>(map), Eigen::Matrix4d::Identity(), 8);
+  live.RenderLit();
+  std::lock_guard<std::mutex> lock(live.toldMutex);
+  ASSERT_EQ(live.displayed.size(), 2u) << "once per map, not once per frame";
+  EXPECT_EQ(live.displayed[0].first, 7);
+  EXPECT_EQ(live.displayed[1].first, 8);
+  for (const auto& d : live.displayed)
+  {
+    EXPECT_GE(d.second, 0.0) << "the frame is done after the upload";
+  }
+}
+
+TEST(GlowMapper, RefusesLightingComputedForAnotherT1AndStillDrawsTheAnatomy)
+{
+  LiveScene live(Ball(), BallTf());
+  live.RenderLit();
+  auto other = std::make_shared<GlowLight>(*live.lighting->Current());
+  other->ambientLight = std::make_shared<const Volume>(Volume(CentredGrid(12, 12, 12, 2.0)));
   std::vector<std::string> messages;
   vtkNew<vtkCallbackCommand> onError;
   onError->SetClientData(&messages);
@@ -675,15 +762,30 @@ TEST(GlowMapper, AnUnusableActivityMapIsReportedAndTheAnatomyStillDrawn)
     static_cast<std::vector<std::string>*>(clientData)->push_back(static_cast<const char*>(callData));
   });
   live.mapper->AddObserver(vtkCommand::ErrorEvent, onError);
+  live.mapper->SetLight(other);
   live.Render();
   live.Render();
   ASSERT_EQ(messages.size(), 1u) << "one report, not one per frame";
-  EXPECT_NE(messages[0].find("activity map must have one component"), std::string::npos) << messages[0];
+  EXPECT_NE(messages[0].find("another T1 grid"), std::string::npos) << messages[0];
+  EXPECT_GT(live.CentreGreen(), 50) << "the anatomy is drawn all the same";
+}
 
-  vtkNew<vtkWindowToImageFilter> grab;
-  grab->SetInput(live.window);
-  grab->ReadFrontBufferOff();
-  grab->Update();
-  const auto* centre = static_cast<unsigned char*>(grab->GetOutput()->GetScalarPointer(32, 32, 0));
-  EXPECT_GT(centre[1], 50) << "the anatomy is drawn all the same";
+TEST(GlowMapper, AnUnusableActivityMapIsReportedOnceAndTheAnatomyStillDrawn)
+{
+  LiveScene live(Ball(), BallTf());
+  Volume rgb(CentredGrid(8, 8, 8, 3.0), 3); // three components: not an activity map
+  const TransferFunction emission = OrangeEmission();
+  live.mapper->SetEmissionColor(emission.GetColorFunction());
+  live.mapper->SetEmissionOpacity(emission.GetOpacityFunction());
+  live.lighting->SetActivity(std::make_shared<const Volume>(rgb), Eigen::Matrix4d::Identity(), 1);
+  live.RenderLit();
+  live.RenderLit();
+  {
+    std::lock_guard<std::mutex> lock(live.toldMutex);
+    ASSERT_EQ(live.problems.size(), 1u) << "one report, not one per frame";
+    EXPECT_NE(live.problems[0].find("activity map must be a non-empty scalar volume"), std::string::npos)
+      << live.problems[0];
+  }
+  EXPECT_EQ(live.mapper->GetLight()->emission, nullptr) << "nothing glows";
+  EXPECT_GT(live.CentreGreen(), 50) << "the anatomy is drawn all the same";
 }

@@ -197,25 +197,58 @@ TEST(LiveSession, GoesOnWhenTheWatchedFolderIsRemovedAndComesBack)
   EXPECT_TRUE(Logged(*status, "the folder was removed"));
 }
 
-TEST(LiveSession, LightsTheMapWithItsGlowWhenIlluminationIsOn)
+TEST(LiveSession, LightsTheNewestMapOnItsOwnThreadAndLogsWhenEachWasLit)
 {
   NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
+  NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
+  const std::string atlasPath = DataFile("aal.nii.gz");
+  const Volume atlas = ReadNiftiVolume(atlasPath);
+  SimulationSettings sim; // 40 s period, TR 2 s
+  sim.volumes = 44;
+  sim.cnr = 2.0;
+  const SimulatedRun run =
+    RunSimulator(Colin27(), LabelMask(atlas, ResolveLabels("Precentral_L,Precentral_R", atlasPath, LabelsPresent(atlas))), sim)
+      .Run();
   ScratchDir scratch;
-  const SimulatedRun sim = SimulatedEpiRun(16, 0.5, 0.5, 8);
-  WriteNifti(scratch.File("run.nii.gz"), sim.run);
-  LiveSession session(Settings(true), "replay:" + scratch.File("run.nii.gz") + "?speed=0", scratch.File("s"));
+  WriteNifti(scratch.File("run.nii.gz"), run.run);
+  SessionSettings settings = Settings(true);
+  settings.activity.windowS = 80.0; // full at acquisition 39
+  settings.activity.paradigm = sim.paradigm;
+  // At replay speed 0 maps come faster than they are lit: the lighting takes the newest.
+  LiveSession session(settings, "replay:" + scratch.File("run.nii.gz") + "?speed=0", scratch.File("s"));
   session.Start();
-  ASSERT_TRUE(WaitUntilDrained(session, 180.0));
+  ASSERT_TRUE(WaitUntilDrained(session, 300.0));
   session.Stop();
-  double glowMs = 0.0;
+  const auto status = session.Status();
+  ASSERT_NE(status->light, nullptr);
+  long lastMapped = -1, lit = 0, previous = -1;
   for (const auto& line : JsonLines(scratch.File("s/timings.jsonl")))
   {
-    if (line.value("map", false))
+    EXPECT_GT(line["index"].get<long>(), previous) << "lines in acquisition order";
+    previous = line["index"].get<long>();
+    if (!line.value("map", false))
     {
-      glowMs = std::max(glowMs, line["ms"]["illumination"].get<double>());
+      continue;
     }
+    lastMapped = line["index"].get<long>();
+    if (line.contains("superseded"))
+    {
+      EXPECT_FALSE(line.contains("lit_s")) << line.dump();
+      continue;
+    }
+    ++lit;
+    ASSERT_TRUE(line.contains("lit_s")) << line.dump();
+    EXPECT_GE(line["lit_s"].get<double>(), line["processed_s"].get<double>() - 0.5) << line.dump();
+    EXPECT_EQ(line["displayed_s"], line["lit_s"]) << "headless: displayed when its lighting is complete";
+    EXPECT_GE(line["ms"]["illumination"].get<double>(), 0.0);
   }
-  EXPECT_GT(glowMs, 0.0) << "no map had its AE updated";
+  EXPECT_GT(lit, 0) << ::testing::PrintToString(status->log);
+  EXPECT_EQ(status->light->mapId, lastMapped) << "the newest map is always lit";
+  EXPECT_NE(status->light->ambientLight, nullptr) << "AL of the T1";
+  EXPECT_NE(status->light->emission, nullptr) << "the full window's activation glows";
+  EXPECT_NE(status->light->ambientEmission, nullptr) << "and lights the tissue around it";
+  EXPECT_EQ(status->lastShownMap, lastMapped);
+  EXPECT_GT(status->lastLatencyMs, 0.0);
 }
 
 TEST(SessionExports, WritesTheParadigmAsBidsEventsInOnsetOrder)

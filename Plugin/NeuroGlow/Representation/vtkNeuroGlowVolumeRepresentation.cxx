@@ -1,6 +1,10 @@
 #include "vtkNeuroGlowVolumeRepresentation.h"
 
+#include "ImageGlowLighting.h"
+#include "ParallelBackend.h"
+#include "vtkNeuroGlowMap.h"
 #include "vtkNeuroGlowVolumeMapper.h"
+#include "VolumeImageData.h"
 
 #include <vtkColorTransferFunction.h>
 #include <vtkDiscretizableColorTransferFunction.h>
@@ -10,6 +14,7 @@
 #include <vtkMatrix4x4.h>
 #include <vtkObjectFactory.h>
 #include <vtkPiecewiseFunction.h>
+#include <vtkPVView.h>
 
 #include <cmath>
 
@@ -20,7 +25,7 @@ vtkNeuroGlowVolumeRepresentation::vtkNeuroGlowVolumeRepresentation()
 {
   this->SetNumberOfInputPorts(2);
   this->VolumeMapper = vtkSmartPointer<vtkNeuroGlowVolumeMapper>::New();
-  this->GlowMapper()->SetFmriToT1(this->FmriToT1);
+  neuroglow::EnableParallelBackend(); // its own lighting on both cores (ParaView's default is one)
 }
 
 vtkNeuroGlowVolumeRepresentation::~vtkNeuroGlowVolumeRepresentation() = default;
@@ -46,24 +51,80 @@ int vtkNeuroGlowVolumeRepresentation::RequestData(
 {
   vtkImageData* activity =
     inputVector[1]->GetNumberOfInformationObjects() > 0 ? vtkImageData::GetData(inputVector[1], 0) : nullptr;
-  if (activity)
+  auto* map = vtkNeuroGlowMap::SafeDownCast(activity);
+  this->SessionLight = map ? map->GetLight() : nullptr;
+  if (activity && !this->SessionLight)
   {
-    // A copy (the pipeline may reuse its output), taken only when the map is new: the
-    // mapper updates AE whenever the copy changes.
+    // A copy (the pipeline may reuse its output), taken only when the map is new: the own
+    // lighting relights whenever the copy changes.
     if (!this->Activity || activity->GetMTime() != this->ActivitySeen)
     {
       this->Activity = vtkSmartPointer<vtkImageData>::New();
       this->Activity->ShallowCopy(activity);
       this->ActivitySeen = activity->GetMTime();
-      this->GlowMapper()->SetActivity(this->Activity);
     }
   }
-  else if (this->Activity)
+  else
   {
     this->Activity = nullptr;
-    this->GlowMapper()->SetActivity(nullptr);
   }
   return this->Superclass::RequestData(request, inputVector, outputVector);
+}
+
+std::shared_ptr<const neuroglow::GlowLight> vtkNeuroGlowVolumeRepresentation::LightToDraw()
+{
+  if (this->SessionLight)
+  {
+    return this->SessionLight;
+  }
+  vtkNeuroGlowVolumeMapper* mapper = this->GlowMapper();
+  auto* t1 = vtkImageData::SafeDownCast(mapper->GetInput());
+  if (!t1)
+  {
+    return nullptr;
+  }
+  if (!this->OwnLighting)
+  {
+    this->OwnLighting = std::make_unique<neuroglow::ImageGlowLighting>();
+  }
+  int cellFlag = 0;
+  vtkDataArray* scalars = vtkAbstractMapper::GetScalars(t1, mapper->GetScalarMode(), mapper->GetArrayAccessMode(),
+    mapper->GetArrayId(), mapper->GetArrayName(), cellFlag);
+  try
+  {
+    this->OwnLighting->Update(t1, cellFlag == 0 ? scalars : nullptr, this->Activity, neuroglow::ToEigen(this->FmriToT1));
+  }
+  catch (const std::exception& e)
+  {
+    vtkErrorMacro(<< "NeuroGlow: " << e.what());
+  }
+  return this->OwnLighting->Current();
+}
+
+vtkTypeBool vtkNeuroGlowVolumeRepresentation::ProcessViewRequest(
+  vtkInformationRequestKey* request, vtkInformation* inInfo, vtkInformation* outInfo)
+{
+  const vtkTypeBool result = this->Superclass::ProcessViewRequest(request, inInfo, outInfo);
+  if (request == vtkPVView::REQUEST_RENDER())
+  {
+    // The mapper's input and array are set for this frame now: light what it draws.
+    this->GlowMapper()->SetLight(this->LightToDraw());
+  }
+  return result;
+}
+
+void vtkNeuroGlowVolumeRepresentation::WaitForLighting()
+{
+  constexpr double Seconds = 120.0;
+  if (!this->SessionLight && this->OwnLighting && !this->OwnLighting->WaitUntilIdle(Seconds))
+  {
+    vtkWarningMacro(<< "NeuroGlow: the lighting is still being computed after " << Seconds << " s");
+  }
+}
+
+int vtkNeuroGlowVolumeRepresentation::GetLightingToDraw()
+{
+  return !this->SessionLight && this->OwnLighting && this->OwnLighting->Current() != this->GlowMapper()->GetLight() ? 1 : 0;
 }
 
 void vtkNeuroGlowVolumeRepresentation::SetFmriToT1Matrix(const double elements[16])
@@ -154,7 +215,8 @@ void vtkNeuroGlowVolumeRepresentation::UpdateClipPlane()
 
 int vtkNeuroGlowVolumeRepresentation::GetAmbientLightComputations()
 {
-  return this->GlowMapper()->GetAmbientLightComputations();
+  const auto light = this->GlowMapper()->GetLight();
+  return light ? light->ambientLightComputations : 0;
 }
 
 void vtkNeuroGlowVolumeRepresentation::PrintSelf(ostream& os, vtkIndent indent)

@@ -4,6 +4,10 @@
 // setter forwards to the mapper; the T1's colour and opacity come from ParaView's usual
 // editor (the volume property), the activity map from the second input, the emission
 // transfer function from a ParaView lookup table (edited in the colour-map editor).
+// The lighting (AL, cE, AE) has one owner: a live session's map (vtkNeuroGlowMap) brings
+// the session's; any other activity map (or none) is lit by this representation's own
+// ImageGlowLighting, on a thread of its own. Either way the mapper only uploads and draws,
+// and the previous lighting stays on screen while a new one is computed.
 // The activity is taken in this process: builtin sessions (the GUI, pvbatch, pvpython).
 
 #include "NeuroGlowRepresentationModule.h" // for export macro
@@ -11,10 +15,17 @@
 #include <vtkImageVolumeRepresentation.h>
 #include <vtkSmartPointer.h>
 
+#include <memory>
+
 class vtkImageData;
 class vtkMatrix4x4;
 class vtkNeuroGlowVolumeMapper;
 class vtkScalarsToColors;
+namespace neuroglow
+{
+struct GlowLight;
+class ImageGlowLighting;
+}
 
 class NEUROGLOWREPRESENTATION_EXPORT vtkNeuroGlowVolumeRepresentation : public vtkImageVolumeRepresentation
 {
@@ -44,8 +55,18 @@ public:
   void SetGlowClipPlane(double nx, double ny, double nz, double d);
   void SetClipSignal(int on);
 
-  /// How many times AL has been computed (tests: an opacity edit recomputes it, a colour edit not).
+  /// How many times the lighting drawn has had its AL computed (tests: an opacity edit
+  /// recomputes it, a colour edit not).
   int GetAmbientLightComputations();
+  /// Waits (at most 120 s, then warns) until this representation's own lighting has nothing
+  /// left to compute (a session's lighting is the session's to wait for). Scripts call it
+  /// (a command property) before a render that must show the finished lighting.
+  void WaitForLighting();
+  /// 1 when a newer lighting than the one drawn is ready (the view should render).
+  int GetLightingToDraw();
+
+  vtkTypeBool ProcessViewRequest(vtkInformationRequestKey* request, vtkInformation* inInfo,
+    vtkInformation* outInfo) override;
 
 protected:
   vtkNeuroGlowVolumeRepresentation();
@@ -61,8 +82,13 @@ private:
   vtkNeuroGlowVolumeMapper* GlowMapper();
   void UpdateClipPlane();
 
+  /// The lighting to draw now: the session's, or this representation's own.
+  std::shared_ptr<const neuroglow::GlowLight> LightToDraw();
+
   vtkSmartPointer<vtkImageData> Activity;
   vtkMTimeType ActivitySeen = 0;
+  std::shared_ptr<const neuroglow::GlowLight> SessionLight; // brought by a vtkNeuroGlowMap
+  std::unique_ptr<neuroglow::ImageGlowLighting> OwnLighting; // made when there is no session's
   vtkSmartPointer<vtkMatrix4x4> FmriToT1;
   bool ClipOn = false;
   double ClipPlane[4] = { 0.0, 0.0, -1.0, 0.0 };

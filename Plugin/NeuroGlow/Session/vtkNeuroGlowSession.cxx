@@ -1,8 +1,11 @@
 #include "vtkNeuroGlowSession.h"
 
+#include "GlowLight.h"
 #include "InputError.h"
 #include "LiveSession.h"
+#include "ParallelBackend.h"
 #include "VolumeImageData.h"
+#include "vtkNeuroGlowMap.h"
 
 #include "vtkDemandDrivenPipeline.h"
 #include "vtkDoubleArray.h"
@@ -21,6 +24,7 @@ vtkStandardNewMacro(vtkNeuroGlowSession);
 
 vtkNeuroGlowSession::vtkNeuroGlowSession()
 {
+  neuroglow::EnableParallelBackend(); // ParaView's VTK runs vtkSMPTools on one core by default
   this->SetNumberOfInputPorts(0);
   this->SetNumberOfOutputPorts(3);
 }
@@ -148,6 +152,17 @@ vtkMTimeType vtkNeuroGlowSession::GetMTime()
 vtkTypeBool vtkNeuroGlowSession::ProcessRequest(
   vtkInformation* request, vtkInformationVector** inputs, vtkInformationVector* outputs)
 {
+  if (request->Has(vtkDemandDrivenPipeline::REQUEST_DATA_OBJECT()))
+  {
+    // Output 0 is an image that also carries the map's lighting (vtkNeuroGlowMap).
+    vtkInformation* info = outputs->GetInformationObject(0);
+    if (!vtkNeuroGlowMap::SafeDownCast(info->Get(vtkDataObject::DATA_OBJECT())))
+    {
+      vtkNew<vtkNeuroGlowMap> map;
+      info->Set(vtkDataObject::DATA_OBJECT(), map);
+    }
+    return 1; // the tables of outputs 1 and 2 are made by the executive from their type names
+  }
   if (request->Has(vtkStreamingDemandDrivenPipeline::REQUEST_INFORMATION()))
   {
     int extent[6] = { 0, -1, 0, -1, 0, -1 };
@@ -171,9 +186,14 @@ vtkTypeBool vtkNeuroGlowSession::ProcessRequest(
 int vtkNeuroGlowSession::RequestData(vtkInformationVector* outputs)
 {
   const auto status = this->Seen;
-  auto* image = vtkImageData::GetData(outputs, 0);
+  auto* image = vtkNeuroGlowMap::SafeDownCast(vtkImageData::GetData(outputs, 0));
   auto* motion = vtkTable::GetData(outputs, 1);
   auto* table = vtkTable::GetData(outputs, 2);
+  if (!image)
+  {
+    vtkErrorMacro(<< "NeuroGlow session: output 0 is not a vtkNeuroGlowMap");
+    return 0;
+  }
   image->Initialize();
   motion->Initialize();
   table->Initialize();
@@ -196,6 +216,10 @@ int vtkNeuroGlowSession::RequestData(vtkInformationVector* outputs)
       }
     }
     image->GetFieldData()->AddArray(matrix);
+  }
+  if (status && image)
+  {
+    image->SetLight(status->light); // the views draw the session's lighting, not their own
   }
   // Motion table, one row per processed volume.
   const char* names[] = { "acquisition", "volumes_since_first", "tx_mm", "ty_mm", "tz_mm", "rx_rad", "ry_rad", "rz_rad", "fd_mm" };
@@ -252,7 +276,11 @@ int vtkNeuroGlowSession::RequestData(vtkInformationVector* outputs)
     addNumber("queued", status->queued);
     addNumber("refilled", status->refilled);
     addNumber("processing_ms", status->lastProcessingMs);
-    addNumber("latency_ms", status->lastLatencyMs);
+    addNumber("latency_ms", status->lastLatencyMs); // arrival -> displayed, the last map shown
+    addNumber("shown_map", status->lastShownMap);
+    addNumber("lit_map", status->light ? status->light->mapId : -1);
+    addNumber("light_version", status->light ? status->light->lightVersion + status->light->glowVersion : 0);
+    addNumber("light_fraction", status->lightFraction);
     addNumber("drained", this->SeenDrained ? 1 : 0);
     addText("last_log", status->log.empty() ? std::string() : status->log.back());
   }
