@@ -71,13 +71,21 @@ def live_session(data, t1):
         os.path.join(work, "session"))
 
 
+def import_preset(file_name, name):
+    """Imports a NeuroGlow preset unless ParaView has it already (from this run or the user's
+    settings): importing it again makes ParaView warn that it cannot find a unique name."""
+    from paraview import servermanager
+    if not servermanager.vtkSMTransferFunctionPresets.GetInstance().HasPreset(name):
+        ImportPresets(os.path.join(PRESETS, file_name))
+
+
 def show_t1(path, view, activation=None):
     reader = NeuroGlowReader(registrationName=os.path.basename(path), FileNames=[path])
     reader.UpdatePipeline()
     display = Show(reader, view)
     display.SetRepresentationType("NeuroGlow Volume")
     ColorBy(display, ("POINTS", "intensity"))
-    ImportPresets(os.path.join(PRESETS, "T1Brain.json"))
+    import_preset("T1Brain.json", "NeuroGlow T1 Brain")
     lut = GetColorTransferFunction("intensity")
     pwf = GetOpacityTransferFunction("intensity")
     # False: the preset's own scalar positions (absolute T1 intensities), as the CLI reads them
@@ -92,7 +100,7 @@ def show_t1(path, view, activation=None):
         activity, matrix = activation
         if isinstance(activity, str):
             activity = NeuroGlowReader(registrationName="activity", FileNames=[activity])
-        ImportPresets(os.path.join(PRESETS, "EmissionRamp.json"))
+        import_preset("EmissionRamp.json", "NeuroGlow Emission")
         emission = GetColorTransferFunction("NeuroGlowEmission")
         emission.ApplyPreset("NeuroGlow Emission", False)
         GetOpacityTransferFunction("NeuroGlowEmission").ApplyPreset("NeuroGlow Emission", False)
