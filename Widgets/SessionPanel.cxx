@@ -204,6 +204,18 @@ SessionRequest SessionPanel::Request() const
   return r;
 }
 
+void SessionPanel::ShowRequest(const SessionRequest& r)
+{
+  this->SourceEdit->setText(r.source);
+  this->T1Edit->setText(r.t1);
+  this->OutputEdit->setText(r.outputFolder);
+  this->PeriodBox->setValue(r.periodS);
+  this->WindowBox->setValue(r.windowS);
+  this->MethodBox->setCurrentIndex(r.glm ? 1 : 0);
+  this->TaskFirstBox->setChecked(r.taskFirst);
+  this->ResumeBox->setChecked(r.resume);
+}
+
 void SessionPanel::SetRunning(bool running)
 {
   this->Running = running;

@@ -100,6 +100,9 @@ public:
   /// The host says whether a session runs (the button reads Start or Stop).
   void SetRunning(bool running);
   void ShowStatus(const SessionView& view);
+  /// Fills the fields with a running session's settings (one started by a script, which the
+  /// panel follows), so the operator sees what is running.
+  void ShowRequest(const SessionRequest& request);
   /// The counts line as shown (received, recorded, ..., display latency).
   QString ShownCounts() const;
   void ShowMotion(const QVector<MotionRow>& rows);

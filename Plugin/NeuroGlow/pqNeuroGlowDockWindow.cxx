@@ -84,7 +84,8 @@ pqNeuroGlowDockWindow::pqNeuroGlowDockWindow(QWidget* parent)
   connect(this->Panel, &neuroglow::SessionPanel::VoxelPicked, this, &pqNeuroGlowDockWindow::FollowVoxel);
   connect(this->Panel, &neuroglow::SessionPanel::SubjectDisplayChanged, this, &pqNeuroGlowDockWindow::ShowSubjectDisplay);
   connect(this->Timer, &QTimer::timeout, this, &pqNeuroGlowDockWindow::Poll);
-  this->Timer->start(250);
+  // Often, and cheap when nothing changed: a new map's glow is drawn within 50 ms of being lit.
+  this->Timer->start(50);
   // The cue changes on the acquisition clock, not when a volume is processed: its own, faster timer.
   connect(this->CueTimer, &QTimer::timeout, this, &pqNeuroGlowDockWindow::ShowCue);
   this->CueTimer->start(40);
@@ -298,6 +299,17 @@ pqPipelineSource* pqNeuroGlowDockWindow::WatchedSession()
     if (auto* s = ClientSide(source); s && s->GetRunning())
     {
       this->Session = source; // one a script started (the live demo): followed, and Stop stops it
+      vtkSMProxy* proxy = source->getProxy();
+      neuroglow::SessionRequest shown;
+      shown.source = QString::fromUtf8(vtkSMPropertyHelper(proxy, "Source").GetAsString());
+      shown.t1 = QString::fromUtf8(vtkSMPropertyHelper(proxy, "T1FileName").GetAsString());
+      shown.outputFolder = QString::fromUtf8(vtkSMPropertyHelper(proxy, "OutputFolder").GetAsString());
+      shown.periodS = vtkSMPropertyHelper(proxy, "Period").GetAsDouble();
+      shown.windowS = vtkSMPropertyHelper(proxy, "Window").GetAsDouble();
+      shown.glm = vtkSMPropertyHelper(proxy, "Method").GetAsInt() == 1;
+      shown.taskFirst = vtkSMPropertyHelper(proxy, "TaskFirst").GetAsInt() != 0;
+      shown.resume = vtkSMPropertyHelper(proxy, "Resume").GetAsInt() != 0;
+      this->Panel->ShowRequest(shown);
       this->Panel->SetRunning(true);
       return source;
     }
@@ -446,10 +458,11 @@ void pqNeuroGlowDockWindow::Poll()
   pqPipelineSource* session = this->WatchedSession();
   vtkNeuroGlowSession* source = ClientSide(session);
   const auto status = source ? source->GetSnapshot() : nullptr;
-  if (!status)
+  if (!status || status == this->LastStatus)
   {
-    return;
+    return; // nothing new
   }
+  this->LastStatus = status;
   vtkSMSourceProxy::SafeDownCast(session->getProxy())->UpdatePipeline(); // the newest snapshot
   neuroglow::SessionView v;
   v.phase = neuroglow::PhaseName(status->phase);

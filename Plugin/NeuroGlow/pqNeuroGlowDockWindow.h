@@ -29,6 +29,7 @@ namespace neuroglow
 class SessionPanel;
 class SubjectDisplay;
 struct MosaicImage;
+struct SessionStatus;
 struct SessionRequest;
 struct SubjectDisplaySettings;
 }
@@ -70,6 +71,7 @@ private:
   bool CueShown = true;
   const void* LastMosaic = nullptr; // of the image last drawn
   double LastMatrix[16] = { 0 };
+  std::shared_ptr<const neuroglow::SessionStatus> LastStatus; // the snapshot last shown
   long LastMaps = -1; // of the snapshot last drawn
   const void* LastLight = nullptr; // the lighting last drawn
   QString LastCounts;              // the panel's counts line last recorded

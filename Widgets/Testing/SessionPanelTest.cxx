@@ -58,6 +58,30 @@ TEST(SessionPanel, AsksForASessionWithWhatTheOperatorEntered)
   EXPECT_EQ(asked.size(), 1);
 }
 
+// A session a script started (the live demo) is followed by the panel, which shows its settings.
+TEST(SessionPanel, ShowsTheSettingsOfASessionItFollows)
+{
+  neuroglow::SessionPanel panel;
+  neuroglow::SessionRequest running;
+  running.source = "replay:/tmp/run.nii.gz?speed=4";
+  running.t1 = "/data/ch2bet.nii.gz";
+  running.outputFolder = "/tmp/session";
+  running.periodS = 30.0;
+  running.windowS = 60.0;
+  running.glm = true;
+  running.taskFirst = false;
+  panel.ShowRequest(running);
+  panel.SetRunning(true);
+  EXPECT_EQ(panel.findChild<QLineEdit*>("SourceEdit")->text(), running.source);
+  EXPECT_EQ(panel.findChild<QLineEdit*>("T1Edit")->text(), running.t1);
+  EXPECT_EQ(panel.findChild<QLineEdit*>("OutputEdit")->text(), running.outputFolder);
+  EXPECT_EQ(panel.findChild<QDoubleSpinBox*>("PeriodBox")->value(), 30.0);
+  EXPECT_EQ(panel.findChild<QDoubleSpinBox*>("WindowBox")->value(), 60.0);
+  EXPECT_EQ(panel.findChild<QComboBox*>("MethodBox")->currentIndex(), 1);
+  EXPECT_FALSE(panel.findChild<QCheckBox*>("TaskFirstBox")->isChecked());
+  EXPECT_FALSE(panel.findChild<QLineEdit*>("SourceEdit")->isEnabled()) << "locked while it runs";
+}
+
 // After a crash the operator points the session folder at the session that was running and
 // ticks "continue": that request resumes; any other starts a new session.
 TEST(SessionPanel, AsksToContinueARecordedSessionOnlyWhenTold)
