@@ -32,13 +32,17 @@ add_test(NAME Reliability.KilledSessionLeavesAnIntactReplayableRecording
 add_test(NAME Reliability.NoShellCommandIsBuiltAnywhere
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Reliability/no_shell_test.sh ${PROJECT_SOURCE_DIR})
 # The libFuzzer targets (their own clang build in BUILD/fuzz): the kept findings replayed, then
-# a short run of each with a fixed seed; longer runs: Testing/Fuzz/fuzz.sh SECONDS.
+# a short run of each with a fixed seed (the CI's short form); long runs and their committed
+# results: Testing/Fuzz/fuzz.sh SECONDS, Testing/Reliability/RESULTS.md.
 add_test(NAME Reliability.FuzzTargetsFindNothingInAShortRunOfEach
   COMMAND ${CMAKE_COMMAND} -E env FUZZ_SEED=1 NEUROGLOW_DATA=${data}
-    bash ${CMAKE_CURRENT_SOURCE_DIR}/Fuzz/fuzz.sh 30 ${CMAKE_BINARY_DIR}/fuzz ${CMAKE_BINARY_DIR}/fuzz/fuzz-summary.txt)
-# The Logic tests under ASan + UBSan (a build of their own in BUILD/sanitizers, ~15 min here).
+    bash ${CMAKE_CURRENT_SOURCE_DIR}/Fuzz/fuzz.sh 10 ${CMAKE_BINARY_DIR}/fuzz ${CMAKE_BINARY_DIR}/fuzz/fuzz-summary.txt)
+# The fast Logic test programs under ASan + UBSan (a build of their own in BUILD/sanitizers):
+# the CI's short form. The parsers are also fuzzed under both; the full pass (every Logic
+# test program, ~25 min here) is Testing/Reliability/sanitizers.sh, results in RESULTS.md.
 add_test(NAME Reliability.LogicTestsRunCleanUnderAddressAndUndefinedBehaviourSanitizers
   COMMAND ${CMAKE_COMMAND} -E env NEUROGLOW_DATA=${data}
+    "SANITIZE_PROGRAMS=NeuroGlowCoreTests NeuroGlowActivityTests NeuroGlowIlluminationTests NeuroGlowLightingTests NeuroGlowIntakeTests"
     bash ${CMAKE_CURRENT_SOURCE_DIR}/Reliability/sanitizers.sh ${CMAKE_BINARY_DIR}/sanitizers ${CMAKE_BINARY_DIR}/sanitizers)
 # Both build with -j2 of their own: alone, so that the timed and GUI tests are not starved.
 set_tests_properties(Reliability.FuzzTargetsFindNothingInAShortRunOfEach
@@ -46,10 +50,10 @@ set_tests_properties(Reliability.FuzzTargetsFindNothingInAShortRunOfEach
 
 if(NEUROGLOW_BUILD_PLUGIN)
   add_test(NAME Plugin.PvbatchReaderMatchesInfo
-    COMMAND xvfb-run -a pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/reader_test.py
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/reader_test.py
       ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data})
   add_test(NAME Plugin.PvbatchSessionReplayFindsTheActivationAndRecordsEverything
-    COMMAND xvfb-run -a pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/session_source_test.py
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/session_source_test.py
       ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data})
   add_test(NAME Plugin.GlowRepresentationLightsThePrecentralGyri
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/glow_representation_test.py
@@ -63,14 +67,14 @@ if(NEUROGLOW_BUILD_PLUGIN)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/session_gui_test.sh
       ${plugin_dir} $<TARGET_FILE:neuroglow> ${data} ${CMAKE_BINARY_DIR}/Testing/Screenshots/session)
   add_test(NAME Plugin.HeadlessDemoRendersColin27
-    COMMAND xvfb-run -a -s "-screen 0 1280x1024x24" pvbatch
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch
       ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/neuroglow_scene.py --png ${CMAKE_BINARY_DIR}/Testing/Screenshots/demo.png)
   set_tests_properties(Plugin.HeadlessDemoRendersColin27 PROPERTIES
     ENVIRONMENT "NEUROGLOW_PLUGIN=${plugin_dir}/NeuroGlow.so;NEUROGLOW_DATA=${data};NEUROGLOW_CLI=$<TARGET_FILE:neuroglow>"
     PASS_REGULAR_EXPRESSION "glowing with a simulated motor activation\nneuroglow_scene: rendered to .*demo.png")
   set_tests_properties(Plugin.GuiWindowShowsDockPanelAndScene PROPERTIES
     ENVIRONMENT "NEUROGLOW_CLI=$<TARGET_FILE:neuroglow>")
-  # xvfb-run -a picks a free display number, racily: one Xvfb test at a time.
+  # Each has an Xvfb of its own (with-xvfb.sh), but llvmpipe takes both cores: one at a time.
   set_tests_properties(Plugin.PvbatchReaderMatchesInfo Plugin.PvbatchSessionReplayFindsTheActivationAndRecordsEverything
     Plugin.GlowRepresentationLightsThePrecentralGyri
     Plugin.GuiWindowShowsDockPanelAndScene Plugin.GuiPanelRunsSessionsWithTheSubjectDisplayAndSurvivesASourceFault
@@ -79,9 +83,10 @@ if(NEUROGLOW_BUILD_PLUGIN)
   # Its screenshots must catch the glow while the cue is on: drawn from the GUI thread between
   # the played events, slowed by a second render-heavy test beside it; so it runs alone.
   set_tests_properties(Plugin.GuiPanelRunsSessionsWithTheSubjectDisplayAndSurvivesASourceFault PROPERTIES RUN_SERIAL ON TIMEOUT 900)
-  # The Debian package, built in a folder of its own and installed for real: nothing else may
-  # run meanwhile (an installed plugin would load in the other tests' ParaView too).
+  # The Debian package, built in a folder of its own (beside this build, as deep, so that ccache
+  # gives it this build's objects) and installed for real: nothing else may run meanwhile (an
+  # installed plugin would load in the other tests' ParaView too).
   add_test(NAME Package.DebianPackageInstallsTheCliAndAPluginParaViewLoads
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Package/debian_package_test.sh ${CMAKE_BINARY_DIR}/package ${data})
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Package/debian_package_test.sh ${CMAKE_BINARY_DIR}-package ${data})
   set_tests_properties(Package.DebianPackageInstallsTheCliAndAPluginParaViewLoads PROPERTIES RUN_SERIAL ON TIMEOUT 2400)
 endif()

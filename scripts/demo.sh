@@ -21,5 +21,7 @@ if [ -n "${DISPLAY:-}" ]; then
 fi
 png="$build/neuroglow-demo.png"
 echo "demo: no display; rendering headless"
-xvfb-run -a -s "-screen 0 1280x1024x24" pvbatch "$scene" --png "$png"
+# Xvfb of its own that does not reset between clients (xvfb-run's does, and the next client
+# can then fail with "bad X server connection").
+"$root/Testing/Scripts/with-xvfb.sh" pvbatch "$scene" --png "$png"
 echo "demo: picture at $png"

@@ -7,8 +7,8 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 build=${NEUROGLOW_BUILD:-$root/build}
 
 packages=(
-  # toolchain
-  cmake g++ make pkg-config
+  # toolchain (ccache: the package build reuses what the main build compiled)
+  cmake g++ make pkg-config ccache
   # ParaView 5.11 with its SDK, and what paraview-dev's CMake config needs but does not pull in
   paraview paraview-dev python3-paraview
   libqt5svg5-dev qttools5-dev qttools5-dev-tools libqt5x11extras5-dev qtxmlpatterns5-dev-tools
@@ -45,6 +45,10 @@ fi
 data=$("$root/Testing/Data/fetch-data.sh" | tail -n 1)
 echo "setup: test data in $data"
 
-cmake -S "$root" -B "$build" -DNEUROGLOW_DATA_DIR="$data" >/dev/null
+# Paths relative to the source tree in ccache's keys, so that a build folder beside this one
+# (the package's) finds these objects (scripts/package.sh sets the same).
+export CCACHE_BASEDIR="$root" CCACHE_HASHDIR=false
+cmake -S "$root" -B "$build" -DNEUROGLOW_DATA_DIR="$data" -DCMAKE_CXX_COMPILER_LAUNCHER=ccache \
+  -DCMAKE_C_COMPILER_LAUNCHER=ccache >/dev/null
 cmake --build "$build" -j2
 echo "setup: built in $build"

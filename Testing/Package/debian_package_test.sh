@@ -46,7 +46,7 @@ else
   else
     fail "CLI: $(command -v neuroglow), default preset '$tf'"
   fi
-  log=$(env -u PV_PLUGIN_PATH PARAVIEW_LOG_PLUGIN_VERBOSITY=0 xvfb-run -a -s "-screen 0 1280x1024x24" \
+  log=$(env -u PV_PLUGIN_PATH PARAVIEW_LOG_PLUGIN_VERBOSITY=0 "$root/Testing/Scripts/with-xvfb.sh" \
     timeout 120 paraview --dr --exit 2>&1)
   if grep -q "Importing plugin: \*\*NeuroGlow\*\*" <<< "$log" && grep -q "filename: /$libdir/paraview-5.11/plugins/NeuroGlow/NeuroGlow.so" <<< "$log"; then
     pass "ParaView's GUI loads the installed plugin at start by itself"

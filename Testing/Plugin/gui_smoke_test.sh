@@ -14,7 +14,7 @@ export PV_PLUGIN_PATH="$plugin_dir" NEUROGLOW_DATA="$data"
 export NEUROGLOW_SOURCE_DIR=$(cd "$here/../.." && pwd)
 failures=0
 
-xvfb-run -a -s "-screen 0 1280x1024x24" \
+"$here/../Scripts/with-xvfb.sh" \
   timeout 120 paraview --dr --test-script="$here/dock_panel.xml" --exit > "$out/dock_panel.log" 2>&1
 rc=$?
 if [ $rc -eq 0 ]; then
@@ -29,7 +29,7 @@ rm -f "$shot"
 report="$out/scene-report.txt"
 rm -f "$report"
 export NEUROGLOW_SCENE_REPORT="$report"
-xvfb-run -a -s "-screen 0 1280x1024x24" bash -c '
+"$here/../Scripts/with-xvfb.sh" bash -c '
   paraview --dr --script="$0" > "$1/paraview-window.log" 2>&1 &
   pv=$!
   for i in $(seq 1 90); do

@@ -71,7 +71,7 @@ rm -f "$out"/session-gui*.png "$out"/subject-display.png
 # ParaView exits: the
 # GUI draws only between the played events, so some shots are older than others; the checks
 # below take the best one. The subject's window (640x480) covers the operator's top left.
-xvfb-run -a -s "-screen 0 1280x1024x24" bash -c '
+"$(dirname "$0")/../Scripts/with-xvfb.sh" bash -c '
   timeout 400 paraview --dr --test-script="$0" --exit > "$1/session-gui.log" 2>&1 &
   pv=$!
   for _ in $(seq 900); do

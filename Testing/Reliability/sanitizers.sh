@@ -3,7 +3,9 @@
 # (Logic and its tests only, -fsanitize=address,undefined, any UB report fatal), then every
 # Logic test program (the GL mapper's aside: Mesa's llvmpipe is not instrumented and its
 # allocations swamp the leak report). Prints each program's result and writes the summary to
-# OUT/sanitizers.txt. Usage: sanitizers.sh [BUILD_DIR] [OUT_DIR]
+# OUT/sanitizers.txt. SANITIZE_PROGRAMS (e.g. "NeuroGlowCoreTests NeuroGlowIntakeTests")
+# builds and runs only those: the short form CI runs (see Testing/CMakeLists.txt).
+# Usage: sanitizers.sh [BUILD_DIR] [OUT_DIR]
 set -u
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:-$root/build/sanitizers}
@@ -13,15 +15,18 @@ flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-fr
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNEUROGLOW_BUILD_PLUGIN=OFF \
   -DNEUROGLOW_DATA_DIR="$data" -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null || exit 1
-programs=(NeuroGlowCoreTests NeuroGlowActivityTests NeuroGlowIlluminationTests NeuroGlowRegistrationTests
-  NeuroGlowSimulationTests NeuroGlowIntakeTests NeuroGlowSessionTests)
+programs=(NeuroGlowCoreTests NeuroGlowActivityTests NeuroGlowIlluminationTests NeuroGlowLightingTests
+  NeuroGlowRegistrationTests NeuroGlowSimulationTests NeuroGlowIntakeTests NeuroGlowSessionTests)
+if [ -n "${SANITIZE_PROGRAMS:-}" ]; then
+  read -r -a programs <<< "$SANITIZE_PROGRAMS"
+fi
 cmake --build "$build" -j2 --target "${programs[@]}" >/dev/null || { echo "FAIL: sanitizer build"; exit 1; }
 export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=0
 export LSAN_OPTIONS=suppressions=$root/Testing/Reliability/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 mkdir -p "$out"
 summary="$out/sanitizers.txt"
-echo "ASan + UBSan, $(date -u +%Y-%m-%d), $(uname -m), $(nproc) cores, g++ $(g++ -dumpversion)" > "$summary"
+echo "ASan + UBSan, $(date -u +%Y-%m-%d), $(uname -m), $(nproc) cores, g++ $(g++ -dumpversion)${SANITIZE_PROGRAMS:+, short form}" > "$summary"
 failures=0
 for p in "${programs[@]}"; do
   exe=$(find "$build/Logic" -name "$p" -type f -executable | head -1)
