@@ -1,5 +1,5 @@
 #pragma once
-// Rigid transforms as 4x4 matrices in RAS world millimetres (DESIGN.md conventions).
+// Rigid transforms as 4x4 matrices in RAS world millimetres (docs/conventions.md).
 // Parameters follow FSL's .par order: rotations rx, ry, rz in radians about the world
 // x, y, z axes (applied x first, then y, then z), translations tx, ty, tz in mm.
 

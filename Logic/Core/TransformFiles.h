@@ -1,5 +1,5 @@
 #pragma once
-// Text files for transforms (DESIGN.md conventions, RAS world mm):
+// Text files for transforms (docs/conventions.md, RAS world mm):
 //  - a 4x4 matrix file: 4 lines of 4 numbers (e.g. fmri_to_t1.txt);
 //  - motion.tsv: header `volume m00 m01 m02 m03 m10 ... m23`, one row per volume with the
 //    12 numbers of the 3x4 matrix that maps a point of volume 0's world to the same tissue

@@ -2,7 +2,7 @@
 // What a session leaves for conventional routines (FSL, SPM, AFNI, BIDS tools), written into
 // the session folder at its end:
 //   activity.nii.gz, pvalue.nii.gz  the final map (signed rho or t) and its p-values, fMRI grid
-//   motion.tsv, motion.par, fd.tsv  per processed volume (DESIGN.md conventions, FSL order)
+//   motion.tsv, motion.par, fd.tsv  per processed volume (docs/conventions.md, FSL order)
 //   volumes.tsv                     acquisition index, time, FD, flags of each processed volume
 //   events.tsv                      the paradigm's blocks, BIDS style (onset, duration, trial_type)
 //   fmri_to_t1.txt                  the co-registration, fMRI world -> T1 world

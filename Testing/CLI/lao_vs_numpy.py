@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""`neuroglow lao` against an independent numpy/scipy implementation of method.md's sums, on
+"""`neuroglow lao` against an independent numpy/scipy implementation of docs/method.md's sums, on
 a block of the real Colin27 T1 given an oblique, anisotropic geometry (so world millimetres,
 not voxel steps, must drive the rays), with an activity map on its own coarser, rotated grid
 and a non-identity fMRI->T1 matrix:
@@ -66,7 +66,7 @@ def sample(volume, affine, world):
 
 
 def lao_at(tau, emission, affine, voxel):
-    """AL and AE (RGB) at one voxel, exactly as method.md writes the sums."""
+    """AL and AE (RGB) at one voxel, exactly as docs/method.md writes the sums."""
     x = (affine @ np.r_[voxel, 1.0])[:3]
     d = (R - A) / S
     s = A + d * np.arange(S)

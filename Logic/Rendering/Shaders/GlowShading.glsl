@@ -1,6 +1,6 @@
 // NeuroGlow: one sample of the glow ray caster (replaces VTK's shading block; never write
 // VTK's tag names in these comments: VTK would replace them here too).
-// Source at a sample (method.md): g = A + kd (L.N) c + ks (N.H)^p c, A = (AL + AE) c + cE.
+// Source at a sample (docs/method.md): g = A + kd (L.N) c + ks (N.H)^p c, A = (AL + AE) c + cE.
 // The T1's terms scatter light, so they are weighted by the step's opacity alpha (VTK's
 // table is already corrected for the step length); the emission cE (per mm) is a source of
 // its own and adds cE * step(mm), occluded only by what lies in front of it. cE is the
