@@ -28,7 +28,8 @@ struct SessionOptions
   std::string t1Tf = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json";
   std::string emissionTf = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
   double periodS = 0.0, windowS = 80.0, trS = 0.0, timeoutS = 0.0, fdrQ = 0.0, showAbove = 0.0;
-  long count = 0;
+  double triggerOffsetS = 0.0;
+  long count = 0, runStart = -1;
   bool headless = false, restFirst = false, noIllumination = false, eachMap = false;
 };
 
@@ -39,7 +40,8 @@ nlohmann::json SettingsJson(const SessionOptions& o)
   return { { "source", o.source }, { "t1", o.t1 }, { "period_s", o.periodS }, { "window_s", o.windowS },
     { "method", o.method }, { "tr_s", o.trS }, { "show_above", o.showAbove }, { "fdr_q", o.fdrQ },
     { "rest_first", o.restFirst }, { "frames", o.frames }, { "each_map", o.eachMap },
-    { "no_illumination", o.noIllumination }, { "tf", o.t1Tf }, { "emission_tf", o.emissionTf } };
+    { "no_illumination", o.noIllumination }, { "tf", o.t1Tf }, { "emission_tf", o.emissionTf },
+    { "run_start", o.runStart }, { "trigger_offset_s", o.triggerOffsetS } };
 }
 
 // The options a session folder was started with (its session_command.json), for --resume.
@@ -70,6 +72,8 @@ SessionOptions SettingsOf(const std::string& folder)
     o.noIllumination = j.at("no_illumination").get<bool>();
     o.t1Tf = j.at("tf").get<std::string>();
     o.emissionTf = j.at("emission_tf").get<std::string>();
+    o.runStart = j.value("run_start", -1L); // absent in folders recorded before the run's clock was anchored
+    o.triggerOffsetS = j.value("trigger_offset_s", 0.0);
   }
   catch (const nlohmann::json::exception& e)
   {
@@ -118,6 +122,8 @@ void RunSession(SessionOptions o)
   s.activity.paradigm.periodS = o.periodS;
   s.activity.paradigm.taskS = 0.5 * o.periodS;
   s.activity.paradigm.taskFirst = !o.restFirst;
+  s.runStartIndex = o.runStart;
+  s.triggerOffsetS = o.triggerOffsetS;
   LiveSession session(s, o.source, o.out, resume ? RecordingStart::Resume : RecordingStart::New);
   if (!resume)
   {
@@ -222,6 +228,12 @@ void AddSessionCommand(CLI::App& app)
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str(),
     c->add_flag("--rest-first", o->restFirst, "the run starts with a rest block"),
+    c->add_option("--run-start", o->runStart,
+      "acquisition number of the run's first volume, whether it came or not: the paradigm's clock "
+      "starts there (default: the source's numbering, DICOM 1, otherwise 0)"),
+    c->add_option("--trigger-offset", o->triggerOffsetS,
+      "s from the paradigm's start to the run's first acquisition (e.g. dummy scans not sent)")
+      ->capture_default_str(),
     c->add_option("--frames", o->frames, "write each map as a slice mosaic PNG here (frame_NNNNNN.png)"),
     c->add_flag("--each-map", o->eachMap, "also export each map: OUT/maps/activity_NNNNNN.nii.gz"),
     c->add_flag("--no-illumination", o->noIllumination, "skip AL and AE (no T1 glow)"),

@@ -18,6 +18,10 @@ struct AcquiredVolume
   /// The scanner's acquisition number (DICOM), the number in the file name (NIfTI), the
   /// recorded index (a session), or the arrival count (IGTL, a 4D replay).
   long index = 0;
+  /// The index this numbering gives the run's first acquisition, whether or not it came:
+  /// DICOM numbers acquisitions from 1, file names, replays and IGTL from 0. With it a
+  /// session started late keeps the paradigm's phase (time = (index - this) x TR).
+  long runFirstIndex = 0;
   /// Acquisitions missing just before this one (a dropped volume): the run goes on.
   long missingBefore = 0;
   /// Arrived after later acquisitions had been delivered (it waited longer than the gap

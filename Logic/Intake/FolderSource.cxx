@@ -176,6 +176,7 @@ void FolderSource::Run(VolumeSink& sink)
           v.index = image.temporalPosition;
         }
         v.series = image.seriesUid;
+        v.runFirstIndex = 1; // DICOM acquisition and temporal position numbers start at 1
         v.storedType = image.storedType;
         v.trSeconds = image.trSeconds;
         v.arrival = now;

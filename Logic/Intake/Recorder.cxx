@@ -161,8 +161,10 @@ void Recorder::OpenForResume()
     v.storedType = file.storedType;
     v.series = this->Before.empty() ? "" : this->Before.back().series;
     v.trSeconds = this->Before.empty() ? file.series.trSeconds : this->Before.back().trSeconds;
+    v.runFirstIndex = this->Before.empty() ? 0 : this->Before.back().runFirstIndex;
     v.recovered = true;
-    const nlohmann::json line = { { "event", "volume" }, { "index", v.index }, { "file", v.file },
+    const nlohmann::json line = { { "event", "volume" }, { "index", v.index }, { "run_first_index", v.runFirstIndex },
+      { "file", v.file },
       { "sha256", v.sha256 }, { "series", v.series }, { "tr_s", v.trSeconds }, { "stored_type", v.storedType },
       { "missing_before", 0 }, { "late", false }, { "recovered", true },
       { "dims", file.series.volumes.front().GetGeometry().dims } };
@@ -241,7 +243,8 @@ void Recorder::Deliver(AcquiredVolume volume)
     const fs::path final = fs::path(this->Folder) / name;
     const fs::path temp = fs::path(this->Folder) / (std::string(".tmp-") + name);
     const auto begin = std::chrono::steady_clock::now();
-    nlohmann::json line = { { "event", "volume" }, { "index", volume.index }, { "file", name },
+    nlohmann::json line = { { "event", "volume" }, { "index", volume.index },
+      { "run_first_index", volume.runFirstIndex }, { "file", name },
       { "arrival_s", Seconds(volume.arrival - this->Started) }, { "source", this->SourceDescription },
       { "origin", volume.origin }, { "series", volume.series }, { "tr_s", volume.trSeconds },
       { "stored_type", volume.storedType }, { "missing_before", volume.missingBefore },
@@ -343,6 +346,7 @@ std::vector<RecordedVolume> ReadSessionLog(const std::string& folder, std::vecto
       };
       RecordedVolume v;
       v.index = integer("index", -1);
+      v.runFirstIndex = integer("run_first_index", 0);
       v.file = line.at("file").get<std::string>();
       v.sha256 = line.value("sha256", "");
       v.series = line.value("series", "");

@@ -21,6 +21,7 @@ namespace neuroglow
 struct RecordedVolume
 {
   long index = 0;
+  long runFirstIndex = 0; // as AcquiredVolume::runFirstIndex
   std::string file; // name inside the session folder
   std::string sha256;
   std::string series;

@@ -31,8 +31,8 @@ ReplaySource::ReplaySource(const SourceUri& uri)
     {
       for (const RecordedVolume& r : ReadSessionLog(this->Path, this->Notes))
       {
-        this->Items.push_back({ r.index, (fs::path(this->Path) / r.file).string(), r.sha256, r.series,
-          r.trSeconds, r.missingBefore, r.late });
+        this->Items.push_back({ r.index, r.runFirstIndex, (fs::path(this->Path) / r.file).string(), r.sha256,
+          r.series, r.trSeconds, r.missingBefore, r.late });
       }
     }
     else
@@ -42,7 +42,7 @@ ReplaySource::ReplaySource(const SourceUri& uri)
         const std::string name = entry.path().filename().string();
         if (entry.is_regular_file() && name[0] != '.' && IsNiftiFileName(name))
         {
-          this->Items.push_back({ IndexFromFileName(name), entry.path().string(), "", "replay:" + this->Path,
+          this->Items.push_back({ IndexFromFileName(name), 0, entry.path().string(), "", "replay:" + this->Path,
             0.0, 0, false });
         }
       }
@@ -69,7 +69,7 @@ ReplaySource::ReplaySource(const SourceUri& uri)
     this->SeriesType = file.storedType;
     for (std::size_t t = 0; t < this->Series.volumes.size(); ++t)
     {
-      this->Items.push_back({ static_cast<long>(t), "", "", "replay:" + this->Path, this->Series.trSeconds, 0, false });
+      this->Items.push_back({ static_cast<long>(t), 0, "", "", "replay:" + this->Path, this->Series.trSeconds, 0, false });
     }
   }
 }
@@ -97,6 +97,7 @@ void ReplaySource::Run(VolumeSink& sink)
     const Item& item = this->Items[n];
     AcquiredVolume v;
     v.index = item.index;
+    v.runFirstIndex = item.runFirstIndex;
     v.series = item.series;
     v.missingBefore = item.missingBefore;
     v.late = item.late;

@@ -27,6 +27,7 @@ private:
   struct Item
   {
     long index = 0;
+    long runFirstIndex = 0; // a recording's numbering (DICOM's from 1)
     std::string file;       // empty: taken from the 4D series
     std::string sha256;     // recorded digest to check, if any
     std::string series;

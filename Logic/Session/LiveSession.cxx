@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
 
 namespace neuroglow
@@ -52,7 +53,8 @@ Cue ParadigmCue(const SessionStatus& status, SteadyTime now)
   {
     return Cue::None;
   }
-  const double t = static_cast<double>(status.lastIndex - status.firstIndex) * status.trS + std::max(0.0, sinceArrival);
+  const double t = static_cast<double>(status.lastIndex - status.firstIndex) * status.trS + status.clockOffsetS +
+    std::max(0.0, sinceArrival);
   return status.paradigm.IsTask(t) ? Cue::Task : Cue::Rest;
 }
 
@@ -109,6 +111,7 @@ LiveSession::LiveSession(const SessionSettings& settings, const std::string& sou
   }
   auto first = std::make_shared<SessionStatus>();
   first->paradigm = settings.activity.paradigm;
+  first->clockOffsetS = settings.triggerOffsetS;
   if (settings.sliceMosaic || !settings.framesFolder.empty())
   {
     this->Mosaic = std::make_shared<const SliceMosaic>(this->Pipeline.T1());
@@ -221,10 +224,13 @@ void LiveSession::Start()
       }
     }
     const long recorded = static_cast<long>(this->Recording->Recorded());
+    long firstIndex = -1;
     if (!before.empty())
     {
       std::lock_guard<std::mutex> lock(this->QueueMutex);
-      this->RunFirstIndex = before.front().index;
+      const RecordedVolume& first = before.front();
+      this->RunFirstIndex = firstIndex =
+        std::min(first.index, this->Settings.runStartIndex >= 0 ? this->Settings.runStartIndex : first.runFirstIndex);
     }
     this->Publish([&](SessionStatus& s) {
       s.recorded = recorded;
@@ -232,7 +238,7 @@ void LiveSession::Start()
       s.queuedOnDisk += static_cast<long>(before.size());
       if (!before.empty())
       {
-        s.firstIndex = before.front().index;
+        s.firstIndex = firstIndex;
         s.trS = RunTrS(before.front().trSeconds, this->Settings);
       }
     });
@@ -260,8 +266,7 @@ void LiveSession::Stop()
   this->TimingLines->Flush();
   std::vector<std::string> problems;
   const auto& motion = this->MotionByAcquisition;
-  const double runS = motion.empty() ? 0.0
-    : static_cast<double>(motion.back().first - motion.front().first + 1) * this->Pipeline.TrS();
+  const double runS = motion.empty() ? 0.0 : this->Pipeline.AcquisitionS(motion.back().first) + this->Pipeline.TrS();
   auto written = WriteSessionExports(this->OutFolder, this->Pipeline, motion,
     this->Settings.activity.paradigm, runS, problems);
   if (this->Mosaic) // the last map as the conventional display shows it
@@ -341,12 +346,15 @@ void LiveSession::Deliver(AcquiredVolume volume)
   const SteadyTime arrival = volume.arrival;
   const double volumeTrS = volume.trSeconds;
   bool parked = false;
+  long firstIndex = -1;
   {
     std::lock_guard<std::mutex> lock(this->QueueMutex);
-    if (this->RunFirstIndex < 0)
+    if (this->RunFirstIndex < 0) // the run's clock, as the pipeline will have it (SessionPipeline::Prepare)
     {
-      this->RunFirstIndex = index; // the run's clock, as the pipeline will have it (SessionPipeline::Prepare)
+      this->RunFirstIndex = std::min(index,
+        this->Settings.runStartIndex >= 0 ? this->Settings.runStartIndex : volume.runFirstIndex);
     }
+    firstIndex = this->RunFirstIndex;
     Queued q;
     q.volume = std::move(volume);
     q.recorded = recorded;
@@ -375,7 +383,7 @@ void LiveSession::Deliver(AcquiredVolume volume)
     s.queuedOnDisk += parked ? 1 : 0;
     if (s.firstIndex < 0) // a copy for the views' paradigm cue
     {
-      s.firstIndex = index;
+      s.firstIndex = firstIndex;
       s.trS = RunTrS(volumeTrS, this->Settings);
     }
     if (index >= s.lastIndex)

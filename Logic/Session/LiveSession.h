@@ -88,6 +88,7 @@ struct SessionStatus
   BlockParadigm paradigm;
   double trS = 0.0;                 // of the run (0 before the first volume)
   long firstIndex = -1;             // acquisition index of the run's first volume (a copy: the session keeps its own)
+  double clockOffsetS = 0.0;        // the run's first acquisition's time on the paradigm's clock (s)
   long lastIndex = -1;              // and of the newest one received
   SteadyTime lastArrival{};         // when the newest one arrived
 };

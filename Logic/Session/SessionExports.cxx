@@ -58,7 +58,7 @@ std::vector<std::string> WriteSessionExports(const std::string& folder, const Se
       for (std::size_t r = 0; r < motion.size(); ++r)
       {
         const long index = motion[r].first;
-        out << r << "\t" << index << "\t" << (index - motion.front().first) * pipeline.TrS() << "\t"
+        out << r << "\t" << index << "\t" << pipeline.AcquisitionS(index) << "\t"
             << motion[r].second.fdMm << "\t" << MotionFlagNames(motion[r].second.flags) << "\n";
       }
       if (!out)

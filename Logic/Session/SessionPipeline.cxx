@@ -44,7 +44,7 @@ void SessionPipeline::Prepare(const AcquiredVolume& first, const Progress& progr
     }
   };
   this->Grid = first.volume.GetGeometry();
-  this->FirstIndex = runStartIndex >= 0 && runStartIndex <= first.index ? runStartIndex : first.index;
+  this->FirstIndex = runStartIndex >= 0 ? std::min(runStartIndex, first.index) : first.index;
   this->Settings.activity.trS = RunTrS(first.trSeconds, this->Settings);
   report("co-registration", 0.0);
   this->Coregistered = Coregister(first.volume, *this->Anatomy, this->Settings.coregistration,
@@ -62,7 +62,7 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
   }
   VolumeProcessing p;
   p.index = volume.index;
-  p.acquisitionS = static_cast<double>(volume.index - this->FirstIndex) * this->Settings.activity.trS;
+  p.acquisitionS = this->AcquisitionS(volume.index);
   auto start = std::chrono::steady_clock::now();
   try
   {
@@ -129,6 +129,11 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
     p.mapComputed = true;
   }
   return p;
+}
+
+double SessionPipeline::AcquisitionS(long index) const
+{
+  return static_cast<double>(index - this->FirstIndex) * this->Settings.activity.trS + this->Settings.triggerOffsetS;
 }
 
 std::optional<ActivityMap> SessionPipeline::Map(bool pvalues) const

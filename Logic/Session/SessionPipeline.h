@@ -47,6 +47,11 @@ struct SessionSettings
   /// runs with motion this can leave nothing to show.
   double fdrQ = 0.0;
   double defaultTrS = 2.0;              // when the source does not know the TR
+  /// The run's clock: an acquisition's time is (index - runStartIndex) x TR + triggerOffsetS,
+  /// whichever volume came first, so that a late start or a gap keeps the paradigm's phase.
+  /// -1: the source's own numbering of the run's first acquisition (DICOM 1, otherwise 0).
+  long runStartIndex = -1;
+  double triggerOffsetS = 0.0;          // the first acquisition's time after the paradigm's start (s)
   // What LiveSession makes of each map besides the glow:
   bool sliceMosaic = true;              // the map in the slice mosaic (the GUI's 2D view, frames)
   std::string framesFolder;             // when set: that mosaic as frame_NNNNNN.png per map
@@ -86,8 +91,8 @@ public:
   explicit SessionPipeline(const SessionSettings& settings);
 
   /// The pre-live step on the run's first usable volume: co-registration. Times
-  /// count from acquisition `runStartIndex` (the run's first volume, which may have been
-  /// unusable; -1: this one). Throws InputError when it cannot serve as the reference.
+  /// count from acquisition `runStartIndex` (the run's first acquisition, which may not
+  /// have come; -1: this one). Throws InputError when it cannot serve as the reference.
   void Prepare(const AcquiredVolume& first, const Progress& progress = {}, long runStartIndex = -1);
   bool Prepared() const { return this->Corrector != nullptr; }
 
@@ -110,6 +115,8 @@ public:
   const Eigen::Vector3d& MotionCentre() const;
   const Geometry& FmriGrid() const { return this->Grid; }
   double TrS() const { return this->Settings.activity.trS; }
+  /// The run's clock (s) at acquisition `index` (after Prepare).
+  double AcquisitionS(long index) const;
   const Volume& T1() const { return *this->Anatomy; }
   const std::shared_ptr<const Volume>& SharedT1() const { return this->Anatomy; }
 

@@ -37,6 +37,14 @@
         <BooleanDomain name="bool"/>
         <Documentation>The run starts with a task block.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="RunStart" command="SetRunStart" number_of_elements="1" default_values="-1">
+        <Documentation>Acquisition number of the run's first volume, whether it came or not: the
+          paradigm's clock starts there, so a late start keeps its phase (-1: the source's numbering,
+          DICOM 1, otherwise 0).</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="TriggerOffset" command="SetTriggerOffset" number_of_elements="1" default_values="0">
+        <Documentation>Seconds from the paradigm's start to the run's first acquisition.</Documentation>
+      </DoubleVectorProperty>
       <DoubleVectorProperty name="ShowAbove" command="SetShowAbove" number_of_elements="1" default_values="0">
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>The map glows from this value up: rho for CCA, t for GLM (0: rho 0.9, t 5).</Documentation>

@@ -1,13 +1,17 @@
 #include "IntakeFixtures.h"
 
+#include "DicomFile.h"
 #include "TestData.h"
 
 #include <gdcmReader.h>
 #include <gdcmWriter.h>
 #include <zlib.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <stdexcept>
 
 namespace neuroglow::testing
@@ -33,7 +37,12 @@ void SetText(gdcm::DataSet& ds, const gdcm::Tag& tag, const gdcm::VR& vr, std::s
 }
 } // namespace
 
-void WriteMosaic(const std::string& path, long acquisition, int offset, const std::string& seriesUid)
+namespace
+{
+// The template mosaic as acquisition (and instance) `acquisition` in series `seriesUid` (empty:
+// the template's), its pixels (uint16, row by row) changed by `change` before it is written.
+void WriteTemplate(const std::string& path, long acquisition, const std::string& seriesUid,
+  const std::function<void(std::vector<std::uint16_t>&)>& change)
 {
   gdcm::Reader reader;
   reader.SetFileName(MosaicTemplate().c_str());
@@ -49,16 +58,13 @@ void WriteMosaic(const std::string& path, long acquisition, int offset, const st
   {
     SetText(ds, gdcm::Tag(0x0020, 0x000e), gdcm::VR::UI, seriesUid);
   }
-  if (offset != 0)
+  if (change)
   {
     gdcm::DataElement pixels = ds.GetDataElement(gdcm::Tag(0x7fe0, 0x0010));
     const gdcm::ByteValue* bv = pixels.GetByteValue();
     std::vector<std::uint16_t> values(bv->GetLength() / 2);
     std::memcpy(values.data(), bv->GetPointer(), values.size() * 2);
-    for (auto& v : values)
-    {
-      v = static_cast<std::uint16_t>(v + offset);
-    }
+    change(values);
     pixels.SetByteValue(reinterpret_cast<const char*>(values.data()), static_cast<std::uint32_t>(values.size() * 2));
     ds.Replace(pixels);
   }
@@ -69,6 +75,62 @@ void WriteMosaic(const std::string& path, long acquisition, int offset, const st
   {
     throw std::runtime_error("cannot write " + path);
   }
+}
+} // namespace
+
+void WriteMosaic(const std::string& path, long acquisition, int offset, const std::string& seriesUid)
+{
+  WriteTemplate(path, acquisition, seriesUid, offset == 0 ? std::function<void(std::vector<std::uint16_t>&)>() :
+    [offset](std::vector<std::uint16_t>& values) {
+      for (auto& v : values)
+      {
+        v = static_cast<std::uint16_t>(v + offset);
+      }
+    });
+}
+
+MosaicWriter::MosaicWriter(const std::string& scratchFolder)
+{
+  // Two mosaics whose pixels hold their column and their row: decoded, each voxel says which
+  // mosaic pixel it came from, whatever the decoder's tiling and flips.
+  std::size_t columns = 0;
+  std::vector<Volume> codes;
+  for (int axis = 0; axis < 2; ++axis)
+  {
+    const std::string path = scratchFolder + "/code" + std::to_string(axis) + ".dcm";
+    WriteTemplate(path, 1, "", [&](std::vector<std::uint16_t>& values) {
+      columns = static_cast<std::size_t>(std::lround(std::sqrt(static_cast<double>(values.size())))); // square mosaic
+      for (std::size_t p = 0; p < values.size(); ++p)
+      {
+        values[p] = static_cast<std::uint16_t>(axis == 0 ? p % columns : p / columns);
+      }
+    });
+    DicomImage image = ReadDicomInThisProcess(path);
+    codes.push_back(std::move(image.volumes.front()));
+  }
+  this->Grid = codes[0].GetGeometry();
+  this->PixelOfVoxel.resize(codes[0].Data().size());
+  for (std::size_t v = 0; v < this->PixelOfVoxel.size(); ++v)
+  {
+    this->PixelOfVoxel[v] =
+      static_cast<std::size_t>(codes[1].Data()[v]) * columns + static_cast<std::size_t>(codes[0].Data()[v]);
+  }
+}
+
+void MosaicWriter::Write(const std::string& path, long acquisition, const Volume& volume) const
+{
+  if (volume.GetGeometry().dims != this->Grid.dims)
+  {
+    throw std::runtime_error("MosaicWriter: the volume is not on the mosaic's grid");
+  }
+  WriteTemplate(path, acquisition, "", [&](std::vector<std::uint16_t>& values) {
+    std::fill(values.begin(), values.end(), 0);
+    for (std::size_t v = 0; v < this->PixelOfVoxel.size(); ++v)
+    {
+      values[this->PixelOfVoxel[v]] =
+        static_cast<std::uint16_t>(std::clamp(std::lround(volume.Data()[v]), 0L, 65535L));
+    }
+  });
 }
 
 std::vector<char> FileBytes(const std::string& path)

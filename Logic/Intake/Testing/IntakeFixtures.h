@@ -20,6 +20,23 @@ std::string MosaicTemplate();
 /// `offset` added to every pixel, in series `seriesUid` (empty: the template's).
 void WriteMosaic(const std::string& path, long acquisition, int offset = 0, const std::string& seriesUid = "");
 
+/// Volumes written as Siemens mosaics of the template's series and geometry (64x64x35): where
+/// each voxel lies in the mosaic is learnt from the decoder itself, from two coded mosaics.
+class MosaicWriter
+{
+public:
+  /// Writes its two coded mosaics into `scratchFolder` (an existing folder).
+  explicit MosaicWriter(const std::string& scratchFolder);
+  /// The grid the decoder gives the template's volume.
+  const Geometry& VolumeGrid() const { return this->Grid; }
+  /// `volume` (on that grid; values rounded into 0..65535) as acquisition `acquisition`.
+  void Write(const std::string& path, long acquisition, const Volume& volume) const;
+
+private:
+  Geometry Grid;
+  std::vector<std::size_t> PixelOfVoxel;
+};
+
 /// The bytes of a file (to write it in parts, as a slow writer would).
 std::vector<char> FileBytes(const std::string& path);
 void WriteBytes(const std::string& path, const char* data, std::size_t size, bool append = false);

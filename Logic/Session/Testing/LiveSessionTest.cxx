@@ -1,6 +1,7 @@
 // The live session end to end on simulated runs from the real Colin27 T1: every volume
 // recorded and processed, the exports written, snapshots that never change under the
 // reader, and faults (an unusable first volume, the watched folder removed) survived.
+#include "DicomFile.h"
 #include "IntakeFixtures.h"
 #include "LiveSession.h"
 #include "NiftiIO.h"
@@ -16,6 +17,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <thread>
 
 using namespace neuroglow;
@@ -249,6 +251,122 @@ TEST(LiveSession, LightsTheNewestMapOnItsOwnThreadAndLogsWhenEachWasLit)
   EXPECT_NE(status->light->ambientEmission, nullptr) << "and lights the tissue around it";
   EXPECT_EQ(status->lastShownMap, lastMapped);
   EXPECT_GT(status->lastLatencyMs, 0.0);
+}
+
+namespace
+{
+/// The shown map and the mean map value over `region` of a session on `folder`'s mosaics.
+struct PhaseRun
+{
+  std::shared_ptr<const Volume> shown;
+  double regionMean = 0.0;
+};
+
+PhaseRun RunOnMosaics(const std::string& folder, const std::string& out, long runStart, long volumes,
+  const std::vector<std::size_t>& region)
+{
+  SessionSettings settings = Settings(false);
+  settings.activity.paradigm.periodS = 36.0; // 12 volumes at the mosaic's TR of 3 s
+  settings.activity.paradigm.taskS = 18.0;
+  settings.activity.windowS = 72.0;
+  settings.showAbove = 0.8;
+  settings.runStartIndex = runStart;
+  LiveSession session(settings, "folder:" + folder + "?gap_wait=0.5", out);
+  session.Start();
+  EXPECT_TRUE(session.WaitForProcessed(volumes, 180.0)) << ::testing::PrintToString(session.Status()->log);
+  session.Stop();
+  PhaseRun run;
+  const auto status = session.Status();
+  EXPECT_NE(status->map, nullptr);
+  if (!status->map)
+  {
+    return run;
+  }
+  run.shown = status->shown;
+  for (std::size_t v : region)
+  {
+    run.regionMean += status->map->value.Data()[v] / static_cast<double>(region.size());
+  }
+  return run;
+}
+} // namespace
+
+// The paradigm's clock is the scanner's: acquisition number x TR from the run's first
+// acquisition (DICOM numbers from 1), whichever volume came first. A session started at
+// acquisition 7 of a mosaic series sees the same activation, with the same sign and glow, as
+// one started at acquisition 1; timed from its first volume instead it would be 18 s (half a
+// period) off, and the activation would turn negative and not glow.
+TEST(LiveSession, KeepsTheParadigmsPhaseWhenItStartsLateInAMosaicSeries)
+{
+  NEUROGLOW_REQUIRE_DATA(MosaicTemplate());
+  NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
+  ScratchDir scratch;
+  fs::create_directories(scratch.File("codes"));
+  const MosaicWriter writer(scratch.File("codes"));
+  const Volume base = ReadDicomInThisProcess(MosaicTemplate()).volumes.front();
+  ASSERT_TRUE(base.GetGeometry().SameGrid(writer.VolumeGrid()));
+  // The real EPI as the baseline; a 4% block response in a ball of radius 3 voxels at the
+  // centre of the brain's bright part; 1% white noise.
+  const auto& d = base.GetGeometry().dims;
+  std::vector<std::size_t> region;
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < d[1]; ++j)
+      for (int i = 0; i < d[0]; ++i)
+      {
+        const double r2 = (i - 32.0) * (i - 32.0) + (j - 36.0) * (j - 36.0) + (k - 17.0) * (k - 17.0);
+        if (r2 <= 9.0 && base.At(i, j, k) > 100.0f)
+        {
+          region.push_back(base.Offset(i, j, k));
+        }
+      }
+  ASSERT_GT(region.size(), 40u);
+  BlockParadigm paradigm;
+  paradigm.periodS = 36.0;
+  paradigm.taskS = 18.0;
+  std::mt19937 random(7);
+  std::normal_distribution<float> noise(0.0f, 1.0f);
+  constexpr long Acquisitions = 40;
+  fs::create_directories(scratch.File("all"));
+  fs::create_directories(scratch.File("late"));
+  for (long a = 1; a <= Acquisitions; ++a)
+  {
+    Volume v = base;
+    const float response = static_cast<float>(paradigm.Response((a - 1) * 3.0));
+    for (std::size_t n = 0; n < v.Data().size(); ++n)
+    {
+      v.Data()[n] += 0.01f * base.Data()[n] * noise(random);
+    }
+    for (std::size_t n : region)
+    {
+      v.Data()[n] += 0.04f * base.Data()[n] * response;
+    }
+    const std::string name = "/" + std::to_string(a) + ".dcm";
+    writer.Write(scratch.File("all") + name, a, v);
+    if (a >= 7)
+    {
+      fs::copy_file(scratch.File("all") + name, scratch.File("late") + name);
+    }
+  }
+  const PhaseRun whole = RunOnMosaics(scratch.File("all"), scratch.File("s1"), -1, Acquisitions, region);
+  const PhaseRun late = RunOnMosaics(scratch.File("late"), scratch.File("s7"), -1, Acquisitions - 6, region);
+  const PhaseRun fromFirst = RunOnMosaics(scratch.File("late"), scratch.File("s7f"), 7, Acquisitions - 6, region);
+  ASSERT_TRUE(whole.shown && late.shown && fromFirst.shown);
+  EXPECT_GT(whole.regionMean, 0.8) << "the activation rises with the task";
+  EXPECT_NEAR(late.regionMean, whole.regionMean, 0.05) << "started at acquisition 7: the same sign and strength";
+  // In the activation: what glows in one glows in the other; the control shows next to nothing.
+  long inWhole = 0, inLate = 0, inBoth = 0, inControl = 0;
+  for (std::size_t n : region)
+  {
+    const bool a = whole.shown->Data()[n] != 0.0f, b = late.shown->Data()[n] != 0.0f;
+    inWhole += a;
+    inLate += b;
+    inBoth += a && b;
+    inControl += fromFirst.shown->Data()[n] != 0.0f;
+  }
+  EXPECT_GT(inWhole, static_cast<long>(region.size() / 2)) << "it glows";
+  EXPECT_GE(inBoth, static_cast<long>(0.9 * std::max(inWhole, inLate))) << "the same voxels glow";
+  EXPECT_LT(fromFirst.regionMean, -0.5) << "the control: timed from the first volume received, the phase is lost";
+  EXPECT_LT(inControl, static_cast<long>(region.size() / 10)) << "and so is the glow";
 }
 
 TEST(SessionExports, WritesTheParadigmAsBidsEventsInOnsetOrder)

@@ -78,6 +78,8 @@ void vtkNeuroGlowSession::SetRunning(int running)
     s.activity.paradigm.periodS = this->Period;
     s.activity.paradigm.taskS = 0.5 * this->Period;
     s.activity.paradigm.taskFirst = this->TaskFirst != 0;
+    s.runStartIndex = this->RunStart;
+    s.triggerOffsetS = this->TriggerOffset;
     if (!(this->Period > 0.0) || !(this->Window > 0.0))
     {
       throw neuroglow::InputError("Period and Window must be positive seconds");

@@ -44,6 +44,10 @@ public:
   vtkGetMacro(Method, int);
   vtkSetMacro(TaskFirst, int);
   vtkGetMacro(TaskFirst, int);
+  vtkSetMacro(RunStart, int);                 // the run's first acquisition number (-1: the source's)
+  vtkGetMacro(RunStart, int);
+  vtkSetMacro(TriggerOffset, double);         // s from the paradigm's start to that acquisition
+  vtkGetMacro(TriggerOffset, double);
   vtkSetMacro(ShowAbove, double);             // shown from this value (0: the method's default)
   vtkGetMacro(ShowAbove, double);
   vtkSetMacro(Fdr, double);                   // and where significant at this FDR q (0: off)
@@ -87,8 +91,8 @@ private:
   int RequestData(vtkInformationVector* outputs);
 
   std::string Source, T1FileName, OutputFolder, LastError;
-  double Period = 40.0, Window = 80.0, ShowAbove = 0.0, Fdr = 0.0;
-  int Method = 0, TaskFirst = 1, Illumination = 1, Resume = 0, Running = 0;
+  double Period = 40.0, Window = 80.0, ShowAbove = 0.0, Fdr = 0.0, TriggerOffset = 0.0;
+  int Method = 0, TaskFirst = 1, Illumination = 1, Resume = 0, Running = 0, RunStart = -1;
   std::unique_ptr<neuroglow::LiveSession> Session;
   std::shared_ptr<const neuroglow::SessionStatus> Seen; // the snapshot the outputs show
   bool SeenDrained = false;                             // and whether the source had ended
