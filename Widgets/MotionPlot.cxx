@@ -22,6 +22,18 @@ void MotionPlot::SetRows(const QVector<MotionRow>& rows)
   this->update();
 }
 
+void MotionPlot::SetFdThreshold(double mm)
+{
+  this->FdThresholdMm = mm;
+  this->update();
+}
+
+int MotionPlot::MarkedCount() const
+{
+  return static_cast<int>(
+    std::count_if(this->Rows.begin(), this->Rows.end(), [](const MotionRow& r) { return r.censored || r.spike; }));
+}
+
 double MotionPlot::ParameterRange() const
 {
   double range = 0.5; // never zoom in below half a mm / degree: noise would look like motion
@@ -68,10 +80,24 @@ void MotionPlot::paintEvent(QPaintEvent*)
     painter.setPen(QPen(colours[p], 1.2));
     painter.drawPath(path);
   }
-  double fdMax = 0.5;
+  double fdMax = std::max(0.5, 1.25 * this->FdThresholdMm);
   for (const MotionRow& r : this->Rows)
   {
     fdMax = std::max(fdMax, r.fdMm);
+  }
+  if (this->FdThresholdMm > 0.0)
+  {
+    const double y = bottom.bottom() - this->FdThresholdMm / fdMax * bottom.height();
+    painter.setPen(QPen(Qt::red, 1.0, Qt::DashLine));
+    painter.drawLine(QPointF(bottom.left(), y), QPointF(bottom.right(), y));
+  }
+  painter.setPen(QPen(Qt::red, 2.0));
+  for (int i = 0; i < n; ++i)
+  {
+    if (this->Rows[i].censored || this->Rows[i].spike)
+    {
+      painter.drawLine(QPointF(x(i), bottom.bottom()), QPointF(x(i), bottom.bottom() - 6));
+    }
   }
   QPainterPath fd;
   for (int i = 0; i < n; ++i)

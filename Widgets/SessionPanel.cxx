@@ -302,8 +302,9 @@ QString SessionPanel::ShownCounts() const
   return this->CountsLabel->text();
 }
 
-void SessionPanel::ShowMotion(const QVector<MotionRow>& rows)
+void SessionPanel::ShowMotion(const QVector<MotionRow>& rows, double fdThresholdMm)
 {
+  this->Plot->SetFdThreshold(fdThresholdMm);
   this->Plot->SetRows(rows);
 }
 

@@ -62,6 +62,8 @@ struct MotionRow
   double t[3] = { 0, 0, 0 };
   double rDeg[3] = { 0, 0, 0 };
   double fdMm = 0.0;
+  bool censored = false; // FD above the session's threshold
+  bool spike = false;    // DVARS far above the run's median
 };
 
 /// How the subject's display should look.
@@ -105,7 +107,8 @@ public:
   void ShowRequest(const SessionRequest& request);
   /// The counts line as shown (received, recorded, ..., display latency).
   QString ShownCounts() const;
-  void ShowMotion(const QVector<MotionRow>& rows);
+  /// The motion plot's rows; FD above `fdThresholdMm` marks a volume for censoring (0: no line).
+  void ShowMotion(const QVector<MotionRow>& rows, double fdThresholdMm = 0.0);
   /// A failure to show loudly (in the status line and the log).
   void ShowError(const QString& message);
   /// The slice mosaic (the conventional 2D display), with the followed voxel's pixel marked.

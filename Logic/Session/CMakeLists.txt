@@ -5,6 +5,7 @@ add_library(NeuroGlowSession STATIC
   SessionExports.cxx
   SliceMosaic.cxx
   TimingsLog.cxx
+  RunQuality.cxx
   LiveSession.cxx)
 target_include_directories(NeuroGlowSession PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(NeuroGlowSession PRIVATE ${NEUROGLOW_WARNINGS})

@@ -112,6 +112,7 @@ LiveSession::LiveSession(const SessionSettings& settings, const std::string& sou
   auto first = std::make_shared<SessionStatus>();
   first->paradigm = settings.activity.paradigm;
   first->clockOffsetS = settings.triggerOffsetS;
+  first->fdThresholdMm = settings.motion.fdThresholdMm;
   if (settings.sliceMosaic || !settings.framesFolder.empty())
   {
     this->Mosaic = std::make_shared<const SliceMosaic>(this->Pipeline.T1());
@@ -558,7 +559,17 @@ void LiveSession::Describe(const VolumeProcessing& p, nlohmann::json& line)
     return;
   }
   line["fd_mm"] = p.motion.fdMm;
+  line["dvars_percent"] = p.quality.dvarsPercent;
+  line["global_percent"] = p.quality.globalPercent;
+  line["spike"] = p.quality.spike;
   line["flags"] = MotionFlagNames(p.motion.flags);
+  if (p.quality.spike)
+  {
+    char why[96];
+    std::snprintf(why, sizeof(why), "DVARS %.2f%% of the signal, over %.0fx the run's median", p.quality.dvarsPercent,
+      RunQuality::SpikeFactor);
+    this->Report(LogLevel::Warning, "acquisition " + std::to_string(p.index) + ": spike (" + why + ")");
+  }
   if (p.motion.flags != MotionOk)
   {
     this->Report(LogLevel::Warning, "acquisition " + std::to_string(p.index) + ": motion " +
@@ -645,6 +656,7 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue, bool ref
     {
       ++s.processed;
       s.motion.emplace_back(volume.index, p.motion);
+      s.quality.push_back(p.quality);
       s.flagged += p.motion.flags != MotionOk ? 1 : 0;
     }
     else

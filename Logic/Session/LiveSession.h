@@ -79,6 +79,8 @@ struct SessionStatus
   std::shared_ptr<const GlowLight> light;              // its lighting, for the views (null: no illumination)
   Eigen::Matrix4d fmriToT1 = Eigen::Matrix4d::Identity(); // once co-registered (RAS mm)
   std::vector<std::pair<long, MotionEstimate>> motion; // acquisition index, estimate
+  std::vector<VolumeQuality> quality;                  // per processed volume, as `motion`
+  double fdThresholdMm = 0.9;                          // FD above it: a volume to censor
   std::vector<std::string> log;                        // the last lines, newest last
   long logLines = 0;                                   // lines ever logged (log holds the newest)
   std::shared_ptr<const SliceMosaic> mosaicLayout;     // the slice mosaic's layout (for picking)

@@ -1,5 +1,6 @@
 #include "SessionExports.h"
 
+#include "JsonText.h"
 #include "MotionMeasures.h"
 #include "NiftiIO.h"
 #include "TransformFiles.h"
@@ -82,6 +83,32 @@ std::vector<std::string> WriteSessionExports(const std::string& folder, const Se
   if (pipeline.Prepared())
   {
     attempt("fmri_to_t1.txt", [&] { WriteMatrixFile(path("fmri_to_t1.txt"), pipeline.FmriToT1()); });
+  }
+  const RunQuality& quality = pipeline.Quality();
+  if (!quality.Volumes().empty())
+  {
+    attempt("qa.tsv", [&] {
+      std::ofstream out(path("qa.tsv"));
+      out << "acquisition\ttime_s\tfd_mm\tdvars_percent\tglobal_percent\tspike\tcensor_fd\n";
+      for (const VolumeQuality& q : quality.Volumes())
+      {
+        out << q.index << "\t" << q.timeS << "\t" << q.fdMm << "\t" << q.dvarsPercent << "\t" << q.globalPercent << "\t"
+            << (q.spike ? 1 : 0) << "\t" << (q.highMotion ? 1 : 0) << "\n";
+      }
+      if (!out)
+      {
+        throw std::runtime_error("write failed");
+      }
+    });
+    attempt("tsnr.nii.gz", [&] { WriteNifti(path("tsnr.nii.gz"), quality.TsnrMap()); });
+    attempt("qa.json", [&] {
+      std::ofstream out(path("qa.json"));
+      out << ToJsonText(quality.Summary(pipeline.LatestShown().get()), 2) << "\n";
+      if (!out)
+      {
+        throw std::runtime_error("write failed");
+      }
+    });
   }
   return written;
 }

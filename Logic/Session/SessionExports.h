@@ -6,6 +6,8 @@
 //   volumes.tsv                     acquisition index, time, FD, flags of each processed volume
 //   events.tsv                      the paradigm's blocks, BIDS style (onset, duration, trial_type)
 //   fmri_to_t1.txt                  the co-registration, fMRI world -> T1 world
+//   qa.tsv, qa.json, tsnr.nii.gz    the run's quality per volume (FD, DVARS, global signal,
+//                                   spikes, censoring) and in summary; tSNR on the fMRI grid
 // The recording (recording/) and timings.jsonl are written while the session runs.
 
 #include "SessionPipeline.h"

@@ -32,6 +32,7 @@ double RunTrS(double firstVolumeTrS, const SessionSettings& settings)
 SessionPipeline::SessionPipeline(const SessionSettings& settings)
   : Settings(settings)
   , Anatomy(std::make_shared<const Volume>(ReadNiftiVolume(settings.t1Path)))
+  , QualityOfRun(settings.motion.fdThresholdMm)
 {
 }
 
@@ -70,6 +71,7 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
     p.motionMs = MsSince(start);
     start = std::chrono::steady_clock::now();
     const Volume corrected = Realign(volume.volume, p.motion.motion);
+    p.quality = this->QualityOfRun.Add(volume.index, p.acquisitionS, corrected, p.motion.fdMm);
     p.realignMs = MsSince(start);
     start = std::chrono::steady_clock::now();
     this->Window->AddVolume(corrected, p.acquisitionS);

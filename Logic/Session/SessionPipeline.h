@@ -11,6 +11,7 @@
 #include "Coregistration.h"
 #include "LaoSettings.h"
 #include "MotionCorrector.h"
+#include "RunQuality.h"
 #include "SlidingWindowActivity.h"
 #include "TransferFunction.h"
 
@@ -71,6 +72,7 @@ struct VolumeProcessing
   long index = 0;
   double acquisitionS = 0.0;  // index x TR from the first volume
   MotionEstimate motion;
+  VolumeQuality quality;      // FD, DVARS, global signal, spike
   bool processed = false;     // motion-corrected and in the window
   bool mapComputed = false;
   std::string problem;        // why it was not processed, one line
@@ -112,6 +114,8 @@ public:
   const Eigen::Matrix4d& FmriToT1() const { return this->Coregistered.fmriToT1; }
   const CoregistrationResult& Coregistration() const { return this->Coregistered; }
   const std::vector<MotionEstimate>& Motion() const;
+  /// The run's quality so far (per volume; tSNR; the summary for the exports).
+  const RunQuality& Quality() const { return this->QualityOfRun; }
   const Eigen::Vector3d& MotionCentre() const;
   const Geometry& FmriGrid() const { return this->Grid; }
   double TrS() const { return this->Settings.activity.trS; }
@@ -128,6 +132,7 @@ private:
   long FirstIndex = 0;
   std::unique_ptr<MotionCorrector> Corrector;
   std::unique_ptr<SlidingWindowActivity> Window;
+  RunQuality QualityOfRun;
   std::shared_ptr<const ActivityMap> Latest;
   std::shared_ptr<const Volume> Shown;
 };

@@ -484,9 +484,15 @@ void pqNeuroGlowDockWindow::Poll()
   this->Panel->ShowStatus(v);
   this->RecordShownCounts();
   QVector<neuroglow::MotionRow> rows;
-  for (const auto& [index, e] : status->motion)
+  for (std::size_t n = 0; n < status->motion.size(); ++n)
   {
+    const neuroglow::MotionEstimate& e = status->motion[n].second;
     neuroglow::MotionRow row;
+    if (n < status->quality.size())
+    {
+      row.censored = status->quality[n].highMotion;
+      row.spike = status->quality[n].spike;
+    }
     for (int a = 0; a < 3; ++a)
     {
       row.t[a] = e.parameters.translationMm[a];
@@ -495,7 +501,7 @@ void pqNeuroGlowDockWindow::Poll()
     row.fdMm = e.fdMm;
     rows.push_back(row);
   }
-  this->Panel->ShowMotion(rows);
+  this->Panel->ShowMotion(rows, status->fdThresholdMm);
   // The slice mosaic (a new image per map) with the followed voxel marked, and its time course.
   const auto& probe = status->probe;
   if (status->mosaic && status->mosaic.get() != this->LastMosaic)

@@ -155,6 +155,26 @@ TEST(SessionPanel, ShowsCountsProgressLogAndMotion)
   QImage image(300, 160, QImage::Format_RGB32);
   plot->render(&image); // paints without a display
   EXPECT_FALSE(image.isNull());
+
+  // The censoring threshold and the marked volumes (FD over it, a spike) in red.
+  auto redPixels = [&] {
+    QImage shot(300, 160, QImage::Format_RGB32);
+    plot->render(&shot);
+    int red = 0;
+    for (int y = 0; y < shot.height(); ++y)
+      for (int x = 0; x < shot.width(); ++x)
+      {
+        const QColor c = shot.pixelColor(x, y);
+        red += c.red() > 200 && c.green() < 80 && c.blue() < 80;
+      }
+    return red;
+  };
+  const int unmarked = redPixels(); // translation x is drawn in red too
+  rows[2].censored = true;
+  rows[3].spike = true;
+  panel.ShowMotion(rows, 0.9);
+  EXPECT_EQ(plot->MarkedCount(), 2);
+  EXPECT_GT(redPixels(), unmarked + 100) << "the threshold line and the two marks";
 }
 
 int main(int argc, char** argv)

@@ -130,11 +130,15 @@ TEST(LiveSession, RecordsAndProcessesEveryVolumeOfAReplayAndWritesTheExports)
     EXPECT_GE(line["processed_s"].get<double>(), line["arrival_s"].get<double>());
   }
   for (const char* name : { "activity.nii.gz", "pvalue.nii.gz", "motion.tsv", "motion.par", "fd.tsv", "volumes.tsv",
-         "events.tsv", "fmri_to_t1.txt" })
+         "events.tsv", "fmri_to_t1.txt", "qa.tsv", "qa.json", "tsnr.nii.gz" })
   {
     EXPECT_TRUE(fs::exists(fs::path(out) / name)) << name;
   }
   EXPECT_EQ(Rows(out + "/motion.par"), 24u);
+  EXPECT_EQ(Rows(out + "/qa.tsv"), 25u) << "a header and a row per volume";
+  std::ifstream qaFile(out + "/qa.json");
+  EXPECT_EQ(nlohmann::json::parse(qaFile)["volumes"], 24);
+  EXPECT_TRUE(ReadNiftiVolume(out + "/tsnr.nii.gz").GetGeometry().SameGrid(sim.run.geometry, 1e-3));
   // The motion estimates follow the simulated head (within the registration's accuracy).
   const auto motion = ReadMotionTsv(out + "/motion.tsv");
   ASSERT_EQ(motion.size(), 24u);
@@ -644,4 +648,50 @@ TEST(LiveSession, ReportsAndSkipsAQueuedVolumeWhoseRecordedFileChangedOnDisk)
   EXPECT_EQ(status->skipped, 1);
   EXPECT_TRUE(Logged(*status, "acquisition 23 cannot be read back")) << "the log says which and why";
   EXPECT_TRUE(Logged(*status, "SHA-256"));
+}
+
+// The run's quality: DVARS finds a spike the motion estimate cannot see, FD marks the volumes
+// to censor, the global signal follows a drift, and tSNR is the voxels' mean over their noise.
+TEST(RunQuality, FlagsASpikeAndHighMotionAndMeasuresTsnr)
+{
+  Geometry g;
+  g.dims = { 24, 24, 12 };
+  g.spacing = { 3.0, 3.0, 3.0 };
+  std::mt19937 random(3);
+  std::normal_distribution<float> noise(0.0f, 1.0f);
+  RunQuality quality(0.9);
+  const int volumes = 30;
+  for (int t = 0; t < volumes; ++t)
+  {
+    Volume v(g);
+    for (int k = 0; k < 12; ++k)
+      for (int j = 0; j < 24; ++j)
+        for (int i = 0; i < 24; ++i)
+        {
+          const bool brain = std::abs(i - 12) < 8 && std::abs(j - 12) < 8 && std::abs(k - 6) < 4;
+          const float drift = 1.0f + 0.001f * t;                  // 0.1% per volume
+          v.At(i, j, k) = brain ? 1000.0f * drift + 10.0f * noise(random) : 0.0f; // tSNR 100 in the brain
+          if (t == 17 && brain && k == 6)
+          {
+            v.At(i, j, k) += 300.0f; // one bright slice: a spike
+          }
+        }
+    const double fd = t == 22 ? 1.5 : 0.1;
+    const VolumeQuality& q = quality.Add(t, 2.0 * t, v, fd);
+    EXPECT_EQ(q.spike, t == 17) << "volume " << t << ", DVARS " << q.dvarsPercent;
+    EXPECT_EQ(q.highMotion, t == 22) << "volume " << t;
+    EXPECT_NEAR(q.globalPercent, 100.0 * (1.0 + 0.001 * t) + (t == 17 ? 300.0 / 7.0 * 100.0 / 1000.0 : 0.0), 0.2)
+      << "volume " << t;
+  }
+  const nlohmann::json summary = quality.Summary();
+  EXPECT_EQ(summary["volumes"], volumes);
+  EXPECT_EQ(summary["spikes"], 1);
+  EXPECT_EQ(summary["censored_fd"], 1);
+  EXPECT_NEAR(summary["fd_max_mm"].get<double>(), 1.5, 1e-9);
+  // The spike volume adds variance to its slice; elsewhere tSNR is 1000 / 10 (the drift of
+  // 3% over the run adds sd 0.87% of the mean: 1 / sqrt(0.01^2 + 0.0087^2) = 75).
+  const Volume tsnr = quality.TsnrMap();
+  EXPECT_NEAR(tsnr.At(12, 12, 3), 75.0, 10.0);
+  EXPECT_LT(tsnr.At(12, 12, 6), 40.0) << "the spike's slice";
+  EXPECT_EQ(tsnr.At(1, 1, 1), 0.0f) << "outside the brain";
 }
