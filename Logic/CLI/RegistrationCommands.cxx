@@ -24,7 +24,7 @@ namespace
 {
 struct MotionOptions
 {
-  std::string run, out, interpolation = "linear", metric = "ms";
+  std::string run, out, interpolation = "linear", metric = "ms", method = "fast";
   int reference = 0;
   bool writeCorrected = false, quiet = false;
   MotionCorrectionSettings settings;
@@ -80,6 +80,7 @@ void RunMotionCorrection(const MotionOptions& o)
   const Interpolation interpolation = ParseInterpolation(o.interpolation);
   MotionCorrectionSettings s = o.settings;
   s.correlation = o.metric == "cc";
+  s.method = ParseMotionMethod(o.method);
   std::filesystem::create_directories(o.out);
 
   MotionCorrector corrector(run.volumes[o.reference], s);
@@ -143,7 +144,8 @@ void RunMotionCorrection(const MotionOptions& o)
   }
   nlohmann::json report = { { "volumes", n }, { "reference", o.reference },
     { "centre_mm", { corrector.Centre().x(), corrector.Centre().y(), corrector.Centre().z() } },
-    { "mask_voxels", corrector.Mask().count },
+    { "mask_voxels", corrector.Mask().count }, { "method", o.method },
+    { "points_per_level", corrector.PointCounts() },
     { "ms_per_volume", { { "median", Percentile(ms, 0.5) }, { "p95", Percentile(ms, 0.95) },
                            { "max", Percentile(ms, 1.0) } } },
     { "max_fd_mm", Percentile(fd, 1.0) }, { "flagged", flagged }, { "outputs", outputs }, { "ms", ms } };
@@ -185,12 +187,21 @@ void AddMotionCorrectCommand(CLI::App& app)
     ->capture_default_str();
   cmd->add_option("--metric", o->metric, "ms (mean squares) or cc (correlation)")
     ->check(CLI::IsMember({ "ms", "cc" }))->capture_default_str();
+  cmd->add_option("--method", o->method,
+       "fast (Gauss-Newton on a fixed set of sample points) or itk (ITK v4, the slower reference)")
+    ->check(CLI::IsMember({ "fast", "itk" }))->capture_default_str();
   cmd->add_option("--levels", s.levels, "pyramid levels (1-4)")->capture_default_str();
   cmd->add_option("--iterations", s.iterations, "optimizer iterations per level, at most")->capture_default_str();
-  cmd->add_option("--sampling", s.samplingFraction, "fraction of the mask's voxels sampled (0-1]")
+  cmd->add_option("--points", s.points, "fast: sample points per level, chosen once per run (>= 64)")
     ->capture_default_str();
-  cmd->add_option("--max-step", s.maxStepMm, "first optimizer step, mm")->capture_default_str();
-  cmd->add_option("--min-step", s.minStepMm, "converged below this step, mm")->capture_default_str();
+  cmd->add_option("--smoothing", s.smoothingVoxels,
+       "fast: Gaussian sigma applied to both volumes at the finest level, voxels (0: none)")
+    ->capture_default_str();
+  cmd->add_option("--sampling", s.samplingFraction, "itk: fraction of the mask's voxels sampled (0-1]")
+    ->capture_default_str();
+  cmd->add_option("--max-step", s.maxStepMm, "itk: first optimizer step, mm")->capture_default_str();
+  cmd->add_option("--min-step", s.minStepMm, "converged below this step (RMS over the tissue), mm")
+    ->capture_default_str();
   cmd->add_option("--fd-threshold", s.fdThresholdMm, "flag volumes whose FD exceeds this, mm")
     ->capture_default_str();
   cmd->callback([o]() { RunMotionCorrection(*o); });

@@ -3,6 +3,8 @@ add_library(NeuroGlowRegistration STATIC
   RegistrationViews.cxx
   BrainMask.cxx
   MotionMeasures.cxx
+  HalfResolution.cxx
+  SampledRigidRegistration.cxx
   MotionCorrector.cxx
   Coregistration.cxx
   TransformVolume.cxx)

@@ -40,6 +40,19 @@ double Median(std::vector<double> v)
 }
 } // namespace
 
+MotionMethod ParseMotionMethod(const std::string& name)
+{
+  if (name == "fast")
+  {
+    return MotionMethod::Sampled;
+  }
+  if (name == "itk")
+  {
+    return MotionMethod::Itk;
+  }
+  throw InputError("motion correction method '" + name + "': expected fast or itk");
+}
+
 std::string MotionFlagNames(unsigned flags)
 {
   if (flags == MotionOk)
@@ -65,11 +78,13 @@ MotionCorrector::MotionCorrector(const Volume& reference, const MotionCorrection
   , Settings(settings)
   , ReferenceMask(AutomaticBrainMask(reference))
 {
-  if (settings.levels < 1 || settings.levels > 4 || settings.iterations < 1 ||
+  if (settings.levels < 1 || settings.levels > 4 || settings.iterations < 1 || settings.points < 64 ||
+    !(settings.smoothingVoxels >= 0.0 && settings.smoothingVoxels <= 4.0) ||
     !(settings.samplingFraction > 0.0 && settings.samplingFraction <= 1.0) ||
     !(settings.minStepMm > 0.0 && settings.maxStepMm >= settings.minStepMm))
   {
-    throw InputError("motion correction: levels must be 1-4, iterations >= 1, sampling in (0, 1], "
+    throw InputError("motion correction: levels must be 1-4, iterations >= 1, points >= 64, smoothing 0-4 voxels, "
+                     "sampling in (0, 1], "
                      "0 < min step <= max step");
   }
   this->ReferenceMean = MaskedMean(reference, this->ReferenceMask);
@@ -93,6 +108,87 @@ MotionCorrector::MotionCorrector(const Volume& reference, const MotionCorrection
     }
   }
   this->LeverArmMm = std::max(5.0, std::sqrt(sum / static_cast<double>(this->ReferenceMask.count)));
+  if (settings.method == MotionMethod::Sampled)
+  {
+    SampledRegistrationSettings s;
+    s.levels = settings.levels;
+    s.points = settings.points;
+    s.iterations = settings.iterations;
+    s.minStepMm = settings.minStepMm;
+    s.radiusMm = this->LeverArmMm;
+    s.correlation = settings.correlation;
+    s.smoothingVoxels = settings.smoothingVoxels;
+    this->Sampled = std::make_shared<const SampledRigidRegistration>(reference, this->ReferenceMask.inside,
+      this->CentreMm, s);
+  }
+}
+
+std::vector<std::size_t> MotionCorrector::PointCounts() const
+{
+  std::vector<std::size_t> counts;
+  for (int l = 0; this->Sampled && l < this->Sampled->LevelCount(); ++l)
+  {
+    counts.push_back(this->Sampled->PointCount(l));
+  }
+  return counts;
+}
+
+// Scanner drift changes the global signal level over a run; mean squares would trade that
+// against position (a bias of a few tenths of a mm at 1%/min). The gain matches the
+// volume's mean inside the reference mask to the reference's.
+double MotionCorrector::Gain(const Volume& volume) const
+{
+  const double mean = MaskedMean(volume, this->ReferenceMask);
+  return mean > 0.0 ? this->ReferenceMean / mean : 1.0;
+}
+
+void MotionCorrector::RegisterWithItk(const Volume& volume, MotionEstimate& e) const
+{
+  itkbridge::RegistrationRequest r;
+  r.metric = this->Settings.correlation ? itkbridge::MetricKind::Correlation : itkbridge::MetricKind::MeanSquares;
+  r.levels.clear();
+  for (int l = this->Settings.levels - 1; l >= 0; --l)
+  {
+    r.levels.push_back({ 1 << l, l > 0 ? 1.0 : 0.0, this->Settings.iterations });
+  }
+  // Random sampling needs enough points to be stable on a small field of view.
+  r.samplingFraction = std::min(1.0,
+    std::max(this->Settings.samplingFraction, MinimumSamples / static_cast<double>(this->ReferenceMask.count)));
+  r.radiusMm = this->LeverArmMm;
+  r.randomSeed = static_cast<unsigned>(this->Done.size() + 1);
+  r.maxStepMm = this->Settings.maxStepMm;
+  r.minStepMm = this->Settings.minStepMm;
+  r.centre = { this->CentreMm.x(), this->CentreMm.y(), this->CentreMm.z() };
+  r.initial = ToAffine(this->WarmStart);
+  Volume levelled = volume;
+  const auto gain = static_cast<float>(this->Gain(volume));
+  for (float& x : levelled.Data())
+  {
+    x *= gain;
+  }
+  const itkbridge::RegistrationResult result =
+    itkbridge::Register(ViewOf(this->Reference), this->ReferenceMask.inside, ViewOf(levelled), r);
+  e.motion = ToMatrix(result.transform);
+  e.metric = this->Settings.correlation ? 1.0 + result.metric : result.metric;
+  e.iterations = result.iterations;
+  if (!result.converged)
+  {
+    e.flags |= MotionNotConverged;
+    e.note = "did not converge in " + std::to_string(this->Settings.iterations) + " iterations";
+  }
+}
+
+void MotionCorrector::RegisterSampled(const Volume& volume, MotionEstimate& e) const
+{
+  const SampledRegistrationResult result = this->Sampled->Register(volume, this->Gain(volume), this->WarmStart);
+  e.motion = result.motion;
+  e.metric = result.metric;
+  e.iterations = result.iterations;
+  if (!result.converged)
+  {
+    e.flags |= MotionNotConverged;
+    e.note = "did not converge in " + std::to_string(this->Settings.iterations) + " iterations";
+  }
 }
 
 const MotionEstimate& MotionCorrector::Correct(const Volume& volume)
@@ -124,55 +220,33 @@ const MotionEstimate& MotionCorrector::Correct(const Volume& volume)
   }
   else
   {
-    itkbridge::RegistrationRequest r;
-    r.metric = this->Settings.correlation ? itkbridge::MetricKind::Correlation : itkbridge::MetricKind::MeanSquares;
-    r.levels.clear();
-    for (int l = this->Settings.levels - 1; l >= 0; --l)
-    {
-      r.levels.push_back({ 1 << l, l > 0 ? 1.0 : 0.0, this->Settings.iterations });
-    }
-    // Random sampling needs enough points to be stable on a small field of view.
-    r.samplingFraction = std::min(1.0,
-      std::max(this->Settings.samplingFraction, MinimumSamples / static_cast<double>(this->ReferenceMask.count)));
-    r.radiusMm = this->LeverArmMm;
-    r.randomSeed = static_cast<unsigned>(this->Done.size() + 1);
-    r.maxStepMm = this->Settings.maxStepMm;
-    r.minStepMm = this->Settings.minStepMm;
-    r.centre = { this->CentreMm.x(), this->CentreMm.y(), this->CentreMm.z() };
-    r.initial = ToAffine(this->WarmStart);
-    // Scanner drift changes the global signal level over a run; mean squares would trade
-    // that against position (a bias of a few tenths of a mm at 1%/min). Match the volume's
-    // mean inside the reference mask to the reference's first.
-    Volume levelled = volume;
-    const double mean = MaskedMean(volume, this->ReferenceMask);
-    if (mean > 0.0)
-    {
-      const auto gain = static_cast<float>(this->ReferenceMean / mean);
-      for (float& x : levelled.Data())
-      {
-        x *= gain;
-      }
-    }
     try
     {
-      const itkbridge::RegistrationResult result =
-        itkbridge::Register(ViewOf(this->Reference), this->ReferenceMask.inside, ViewOf(levelled), r);
-      e.motion = ToMatrix(result.transform);
-      e.metric = this->Settings.correlation ? 1.0 + result.metric : result.metric;
-      e.iterations = result.iterations;
-      if (!result.converged)
+      if (this->Sampled)
       {
-        e.flags |= MotionNotConverged;
-        e.note = "did not converge in " + std::to_string(this->Settings.iterations) + " iterations";
+        this->RegisterSampled(volume, e);
+      }
+      else
+      {
+        this->RegisterWithItk(volume, e);
       }
     }
     catch (const std::runtime_error& failure)
     {
+      e.motion = this->WarmStart;
       e.flags |= MotionRegistrationFailed;
       e.note = std::string("registration failed (") + failure.what() + "); previous estimate carried over";
     }
   }
+  this->FlagQuality(e, isReference);
+  e.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  this->Done.push_back(e);
+  return this->Done.back();
+}
 
+// FD and metric-jump flags, and the warm start and metric history of what registered.
+void MotionCorrector::FlagQuality(MotionEstimate& e, bool isReference)
+{
   e.parameters = ParametersFromMatrix(e.motion, this->CentreMm);
   if (!this->Done.empty())
   {
@@ -211,9 +285,6 @@ const MotionEstimate& MotionCorrector::Correct(const Volume& volume)
       this->RecentMetrics.erase(this->RecentMetrics.begin());
     }
   }
-  e.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  this->Done.push_back(e);
-  return this->Done.back();
 }
 
 } // namespace neuroglow

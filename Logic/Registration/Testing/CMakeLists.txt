@@ -1,4 +1,4 @@
 neuroglow_add_logic_test(NeuroGlowRegistrationTests
-  SOURCES MotionMeasuresTest.cxx MotionCorrectorTest.cxx CoregistrationTest.cxx TransformVolumeTest.cxx
+  SOURCES SampledRigidRegistrationTest.cxx MotionMeasuresTest.cxx MotionCorrectorTest.cxx CoregistrationTest.cxx TransformVolumeTest.cxx
   LIBS NeuroGlowRegistration NeuroGlowSimulation)
 target_include_directories(NeuroGlowRegistrationTests PRIVATE ${PROJECT_SOURCE_DIR}/Logic/Core/Testing)

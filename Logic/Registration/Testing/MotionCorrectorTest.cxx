@@ -14,11 +14,32 @@
 using namespace neuroglow;
 using neuroglow::testing::SimulatedEpiRun;
 
-TEST(MotionCorrector, RecoversSimulatedHeadMotionWithinATenthOfAMillimetre)
+namespace
+{
+// Every behaviour below holds for both methods: the sampled Gauss-Newton (the default) and
+// the ITK reference.
+class MotionCorrectorMethods : public ::testing::TestWithParam<MotionMethod>
+{
+protected:
+  static MotionCorrectionSettings Settings()
+  {
+    MotionCorrectionSettings s;
+    s.method = GetParam();
+    return s;
+  }
+};
+
+std::string MethodName(const ::testing::TestParamInfo<MotionMethod>& info)
+{
+  return info.param == MotionMethod::Sampled ? "Sampled" : "Itk";
+}
+} // namespace
+
+TEST_P(MotionCorrectorMethods, RecoversSimulatedHeadMotionWithinATenthOfAMillimetre)
 {
   // SNR 100, motion up to 1.5 mm / 1.5 deg: the DESIGN.md accuracy target.
   const SimulatedRun sim = SimulatedEpiRun(24, 1.5, 1.5, 7);
-  MotionCorrector corrector(sim.run.volumes.front());
+  MotionCorrector corrector(sim.run.volumes.front(), Settings());
   std::vector<double> errors;
   for (std::size_t t = 0; t < sim.run.volumes.size(); ++t)
   {
@@ -49,10 +70,10 @@ TEST(MotionCorrector, RecoversSimulatedHeadMotionWithinATenthOfAMillimetre)
   EXPECT_LT(sorted.back(), 0.2) << "worst RMS error, mm";
 }
 
-TEST(MotionCorrector, IdenticalVolumesGiveTheIdentity)
+TEST_P(MotionCorrectorMethods, IdenticalVolumesGiveTheIdentity)
 {
   const SimulatedRun sim = SimulatedEpiRun(1, 0.0, 0.0, 3);
-  MotionCorrector corrector(sim.run.volumes.front());
+  MotionCorrector corrector(sim.run.volumes.front(), Settings());
   EXPECT_TRUE(corrector.Correct(sim.run.volumes.front()).motion.isIdentity(0.0)) << "the reference itself";
   // Not bit-identical (so it goes through the registration), the same image all the same.
   Volume copy = sim.run.volumes.front();
@@ -69,10 +90,10 @@ TEST(MotionCorrector, IdenticalVolumesGiveTheIdentity)
   }
 }
 
-TEST(MotionCorrector, FlagsZeroAndNanVolumesInsteadOfRegisteringThem)
+TEST_P(MotionCorrectorMethods, FlagsZeroAndNanVolumesInsteadOfRegisteringThem)
 {
   const SimulatedRun sim = SimulatedEpiRun(3, 0.3, 0.3, 5);
-  MotionCorrector corrector(sim.run.volumes[0]);
+  MotionCorrector corrector(sim.run.volumes[0], Settings());
   corrector.Correct(sim.run.volumes[0]);
   const Eigen::Matrix4d before = corrector.Correct(sim.run.volumes[1]).motion;
 
@@ -96,11 +117,11 @@ TEST(MotionCorrector, FlagsZeroAndNanVolumesInsteadOfRegisteringThem)
   EXPECT_EQ(corrector.Estimates().size(), 5u);
 }
 
-TEST(MotionCorrector, FlagsATwentyMillimetreJump)
+TEST_P(MotionCorrectorMethods, FlagsATwentyMillimetreJump)
 {
   const SimulatedRun sim = SimulatedEpiRun(1, 0.0, 0.0, 9);
   const Volume& reference = sim.run.volumes.front();
-  MotionCorrector corrector(reference);
+  MotionCorrector corrector(reference, Settings());
   corrector.Correct(reference);
   Eigen::Matrix4d jump = Eigen::Matrix4d::Identity();
   jump(0, 3) = 20.0; // the head moved 20 mm to the right: volume(p) = reference(p - 20 x)
@@ -111,10 +132,10 @@ TEST(MotionCorrector, FlagsATwentyMillimetreJump)
   EXPECT_EQ(MotionFlagNames(e.flags).find("large-displacement") != std::string::npos, true);
 }
 
-TEST(MotionCorrector, FlagsASpikeAsAMetricJump)
+TEST_P(MotionCorrectorMethods, FlagsASpikeAsAMetricJump)
 {
   const SimulatedRun sim = SimulatedEpiRun(6, 0.5, 0.5, 13);
-  MotionCorrector corrector(sim.run.volumes.front());
+  MotionCorrector corrector(sim.run.volumes.front(), Settings());
   for (int t = 0; t < 5; ++t)
     EXPECT_FALSE(corrector.Correct(sim.run.volumes[t]).flags & MotionMetricJump);
   Volume spiked = sim.run.volumes[5];
@@ -126,10 +147,10 @@ TEST(MotionCorrector, FlagsASpikeAsAMetricJump)
   EXPECT_TRUE(e.flags & MotionMetricJump) << MotionFlagNames(e.flags) << " " << e.note;
 }
 
-TEST(MotionCorrector, RefusesAVolumeOfAnotherSizeAndGoesOn)
+TEST_P(MotionCorrectorMethods, RefusesAVolumeOfAnotherSizeAndGoesOn)
 {
   const SimulatedRun sim = SimulatedEpiRun(2, 0.1, 0.1, 4);
-  MotionCorrector corrector(sim.run.volumes.front());
+  MotionCorrector corrector(sim.run.volumes.front(), Settings());
   corrector.Correct(sim.run.volumes[0]);
   Geometry other = sim.run.geometry;
   other.dims[2] = 20;
@@ -148,8 +169,56 @@ TEST(MotionCorrector, RefusesAVolumeOfAnotherSizeAndGoesOn)
   EXPECT_LT(RmsDeviation(next.motion, sim.motion[1], corrector.Centre()), 0.2);
 }
 
-TEST(MotionCorrector, RefusesAReferenceWithoutSignal)
+TEST_P(MotionCorrectorMethods, RefusesAReferenceWithoutSignal)
 {
   const SimulatedRun sim = SimulatedEpiRun(1, 0.0, 0.0, 2);
-  EXPECT_THROW(MotionCorrector(Volume(sim.run.geometry)), InputError);
+  EXPECT_THROW(MotionCorrector(Volume(sim.run.geometry), Settings()), InputError);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothMethods, MotionCorrectorMethods,
+  ::testing::Values(MotionMethod::Sampled, MotionMethod::Itk), MethodName);
+
+TEST(MotionCorrector, SampledMethodAgreesWithTheItkReferenceAndTheTruth)
+{
+  const SimulatedRun sim = SimulatedEpiRun(12, 1.5, 1.5, 21);
+  MotionCorrectionSettings itkSettings;
+  itkSettings.method = MotionMethod::Itk;
+  MotionCorrector fast(sim.run.volumes.front());
+  MotionCorrector itk(sim.run.volumes.front(), itkSettings);
+  std::vector<double> fastErrors, itkErrors;
+  for (std::size_t t = 1; t < sim.run.volumes.size(); ++t)
+  {
+    const MotionEstimate& a = fast.Correct(sim.run.volumes[t]);
+    const MotionEstimate& b = itk.Correct(sim.run.volumes[t]);
+    EXPECT_LT(RmsDeviation(a.motion, b.motion, fast.Centre()), 0.25) << "volume " << t;
+    EXPECT_EQ(a.flags & ~MotionLargeDisplacement, MotionOk) << "volume " << t << ": " << a.note;
+    fastErrors.push_back(RmsDeviation(a.motion, sim.motion[t], fast.Centre()));
+    itkErrors.push_back(RmsDeviation(b.motion, sim.motion[t], fast.Centre()));
+  }
+  std::sort(fastErrors.begin(), fastErrors.end());
+  std::sort(itkErrors.begin(), itkErrors.end());
+  const double fastMedian = fastErrors[fastErrors.size() / 2], itkMedian = itkErrors[itkErrors.size() / 2];
+  EXPECT_LT(fastMedian, 0.1) << "median RMS error, mm";
+  EXPECT_LT(fastMedian, itkMedian + 0.02) << "no worse than the reference (" << itkMedian << " mm)";
+  // Same metric (mean squares of the unsmoothed, gain-levelled volumes), same scale.
+  EXPECT_NEAR(fast.Estimates().back().metric, itk.Estimates().back().metric, 0.3 * itk.Estimates().back().metric);
+}
+
+TEST(MotionCorrector, TheSampledMethodUsesAFixedNumberOfPoints)
+{
+  const SimulatedRun sim = SimulatedEpiRun(1, 0.0, 0.0, 3);
+  MotionCorrectionSettings s;
+  s.points = 1500;
+  const MotionCorrector corrector(sim.run.volumes.front(), s);
+  ASSERT_GT(corrector.Mask().count, 10u * 1500u);
+  EXPECT_EQ(corrector.PointCounts(), (std::vector<std::size_t>{ 1500, 1500 })) << "coarse, fine";
+  s.method = MotionMethod::Itk;
+  EXPECT_TRUE(MotionCorrector(sim.run.volumes.front(), s).PointCounts().empty());
+}
+
+TEST(MotionCorrector, ParsesTheMethodNames)
+{
+  EXPECT_EQ(ParseMotionMethod("fast"), MotionMethod::Sampled);
+  EXPECT_EQ(ParseMotionMethod("itk"), MotionMethod::Itk);
+  EXPECT_THROW(ParseMotionMethod("elastix"), InputError);
 }
