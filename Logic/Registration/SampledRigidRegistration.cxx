@@ -129,12 +129,16 @@ SampledRigidRegistration::SampledRigidRegistration(const Volume& reference, cons
   for (int l = settings.levels - 1; l >= 0; --l)
   {
     const Volume& raw = l == 0 ? reference : pyramid[l]; // the unsmoothed values, finest level
-    this->Levels.push_back(
-      BuildLevel(pyramid[l], raw, mask, reference.GetGeometry().dims, 1 << l, centreMm, settings));
-    if (this->Levels.back().world.size() < MinimumPoints)
+    Level level = BuildLevel(pyramid[l], raw, mask, reference.GetGeometry().dims, 1 << l, centreMm, settings);
+    // A coarse level of a small field of view may have too few points to be stable: the
+    // registration then starts at the next finer one. The finest must have them.
+    if (level.world.size() >= MinimumPoints)
     {
-      throw InputError("sampled registration: level " + std::to_string(settings.levels - 1 - l) +
-        " has fewer than 64 mask points");
+      this->Levels.push_back(std::move(level));
+    }
+    else if (l == 0)
+    {
+      throw InputError("sampled registration: the mask has fewer than 64 points away from the grid's edge");
     }
   }
 }
@@ -322,20 +326,24 @@ double SampledRigidRegistration::Metric(const Volume& volume, double gain, const
 SampledRegistrationResult SampledRigidRegistration::Register(const Volume& volume, double gain,
   const Eigen::Matrix4d& initial) const
 {
-  // The moving volume's pyramid, finest first; level l of this->Levels is shrink 2^(L-1-l).
+  // The moving volume's pyramid, finest first: halves[h] is shrink 2^(h+1).
   const Volume fine = Smoothed(volume, this->Settings.smoothingVoxels);
   std::vector<Volume> halves;
-  for (int l = 1; l < this->LevelCount(); ++l)
+  while ((2 << halves.size()) <= this->Levels.front().shrink)
   {
-    halves.push_back(HalfResolution(l == 1 ? fine : halves.back()));
+    halves.push_back(HalfResolution(halves.empty() ? fine : halves.back()));
   }
   SampledRegistrationResult result;
   result.motion = initial;
-  for (int l = 0; l < this->LevelCount(); ++l)
+  for (const Level& level : this->Levels)
   {
-    const int fromFinest = this->LevelCount() - 1 - l;
-    const Volume& image = fromFinest == 0 ? fine : halves[static_cast<std::size_t>(fromFinest - 1)];
-    result.iterations += this->RunLevel(this->Levels[static_cast<std::size_t>(l)], image, gain, result.motion, result);
+    int h = -1;
+    for (int shrink = level.shrink; shrink > 1; shrink /= 2)
+    {
+      ++h;
+    }
+    const Volume& image = h < 0 ? fine : halves[static_cast<std::size_t>(h)];
+    result.iterations += this->RunLevel(level, image, gain, result.motion, result);
   }
   // Reported on the unsmoothed volumes, as the ITK path's metric (the smoothed one varies
   // more with the motion, which the metric-jump flag would mistake for a bad volume).

@@ -59,7 +59,8 @@ class SampledRigidRegistration
 {
 public:
   /// `mask` is on the reference's grid (1 inside). Rotations are about `centreMm` (world).
-  /// Throws InputError when a level has too few mask points with a gradient.
+  /// A coarse level with fewer than 64 mask points is left out (a small field of view);
+  /// throws InputError when the finest has fewer.
   SampledRigidRegistration(const Volume& reference, const std::vector<unsigned char>& mask,
     const Eigen::Vector3d& centreMm, const SampledRegistrationSettings& settings);
 
@@ -74,6 +75,7 @@ public:
 
   /// Sample points of a level (0 = coarsest): what one iteration costs.
   std::size_t PointCount(int level) const { return this->Levels.at(level).world.size(); }
+  /// The levels in use (see the constructor).
   int LevelCount() const { return static_cast<int>(this->Levels.size()); }
 
   using Jacobian = Eigen::Matrix<double, 6, 1>; // d value / d (rotation rad, translation mm)

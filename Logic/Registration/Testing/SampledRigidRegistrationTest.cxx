@@ -202,6 +202,20 @@ TEST(SampledRigidRegistration, RefusesAVolumeThatLeavesTheGrid)
   EXPECT_THROW(registration.Register(reference, 1.0, far), std::runtime_error);
 }
 
+TEST(SampledRigidRegistration, ASmallFieldOfViewStartsAtTheFinestLevel)
+{
+  // 10x10x18 voxels (the nitime crop's grid): the halved level has too few points for a
+  // stable step, so it is left out rather than refusing the run.
+  const Geometry g = BlobGrid({ 10, 10, 18 }, 2.5);
+  const Volume reference = MovedBlobs(g, Eigen::Matrix4d::Identity());
+  const SampledRigidRegistration registration(reference, InteriorMask(g, 1), Eigen::Vector3d::Zero(), BlobSettings());
+  EXPECT_EQ(registration.LevelCount(), 1);
+  Eigen::Matrix4d shift = Eigen::Matrix4d::Identity();
+  shift(1, 3) = 0.5;
+  const SampledRegistrationResult r = registration.Register(MovedBlobs(g, shift), 1.0, Eigen::Matrix4d::Identity());
+  EXPECT_LT(RmsDeviation(r.motion, shift, Eigen::Vector3d::Zero()), 0.1);
+}
+
 TEST(SampledRigidRegistration, RefusesAMaskWithoutPoints)
 {
   const Geometry g = BlobGrid({ 20, 20, 10 }, 3.0);
