@@ -52,7 +52,8 @@ def machine():
         "elastix": subprocess.run(["elastix", "--version"], capture_output=True, text=True).stdout.strip(),
         "mrregister": subprocess.run(["mrregister", "-version"], capture_output=True, text=True).stdout.splitlines()[0],
     }
-    return {"cpu": cpu, "cores": os.cpu_count(), "system": platform.platform(), "peers": versions}
+    return {"cpu": cpu, "cores": os.cpu_count(), "system": platform.platform(), "peers": versions,
+            "load_at_start": open("/proc/loadavg").read().split()[:3]}
 
 
 # ---------------------------------------------------------------- transforms (RAS mm, 4x4)
@@ -140,61 +141,86 @@ results = {"machine": machine(), "date": time.strftime("%Y-%m-%d %H:%M UTC", tim
 say("machine:", json.dumps(results["machine"]))
 
 # ---------------------------------------------------------------- 1. motion: speed vs error
+# Two grids: the 64x64x22 slab at 3.75 mm (TR 2 s) and a whole-brain 73x88x73 grid at 2.5 mm
+# (TR 1 s). Every setting and both peers run on the same simulated runs, one after another.
 settings = {
-    "NeuroGlow default (2 levels, 10% sampled)": [],
-    "NeuroGlow 1 level": ["--levels", "1"],
-    "NeuroGlow 25% sampled": ["--sampling", "0.25"],
-    "NeuroGlow all voxels, fine steps": ["--sampling", "1", "--min-step", "0.001", "--iterations", "60"],
-    "NeuroGlow correlation metric": ["--metric", "cc"],
+    "NeuroGlow default (fast: 6000 points, 2 levels)": [],
+    "NeuroGlow ITK reference (2 levels, 10% sampled)": ["--method", "itk"],
+    "NeuroGlow fast, 2000 points": ["--points", "2000"],
+    "NeuroGlow fast, 1 level": ["--levels", "1"],
+    "NeuroGlow fast, correlation": ["--metric", "cc"],
+    "NeuroGlow ITK, correlation": ["--method", "itk", "--metric", "cc"],
 }
-seeds = [1, 2] if args.quick else [1, 2, 3]
+# The whole-brain grid: 20 volumes and four settings (ITK takes ~0.3-2 s a volume there,
+# the peers 3-7 s a pair), so that the whole script stays under an hour on a loaded machine.
+grids = {
+    "slab 64x64x22, 3.75 mm": {"extra": [], "peer_every": 6 if args.quick else 3, "volumes": 30,
+                               "settings": list(settings)},
+    "whole brain 73x88x73, 2.5 mm": {"extra": ["--matrix", "73,88,73", "--voxel", "2.5", "--tr", "1"],
+                                     "peer_every": 6 if args.quick else 5, "volumes": 20,
+                                     "settings": list(settings)[:3] + ["NeuroGlow fast, correlation"]},
+}
+seeds = [1] if args.quick else [1, 2, 3]
 motions = [0.5, 1.5, 3.0]
-volumes = 12 if args.quick else 30
-peer_every = 6 if args.quick else 3
-motion = {name: {"errors": [], "ms": []} for name in list(settings) + ["elastix (rigid, MS, 2 levels)", "mrregister -type rigid"]}
-for seed in seeds:
-    for m in motions:
-        sim = simulate(os.path.join(work, "mot_s%d_m%g" % (seed, m)), "--volumes", str(volumes), "--seed", str(seed),
-                       "--motion-mm", str(m), "--motion-deg", str(m), "--labels", "Precentral_L,Precentral_R")
-        run_path = os.path.join(sim, "run.nii.gz")
-        truth = read_motion_tsv(os.path.join(sim, "truth", "motion.tsv"))
-        img = nibabel.load(run_path)
-        centre = grid_centre(img)
-        line = []
-        for name, flags in settings.items():
-            est, rep = neuroglow_motion(run_path, os.path.join(sim, "mc"), flags)
-            errs = [rms_deviation(a, b, centre) for a, b in zip(est[1:], truth[1:])]
-            motion[name]["errors"] += errs
-            motion[name]["ms"] += rep["ms"][1:]
-            line.append("%s %.3f mm %.0f ms" % (name.split(" ")[1] if " " in name else name, np.median(errs),
-                                                 np.median(rep["ms"][1:])))
-        ref = os.path.join(sim, "v0.nii")
-        save_volume(img, 0, ref)
-        for t in range(peer_every, volumes, peer_every):
-            vol = os.path.join(sim, "v%d.nii" % t)
-            save_volume(img, t, vol)
-            e, secs = elastix(ref, vol, os.path.join(here, "elastix_rigid_motion.txt"), os.path.join(sim, "el%d" % t))
-            r, wall = mrregister(ref, vol, os.path.join(sim, "mr%d.txt" % t))
-            for name, mat, s in (("elastix (rigid, MS, 2 levels)", e, secs), ("mrregister -type rigid", r, wall)):
-                motion[name]["errors"].append(rms_deviation(mat, truth[t], centre) if mat is not None else float("inf"))
-                motion[name]["ms"].append(1000.0 * s)
-        say("motion seed %d, %.1f mm/deg: " % (seed, m) + "; ".join(line) +
-            "; elastix %.3f mm, mrregister %.3f mm" % (np.median(motion["elastix (rigid, MS, 2 levels)"]["errors"][-len(range(peer_every, volumes, peer_every)):]),
-                                                       np.median(motion["mrregister -type rigid"]["errors"][-len(range(peer_every, volumes, peer_every)):])))
-summary = {}
-for name, v in motion.items():
-    e, ms = np.array(v["errors"]), np.array(v["ms"])
-    summary[name] = {"pairs": len(e), "median_error_mm": float(np.median(e)), "p95_error_mm": float(np.percentile(e, 95)),
-                     "max_error_mm": float(e.max()), "median_ms": float(np.median(ms)), "p95_ms": float(np.percentile(ms, 95))}
-    say("  %-45s %4d pairs  error median %.3f p95 %.3f mm   time median %.1f p95 %.1f ms" % (
-        name, len(e), summary[name]["median_error_mm"], summary[name]["p95_error_mm"], summary[name]["median_ms"],
-        summary[name]["p95_ms"]))
-results["motion"] = summary
+peers = ["elastix (rigid, MS, 2 levels)", "mrregister -type rigid"]
+results["motion"] = {}
+for grid, g in grids.items():
+    motion = {name: {"errors": [], "ms": []} for name in g["settings"] + peers}
+    peer_every = g["peer_every"]
+    volumes = 12 if args.quick else g["volumes"]
+    for seed in seeds:
+        for m in motions:
+            sim = simulate(os.path.join(work, "mot_%s_s%d_m%g" % (grid.split()[0], seed, m)), "--volumes", str(volumes),
+                           "--seed", str(seed), "--motion-mm", str(m), "--motion-deg", str(m),
+                           "--labels", "Precentral_L,Precentral_R", *g["extra"])
+            run_path = os.path.join(sim, "run.nii.gz")
+            truth = read_motion_tsv(os.path.join(sim, "truth", "motion.tsv"))
+            img = nibabel.load(run_path)
+            centre = grid_centre(img)
+            line = []
+            for name in g["settings"]:
+                flags = settings[name]
+                est, rep = neuroglow_motion(run_path, os.path.join(sim, "mc"), flags)
+                errs = [rms_deviation(a, b, centre) for a, b in zip(est[1:], truth[1:])]
+                motion[name]["errors"] += errs
+                motion[name]["ms"] += rep["ms"][1:]
+                line.append("%s %.3f mm %.1f ms" % (name.split(" (")[0].replace("NeuroGlow ", ""), np.median(errs),
+                                                     np.median(rep["ms"][1:])))
+            ref = os.path.join(sim, "v0.nii")
+            save_volume(img, 0, ref)
+            pe, pm = [], []
+            for t in range(peer_every, volumes, peer_every):
+                vol = os.path.join(sim, "v%d.nii" % t)
+                save_volume(img, t, vol)
+                e, secs = elastix(ref, vol, os.path.join(here, "elastix_rigid_motion.txt"), os.path.join(sim, "el%d" % t))
+                r, wall = mrregister(ref, vol, os.path.join(sim, "mr%d.txt" % t))
+                for name, mat, sec in ((peers[0], e, secs), (peers[1], r, wall)):
+                    err = rms_deviation(mat, truth[t], centre) if mat is not None else float("inf")
+                    motion[name]["errors"].append(err)
+                    motion[name]["ms"].append(1000.0 * sec)
+                    (pe if name == peers[0] else pm).append(err)
+            say("motion %s seed %d, %.1f mm/deg (load %s): " % (grid, seed, m, open("/proc/loadavg").read().split()[0]) +
+                "; ".join(line) + "; elastix %.3f mm, mrregister %.3f mm" % (np.median(pe), np.median(pm)))
+    summary = {}
+    for name, v in motion.items():
+        e, ms = np.array(v["errors"]), np.array(v["ms"])
+        summary[name] = {"pairs": len(e), "median_error_mm": float(np.median(e)), "p95_error_mm": float(np.percentile(e, 95)),
+                         "max_error_mm": float(e.max()), "median_ms": float(np.median(ms)),
+                         "p95_ms": float(np.percentile(ms, 95))}
+        say("  %-50s %4d pairs  error median %.3f p95 %.3f mm   time median %.1f p95 %.1f ms" % (
+            name, len(e), summary[name]["median_error_mm"], summary[name]["p95_error_mm"], summary[name]["median_ms"],
+            summary[name]["p95_ms"]))
+    d, i = summary["NeuroGlow default (fast: 6000 points, 2 levels)"], summary["NeuroGlow ITK reference (2 levels, 10% sampled)"]
+    say("  %s: default against the ITK reference: %.1fx faster, error %.2fx; against elastix %.1fx faster, "
+        "against mrregister %.1fx faster" % (grid, i["median_ms"] / d["median_ms"], d["median_error_mm"] / i["median_error_mm"],
+                                              summary[peers[0]]["median_ms"] / d["median_ms"],
+                                              summary[peers[1]]["median_ms"] / d["median_ms"]))
+    results["motion"][grid] = summary
 
 # ---------------------------------------------------------------- 2. capture range
 magnitudes = [0, 2, 5, 8, 11, 14, 17, 20]
 trials = 2 if args.quick else 4
-capture = {"NeuroGlow": {}, "elastix": {}, "mrregister": {}}
+capture = {"NeuroGlow": {}, "NeuroGlow ITK": {}, "elastix": {}, "mrregister": {}}
 base = simulate(os.path.join(work, "cap_ref"), "--volumes", "2", "--seed", "40", "--motion-mm", "0", "--motion-deg", "0")
 ref_img = nibabel.load(os.path.join(base, "run.nii.gz"))
 ref_path = os.path.join(base, "v0.nii")
@@ -219,9 +245,10 @@ for mag in magnitudes:
         both = np.stack([np.asarray(ref_img.dataobj[..., 0]), np.asarray(img.dataobj[..., 0])], axis=-1).astype(np.float32)
         nibabel.save(nibabel.Nifti1Image(both, ref_img.affine), pair)
         est, _ = neuroglow_motion(pair, os.path.join(sim, "mc"), ["--fd-threshold", "1000"])
+        est_itk, _ = neuroglow_motion(pair, os.path.join(sim, "mci"), ["--fd-threshold", "1000", "--method", "itk"])
         e, _ = elastix(ref_path, vol, os.path.join(here, "elastix_rigid_motion.txt"), os.path.join(sim, "el"))
         r, _ = mrregister(ref_path, vol, os.path.join(sim, "mr.txt"))
-        for tool, mat in (("NeuroGlow", est[1]), ("elastix", e), ("mrregister", r)):
+        for tool, mat in (("NeuroGlow", est[1]), ("NeuroGlow ITK", est_itk[1]), ("elastix", e), ("mrregister", r)):
             capture[tool][mag].append(rms_deviation(mat, truth, centre) if mat is not None else float("inf"))
     say("capture %2d mm/deg: " % mag + ", ".join("%s %d/%d" % (t, sum(x < 0.5 for x in capture[t][mag]), trials)
                                                  for t in capture))
@@ -297,6 +324,7 @@ say("real run: NeuroGlow vs elastix median %.2f mm (max %.2f), vs mrregister %.2
                                             np.median(col("neuroglow_vs_mrregister_mm")), np.median(col("elastix_vs_mrregister_mm")),
                                             sum(r["neuroglow_flags"] != "ok" for r in real_rows), len(real_rows)))
 
+results["machine"]["load_at_end"] = open("/proc/loadavg").read().split()[:3]
 with open(os.path.join(here, "results.json"), "w") as f:
     json.dump(results, f, indent=1)
 
@@ -305,18 +333,20 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-fig, ax = plt.subplots(figsize=(7.5, 5))
-for name, s in summary.items():
-    marker = "o" if name.startswith("NeuroGlow") else "s"
-    ax.errorbar(s["median_ms"], s["median_error_mm"], yerr=[[0], [s["p95_error_mm"] - s["median_error_mm"]]], fmt=marker,
-                capsize=3, label=name)
-ax.axhline(0.1, color="grey", ls=":", lw=1)
-ax.axvline(50, color="grey", ls=":", lw=1)
-ax.set_xscale("log")
-ax.set_xlabel("time per 64x64x22 volume, ms (log; median)")
-ax.set_ylabel("RMS error vs truth, mm (median, bar to p95)")
-ax.set_title("Motion correction: time against error (targets dotted)")
-ax.legend(fontsize=7)
+fig, axes = plt.subplots(1, 2, figsize=(13, 5))
+for ax, (grid, summary) in zip(axes, results["motion"].items()):
+    for name, s in summary.items():
+        marker = "o" if name.startswith("NeuroGlow") else "s"
+        ax.errorbar(s["median_ms"], s["median_error_mm"], yerr=[[0], [s["p95_error_mm"] - s["median_error_mm"]]],
+                    fmt=marker, capsize=3, label=name)
+    ax.axhline(0.1, color="grey", ls=":", lw=1)
+    ax.axvline(25 if grid.startswith("slab") else 60, color="grey", ls=":", lw=1)
+    ax.set_xscale("log")
+    ax.set_xlabel("time per volume, ms (log; median)")
+    ax.set_ylabel("RMS error vs truth, mm (median, bar to p95)")
+    ax.set_title("%s (targets dotted)" % grid)
+    ax.legend(fontsize=7)
+fig.suptitle("Motion correction: time against error, same run")
 fig.tight_layout()
 fig.savefig(os.path.join(here, "motion_time_vs_error.png"), dpi=110)
 
