@@ -10,9 +10,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ostream>
 
 using namespace neuroglow;
 using neuroglow::testing::SimulatedEpiRun;
+
+namespace neuroglow
+{
+// The method's name in GoogleTest's output (ctest's list) rather than its bytes.
+void PrintTo(MotionMethod method, std::ostream* out)
+{
+  *out << (method == MotionMethod::Sampled ? "fast" : "itk");
+}
+} // namespace neuroglow
 
 namespace
 {
