@@ -1,5 +1,5 @@
 #pragma once
-// Measures of head motion from rigid world transforms (RAS mm, DESIGN.md conventions):
+// Measures of head motion from rigid world transforms (RAS mm, docs/conventions.md):
 // parameters for FSL's .par files, framewise displacement (Power et al. 2012) and the RMS
 // deviation between two transforms over a sphere (Jenkinson 1999, as FSL's rmsdiff).
 

@@ -47,7 +47,7 @@ std::string MethodName(const ::testing::TestParamInfo<MotionMethod>& info)
 
 TEST_P(MotionCorrectorMethods, RecoversSimulatedHeadMotionWithinATenthOfAMillimetre)
 {
-  // SNR 100, motion up to 1.5 mm / 1.5 deg: the DESIGN.md accuracy target.
+  // SNR 100, motion up to 1.5 mm / 1.5 deg: the accuracy target of the registration benchmark.
   const SimulatedRun sim = SimulatedEpiRun(24, 1.5, 1.5, 7);
   MotionCorrector corrector(sim.run.volumes.front(), Settings());
   std::vector<double> errors;
