@@ -458,40 +458,54 @@ void pqNeuroGlowDockWindow::Poll()
   pqPipelineSource* session = this->WatchedSession();
   vtkNeuroGlowSession* source = ClientSide(session);
   const auto status = source ? source->GetSnapshot() : nullptr;
-  if (!status || status == this->LastStatus)
+  if (!status)
   {
-    return; // nothing new
+    return;
   }
-  this->LastStatus = status;
-  vtkSMSourceProxy::SafeDownCast(session->getProxy())->UpdatePipeline(); // the newest snapshot
+  if (status != this->LastStatus)
+  {
+    this->LastStatus = status;
+    vtkSMSourceProxy::SafeDownCast(session->getProxy())->UpdatePipeline(); // the newest snapshot
+    this->ShowInPanel(*status);
+    this->TakeLighting(*status, session);
+  }
+  this->RenderSessionViews(session);
+  if (status->phase == neuroglow::SessionStatus::Phase::Stopped)
+  {
+    this->Panel->SetRunning(false);
+  }
+}
+
+void pqNeuroGlowDockWindow::ShowInPanel(const neuroglow::SessionStatus& status)
+{
   neuroglow::SessionView v;
-  v.phase = neuroglow::PhaseName(status->phase);
-  v.step = QString::fromStdString(status->step);
-  v.stepFraction = status->stepFraction;
-  v.received = status->received;
-  v.recorded = status->recorded;
-  v.notRecorded = status->notRecorded;
-  v.processed = status->processed;
-  v.flagged = status->flagged;
-  v.processingMs = status->lastProcessingMs;
-  v.latencyMs = status->lastLatencyMs;
-  v.lightFraction = status->lightFraction;
-  for (const std::string& line : status->log)
+  v.phase = neuroglow::PhaseName(status.phase);
+  v.step = QString::fromStdString(status.step);
+  v.stepFraction = status.stepFraction;
+  v.received = status.received;
+  v.recorded = status.recorded;
+  v.notRecorded = status.notRecorded;
+  v.processed = status.processed;
+  v.flagged = status.flagged;
+  v.processingMs = status.lastProcessingMs;
+  v.latencyMs = status.lastLatencyMs;
+  v.lightFraction = status.lightFraction;
+  for (const std::string& line : status.log)
   {
     v.log.push_back(QString::fromStdString(line));
   }
-  v.logLines = status->logLines;
+  v.logLines = status.logLines;
   this->Panel->ShowStatus(v);
   this->RecordShownCounts();
   QVector<neuroglow::MotionRow> rows;
-  for (std::size_t n = 0; n < status->motion.size(); ++n)
+  for (std::size_t n = 0; n < status.motion.size(); ++n)
   {
-    const neuroglow::MotionEstimate& e = status->motion[n].second;
+    const neuroglow::MotionEstimate& e = status.motion[n].second;
     neuroglow::MotionRow row;
-    if (n < status->quality.size())
+    if (n < status.quality.size())
     {
-      row.censored = status->quality[n].highMotion;
-      row.spike = status->quality[n].spike;
+      row.censored = status.quality[n].highMotion;
+      row.spike = status.quality[n].spike;
     }
     for (int a = 0; a < 3; ++a)
     {
@@ -501,18 +515,23 @@ void pqNeuroGlowDockWindow::Poll()
     row.fdMm = e.fdMm;
     rows.push_back(row);
   }
-  this->Panel->ShowMotion(rows, status->fdThresholdMm);
+  this->Panel->ShowMotion(rows, status.fdThresholdMm);
+  this->ShowMosaicAndTimeCourse(status);
+}
+
+void pqNeuroGlowDockWindow::ShowMosaicAndTimeCourse(const neuroglow::SessionStatus& status)
+{
   // The slice mosaic (a new image per map) with the followed voxel marked, and its time course.
-  const auto& probe = status->probe;
-  if (status->mosaic && status->mosaic.get() != this->LastMosaic)
+  const auto& probe = status.probe;
+  if (status.mosaic && status.mosaic.get() != this->LastMosaic)
   {
-    this->LastMosaic = status->mosaic.get();
-    const neuroglow::MosaicImage& m = *status->mosaic;
+    this->LastMosaic = status.mosaic.get();
+    const neuroglow::MosaicImage& m = *status.mosaic;
     const QImage image = QImage(m.rgb.data(), m.width, m.height, 3 * m.width, QImage::Format_RGB888).copy();
     std::optional<QPoint> marker;
-    if (status->mosaicLayout && probe.voxel[0] >= 0)
+    if (status.mosaicLayout && probe.voxel[0] >= 0)
     {
-      if (const auto pixel = status->mosaicLayout->PixelAt(probe.t1WorldMm))
+      if (const auto pixel = status.mosaicLayout->PixelAt(probe.t1WorldMm))
       {
         marker = QPoint((*pixel)[0], (*pixel)[1]);
       }
@@ -527,7 +546,7 @@ void pqNeuroGlowDockWindow::Poll()
   }
   if (!probe.timeS.empty())
   {
-    for (const neuroglow::ParadigmBlock& b : status->paradigm.Blocks(probe.timeS.front(), probe.timeS.back()))
+    for (const neuroglow::ParadigmBlock& b : status.paradigm.Blocks(probe.timeS.front(), probe.timeS.back()))
     {
       if (b.task)
       {
@@ -548,54 +567,75 @@ void pqNeuroGlowDockWindow::Poll()
                        .arg(probe.mapValue, 0, 'f', 2);
   }
   this->Panel->ShowTimeCourse(course);
-  // The NeuroGlow Volumes lit by this session: the matrix once co-registered, the new map.
+}
+
+void pqNeuroGlowDockWindow::TakeLighting(const neuroglow::SessionStatus& status, pqPipelineSource* session)
+{
+  // The NeuroGlow Volumes lit by this session: the matrix once co-registered, and a new
+  // lighting (AL, or a map's glow), which the session publishes when it is finished.
   double matrix[16];
   bool matrixChanged = false;
   for (int n = 0; n < 16; ++n)
   {
-    matrix[n] = status->fmriToT1(n / 4, n % 4);
+    matrix[n] = status.fmriToT1(n / 4, n % 4);
     matrixChanged = matrixChanged || matrix[n] != this->LastMatrix[n];
   }
   std::copy(matrix, matrix + 16, this->LastMatrix);
-  // A new lighting (AL, or a map's glow) is what the views must show: the session publishes
-  // it when it is finished, after the map itself.
-  const bool newLight = status->light.get() != this->LastLight;
-  this->LastLight = status->light.get();
-  const bool newMap = status->maps != this->LastMaps || static_cast<int>(status->phase) != this->LastPhase;
-  this->LastMaps = status->maps;
-  this->LastPhase = static_cast<int>(status->phase);
-  if (newMap || newLight || matrixChanged)
+  const bool newLight = status.light.get() != this->LastLight;
+  this->LastLight = status.light.get();
+  const bool newMap = status.maps != this->LastMaps || static_cast<int>(status.phase) != this->LastPhase;
+  this->LastMaps = status.maps;
+  this->LastPhase = static_cast<int>(status.phase);
+  if (matrixChanged)
   {
-    QSet<pqView*> views;
     auto* model = pqApplicationCore::instance()->getServerManagerModel();
     for (pqDataRepresentation* rep : model->findItems<pqDataRepresentation*>())
     {
       vtkSMProxy* repProxy = rep->getProxy();
-      if (!repProxy->GetProperty("Activity") ||
-        vtkSMPropertyHelper(repProxy, "Activity").GetAsProxy() != session->getProxy())
-      {
-        continue;
-      }
-      if (matrixChanged)
+      if (repProxy->GetProperty("Activity") &&
+        vtkSMPropertyHelper(repProxy, "Activity").GetAsProxy() == session->getProxy())
       {
         vtkSMPropertyHelper(repProxy, "FmriToT1Matrix").Set(matrix, 16);
         repProxy->UpdateVTKObjects();
       }
+    }
+  }
+  this->RenderPending = this->RenderPending || newMap || newLight || matrixChanged;
+}
+
+void pqNeuroGlowDockWindow::RenderSessionViews(pqPipelineSource* session)
+{
+  // At most half of the machine for drawing: on a software renderer (llvmpipe) a frame takes
+  // about a second of both cores, and processing must keep up with the scanner. So the next
+  // frame waits at least as long as the last took; the newest lighting is drawn then. With a
+  // GPU a frame takes milliseconds and this never waits.
+  using Clock = std::chrono::steady_clock;
+  if (!this->RenderPending || Clock::now() - this->LastRenderEnd < this->LastRenderTook)
+  {
+    return;
+  }
+  this->RenderPending = false;
+  QSet<pqView*> views;
+  auto* model = pqApplicationCore::instance()->getServerManagerModel();
+  for (pqDataRepresentation* rep : model->findItems<pqDataRepresentation*>())
+  {
+    vtkSMProxy* repProxy = rep->getProxy();
+    if (repProxy->GetProperty("Activity") && vtkSMPropertyHelper(repProxy, "Activity").GetAsProxy() == session->getProxy())
+    {
       views.insert(rep->getView());
     }
-    // The source's output changed without a property change: tell the server manager, so
-    // that its consumers re-execute (MarkDirtyFromProducer) and the views update, then draw now.
-    session->getProxy()->MarkDirty(session->getProxy());
-    for (pqView* view : views)
+  }
+  // The source's output changed without a property change: tell the server manager, so
+  // that its consumers re-execute (MarkDirtyFromProducer) and the views update, then draw now.
+  session->getProxy()->MarkDirty(session->getProxy());
+  const Clock::time_point start = Clock::now();
+  for (pqView* view : views)
+  {
+    if (view)
     {
-      if (view)
-      {
-        view->forceRender();
-      }
+      view->forceRender();
     }
   }
-  if (status->phase == neuroglow::SessionStatus::Phase::Stopped)
-  {
-    this->Panel->SetRunning(false);
-  }
+  this->LastRenderEnd = Clock::now();
+  this->LastRenderTook = this->LastRenderEnd - start;
 }

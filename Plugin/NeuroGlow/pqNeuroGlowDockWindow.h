@@ -16,6 +16,7 @@
 #include <QPointer>
 #include <QString>
 
+#include <chrono>
 #include <memory>
 #include <vector>
 
@@ -47,6 +48,12 @@ private:
   void Start(const neuroglow::SessionRequest& request);
   void Stop();
   void Poll();
+  void ShowInPanel(const neuroglow::SessionStatus& status);
+  void ShowMosaicAndTimeCourse(const neuroglow::SessionStatus& status);
+  /// Notes what of a new snapshot the views must draw (a new lighting, map or matrix).
+  void TakeLighting(const neuroglow::SessionStatus& status, pqPipelineSource* session);
+  /// Draws the session's views when something new waits and the last frame's time has passed.
+  void RenderSessionViews(pqPipelineSource* session);
   void RenderNewOwnLighting();
   void RecordShownCounts();
   void ShowCue();
@@ -75,5 +82,8 @@ private:
   long LastMaps = -1; // of the snapshot last drawn
   const void* LastLight = nullptr; // the lighting last drawn
   QString LastCounts;              // the panel's counts line last recorded
+  bool RenderPending = false;      // a new lighting, map or matrix not drawn yet
+  std::chrono::steady_clock::time_point LastRenderEnd{};
+  std::chrono::steady_clock::duration LastRenderTook{};
   int LastPhase = -1;
 };
