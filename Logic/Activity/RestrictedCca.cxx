@@ -1,67 +1,35 @@
 #include "RestrictedCca.h"
 
+#include "CcaBound.h"
+#include "CcaKernels.h"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 namespace neuroglow
 {
 namespace
 {
-constexpr double RelativeVarianceFloor = 1e-10; // below this a signal has no variance
-constexpr double SingularVariance = 1e-10;      // share of a filter's variance left unexplained
+using cca::Factor;
+using cca::MaxP;
+using cca::MaxQ;
+using cca::MaxSubsets;
+using cca::Subsets;
 
-int Bits(unsigned s)
-{
-  int n = 0;
-  for (; s; s &= s - 1)
-  {
-    ++n;
-  }
-  return n;
-}
-
-// Weights of one sign (zeros allowed); flips them to the non-negative side. Tiny negative
-// values from rounding count as zero.
 bool MakeNonNegative(Eigen::Matrix<double, 5, 1>& w)
 {
-  const double scale = w.cwiseAbs().maxCoeff();
-  if (scale == 0.0)
-  {
-    return false;
-  }
-  const double tolerance = 1e-9 * scale;
-  const bool allPositive = (w.array() >= -tolerance).all();
-  const bool allNegative = (w.array() <= tolerance).all();
-  if (!allPositive && allNegative)
-  {
-    w = -w;
-  }
-  return allPositive || allNegative;
+  return cca::MakeNonNegative<double>(w.data());
 }
-} // namespace
-
-RestrictedCca::RestrictedCca(const Eigen::MatrixXd& cxx)
-{
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(cxx);
-  if (eig.info() == Eigen::Success && eig.eigenvalues().minCoeff() > 1e-12 * eig.eigenvalues().maxCoeff())
-  {
-    this->WhitenX = eig.operatorInverseSqrt();
-    this->Valid = true;
-  }
-}
-
-namespace
-{
-// Small dense kernels on plain arrays (n <= 5): Eigen's general solvers cost more in set-up
-// than in arithmetic at this size, and this loop runs for every voxel and subset.
 
 // Top eigenpair of a symmetric m x m matrix (m <= 5) by cyclic Jacobi rotations, accurate
-// to rounding. `a` is destroyed.
-void TopEigenpair(double a[5][5], int m, double& lambda, double vector[5])
+// to rounding; the fallback where the top eigenvalue is (nearly) multiple. `a` is destroyed.
+void JacobiTopEigenpair(double a[5][5], int m, double& lambda, double vector[5])
 {
   double v[5][5] = {};
   for (int i = 0; i < m; ++i)
@@ -129,232 +97,292 @@ void TopEigenpair(double a[5][5], int m, double& lambda, double vector[5])
     vector[i] = v[i][top];
   }
 }
-} // namespace
 
-bool RestrictedCca::SolveSubset(const Eigen::Ref<const Eigen::MatrixXd>& cyy, const Whitened& z,
-  unsigned subset, CcaSolution& out) const
+
+// The factors of subsets of p filters, built as needed: the prefix chain of the full set
+// first (all the unrestricted CCA needs), the others when the restricted search needs them.
+struct SubsetLattice
 {
-  // z = Cxx^-1/2 Cxy (q x p). Work on the subset's principal submatrix.
-  const int p = static_cast<int>(cyy.rows()), q = static_cast<int>(z.rows());
-  int index[5];
-  int n = 0;
-  for (int a = 0; a < p; ++a)
+  Factor<double> f[MaxSubsets];
+  cca::Covariance<double> c;
+  int p;
+  bool complete = false;
+
+  explicit SubsetLattice(const WhitenedCovariance& covariance)
+    : p(covariance.p)
   {
-    if (subset & (1u << a))
+    std::copy(&covariance.cyy[0][0], &covariance.cyy[0][0] + MaxP * MaxP, &this->c.cyy[0][0]);
+    std::copy(&covariance.z[0][0], &covariance.z[0][0] + MaxP * MaxQ, &this->c.z[0][0]);
+    const unsigned all = (1u << p) - 1;
+    for (int m = 0; m < p; ++m)
     {
-      index[n++] = a;
+      cca::Extend(this->c, Subsets.chain[all][m], this->f);
     }
   }
-  // Cholesky Cyy_S = L L'.
-  double l[5][5] = {};
-  for (int i = 0; i < n; ++i)
+
+  void Complete()
   {
-    for (int j = 0; j <= i; ++j)
+    if (this->complete)
     {
-      double sum = cyy(index[i], index[j]);
-      for (int k = 0; k < j; ++k)
+      return;
+    }
+    const unsigned all = (1u << p) - 1;
+    for (unsigned s = 1; s < all; ++s)
+    {
+      if ((s & (s + 1)) != 0) // not a prefix of the full set (those are 2^k - 1)
       {
-        sum -= l[i][k] * l[j][k];
-      }
-      if (i == j)
-      {
-        if (!(sum > SingularVariance * cyy(index[i], index[i])))
-        {
-          // The filter adds (almost) no variance beyond the others: linearly dependent.
-          // From float data an exact dependence leaves ~1e-14 relative variance.
-          return false;
-        }
-        l[i][i] = std::sqrt(sum);
-      }
-      else
-      {
-        l[i][j] = sum / l[j][j];
+        cca::Extend(this->c, s, this->f);
       }
     }
+    this->complete = true;
   }
-  // K = L^-1 Z_S' (n x q), by forward substitution per column.
-  double k[5][5];
-  for (int c = 0; c < q; ++c)
+};
+
+// The top eigenpair by Jacobi rotations where the fast kernel flags it degenerate.
+void JacobiSubset(const Factor<double>* f, unsigned s, double& lambda, double wy[MaxP])
+{
+  const Factor<double>* rows[MaxP];
+  const int n = Subsets.size[s];
+  for (int m = 0; m < n; ++m)
   {
-    for (int i = 0; i < n; ++i)
-    {
-      double sum = z(c, index[i]);
-      for (int j = 0; j < i; ++j)
-      {
-        sum -= l[i][j] * k[j][c];
-      }
-      k[i][c] = sum / l[i][i];
-    }
+    rows[m] = &f[Subsets.chain[s][m]];
   }
-  // rho^2 = top eigenvalue of K K' (n x n) or, the same, of K' K (q x q): take the smaller.
-  double a[5][5] = {}, e[5] = {}, lambda = 0.0;
-  const bool rows = n <= q;
-  const int m = rows ? n : q;
+  double g[MaxQ][MaxQ], a[5][5] = {}, e[5], u[MaxP];
+  const int m = cca::Gram(rows, n, g);
   for (int i = 0; i < m; ++i)
   {
-    for (int j = 0; j < m; ++j)
-    {
-      double sum = 0.0;
-      if (rows)
-      {
-        for (int c = 0; c < q; ++c)
-        {
-          sum += k[i][c] * k[j][c];
-        }
-      }
-      else
-      {
-        for (int r = 0; r < n; ++r)
-        {
-          sum += k[r][i] * k[r][j];
-        }
-      }
-      a[i][j] = sum;
-    }
+    std::copy(g[i], g[i] + m, a[i]);
   }
-  TopEigenpair(a, m, lambda, e);
-  double u[5];
+  JacobiTopEigenpair(a, m, lambda, e);
   for (int i = 0; i < n; ++i)
   {
-    if (rows)
-    {
-      u[i] = e[i];
-    }
-    else
-    {
-      u[i] = 0.0;
-      for (int c = 0; c < q; ++c)
-      {
-        u[i] += k[i][c] * e[c];
-      }
-    }
+    u[i] = n == m ? e[i] : rows[i]->k[0] * e[0] + rows[i]->k[1] * e[1] + rows[i]->k[2] * e[2] + rows[i]->k[3] * e[3];
   }
-  // wy = L^-T u, by back substitution.
-  double w[5];
-  for (int i = n - 1; i >= 0; --i)
+  cca::Weights(rows, s, u, wy);
+}
+
+// rho and the weights on subset s; false where s is singular.
+bool SolveSubset(const SubsetLattice& lattice, unsigned s, CcaSolution& out)
+{
+  if (lattice.f[s].singular)
   {
-    double sum = u[i];
-    for (int j = i + 1; j < n; ++j)
-    {
-      sum -= l[j][i] * w[j];
-    }
-    w[i] = sum / l[i][i];
+    return false;
+  }
+  double lambda = 0.0, wy[MaxP];
+  if (cca::SolveSubset(lattice.f, s, lambda, wy))
+  {
+    JacobiSubset(lattice.f, s, lambda, wy);
   }
   out.rho = std::sqrt(std::clamp(lambda, 0.0, 1.0));
-  out.wy.setZero();
-  for (int i = 0; i < n; ++i)
-  {
-    out.wy[index[i]] = w[i];
-  }
-  out.subset = subset;
+  std::copy(wy, wy + MaxP, out.wy.data());
+  out.subset = s;
   return true;
 }
 
-CcaSolution RestrictedCca::Solve(const Eigen::Ref<const Eigen::MatrixXd>& cyy,
-  const Eigen::Ref<const Eigen::MatrixXd>& cyx, bool restricted) const
+// An upper bound on rho(s) (cca::TopEigenvalueBound), s non-singular and of size >= 3.
+double SubsetBound(const SubsetLattice& lattice, unsigned s)
+{
+  const Factor<double>* rows[MaxP];
+  const int n = Subsets.size[s];
+  for (int m = 0; m < n; ++m)
+  {
+    rows[m] = &lattice.f[Subsets.chain[s][m]];
+  }
+  double a[MaxQ][MaxQ];
+  const int m = cca::Gram(rows, n, a);
+  return std::sqrt(cca::TopEigenvalueBound(a, m));
+}
+
+// Linearly dependent filters (at the slice edge several coincide): no bound from the full
+// set; the answer lies on the non-singular subsets, so solve them all.
+CcaSolution SolveEverySubset(SubsetLattice& lattice, int p, bool restricted)
 {
   CcaSolution best;
-  const int p = static_cast<int>(cyy.rows());
-  if (!this->Valid || p == 0 || !(cyy.diagonal().minCoeff() > RelativeVarianceFloor * std::max(cyy.diagonal().maxCoeff(), 1e-300)))
+  lattice.Complete();
+  for (unsigned s = 1; s + 1 < (1u << p); ++s)
   {
-    return best;
-  }
-  const Whitened z = this->WhitenX * cyx.transpose(); // q x p
-  const unsigned full = (1u << p) - 1;
-  CcaSolution candidate;
-  if (!this->SolveSubset(cyy, z, full, candidate))
-  {
-    // Linearly dependent filters (at the slice edge several coincide): no bound from the
-    // full set; the answer lies on the non-singular subsets, so solve them all.
-    for (unsigned s = 1; s < full; ++s)
+    CcaSolution solved;
+    if (!SolveSubset(lattice, s, solved))
     {
-      CcaSolution solved;
-      if (!this->SolveSubset(cyy, z, s, solved))
-      {
-        continue;
-      }
-      const bool admissible = MakeNonNegative(solved.wy);
-      if (!admissible && solved.wy.sum() < 0)
-      {
-        solved.wy = -solved.wy;
-      }
-      if ((admissible || !restricted) && solved.rho > best.rho)
-      {
-        best = solved;
-      }
+      continue;
     }
-    return best;
-  }
-  if (!restricted)
-  {
-    // Any sign mix is allowed; orient the weights so that they sum to >= 0.
-    if (!MakeNonNegative(candidate.wy) && candidate.wy.sum() < 0)
+    const bool admissible = MakeNonNegative(solved.wy);
+    if (!admissible && solved.wy.sum() < 0)
     {
-      candidate.wy = -candidate.wy;
+      solved.wy = -solved.wy;
     }
-    return candidate;
-  }
-  if (MakeNonNegative(candidate.wy))
-  {
-    return candidate; // the unrestricted optimum is admissible
-  }
-  // Single filters are always admissible: they give the first lower bound.
-  for (int a = 0; a < p; ++a)
-  {
-    CcaSolution single;
-    if (this->SolveSubset(cyy, z, 1u << a, single) && single.rho > best.rho)
+    if ((admissible || !restricted) && solved.rho > best.rho)
     {
-      MakeNonNegative(single.wy);
-      best = single;
-    }
-  }
-  // Best-first over subsets of decreasing size: expand an inadmissible subset only while
-  // its rho (an upper bound for its subsets) beats the best admissible one.
-  bool queued[32] = {};
-  double bound[32] = {};
-  bound[full] = candidate.rho;
-  queued[full] = true;
-  for (int size = p; size >= 2; --size)
-  {
-    for (unsigned s = 1; s <= full; ++s)
-    {
-      if (!queued[s] || Bits(s) != size || bound[s] <= best.rho)
-      {
-        continue;
-      }
-      CcaSolution solved;
-      if (size < p)
-      {
-        if (!this->SolveSubset(cyy, z, s, solved))
-        {
-          continue;
-        }
-      }
-      else
-      {
-        solved = candidate;
-      }
-      if (solved.rho <= best.rho)
-      {
-        continue;
-      }
-      if (MakeNonNegative(solved.wy))
-      {
-        best = solved;
-        continue;
-      }
-      for (int a = 0; a < p; ++a)
-      {
-        const unsigned child = s & ~(1u << a);
-        if ((s & (1u << a)) && Bits(child) >= 2)
-        {
-          queued[child] = true;
-          bound[child] = std::max(bound[child], solved.rho);
-        }
-      }
+      best = solved;
     }
   }
   return best;
+}
+
+// The restricted optimum where the full set's (`full`) is inadmissible. Singles and pairs
+// are cheap and solved first: the best admissible one is the first lower bound. Larger
+// subsets are then solved best-first by their upper bound (the smaller of their own
+// eigenvalue bound and the smallest rho of a solved superset), until no unsolved one can
+// beat the best admissible rho.
+CcaSolution SearchSubsets(SubsetLattice& lattice, int p, const CcaSolution& full, unsigned first)
+{
+  lattice.Complete();
+  const unsigned all = (1u << p) - 1;
+  CcaSolution best;
+  auto consider = [&](unsigned s) {
+    CcaSolution solved;
+    if (SolveSubset(lattice, s, solved) && MakeNonNegative(solved.wy) && solved.rho > best.rho)
+    {
+      best = solved;
+    }
+    return solved.rho;
+  };
+  double bound[MaxSubsets] = {};
+  bool open[MaxSubsets] = {};
+  for (unsigned s = 1; s < all; ++s)
+  {
+    if (Subsets.size[s] <= 2)
+    {
+      consider(s);
+    }
+    else if (!lattice.f[s].singular)
+    {
+      open[s] = true;
+      bound[s] = std::min(full.rho, SubsetBound(lattice, s));
+    }
+  }
+  auto solve = [&](unsigned next) {
+    open[next] = false;
+    const double rho = consider(next);
+    for (unsigned s = 1; s < all; ++s)
+    {
+      if (open[s] && (s & ~next) == 0)
+      {
+        bound[s] = std::min(bound[s], rho); // rho(subset) <= rho(superset)
+      }
+    }
+  };
+  if (first < all && open[first] && bound[first] > best.rho)
+  {
+    solve(first); // the warm start goes first
+  }
+  for (;;)
+  {
+    unsigned next = 0;
+    for (unsigned s = 1; s < all; ++s)
+    {
+      next = open[s] && (next == 0 || bound[s] > bound[next]) ? s : next;
+    }
+    if (next == 0 || bound[next] <= best.rho)
+    {
+      return best; // no unsolved subset can beat it
+    }
+    solve(next);
+  }
+}
+} // namespace
+
+RestrictedCca::RestrictedCca(const Eigen::MatrixXd& cxx)
+{
+  if (cxx.rows() < 1 || cxx.rows() > MaxBasis || cxx.cols() != cxx.rows())
+  {
+    return;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(cxx);
+  if (eig.info() == Eigen::Success && eig.eigenvalues().minCoeff() > 1e-12 * eig.eigenvalues().maxCoeff())
+  {
+    this->WhitenX = eig.operatorInverseSqrt();
+    this->IsValid = true;
+  }
+}
+
+WhitenedCovariance RestrictedCca::Whiten(const Eigen::Ref<const Eigen::MatrixXd>& cyy,
+  const Eigen::Ref<const Eigen::MatrixXd>& cyx) const
+{
+  WhitenedCovariance c;
+  c.p = static_cast<int>(std::min<Eigen::Index>(cyy.rows(), MaxSignals));
+  const Eigen::MatrixXd z = cyx * this->WhitenX; // p x q (Cxx^-1/2 is symmetric)
+  for (int a = 0; a < c.p; ++a)
+  {
+    for (int b = 0; b < c.p; ++b)
+    {
+      c.cyy[a][b] = cyy(a, b);
+    }
+    for (int col = 0; col < z.cols(); ++col)
+    {
+      c.z[a][col] = z(a, col);
+    }
+  }
+  return c;
+}
+
+CcaSolution RestrictedCca::Solve(const Eigen::Ref<const Eigen::MatrixXd>& cyy,
+  const Eigen::Ref<const Eigen::MatrixXd>& cyx, bool restricted, unsigned firstSubset) const
+{
+  if (!this->IsValid || cyy.rows() == 0 || cyy.rows() > MaxSignals)
+  {
+    return {};
+  }
+  return SolveWhitened(this->Whiten(cyy, cyx), restricted, firstSubset);
+}
+
+CcaSolution RestrictedCca::SolveWhitened(const WhitenedCovariance& c, bool restricted, unsigned firstSubset)
+{
+  const int p = c.p;
+  double smallest = std::numeric_limits<double>::infinity(), largest = 1e-300;
+  for (int a = 0; a < p; ++a)
+  {
+    smallest = std::min(smallest, c.cyy[a][a]);
+    largest = std::max(largest, c.cyy[a][a]);
+  }
+  if (p < 1 || p > MaxSignals || !(smallest > RelativeVarianceFloor * largest))
+  {
+    return {};
+  }
+  SubsetLattice lattice(c);
+  const unsigned all = (1u << p) - 1;
+  CcaSolution full;
+  if (!SolveSubset(lattice, all, full))
+  {
+    return SolveEverySubset(lattice, p, restricted);
+  }
+  const bool admissible = MakeNonNegative(full.wy);
+  if (!restricted)
+  {
+    // Any sign mix is allowed; orient the weights so that they sum to >= 0.
+    if (!admissible && full.wy.sum() < 0)
+    {
+      full.wy = -full.wy;
+    }
+    return full;
+  }
+  return admissible ? full : SearchSubsets(lattice, p, full, firstSubset);
+}
+
+double RestrictedCca::Bound(const Eigen::Ref<const Eigen::MatrixXd>& cyy, const Eigen::Ref<const Eigen::MatrixXd>& cyx) const
+{
+  if (!this->IsValid || cyy.rows() == 0 || cyy.rows() > MaxSignals)
+  {
+    return 0.0;
+  }
+  const WhitenedCovariance c = this->Whiten(cyy, cyx);
+  CcaBoundBlock block;
+  block.Clear();
+  for (int a = 0; a < c.p; ++a)
+  {
+    for (int b = a; b < c.p; ++b)
+    {
+      block.cyy[CcaBoundBlock::Packed(a, b, c.p)][0] = c.cyy[a][b];
+    }
+    for (int col = 0; col < MaxBasis; ++col)
+    {
+      block.z[a][col][0] = c.z[a][col];
+    }
+  }
+  ComputeCcaBound(block, c.p);
+  return block.state[0] == CcaBoundBlock::NoVariance ? 0.0
+    : block.state[0] == CcaBoundBlock::Singular    ? std::numeric_limits<double>::infinity()
+                                                   : block.bound[0];
 }
 
 CcaSolution RestrictedCca::Reference(const Eigen::MatrixXd& cxx, const Eigen::MatrixXd& cyy,

@@ -1,5 +1,7 @@
 #include "SlidingWindowActivity.h"
 
+#include "CcaBlockSolver.h"
+#include "CcaBound.h"
 #include "InputError.h"
 #include "RestrictedCca.h"
 #include "Significance.h"
@@ -10,7 +12,7 @@
 #include <vtkSMPTools.h>
 
 #include <algorithm>
-#include <array>
+#include <atomic>
 #include <bitset>
 #include <cmath>
 
@@ -40,7 +42,6 @@ SlidingWindowActivity::SlidingWindowActivity(const Geometry& grid, const Activit
   const bool cca = settings.method == ActivityMethod::Cca;
   this->P = cca && settings.spatialFilters ? SpatialFilterBank::Count : 1;
   this->Q = cca ? TemporalBasis + 1 : 1; // CCA: basis + expected response (for the sign)
-  this->Moments = std::make_unique<SlidingWindowMoments>(grid.VoxelCount(), this->P, this->Q);
 }
 
 SlidingWindowActivity::~SlidingWindowActivity() = default;
@@ -61,44 +62,78 @@ Eigen::VectorXd SlidingWindowActivity::Regressors(double t) const
   return z;
 }
 
-std::vector<double> SlidingWindowActivity::FilteredSignals(const Volume& v) const
+void SlidingWindowActivity::Filter(const Volume& v, std::size_t c, double out[5]) const
 {
+  const std::size_t voxel = this->MaskVoxels[c];
+  if (this->P == 1)
+  {
+    out[0] = v.Data()[voxel];
+    return;
+  }
   const auto& d = this->Grid.dims;
-  const int p = this->P;
-  std::vector<double> y(this->Grid.VoxelCount() * p, 0.0);
-  vtkSMPTools::For(0, static_cast<vtkIdType>(d[1]) * d[2], [&](vtkIdType begin, vtkIdType end) {
-    for (vtkIdType row = begin; row < end; ++row)
+  if (this->Inside[c])
+  {
+    const auto f = SpatialFilterBank::ApplyInside(v.Data().data() + voxel, d[0]);
+    std::copy(f.begin(), f.end(), out);
+    return;
+  }
+  const std::size_t slice = static_cast<std::size_t>(d[0]) * d[1];
+  const int k = static_cast<int>(voxel / slice), j = static_cast<int>(voxel % slice / d[0]);
+  const auto f = SpatialFilterBank::Apply(v, static_cast<int>(voxel % d[0]), j, k);
+  std::copy(f.begin(), f.end(), out);
+}
+
+void SlidingWindowActivity::Signals(const Volume& v, std::vector<float>& y) const
+{
+  const SlidingWindowMoments& m = *this->Moments;
+  y.resize(m.SignalSize(), 0.0f); // lanes past the last voxel stay 0
+  constexpr int L = SlidingWindowMoments::Lanes;
+  vtkSMPTools::For(0, static_cast<vtkIdType>(m.Blocks()), [&](vtkIdType begin, vtkIdType end) {
+    double f[5];
+    for (std::size_t c = begin * L; c < std::min<std::size_t>(end * L, m.Voxels()); ++c)
     {
-      const int j = static_cast<int>(row % d[1]), k = static_cast<int>(row / d[1]);
-      for (int i = 0; i < d[0]; ++i)
+      this->Filter(v, c, f);
+      for (int a = 0; a < this->P; ++a)
       {
-        const std::size_t voxel = i + static_cast<std::size_t>(d[0]) * row;
-        if (!this->BrainMask[voxel])
-        {
-          continue;
-        }
-        if (p == 1)
-        {
-          y[voxel] = v.Data()[voxel];
-          continue;
-        }
-        const auto f = SpatialFilterBank::Apply(v, i, j, k);
-        std::copy(f.begin(), f.end(), y.begin() + voxel * p);
+        const std::size_t at = m.SignalIndex(c, a);
+        y[at] = static_cast<float>(f[a] - this->ReferenceSignals[at]);
       }
     }
   });
-  return y;
 }
 
-std::vector<float> SlidingWindowActivity::Signals(const Volume& v) const
+void SlidingWindowActivity::StartMask(const Volume& first)
 {
-  const std::vector<double> f = this->FilteredSignals(v);
-  std::vector<float> y(f.size());
-  for (std::size_t i = 0; i < f.size(); ++i)
+  std::vector<float> sorted(first.Data());
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() * 98 / 100, sorted.end());
+  const float threshold = static_cast<float>(this->Settings.maskFraction) * sorted[sorted.size() * 98 / 100];
+  this->BrainMask.resize(first.Data().size());
+  for (std::size_t i = 0; i < first.Data().size(); ++i)
   {
-    y[i] = static_cast<float>(f[i] - this->ReferenceSignals[i]);
+    this->BrainMask[i] = std::isfinite(first.Data()[i]) && first.Data()[i] > threshold;
+    if (this->BrainMask[i])
+    {
+      const int x = static_cast<int>(i % this->Grid.dims[0]), y = static_cast<int>(i / this->Grid.dims[0] % this->Grid.dims[1]);
+      this->MaskVoxels.push_back(i);
+      this->Inside.push_back(x > 0 && y > 0 && x + 1 < this->Grid.dims[0] && y + 1 < this->Grid.dims[1]);
+    }
   }
-  return y;
+  const std::size_t step = std::max<std::size_t>(1, this->MaskVoxels.size() / Ar1VoxelSample);
+  for (std::size_t c = 0; c < this->MaskVoxels.size(); c += step)
+  {
+    this->NoiseVoxels.push_back(this->MaskVoxels[c]);
+  }
+  this->Moments = std::make_unique<SlidingWindowMoments>(this->MaskVoxels.size(), this->P, this->Q);
+  this->ReferenceSignals.assign(this->Moments->SignalSize(), 0.0);
+  double f[5];
+  for (std::size_t c = 0; c < this->MaskVoxels.size(); ++c)
+  {
+    this->Filter(first, c, f);
+    for (int a = 0; a < this->P; ++a)
+    {
+      this->ReferenceSignals[this->Moments->SignalIndex(c, a)] = f[a];
+    }
+  }
 }
 
 void SlidingWindowActivity::AddVolume(const Volume& volume, double t)
@@ -109,24 +144,26 @@ void SlidingWindowActivity::AddVolume(const Volume& volume, double t)
   }
   if (this->BrainMask.empty())
   {
-    std::vector<float> sorted(volume.Data());
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() * 98 / 100, sorted.end());
-    const float threshold = static_cast<float>(this->Settings.maskFraction) * sorted[sorted.size() * 98 / 100];
-    this->BrainMask.resize(volume.Data().size());
-    for (std::size_t i = 0; i < volume.Data().size(); ++i)
-    {
-      this->BrainMask[i] = std::isfinite(volume.Data()[i]) && volume.Data()[i] > threshold;
-    }
-    this->ReferenceSignals = this->FilteredSignals(volume);
+    this->StartMask(volume);
   }
-  Sample sample{ t, volume, this->Regressors(t) };
+  Sample sample{ t, volume, this->Regressors(t), {} };
+  for (std::size_t v : this->NoiseVoxels)
+  {
+    sample.noiseSample.push_back(volume.Data()[v]);
+  }
   if (static_cast<int>(this->Window.size()) == this->Capacity)
   {
     const Sample& old = this->Window.front();
-    this->Moments->Accumulate(old.t, this->Signals(old.volume), old.z, -1.0, this->BrainMask);
+    this->Signals(volume, this->SignalsIn);
+    this->Signals(old.volume, this->SignalsOut);
+    this->Moments->Slide(t, this->SignalsIn, sample.z, old.t, this->SignalsOut, old.z);
     this->Window.pop_front();
   }
-  this->Moments->Accumulate(t, this->Signals(volume), sample.z, +1.0, this->BrainMask);
+  else
+  {
+    this->Signals(volume, this->SignalsIn);
+    this->Moments->Accumulate(t, this->SignalsIn, sample.z, +1.0);
+  }
   this->Window.push_back(std::move(sample));
   if (++this->UpdatesSinceRefresh >= this->Settings.refreshEvery)
   {
@@ -134,7 +171,8 @@ void SlidingWindowActivity::AddVolume(const Volume& volume, double t)
     this->Moments->Clear();
     for (const Sample& s : this->Window)
     {
-      this->Moments->Accumulate(s.t, this->Signals(s.volume), s.z, +1.0, this->BrainMask);
+      this->Signals(s.volume, this->SignalsIn);
+      this->Moments->Accumulate(s.t, this->SignalsIn, s.z, +1.0);
     }
     this->UpdatesSinceRefresh = 0;
   }
@@ -163,42 +201,50 @@ bool SlidingWindowActivity::Ready() const
 
 double SlidingWindowActivity::EstimateNoiseAr1() const
 {
-  // Median lag-1 autocorrelation of the detrended raw series over an even sample of the mask.
+  // Median lag-1 autocorrelation of the detrended raw series over an even sample of the
+  // mask (each window volume keeps its values at the sampled voxels: Sample::noiseSample).
   const int n = this->Samples();
   if (n < 4)
   {
     return 0.0;
   }
-  std::vector<std::size_t> voxels;
-  for (std::size_t v = 0; v < this->BrainMask.size(); ++v)
-  {
-    if (this->BrainMask[v])
-    {
-      voxels.push_back(v);
-    }
-  }
-  const std::size_t step = std::max<std::size_t>(1, voxels.size() / Ar1VoxelSample);
+  // Least squares on [1, t]: the coefficients are rows of (D'D)^-1 D' applied to y.
   Eigen::MatrixXd drift(n, 2);
   for (int s = 0; s < n; ++s)
   {
     drift(s, 0) = 1.0;
     drift(s, 1) = this->Window[s].t - this->Window.front().t;
   }
-  const Eigen::MatrixXd residualMaker = Eigen::MatrixXd::Identity(n, n) -
-    drift * drift.colPivHouseholderQr().solve(Eigen::MatrixXd::Identity(n, n));
-  std::vector<double> r1;
-  Eigen::VectorXd y(n);
-  for (std::size_t idx = 0; idx < voxels.size(); idx += step)
+  const Eigen::MatrixXd projector = (drift.transpose() * drift).inverse() * drift.transpose(); // 2 x n
+  const std::size_t m = this->NoiseVoxels.size();
+  std::vector<double> a(m, 0.0), b(m, 0.0), previous(m), lagged(m, 0.0), squares(m, 0.0);
+  for (int s = 0; s < n; ++s)
   {
-    for (int s = 0; s < n; ++s)
+    const float* y = this->Window[s].noiseSample.data();
+    for (std::size_t v = 0; v < m; ++v)
     {
-      y[s] = this->Window[s].volume.Data()[voxels[idx]];
+      a[v] += projector(0, s) * y[v];
+      b[v] += projector(1, s) * y[v];
     }
-    const Eigen::VectorXd e = residualMaker * y;
-    const double denominator = e.squaredNorm();
-    if (denominator > 0.0)
+  }
+  for (int s = 0; s < n; ++s)
+  {
+    const float* y = this->Window[s].noiseSample.data();
+    const double t = drift(s, 1);
+    for (std::size_t v = 0; v < m; ++v)
     {
-      r1.push_back(e.head(n - 1).dot(e.tail(n - 1)) / denominator);
+      const double e = y[v] - a[v] - b[v] * t;
+      lagged[v] += s > 0 ? previous[v] * e : 0.0;
+      squares[v] += e * e;
+      previous[v] = e;
+    }
+  }
+  std::vector<double> r1;
+  for (std::size_t v = 0; v < m; ++v)
+  {
+    if (squares[v] > 0.0)
+    {
+      r1.push_back(lagged[v] / squares[v]);
     }
   }
   if (r1.empty())
@@ -225,64 +271,201 @@ ActivityMap SlidingWindowActivity::StartMap() const
   return map;
 }
 
-ActivityMap SlidingWindowActivity::Compute(bool pvalues) const
+ActivityMap SlidingWindowActivity::Compute(const MapRequest& request) const
 {
   ActivityMap map = this->StartMap();
   if (!this->Ready())
   {
     return map;
   }
-  const Eigen::MatrixXd czz = this->Moments->RegressorCovariance();
-  const bool cca = this->Settings.method == ActivityMethod::Cca;
-  const RestrictedCca solver(cca ? Eigen::MatrixXd(czz.topLeftCorner(TemporalBasis, TemporalBasis))
-                                 : Eigen::MatrixXd::Identity(1, 1));
-  const int p = this->P;
-  const double n = map.samples, neff = map.effectiveSamples;
-  auto& value = map.value.Data();
-  auto& pvalue = map.pvalue.Data();
-  const SlidingWindowMoments::Detrend detrend = this->Moments->PrepareDetrend();
-  vtkSMPTools::For(0, static_cast<vtkIdType>(value.size()), [&](vtkIdType begin, vtkIdType end) {
-    SlidingWindowMoments::Small cyy, cyz;
-    for (vtkIdType v = begin; v < end; ++v)
+  if (this->Settings.method == ActivityMethod::Cca)
+  {
+    this->ComputeCca(request, map);
+  }
+  else
+  {
+    this->ComputeGlm(request.pvalues, map);
+  }
+  return map;
+}
+
+namespace
+{
+// One voxel of a CCA block: its whitened covariances for the exact solver.
+WhitenedCovariance Gather(const CcaBoundBlock& block, int p, int lane)
+{
+  WhitenedCovariance c;
+  c.p = p;
+  for (int a = 0; a < p; ++a)
+  {
+    for (int b = a; b < p; ++b)
     {
-      if (!this->BrainMask[v])
+      c.cyy[a][b] = c.cyy[b][a] = block.cyy[CcaBoundBlock::Packed(a, b, p)][lane];
+    }
+    for (int col = 0; col < TemporalBasis; ++col)
+    {
+      c.z[a][col] = block.z[a][col][lane];
+    }
+  }
+  return c;
+}
+
+// p = 1 (the voxel alone): one canonical correlation, rho^2 = ||Cyx Cxx^-1/2||^2 / Cyy,
+// computed as RestrictedCca does; the weight is positive, so the sign is that of Cyr.
+CcaSolution SingleSignal(const CcaBoundBlock& block, int lane)
+{
+  CcaSolution s;
+  const double inverse = 1.0 / std::sqrt(block.cyy[0][lane]);
+  double k[TemporalBasis];
+  for (int c = 0; c < TemporalBasis; ++c)
+  {
+    k[c] = block.z[0][c][lane] * inverse;
+  }
+  s.rho = std::sqrt(std::clamp(k[0] * k[0] + k[1] * k[1] + k[2] * k[2] + k[3] * k[3], 0.0, 1.0));
+  s.wy[0] = inverse;
+  s.subset = 1;
+  return s;
+}
+} // namespace
+
+void SlidingWindowActivity::ComputeCca(const MapRequest& request, ActivityMap& map) const
+{
+  map.exactFrom = request.exactFrom;
+  const Eigen::MatrixXd czz = this->Moments->RegressorCovariance();
+  const RestrictedCca solver(czz.topLeftCorner(TemporalBasis, TemporalBasis));
+  if (!solver.Valid())
+  {
+    return;
+  }
+  CcaBlockTask task{ request, this->Moments->PrepareDetrend(), {}, map };
+  for (int r = 0; r < 4; ++r)
+  {
+    for (int c = 0; c < 4; ++c)
+    {
+      task.whitening[r][c] = solver.Whitening()(r, c);
+    }
+  }
+  std::atomic<long> bounded{ 0 };
+  vtkSMPTools::For(0, static_cast<vtkIdType>(this->Moments->Blocks()), [&](vtkIdType begin, vtkIdType end) {
+    long boundedHere = 0;
+    for (vtkIdType b = begin; b < end; ++b)
+    {
+      boundedHere += this->ComputeCcaBlock(task, b);
+    }
+    bounded += boundedHere;
+  });
+  map.boundedVoxels = bounded;
+}
+
+long SlidingWindowActivity::ComputeCcaBlock(const CcaBlockTask& task, std::size_t b) const
+{
+  constexpr int L = SlidingWindowMoments::Lanes;
+  const int p = this->P, q = this->Q;
+  CcaBoundBlock block;
+  double cyz[5 * (TemporalBasis + 1) * L];
+  this->Moments->BlockCovariance(b, task.detrend, &block.cyy[0][0], cyz);
+  WhitenCcaBlock(cyz, q, task.whitening, p, block);
+  ComputeCcaBound(block, p);
+  // Which lanes need the exact CCA; for five filters, those are solved together.
+  const bool boundsOnly = std::isinf(task.request.exactFrom);
+  long bounded = 0;
+  bool exact[L] = {};
+  unsigned quarters = 0;
+  for (int lane = 0; lane < L; ++lane)
+  {
+    const bool brain = b * L + lane < this->MaskVoxels.size() && block.state[lane] != CcaBoundBlock::NoVariance;
+    const bool below = p > 1 && (boundsOnly || (block.state[lane] == CcaBoundBlock::Bounded && block.bound[lane] < task.request.exactFrom));
+    exact[lane] = brain && !below; // below: cannot reach exactFrom, left at 0 (p = 1: the bound is exact)
+    bounded += brain && below;
+    quarters |= exact[lane] ? 1u << (lane / 4) : 0u;
+  }
+  CcaBlockSolution solution;
+  if (p == RestrictedCca::MaxSignals && quarters != 0)
+  {
+    SolveCcaBlock(block, this->Settings.restricted, quarters, solution);
+  }
+  for (int lane = 0; lane < L; ++lane)
+  {
+    if (!exact[lane])
+    {
+      continue;
+    }
+    CcaSolution s;
+    if (p == 1)
+    {
+      s = SingleSignal(block, lane);
+    }
+    else if (p == RestrictedCca::MaxSignals && !solution.fallback[lane])
+    {
+      s.rho = solution.rho[lane];
+      s.subset = solution.subset[lane];
+      for (int a = 0; a < p; ++a)
       {
-        continue;
+        s.wy[a] = solution.wy[a][lane];
       }
-      this->Moments->VoxelCovariance(v, detrend, cyy, cyz);
-      if (cca)
+    }
+    else
+    {
+      s = RestrictedCca::SolveWhitened(Gather(block, p, lane), this->Settings.restricted);
+    }
+    this->Store(task, s, cyz, b * L + lane);
+  }
+  return bounded;
+}
+
+void SlidingWindowActivity::Store(const CcaBlockTask& task, const CcaSolution& s, const double* cyz, std::size_t c) const
+{
+  constexpr int L = SlidingWindowMoments::Lanes;
+  if (s.rho <= 0.0)
+  {
+    return;
+  }
+  // The sign: does the canonical signal rise with the expected response?
+  double towardTask = 0.0;
+  for (int a = 0; a < this->P; ++a)
+  {
+    towardTask += s.wy[a] * cyz[(a * this->Q + TemporalBasis) * L + c % L];
+  }
+  const std::size_t voxel = this->MaskVoxels[c];
+  task.map.value.Data()[voxel] = static_cast<float>(towardTask >= 0.0 ? s.rho : -s.rho);
+  if (task.request.pvalues)
+  {
+    task.map.pvalue.Data()[voxel] =
+      static_cast<float>(CcaPValue(s.rho, FiltersUsed(s), TemporalBasis, task.map.effectiveSamples));
+  }
+}
+
+void SlidingWindowActivity::ComputeGlm(bool pvalues, ActivityMap& map) const
+{
+  const double crr = this->Moments->RegressorCovariance()(0, 0);
+  const double n = map.samples, neff = map.effectiveSamples;
+  const SlidingWindowMoments::Detrend detrend = this->Moments->PrepareDetrend();
+  constexpr int L = SlidingWindowMoments::Lanes;
+  vtkSMPTools::For(0, static_cast<vtkIdType>(this->Moments->Blocks()), [&](vtkIdType begin, vtkIdType end) {
+    double cyy[L], cyr[L];
+    for (vtkIdType b = begin; b < end; ++b)
+    {
+      this->Moments->BlockCovariance(b, detrend, cyy, cyr);
+      for (int lane = 0; lane < L; ++lane)
       {
-        const CcaSolution s = solver.Solve(cyy, cyz.leftCols(TemporalBasis), this->Settings.restricted);
-        if (s.rho <= 0.0)
+        const std::size_t c = static_cast<std::size_t>(b) * L + lane;
+        const double var = cyy[lane], cov = cyr[lane];
+        if (c >= this->MaskVoxels.size() || !(crr > 0.0) || !(var > 0.0))
         {
           continue;
         }
-        const double towardTask = s.wy.head(p).dot(cyz.col(TemporalBasis));
-        value[v] = static_cast<float>(towardTask >= 0.0 ? s.rho : -s.rho);
-        if (pvalues)
-        {
-          pvalue[v] = static_cast<float>(CcaPValue(s.rho, FiltersUsed(s), TemporalBasis, neff));
-        }
-      }
-      else
-      {
-        const double crr = czz(0, 0), cyr = cyz(0, 0), var = cyy(0, 0);
-        if (!(crr > 0.0) || !(var > 0.0))
-        {
-          continue;
-        }
-        const double beta = cyr / crr;
-        const double residual = std::max(var - cyr * cyr / crr, 1e-300 * var) * n / (n - 3.0);
+        const double beta = cov / crr;
+        const double residual = std::max(var - cov * cov / crr, 1e-300 * var) * n / (n - 3.0);
         const double t = beta / std::sqrt(residual / (crr * n)) * std::sqrt(neff / n);
-        value[v] = static_cast<float>(t);
+        const std::size_t voxel = this->MaskVoxels[c];
+        map.value.Data()[voxel] = static_cast<float>(t);
         if (pvalues)
         {
-          pvalue[v] = static_cast<float>(TPValue(t, neff - 3.0));
+          map.pvalue.Data()[voxel] = static_cast<float>(TPValue(t, neff - 3.0));
         }
       }
     }
   });
-  return map;
 }
 
 ActivityMap SlidingWindowActivity::ComputeReference() const
@@ -305,23 +488,20 @@ ActivityMap SlidingWindowActivity::ComputeReference() const
   const auto qr = drift.colPivHouseholderQr();
   auto residualise = [&](const Eigen::MatrixXd& m) -> Eigen::MatrixXd { return m - drift * qr.solve(m); };
   const Eigen::MatrixXd zr = residualise(z);
-  std::vector<std::vector<float>> signals;
-  for (const Sample& s : this->Window)
+  std::vector<std::vector<float>> signals(this->Window.size());
+  for (std::size_t s = 0; s < this->Window.size(); ++s)
   {
-    signals.push_back(this->Signals(s.volume));
+    this->Signals(this->Window[s].volume, signals[s]);
   }
-  for (std::size_t v = 0; v < this->BrainMask.size(); ++v)
+  for (std::size_t c = 0; c < this->MaskVoxels.size(); ++c)
   {
-    if (!this->BrainMask[v])
-    {
-      continue;
-    }
+    const std::size_t v = this->MaskVoxels[c];
     Eigen::MatrixXd y(n, p);
     for (int s = 0; s < n; ++s)
     {
       for (int a = 0; a < p; ++a)
       {
-        y(s, a) = signals[s][v * p + a];
+        y(s, a) = signals[s][this->Moments->SignalIndex(c, a)];
       }
     }
     const Eigen::MatrixXd yr = residualise(y);

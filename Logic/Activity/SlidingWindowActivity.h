@@ -11,8 +11,16 @@
 // Updates are incremental (SlidingWindowMoments): O(voxels) per volume. Voxels outside the
 // brain mask (from the first volume) or with no variance are 0 with p = 1.
 // Time t of a volume: its acquisition time in seconds from the run start (index * TR).
+//
+// Exact where it can be shown, a bound elsewhere (MapRequest::exactFrom): the live display
+// shows a voxel only where |rho| reaches its threshold, and rho (restricted or not) is at
+// most a bound that costs no eigen-solve (CcaBound.h). Voxels whose bound is below
+// exactFrom are left at 0 (p = 1); the others are solved exactly, the voxels of a block
+// together in SIMD lanes (CcaBlockSolver.h). On a 40-volume window of noise about 0.5% of
+// the brain voxels reach a bound of 0.9.
 
 #include "Paradigm.h"
+#include "RestrictedCca.h"
 #include "SlidingWindowMoments.h"
 #include "Volume.h"
 
@@ -49,6 +57,26 @@ struct ActivityMap
   int samples = 0;               // volumes in the window
   double effectiveSamples = 0.0; // after the AR(1) correction
   double noiseAr1 = 0.0;         // estimated AR(1) coefficient of the noise
+  /// CCA: the map is exact where |value| can reach this (MapRequest::exactFrom). Voxels
+  /// whose upper bound on rho is below it were not computed exactly: they cannot reach
+  /// exactFrom, and hold value 0 and p = 1.
+  double exactFrom = 0.0;
+  /// Brain voxels left at 0 that way (with exactFrom = +infinity, also those without a
+  /// bound: linearly dependent filters at the slice edge).
+  long boundedVoxels = 0;
+};
+
+/// What a map is for: where it must be exact, and whether p-values are needed.
+struct MapRequest
+{
+  /// Without p-values the p-value map is left at 1 (the tail probabilities cost about a
+  /// microsecond per voxel).
+  bool pvalues = true;
+  /// The exact restricted CCA is needed only where |value| can reach this (the live
+  /// display's threshold); 0: exact everywhere (exports); +infinity: bounds only (no voxel
+  /// solved). CCA with spatial filters only: the GLM and the voxel alone are closed-form
+  /// and always exact.
+  double exactFrom = 0.0;
 };
 
 class SlidingWindowActivity
@@ -71,9 +99,13 @@ public:
   /// Voxel (i, j, k) through the window, oldest first: acquisition times (s) and values.
   std::vector<std::pair<double, float>> TimeCourse(int i, int j, int k) const;
 
-  /// The map from the running sums (the fast path). Without `pvalues` the p-value map is
-  /// left at 1 (the tail probabilities cost about a microsecond per voxel).
-  ActivityMap Compute(bool pvalues = true) const;
+  /// The map from the running sums (the fast path), exact where the request needs it. CCA:
+  /// per voxel a cheap upper bound on rho (CcaBound.h) first; the restricted (or plain)
+  /// CCA is solved only where that bound reaches request.exactFrom, or where there is no
+  /// bound (linearly dependent filters). Not thread-safe against AddVolume.
+  ActivityMap Compute(const MapRequest& request) const;
+  /// Exact everywhere (exports, the CLI): Compute({ pvalues, 0.0 }).
+  ActivityMap Compute(bool pvalues = true) const { return this->Compute(MapRequest{ pvalues, 0.0 }); }
   /// The same map recomputed directly from the window's volumes: the slow reference.
   ActivityMap ComputeReference() const;
 
@@ -83,6 +115,7 @@ private:
     double t;
     Volume volume;
     Eigen::VectorXd z; // regressors at t
+    std::vector<float> noiseSample; // the volume at NoiseVoxels
   };
 
   Geometry Grid;
@@ -91,19 +124,40 @@ private:
   int P, Q;
   std::deque<Sample> Window;
   std::vector<unsigned char> BrainMask;
+  std::vector<std::size_t> MaskVoxels; // grid offsets of the brain voxels, in grid order
+  std::vector<std::size_t> NoiseVoxels; // an even sample of them, for the noise AR(1)
+  std::vector<unsigned char> Inside;    // per brain voxel: off the slice edge
   // Signals are stored as differences to those of the first volume, formed in double: the
   // covariances do not change, and float rounding stays far below the noise (exactly
-  // coinciding filters at the slice edge must stay exactly singular).
+  // coinciding filters at the slice edge must stay exactly singular). Both in the moments'
+  // signal layout, over MaskVoxels.
   std::vector<double> ReferenceSignals;
-  std::unique_ptr<SlidingWindowMoments> Moments;
+  std::unique_ptr<SlidingWindowMoments> Moments; // over MaskVoxels, from the first volume
   int UpdatesSinceRefresh = 0;
+  std::vector<float> SignalsIn, SignalsOut; // reused by AddVolume: no allocation per volume
 
+  void StartMask(const Volume& first);
   Eigen::VectorXd Regressors(double t) const;
-  std::vector<double> FilteredSignals(const Volume& v) const;
-  std::vector<float> Signals(const Volume& v) const; // filtered minus ReferenceSignals
+  /// The p filtered values of brain voxel c (MaskVoxels[c]) in `v`.
+  void Filter(const Volume& v, std::size_t c, double out[5]) const;
+  /// Filtered minus ReferenceSignals, into y (resized to the moments' signal layout).
+  void Signals(const Volume& v, std::vector<float>& y) const;
   double EstimateNoiseAr1() const;
   /// Zeros with p = 1, and the noise AR(1) and Neff once the window is Ready().
   ActivityMap StartMap() const;
+  struct CcaBlockTask
+  {
+    const MapRequest& request;
+    SlidingWindowMoments::Detrend detrend;
+    double whitening[4][4]; // Cxx^-1/2
+    ActivityMap& map;
+  };
+  void ComputeCca(const MapRequest& request, ActivityMap& map) const;
+  /// One block of voxels; returns how many were left at 0 by the bound.
+  long ComputeCcaBlock(const CcaBlockTask& task, std::size_t block) const;
+  /// Brain voxel c's signed rho (and p) into the map; cyz: its block's covariances.
+  void Store(const CcaBlockTask& task, const CcaSolution& s, const double* cyz, std::size_t c) const;
+  void ComputeGlm(bool pvalues, ActivityMap& map) const;
 };
 
 } // namespace neuroglow

@@ -26,7 +26,7 @@ struct ActivityOptions
 {
   std::string run, out, pvalue, everyVolume, motion, timings;
   std::string method = "cca";
-  double periodS = 0.0, trS = 0.0, windowS = 80.0, q = 0.0;
+  double periodS = 0.0, trS = 0.0, windowS = 80.0, q = 0.0, exactFrom = 0.0;
   bool restFirst = false, unrestricted = false, noFilters = false;
 };
 } // namespace
@@ -44,6 +44,11 @@ void AddActivityCommand(CLI::App& app)
   cmd->add_flag("--rest-first", o->restFirst, "the run starts with a rest block");
   cmd->add_flag("--unrestricted", o->unrestricted, "CCA without the non-negative weight restriction");
   cmd->add_flag("--no-spatial-filters", o->noFilters, "CCA on the voxel alone (no 3x3 filters)");
+  cmd->add_option("--exact-from", o->exactFrom,
+    "CCA: exact only where |rho| can reach this (as the live display, whose threshold is 0.9); "
+    "elsewhere a cheap upper bound is below it and the map holds 0 (p = 1). 0: exact everywhere")
+    ->check(CLI::NonNegativeNumber)
+    ->capture_default_str();
   cmd->add_option("--motion", o->motion, "motion.tsv: realign each volume to volume 0 first");
   cmd->add_option("--out", o->out, "map NIfTI: signed rho (CCA) or t (GLM)")->required();
   cmd->add_option("--pvalue", o->pvalue, "p-value NIfTI");
@@ -107,7 +112,7 @@ void AddActivityCommand(CLI::App& app)
       activity.AddVolume(volume, a * s.trS);
       // p-values only where they are written: the final map.
       const bool last = a + 1 == run.volumes.size();
-      map = activity.Compute(last && (!o->pvalue.empty() || o->q > 0.0));
+      map = activity.Compute(MapRequest{ last && (!o->pvalue.empty() || o->q > 0.0), o->exactFrom });
       ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
       if (!o->everyVolume.empty())
       {
@@ -154,7 +159,13 @@ void AddActivityCommand(CLI::App& app)
     }
     std::cout << "activity: " << run.volumes.size() << " volumes, window " << activity.WindowVolumes()
               << " volumes, Neff " << map.effectiveSamples << " (noise AR1 " << map.noiseAr1
-              << "), update " << median << " ms median, " << worst << " ms max\n";
+              << "), update " << median << " ms median, " << worst << " ms max";
+    if (o->exactFrom > 0.0 && s.method == ActivityMethod::Cca)
+    {
+      std::cout << "; exact from " << o->exactFrom << ": " << map.boundedVoxels << " of "
+                << std::count(activity.Mask().begin(), activity.Mask().end(), 1) << " brain voxels bounded";
+    }
+    std::cout << "\n";
   });
 }
 

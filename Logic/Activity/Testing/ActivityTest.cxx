@@ -1,3 +1,5 @@
+#include "CcaBlockSolver.h"
+#include "CcaBound.h"
 #include "InputError.h"
 #include "NiftiIO.h"
 #include "RestrictedCca.h"
@@ -11,7 +13,9 @@
 
 #include <Eigen/QR>
 
+#include <bitset>
 #include <cmath>
+#include <limits>
 #include <random>
 
 using namespace neuroglow;
@@ -72,6 +76,46 @@ ActivitySettings Settings(ActivityMethod method)
   return s;
 }
 
+// Covariances of a random voxel: five signals against the four-sinusoid basis over 40
+// samples. kind 0: noise with some of the basis mixed in (signs vary, so the restriction
+// bites); 1: as 0 with signal 4 nearly a combination of 0..2 (unexplained share of its
+// variance ~1e-8 to 1e-6: ill-conditioned, not singular); 2: signal 4 exactly signal 1
+// (singular); 3: strong signal of one sign in every filter (rho near 1); 4: as 1 with a
+// share ~1e-12 to 1e-9, around the singularity rule (1e-10).
+struct Covariances
+{
+  Eigen::MatrixXd cxx, cyy, cyx;
+};
+Covariances RandomCovariances(std::mt19937& rng, int kind)
+{
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const int n = 40;
+  Eigen::MatrixXd x(n, 4), y(n, 5);
+  const double mix = kind == 3 ? 3.0 : 0.5 * gauss(rng);
+  const double tiny = kind == 1 ? std::pow(10.0, -4.0 + uniform(rng)) : std::pow(10.0, -6.0 + 1.5 * uniform(rng));
+  for (int s = 0; s < n; ++s)
+  {
+    x.row(s) << std::sin(0.3 * s), std::sin(0.6 * s), std::cos(0.3 * s), std::cos(0.6 * s);
+    for (int a = 0; a < 5; ++a)
+      y(s, a) = gauss(rng) + mix * x(s, a % 4) * (kind == 3 || a % 2 ? 1 : -1);
+  }
+  if (kind == 1 || kind == 4)
+    y.col(4) = y.col(0) + 0.5 * y.col(1) - y.col(2) + tiny * Eigen::VectorXd::NullaryExpr(n, [&](Eigen::Index) { return gauss(rng); });
+  if (kind == 2)
+    y.col(4) = y.col(1);
+  x.rowwise() -= x.colwise().mean();
+  y.rowwise() -= y.colwise().mean();
+  return { x.transpose() * x / n, y.transpose() * y / n, y.transpose() * x / n };
+}
+
+// What the fast paths must agree with the reference to: rounding, but for the
+// ill-conditioned kind, the machine precision over the unexplained share (1e-8).
+double Tolerance(int kind)
+{
+  return kind == 1 ? 1e-6 : 1e-9;
+}
+
 double MaxDifference(const Volume& a, const Volume& b)
 {
   double d = 0.0;
@@ -111,24 +155,32 @@ TEST(SlidingWindowMoments, DetrendedCovariancesEqualTheDirectOnesAfterSliding)
 {
   std::mt19937 rng(3);
   std::normal_distribution<double> gauss(0.0, 1.0);
-  const int voxels = 4, p = 3, q = 2, n = 30, window = 12;
+  // More voxels than one block of lanes, and not a multiple of it.
+  const int voxels = SlidingWindowMoments::Lanes + 3, p = 3, q = 2, n = 30, window = 12;
   std::vector<std::vector<float>> ys;
   std::vector<Eigen::VectorXd> zs;
   std::vector<double> ts;
   SlidingWindowMoments moments(voxels, p, q);
   for (int s = 0; s < n; ++s)
   {
-    std::vector<float> y(voxels * p);
-    for (auto& x : y)
-      x = static_cast<float>(500.0 + 0.3 * s + gauss(rng));
+    std::vector<float> y(moments.SignalSize());
+    for (int v = 0; v < voxels; ++v)
+      for (int a = 0; a < p; ++a)
+        y[moments.SignalIndex(v, a)] = static_cast<float>(500.0 + 0.3 * s + gauss(rng));
     Eigen::VectorXd z(q);
     z << std::sin(0.3 * s), gauss(rng);
     ys.push_back(y);
     zs.push_back(z);
     ts.push_back(2.0 * s + 100.0);
-    moments.Accumulate(ts[s], y, z, +1.0, {});
-    if (s >= window)
-      moments.Accumulate(ts[s - window], ys[s - window], zs[s - window], -1.0, {});
+    if (s < window)
+      moments.Accumulate(ts[s], y, z, +1.0);
+    else if (s % 2)
+      moments.Slide(ts[s], y, z, ts[s - window], ys[s - window], zs[s - window]);
+    else
+    {
+      moments.Accumulate(ts[s], y, z, +1.0);
+      moments.Accumulate(ts[s - window], ys[s - window], zs[s - window], -1.0);
+    }
   }
   // Direct on the last `window` samples.
   Eigen::MatrixXd d(window, 2), z(window, q);
@@ -146,7 +198,7 @@ TEST(SlidingWindowMoments, DetrendedCovariancesEqualTheDirectOnesAfterSliding)
     Eigen::MatrixXd y(window, p);
     for (int s = 0; s < window; ++s)
       for (int a = 0; a < p; ++a)
-        y(s, a) = ys[n - window + s][v * p + a];
+        y(s, a) = ys[n - window + s][moments.SignalIndex(v, a)];
     const Eigen::MatrixXd coefficients = qr.solve(y);
     const Eigen::MatrixXd yr = y - d * coefficients;
     SlidingWindowMoments::Small cyy, cyz;
@@ -192,6 +244,118 @@ TEST(RestrictedCca, FastSolverAgreesWithTheGeneralEigenproblemOnEverySubset)
     }
   }
   EXPECT_GT(restrictedDiffered, 20); // the restriction was exercised, not always admissible
+}
+
+TEST(RestrictedCca, TheBoundIsNeverBelowTheExactRho)
+{
+  std::mt19937 rng(21);
+  double gap = 0.0;
+  int gaps = 0;
+  for (int trial = 0; trial < 1000; ++trial)
+  {
+    const int kind = trial % 5;
+    const Covariances c = RandomCovariances(rng, kind);
+    const RestrictedCca solver(c.cxx);
+    const double bound = solver.Bound(c.cyy, c.cyx);
+    for (bool restricted : { true, false })
+    {
+      const double rho = solver.Solve(c.cyy, c.cyx, restricted).rho;
+      ASSERT_GE(bound, rho) << "trial " << trial << " restricted " << restricted;
+      if (kind != 4) // at the singularity rule the reference may take another subset as singular
+      {
+        ASSERT_GE(bound, RestrictedCca::Reference(c.cxx, c.cyy, c.cyx, restricted).rho - Tolerance(kind)) << "trial " << trial;
+      }
+      if (!restricted && kind == 0)
+      {
+        gap += bound - rho;
+        ++gaps;
+      }
+    }
+    if (kind == 2)
+    {
+      EXPECT_TRUE(std::isinf(bound)) << "singular filters: no bound";
+    }
+    else if (kind <= 1)
+    {
+      EXPECT_LT(bound, 1.0) << "noise: informative (with four strong canonical correlations it can exceed 1)";
+    }
+  }
+  // Informative: on noise it is close to the unrestricted rho (0.02 on average here; the
+  // trace bound, sqrt of the sum of the squared canonical correlations, is ~0.2 above).
+  EXPECT_LT(gap / gaps, 0.05);
+}
+
+TEST(RestrictedCca, AWarmStartGivesTheColdStartAnswer)
+{
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 100; ++trial)
+  {
+    const Covariances c = RandomCovariances(rng, trial % 5);
+    const RestrictedCca solver(c.cxx);
+    const CcaSolution cold = solver.Solve(c.cyy, c.cyx, true);
+    for (unsigned first = 1; first < 32; ++first)
+    {
+      const CcaSolution warm = solver.Solve(c.cyy, c.cyx, true, first);
+      ASSERT_EQ(warm.rho, cold.rho) << "trial " << trial << " first " << first;
+      ASSERT_EQ(warm.subset, cold.subset);
+    }
+  }
+}
+
+TEST(CcaBlockSolver, EveryLaneEqualsTheReference)
+{
+  // Blocks of random voxels of every kind, solved in SIMD lanes; a lane the block solver
+  // leaves to the scalar path must get the reference's answer there too.
+  std::mt19937 rng(29);
+  constexpr int L = CcaBoundBlock::Lanes;
+  int solved = 0;
+  for (int b = 0; b < 60; ++b)
+  {
+    std::vector<Covariances> lanes;
+    CcaBoundBlock block;
+    block.Clear();
+    for (int l = 0; l < L; ++l)
+    {
+      lanes.push_back(RandomCovariances(rng, (b + l) % 4));
+      // One shared basis per block, as in a map: whiten every lane with the first's Cxx.
+      const WhitenedCovariance w = RestrictedCca(lanes[0].cxx).Whiten(lanes[l].cyy, lanes[l].cyx);
+      for (int a = 0; a < 5; ++a)
+      {
+        for (int d = a; d < 5; ++d)
+          block.cyy[CcaBoundBlock::Packed(a, d, 5)][l] = w.cyy[a][d];
+        for (int d = 0; d < 4; ++d)
+          block.z[a][d][l] = w.z[a][d];
+      }
+    }
+    for (bool restricted : { true, false })
+    {
+      CcaBlockSolution out;
+      SolveCcaBlock(block, restricted, 3, out);
+      for (int l = 0; l < L; ++l)
+      {
+        const int kind = (b + l) % 4;
+        const CcaSolution reference = RestrictedCca::Reference(lanes[0].cxx, lanes[l].cyy, lanes[l].cyx, restricted);
+        const CcaSolution scalar = RestrictedCca(lanes[0].cxx).Solve(lanes[l].cyy, lanes[l].cyx, restricted);
+        ASSERT_NEAR(scalar.rho, reference.rho, Tolerance(kind)) << "block " << b << " lane " << l;
+        if (out.fallback[l])
+          continue;
+        ++solved;
+        ASSERT_NEAR(out.rho[l], reference.rho, Tolerance(kind)) << "block " << b << " lane " << l << " restricted " << restricted;
+        // Duplicate filters (kind 2) tie exactly: then only the number of filters is defined.
+        if (reference.rho > 1e-6)
+        {
+          EXPECT_EQ(std::bitset<5>(out.subset[l]).count(), std::bitset<5>(reference.subset).count());
+          EXPECT_TRUE(kind == 2 || out.subset[l] == reference.subset) << "block " << b << " lane " << l;
+        }
+        double largest = 0.0;
+        for (int a = 0; a < 5; ++a)
+          largest = std::max(largest, std::abs(out.wy[a][l]));
+        for (int a = 0; a < 5; ++a)
+          EXPECT_TRUE(!restricted || out.wy[a][l] >= -1e-9 * largest) << "restricted weights are non-negative";
+      }
+    }
+  }
+  EXPECT_GT(solved, 800); // most lanes are solved in the block (unrestricted singular ones are not)
 }
 
 TEST(RestrictedCca, AnExactSinusoidHasCorrelationOneAndSingularInputGivesZero)
@@ -264,6 +428,72 @@ TEST(SlidingWindowActivity, IncrementalUpdatesEqualTheFullRecomputation)
       }
     }
   }
+}
+
+TEST(SlidingWindowActivity, TheExactMapOfEveryCcaVariantEqualsTheReference)
+{
+  for (int variant = 0; variant < 2; ++variant)
+  {
+    ActivitySettings s = Settings(ActivityMethod::Cca);
+    s.restricted = variant != 0;
+    s.spatialFilters = variant == 0 ? true : false;
+    if (variant == 0)
+      s.restricted = false; // unrestricted, five filters; 1: the voxel alone
+    const auto run = SyntheticRun(45, s.trS, s.paradigm, 1.0, 0.3, 17);
+    SlidingWindowActivity activity(SmallGrid(), s);
+    for (std::size_t a = 0; a < run.size(); ++a)
+      activity.AddVolume(run[a], a * s.trS);
+    const ActivityMap fast = activity.Compute(), slow = activity.ComputeReference();
+    EXPECT_LT(MaxDifference(fast.value, slow.value), 1e-5) << "variant " << variant;
+    EXPECT_LT(MaxDifference(fast.pvalue, slow.pvalue), 1e-5) << "variant " << variant;
+    EXPECT_EQ(fast.boundedVoxels, 0);
+  }
+}
+
+TEST(SlidingWindowActivity, TheLiveMapIsExactWhereItCanReachTheThreshold)
+{
+  // A short window (30 volumes: noise rho is high, many voxels near 0.9) on a run with
+  // activation.
+  ActivitySettings s = Settings(ActivityMethod::Cca);
+  const auto run = SyntheticRun(50, s.trS, s.paradigm, 1.2, 0.3, 31);
+  SlidingWindowActivity activity(SmallGrid(), s);
+  for (std::size_t a = 0; a < run.size(); ++a)
+    activity.AddVolume(run[a], a * s.trS);
+  const ActivityMap reference = activity.ComputeReference();
+  const ActivityMap live = activity.Compute(MapRequest{ true, 0.9 });
+  const ActivityMap exact = activity.Compute(MapRequest{ true, 0.0 });
+  const ActivityMap none = activity.Compute(MapRequest{ false, std::numeric_limits<double>::infinity() });
+  int shown = 0, below = 0, brain = 0;
+  for (std::size_t v = 0; v < reference.value.Data().size(); ++v)
+  {
+    const double r = reference.value.Data()[v], l = live.value.Data()[v];
+    brain += activity.Mask()[v];
+    ASSERT_NEAR(exact.value.Data()[v], r, 1e-5) << "voxel " << v;
+    if (std::abs(r) >= 0.9)
+    {
+      ++shown;
+      ASSERT_NEAR(l, r, 1e-5) << "voxel " << v << ": can be shown, must be exact";
+      ASSERT_NEAR(live.pvalue.Data()[v], reference.pvalue.Data()[v], 1e-5);
+    }
+    else if (l == 0.0f)
+    {
+      below += r != 0.0; // left at 0: allowed only because the reference is below 0.9
+      ASSERT_EQ(live.pvalue.Data()[v], 1.0f);
+    }
+    else
+    {
+      ASSERT_NEAR(l, r, 1e-5) << "voxel " << v << ": computed, so exact";
+    }
+    ASSERT_EQ(none.value.Data()[v], 0.0f);
+  }
+  RecordProperty("shown", shown);
+  RecordProperty("bounded", below);
+  EXPECT_GT(shown, 20);
+  EXPECT_GT(below, brain / 2); // the bound left most of the brain alone
+  EXPECT_EQ(live.boundedVoxels, below);
+  EXPECT_EQ(live.exactFrom, 0.9);
+  EXPECT_EQ(exact.boundedVoxels, 0);
+  EXPECT_EQ(none.boundedVoxels, brain); // bounds only
 }
 
 TEST(SlidingWindowActivity, ZeroVarianceAndBackgroundGiveZeroNotNan)
