@@ -127,7 +127,7 @@ GlowLighting::Work GlowLighting::SetAnatomy(std::shared_ptr<const Volume> t1)
   this->ResetOcclusion();
   this->Current.ambientLight.reset();
   ++this->Current.lightVersion;
-  this->Pending = { true, true };
+  this->Pending = { true, true, {} };
   return this->Pending;
 }
 
@@ -141,16 +141,17 @@ GlowLighting::Work GlowLighting::Apply(const GlowRequest& request)
   if (first || !SameLaoSettings(before.lao, request.lao) || before.ambientLight != request.ambientLight)
   {
     this->ResetOcclusion(); // a new ray set, grid or a switch: AL and AE from scratch
-    work = { true, true };
+    work = { true, true, first ? "" : "LAO settings" };
   }
   else if (this->Occlusion && this->Occlusion->SetTransferFunction(request.t1))
   {
-    work = { true, true }; // AE integrates the new extinction too (recomputed from scratch)
+    work = { true, true, "T1 opacity" }; // AE integrates the new extinction too (from scratch)
   }
   if (first || before.haveEmission != request.haveEmission || before.ambientEmission != request.ambientEmission ||
     (request.haveEmission && !SameEmission(before.emission, request.emission)))
   {
     work.glow = true;
+    work.why += first ? "" : (work.why.empty() ? "emission" : " and emission");
   }
   this->Pending.light = this->Pending.light || work.light;
   this->Pending.glow = this->Pending.glow || work.glow;
@@ -168,7 +169,7 @@ GlowLighting::Work GlowLighting::SetActivity(
   this->MapToT1 = fmriToT1;
   this->MapId = mapId;
   this->Pending.glow = true;
-  return { false, true };
+  return { false, true, {} };
 }
 
 void GlowLighting::UpdateAmbientLight(const LaoProgress& progress)

@@ -16,6 +16,7 @@
 
 #include <memory>
 #include <optional>
+#include <string>
 
 namespace neuroglow
 {
@@ -28,6 +29,7 @@ public:
   {
     bool light = false; // AL
     bool glow = false;  // cE and AE of the current map
+    std::string why;    // what changed, for the log ("the T1's opacity", ...); empty: nothing
   };
 
   GlowLighting();

@@ -174,7 +174,13 @@ bool GlowLightingWorker::TakeWork()
     }
     if (work.request)
     {
-      this->Lighting.Apply(*work.request);
+      const GlowLighting::Work redo = this->Lighting.Apply(*work.request);
+      std::lock_guard<std::recursive_mutex> lock(this->ObserverMutex);
+      if (!redo.why.empty() && this->Told.relighting)
+      {
+        this->Told.relighting("a view draws with other " + redo.why + " than the lighting had: " +
+          (redo.light ? "AL and the glow are" : "the glow is") + " recomputed in the background");
+      }
     }
     if (work.haveMap)
     {

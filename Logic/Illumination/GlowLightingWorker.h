@@ -36,6 +36,8 @@ public:
     std::function<void(long, Clock::time_point, Clock::time_point)> displayed;
     /// A problem with the inputs, one line (the lighting stays as it was).
     std::function<void(const std::string&)> problem;
+    /// A view's request changed the lighting: what changed and what is recomputed, one line.
+    std::function<void(const std::string&)> relighting;
   };
 
   /// Starts the thread. `initial`: what to light for before any view says (none: wait for one).

@@ -152,7 +152,7 @@ private:
   double LaoRadiusMm = 16.0;
   double LaoOffsetMm = 0.4;
   int LaoSteps = 31;
-  int LaoEmissionGrid = 1;
+  int LaoEmissionGrid = 2; // as a live session lights (SessionSettings): AE on 2 mm, GPU-interpolated
   bool AmbientOcclusion = true;
   bool AmbientEmission = true;
   bool VisibilityEnhancement = false;

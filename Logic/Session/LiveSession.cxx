@@ -151,6 +151,7 @@ void LiveSession::StartLighting()
     this->PublishLatency(this->TimingLines->Displayed(mapId, uploaded, frameDone), mapId);
   };
   told.problem = [this](const std::string& problem) { this->Report(LogLevel::Warning, problem); };
+  told.relighting = [this](const std::string& what) { this->Report(LogLevel::Info, what); };
   this->Lighting->SetObserver(std::move(told));
   this->Lighting->SetAnatomy(this->Pipeline.SharedT1());
   const auto light = this->Lighting->Current();

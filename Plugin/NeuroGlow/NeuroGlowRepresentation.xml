@@ -68,7 +68,7 @@
         <IntRangeDomain name="range" min="1" max="256"/>
       </IntVectorProperty>
       <IntVectorProperty name="LaoEmissionGrid" label="Glow Grid Factor" command="SetLaoEmissionGrid"
-        number_of_elements="1" default_values="1" panel_visibility="advanced">
+        number_of_elements="1" default_values="2" panel_visibility="advanced">
         <IntRangeDomain name="range" min="1" max="4"/>
       </IntVectorProperty>
       <IntVectorProperty name="GlowClip" label="Clip" command="SetGlowClip" number_of_elements="1" default_values="0">
