@@ -47,7 +47,7 @@ echo "setup: test data in $data"
 
 # Paths relative to the source tree in ccache's keys, so that a build folder beside this one
 # (the package's) finds these objects (scripts/package.sh sets the same).
-export CCACHE_BASEDIR="$root" CCACHE_HASHDIR=false
+export CCACHE_BASEDIR="$root" CCACHE_NOHASHDIR=1
 cmake -S "$root" -B "$build" -DNEUROGLOW_DATA_DIR="$data" -DCMAKE_CXX_COMPILER_LAUNCHER=ccache \
   -DCMAKE_C_COMPILER_LAUNCHER=ccache >/dev/null
 cmake --build "$build" -j2
