@@ -725,10 +725,15 @@ std::shared_ptr<const MosaicImage> LiveSession::ShowMap(long index)
 
 void LiveSession::ExportMap(long index)
 {
-  const auto map = this->Pipeline.LatestMap();
   const std::string path = (std::filesystem::path(this->OutFolder) / "maps" / Numbered("activity_", index, ".nii.gz")).string();
   try
   {
+    // The export is exact everywhere (the live map only where it can be shown).
+    const auto map = this->Pipeline.Map(false);
+    if (!map)
+    {
+      return;
+    }
     WriteNifti(path, map->value);
     this->MapExportFailed = false;
   }
@@ -787,6 +792,7 @@ void LiveSession::UpdateProbe()
     const Eigen::Vector3d world = this->Pipeline.FmriGrid().IndexToWorld(Eigen::Vector3d(v[0], v[1], v[2]));
     course.t1WorldMm = (this->Pipeline.FmriToT1() * world.homogeneous()).head<3>();
     course.mapValue = map ? map->value.At(v[0], v[1], v[2]) : 0.0f;
+    course.mapExactFrom = map && course.mapValue == 0.0f ? map->exactFrom : 0.0;
     for (const auto& [t, value] : this->Pipeline.TimeCourse(v))
     {
       course.timeS.push_back(t);

@@ -44,6 +44,8 @@ struct VoxelTimeCourse
   std::array<int, 3> voxel{ -1, -1, -1 }; // fMRI grid index; -1 before the first map
   Eigen::Vector3d t1WorldMm = Eigen::Vector3d::Zero(); // the voxel's centre in T1 world (RAS)
   float mapValue = 0.0f;                  // the latest map there (rho or t)
+  /// The live map is exact only where it can be shown: 0 there can mean "below this" (rho).
+  double mapExactFrom = 0.0;
   std::vector<double> timeS;              // acquisition times, s from the run's start
   std::vector<float> value;               // the motion-corrected signal
 };

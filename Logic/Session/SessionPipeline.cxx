@@ -87,7 +87,23 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
   {
     start = std::chrono::steady_clock::now();
     const bool fdr = this->Settings.fdrQ > 0.0;
-    auto map = std::make_shared<ActivityMap>(this->Window->Compute(fdr));
+    const double above = this->Settings.showAbove > 0.0 ? this->Settings.showAbove
+      : (this->Settings.activity.method == ActivityMethod::Glm ? 5.0 : 0.9);
+    // Nothing glows before the window is full. With fewer volumes a noise voxel's rho is
+    // larger (at 10-20 volumes most of the brain passes 0.9); a threshold raised to the same
+    // null tail probability for the volumes in the window (Bartlett, restricted CCA) was
+    // measured on a simulated motor run with 1.5 mm motion: before the window filled it showed
+    // mostly false positives (at 18 volumes 104 wrong voxels and no right one, at 27, 521 and
+    // 22) while with it full 91 right and 218 wrong ones, so an early glow would mislead.
+    p.windowFull = this->Window->Samples() >= this->Window->WindowVolumes();
+    p.showThreshold = p.windowFull ? above : std::numeric_limits<double>::infinity();
+    // The live map is exact where it can be shown: a voxel whose bound on |rho| is below the
+    // threshold cannot be, so it is not solved and holds 0 (ActivityMap::exactFrom); the
+    // exports ask for the exact map everywhere (Map()). FDR needs every voxel's p-value.
+    MapRequest request;
+    request.pvalues = fdr;
+    request.exactFrom = fdr ? 0.0 : p.showThreshold;
+    auto map = std::make_shared<ActivityMap>(this->Window->Compute(request));
     auto shown = std::make_shared<Volume>(map->value);
     if (fdr)
     {
@@ -102,17 +118,7 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
       }
       p.fdrThreshold = FdrThreshold(std::move(tested), this->Settings.fdrQ);
     }
-    const double above = this->Settings.showAbove > 0.0 ? this->Settings.showAbove
-      : (this->Settings.activity.method == ActivityMethod::Glm ? 5.0 : 0.9);
     auto& values = shown->Data();
-    // Nothing glows before the window is full. With fewer volumes a noise voxel's rho is
-    // larger (at 10-20 volumes most of the brain passes 0.9); a threshold raised to the same
-    // null tail probability for the volumes in the window (Bartlett, restricted CCA) was
-    // measured on a simulated motor run with 1.5 mm motion: before the window filled it showed
-    // mostly false positives (at 18 volumes 104 wrong voxels and no right one, at 27, 521 and
-    // 22) while with it full 91 right and 218 wrong ones, so an early glow would mislead.
-    p.windowFull = this->Window->Samples() >= this->Window->WindowVolumes();
-    p.showThreshold = p.windowFull ? above : std::numeric_limits<double>::infinity();
     for (std::size_t v = 0; v < values.size(); ++v)
     {
       const bool significant = !fdr || (p.fdrThreshold > 0.0 && map->pvalue.Data()[v] <= p.fdrThreshold);
@@ -170,6 +176,12 @@ std::optional<std::array<int, 3>> SessionPipeline::FmriVoxelAt(const Eigen::Vect
     }
   }
   return voxel;
+}
+
+const std::vector<unsigned char>& SessionPipeline::BrainMask() const
+{
+  static const std::vector<unsigned char> none;
+  return this->Window ? this->Window->Mask() : none;
 }
 
 const std::vector<MotionEstimate>& SessionPipeline::Motion() const

@@ -100,7 +100,8 @@ public:
 
   /// Motion correction and the window; with `computeMap` also the map and the map as shown.
   VolumeProcessing Process(const AcquiredVolume& volume, bool computeMap);
-  /// The map from the current window (p-values when asked); empty before the window is ready.
+  /// The map from the current window, exact everywhere (p-values when asked; the exports');
+  /// empty before the window is ready. The live map (LatestMap) is exact only where it can be shown.
   std::optional<ActivityMap> Map(bool pvalues) const;
 
   /// Voxel (i, j, k) of the fMRI grid through the window: acquisition times (s), motion-corrected values.
@@ -108,7 +109,11 @@ public:
   /// The fMRI voxel holding a T1 world point (RAS mm); empty before Prepare or off the grid.
   std::optional<std::array<int, 3>> FmriVoxelAt(const Eigen::Vector3d& t1WorldMm) const;
 
+  /// The latest live map: exact where it reaches the display threshold, 0 where a bound
+  /// shows it cannot (ActivityMap::exactFrom).
   const std::shared_ptr<const ActivityMap>& LatestMap() const { return this->Latest; }
+  /// The activity's brain mask (fMRI grid; empty before Prepare).
+  const std::vector<unsigned char>& BrainMask() const;
   /// The latest map as shown and glowing: the map from the threshold up, 0 elsewhere.
   const std::shared_ptr<const Volume>& LatestShown() const { return this->Shown; }
   const Eigen::Matrix4d& FmriToT1() const { return this->Coregistered.fmriToT1; }

@@ -556,6 +556,10 @@ void pqNeuroGlowDockWindow::ShowMosaicAndTimeCourse(const neuroglow::SessionStat
   }
   if (probe.voxel[0] >= 0)
   {
+    // 0 in the live map can mean "not solved: its bound is below the display threshold".
+    const QString value = probe.mapExactFrom > 0.0 && std::isfinite(probe.mapExactFrom)
+      ? tr("below %1").arg(probe.mapExactFrom, 0, 'f', 2)
+      : QString::number(probe.mapValue, 'f', 2);
     course.caption = tr("%1 voxel (%2, %3, %4), RAS (%5, %6, %7) mm, map %8")
                        .arg(probe.picked ? tr("picked") : tr("most active"))
                        .arg(probe.voxel[0])
@@ -564,7 +568,7 @@ void pqNeuroGlowDockWindow::ShowMosaicAndTimeCourse(const neuroglow::SessionStat
                        .arg(probe.t1WorldMm.x(), 0, 'f', 0)
                        .arg(probe.t1WorldMm.y(), 0, 'f', 0)
                        .arg(probe.t1WorldMm.z(), 0, 'f', 0)
-                       .arg(probe.mapValue, 0, 'f', 2);
+                       .arg(value);
   }
   this->Panel->ShowTimeCourse(course);
 }

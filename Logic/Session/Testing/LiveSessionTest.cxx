@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -431,7 +432,25 @@ TEST(LiveSession, WritesAFrameAndAMapPerMapAndFollowsTheMostActiveVoxel)
   EXPECT_EQ(count(out + "/maps"), status->maps);
   char name[64];
   std::snprintf(name, sizeof(name), "/maps/activity_%06d.nii.gz", 29);
-  EXPECT_EQ(ReadNiftiVolume(out + name).Data(), status->map->value.Data()); // the last is the final map
+  // The last export is the final map, exact everywhere; the shown map is the same where it is
+  // not 0, and where it is 0 (left by its bound) the exact value cannot reach the bound.
+  const auto exported = ReadNiftiVolume(out + name).Data();
+  const auto& shown = status->map->value.Data();
+  ASSERT_EQ(exported.size(), shown.size());
+  long agree = 0;
+  for (std::size_t i = 0; i < shown.size(); ++i)
+  {
+    if (shown[i] != 0.0f)
+    {
+      EXPECT_NEAR(exported[i], shown[i], 1e-6) << "voxel " << i;
+      ++agree;
+    }
+    else
+    {
+      EXPECT_LT(std::abs(exported[i]), status->map->exactFrom + 1e-6) << "voxel " << i;
+    }
+  }
+  EXPECT_GT(agree, 20);
 
   // The mosaic shows the map: its red pixels are where the shown map is.
   ASSERT_TRUE(status->mosaic && status->mosaicLayout);
@@ -533,7 +552,7 @@ TEST(SessionPipeline, GlowsOnceTheWindowIsFullWhereTheActivationIs)
         ++active;
         activeShown += shown[n] != 0.0f;
       }
-      else if (truth == 0.0f && pipeline.LatestMap()->value.Data()[n] != 0.0f) // in the mask
+      else if (truth == 0.0f && pipeline.BrainMask()[n])
       {
         ++brain;
         noise += shown[n] != 0.0f;
