@@ -578,6 +578,7 @@ TEST(GlowMapper, ColinGlowSitsOverThePrecentralGyrus)
     m->SetLaoRays(32);
     m->SetLaoRadiusMm(16.0);
     m->SetLaoSteps(31);
+    m->SetLaoEmissionGrid(1); // the baseline is the exact AE on the T1 grid (the view's default is 2 mm)
   };
   const Picture glowing = Render(scene);
   Scene quiet = scene;
