@@ -1,8 +1,11 @@
 #include "AmbientOcclusionVolume.h"
 
+#include "EmissionClusters.h"
 #include "GridCoarsening.h"
 #include "InputError.h"
 #include "OpticalFields.h"
+
+#include <vtkSMPTools.h>
 
 #include <algorithm>
 #include <chrono>
@@ -25,6 +28,81 @@ void ZeroBox(Volume& v, const IndexBox& box)
   }
 }
 
+/// Zeroes the voxels of the `regions` boxes that lie in none of the `keep` boxes.
+void ZeroOutside(Volume& v, const std::vector<IndexBox>& regions, const std::vector<IndexBox>& keep)
+{
+  const int components = v.GetComponents();
+  std::vector<std::pair<int, int>> kept; // x intervals of one row inside `keep`
+  for (const IndexBox& region : regions)
+  {
+    for (int k = region.lo[2]; k <= region.hi[2]; ++k)
+    {
+      for (int j = region.lo[1]; j <= region.hi[1]; ++j)
+      {
+        kept.clear();
+        for (const IndexBox& b : keep)
+        {
+          if (j >= b.lo[1] && j <= b.hi[1] && k >= b.lo[2] && k <= b.hi[2])
+          {
+            kept.emplace_back(b.lo[0], b.hi[0]);
+          }
+        }
+        std::sort(kept.begin(), kept.end());
+        int i = region.lo[0]; // the first voxel of the row not yet handled
+        for (const auto& [lo, hi] : kept)
+        {
+          if (lo > i)
+          {
+            std::fill_n(&v.At(i, j, k), components * (std::min(lo, region.hi[0] + 1) - i), 0.0f);
+          }
+          i = std::max(i, hi + 1);
+        }
+        if (i <= region.hi[0])
+        {
+          std::fill_n(&v.At(i, j, k), components * (region.hi[0] + 1 - i), 0.0f);
+        }
+      }
+    }
+  }
+}
+
+/// Over `box`: difference := new - current and current := new, where `difference` holds the
+/// new emission (zero outside the new emission's box).
+void SwapInDifference(Volume& difference, Volume& current, const IndexBox& box)
+{
+  if (box.Empty())
+  {
+    return;
+  }
+  const int width = 3 * (box.hi[0] - box.lo[0] + 1);
+  vtkSMPTools::For(box.lo[2], box.hi[2] + 1, [&](int k0, int k1) {
+    for (int k = k0; k < k1; ++k)
+    {
+      for (int j = box.lo[1]; j <= box.hi[1]; ++j)
+      {
+        float* d = &difference.At(box.lo[0], j, k);
+        float* c = &current.At(box.lo[0], j, k);
+        for (int x = 0; x < width; ++x)
+        {
+          const float now = d[x];
+          d[x] = now - c[x];
+          c[x] = now;
+        }
+      }
+    }
+  });
+}
+
+long long VoxelsOf(const std::vector<IndexBox>& boxes)
+{
+  long long n = 0;
+  for (const IndexBox& b : boxes)
+  {
+    n += b.VoxelCount();
+  }
+  return n;
+}
+
 } // namespace
 
 AmbientOcclusionVolume::AmbientOcclusionVolume(const LaoSettings& settings)
@@ -43,14 +121,19 @@ void AmbientOcclusionVolume::SetAnatomy(const Volume& t1)
   this->Rays = FibonacciDirections(this->Settings.rays);
   const int factor = this->Settings.emissionGridFactor;
   this->EmissionGrid = factor > 1 ? CoarserGrid(t1.GetGeometry(), factor) : t1.GetGeometry();
+  this->Reach = AmbientEmissionReach(this->EmissionGrid, this->Settings, this->Rays);
   this->CurrentEmission = Volume(this->EmissionGrid, 3);
   this->Scratch = Volume(this->EmissionGrid, 3);
-  this->Glow = Volume(t1.GetGeometry(), 3);
+  // With a coarser emission grid, AE on the T1 grid is made when asked for.
+  this->Glow = factor > 1 ? Volume() : Volume(t1.GetGeometry(), 3);
   this->CoarseGlow = factor > 1 ? Volume(this->EmissionGrid, 3) : Volume();
-  this->EmissionBox = IndexBox();
+  this->Sweeper = AmbientEmissionSweeper();
+  this->EmissionBox = this->GlowBox = this->FineGlowBox = IndexBox();
+  this->Clusters.clear();
+  this->GlowReach.clear();
   this->OpacityTable.clear();
   this->HaveTf = false;
-  this->LightValid = this->GlowValid = false;
+  this->LightValid = this->GlowValid = this->FineGlowValid = false;
 }
 
 bool AmbientOcclusionVolume::SetTransferFunction(const TransferFunction& tf, double unitMm)
@@ -70,8 +153,9 @@ bool AmbientOcclusionVolume::SetTransferFunction(const TransferFunction& tf, dou
   {
     this->CoarseTau = BlockMean(this->Tau, this->EmissionGrid, this->Settings.emissionGridFactor);
   }
+  this->Sweeper = AmbientEmissionSweeper(this->EmissionExtinction(), this->Settings, this->Rays);
   this->HaveTf = true;
-  this->LightValid = this->GlowValid = false;
+  this->LightValid = this->GlowValid = this->FineGlowValid = false;
   return true;
 }
 
@@ -90,26 +174,32 @@ const Volume& AmbientOcclusionVolume::AmbientLight()
   return this->Light;
 }
 
+std::vector<IndexBox> AmbientOcclusionVolume::ReachOf(const std::vector<IndexBox>& clusters) const
+{
+  std::vector<IndexBox> reach;
+  for (const IndexBox& c : clusters)
+  {
+    reach.push_back(this->Reach.Around(c, this->EmissionGrid.dims));
+  }
+  return reach;
+}
+
 void AmbientOcclusionVolume::RecomputeEmissionLight()
 {
+  // AE is zero outside the reach it had; clear that, then AE of the current emission.
   Volume& glow = this->EmissionGridGlow();
-  std::fill(glow.Data().begin(), glow.Data().end(), 0.0f);
-  AccumulateAmbientEmission(this->EmissionExtinction(), this->CurrentEmission, this->EmissionBox, this->Settings,
-    this->Rays, 1.0f, glow);
-  if (this->Settings.emissionGridFactor > 1)
+  for (const IndexBox& box : this->GlowReach)
   {
-    InterpolateToFiner(glow, this->Settings.emissionGridFactor, IndexBox::Whole(this->Glow.GetGeometry().dims), this->Glow);
+    ZeroBox(glow, box);
   }
+  this->Sweeper.Accumulate(this->EmissionExtinction(), this->CurrentEmission, this->Clusters, 1.0f, glow);
+  this->GlowReach = this->ReachOf(this->Clusters);
+  this->GlowBox = BoundingBox(this->GlowReach);
   this->GlowValid = true;
+  this->FineGlowValid = false;
 }
 
-const Volume& AmbientOcclusionVolume::EmissionGridAmbientEmission()
-{
-  this->AmbientEmission();
-  return this->EmissionGridGlow();
-}
-
-const Volume& AmbientOcclusionVolume::AmbientEmission()
+void AmbientOcclusionVolume::EnsureEmissionLight()
 {
   if (!this->HaveTf)
   {
@@ -118,6 +208,38 @@ const Volume& AmbientOcclusionVolume::AmbientEmission()
   if (!this->GlowValid)
   {
     this->RecomputeEmissionLight();
+  }
+}
+
+const Volume& AmbientOcclusionVolume::EmissionGridAmbientEmission()
+{
+  this->EnsureEmissionLight();
+  return this->EmissionGridGlow();
+}
+
+const Volume& AmbientOcclusionVolume::AmbientEmission()
+{
+  this->EnsureEmissionLight();
+  const int factor = this->Settings.emissionGridFactor;
+  if (factor > 1 && !this->FineGlowValid)
+  {
+    const auto& dims = this->Anatomy.GetGeometry().dims;
+    if (this->Glow.Empty())
+    {
+      this->Glow = Volume(this->Anatomy.GetGeometry(), 3);
+    }
+    ZeroBox(this->Glow, this->FineGlowBox);
+    // A T1 voxel reads the two coarse voxels around it along each axis: within one coarse
+    // voxel of the glow's box.
+    IndexBox fine;
+    for (int a = 0; a < 3 && !this->GlowBox.Empty(); ++a)
+    {
+      fine.lo[a] = factor * (this->GlowBox.lo[a] - 1);
+      fine.hi[a] = factor * (this->GlowBox.hi[a] + 2);
+    }
+    this->FineGlowBox = fine.Clipped(dims);
+    InterpolateToFiner(this->CoarseGlow, factor, this->FineGlowBox, this->Glow);
+    this->FineGlowValid = true;
   }
   return this->Glow;
 }
@@ -130,59 +252,43 @@ void AmbientOcclusionVolume::SetActivity(
     throw InputError("LAO: set the anatomy and its transfer function before the activity");
   }
   const auto start = std::chrono::steady_clock::now();
-  const IndexBox fresh = EmittingBox(activity, emissionTf, fmriToT1, this->EmissionGrid);
+  if (!this->EmissionTable || !this->EmissionTable->Tabulates(emissionTf))
+  {
+    this->EmissionTable.emplace(emissionTf);
+  }
+  const IndexBox fresh = EmittingBox(activity, *this->EmissionTable, fmriToT1, this->EmissionGrid);
   const IndexBox changed = fresh.United(this->EmissionBox);
   // The new emission into Scratch (zero outside `fresh`), then Scratch := new - old and
   // CurrentEmission := new over the changed box.
-  EvaluateEmission(activity, emissionTf, fmriToT1, fresh, this->Scratch);
-  const bool incremental = this->GlowValid;
-  if (!changed.Empty())
-  {
-    for (int k = changed.lo[2]; k <= changed.hi[2]; ++k)
-    {
-      for (int j = changed.lo[1]; j <= changed.hi[1]; ++j)
-      {
-        for (int i = changed.lo[0]; i <= changed.hi[0]; ++i)
-        {
-          for (int c = 0; c < 3; ++c)
-          {
-            const float now = fresh.Contains(i, j, k) ? this->Scratch.At(i, j, k, c) : 0.0f;
-            float& current = this->CurrentEmission.At(i, j, k, c);
-            this->Scratch.At(i, j, k, c) = now - current;
-            current = now;
-          }
-        }
-      }
-    }
-  }
+  EvaluateEmission(activity, *this->EmissionTable, fmriToT1, fresh, this->Scratch);
+  SwapInDifference(this->Scratch, this->CurrentEmission, changed);
   this->EmissionBox = fresh;
+  this->Clusters = EmittingClusters(this->CurrentEmission, fresh, this->Reach);
+  const bool incremental = this->GlowValid;
   if (incremental)
   {
-    AccumulateAmbientEmission(this->EmissionExtinction(), this->Scratch, changed, this->Settings, this->Rays, 1.0f,
-      this->EmissionGridGlow());
-    const int factor = this->Settings.emissionGridFactor;
-    if (factor > 1 && !changed.Empty())
-    {
-      // Where AE may have changed: within R (plus interpolation margins) of the changed box.
-      const auto& sp = this->EmissionGrid.spacing;
-      const int reach = static_cast<int>(std::ceil(this->Settings.radiusMm / std::min({ sp[0], sp[1], sp[2] }))) + 6;
-      IndexBox fine;
-      for (int a = 0; a < 3; ++a)
-      {
-        fine.lo[a] = (changed.lo[a] - reach) * factor;
-        fine.hi[a] = (changed.hi[a] + reach + 1) * factor + factor;
-      }
-      InterpolateToFiner(this->CoarseGlow, factor, fine.Clipped(this->Glow.GetGeometry().dims), this->Glow);
-    }
+    const std::vector<IndexBox> swept = EmittingClusters(this->Scratch, changed, this->Reach);
+    Volume& glow = this->EmissionGridGlow();
+    this->Sweeper.Accumulate(this->EmissionExtinction(), this->Scratch, swept, 1.0f, glow);
+    // AE of the current emission is zero outside its clusters' reach: clear what the old
+    // emission or the difference left beyond it (rounding residue where emission was removed).
+    const std::vector<IndexBox> newReach = this->ReachOf(this->Clusters);
+    std::vector<IndexBox> touched = this->ReachOf(swept);
+    touched.insert(touched.end(), this->GlowReach.begin(), this->GlowReach.end());
+    ZeroOutside(glow, touched, newReach);
+    this->GlowReach = newReach;
+    this->GlowBox = BoundingBox(newReach);
+    this->FineGlowValid = false;
+    this->LastUpdate.clusters = static_cast<int>(swept.size());
+    this->LastUpdate.sweptVoxels = VoxelsOf(this->ReachOf(swept));
   }
   else
   {
     this->RecomputeEmissionLight();
+    this->LastUpdate.clusters = static_cast<int>(this->Clusters.size());
+    this->LastUpdate.sweptVoxels = VoxelsOf(this->GlowReach);
   }
-  if (!changed.Empty())
-  {
-    ZeroBox(this->Scratch, changed);
-  }
+  ZeroBox(this->Scratch, changed);
   this->LastUpdate.incremental = incremental;
   this->LastUpdate.changed = changed;
   this->LastUpdate.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

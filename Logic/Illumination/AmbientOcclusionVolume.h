@@ -2,15 +2,21 @@
 // The LAO volumes of one anatomy, kept up to date with as little work as possible:
 //  - AL is recomputed only when the T1's opacity changes (its colours do not matter to AL);
 //  - AE is updated from each new activity map by linearity: for a fixed anatomy AE is linear
-//    in the emission, so the update adds AE of (new - old emission), computed only on the
-//    lines through the region where the emission changed and within reach R of it. When the
-//    opacity changes, AE is recomputed from the current emission. With an emission grid
-//    factor above 1 (LaoSettings) the emission and AE live on that coarser grid (extinction
-//    averaged over its blocks) and AE is interpolated back to the T1 grid where it changed.
-// Uses the fast method (ShearedRayLao); the brute-force reference is for tests.
+//    in the emission, so the update adds AE of (new - old emission), swept per cluster of the
+//    changed emission (EmissionClusters.h): each connected emitting region with its own box,
+//    on the lines through it and within reach R of it, so two separate activations cost their
+//    own neighbourhoods and not the box around both. When the opacity changes, AE is
+//    recomputed from the current emission. With an emission grid factor above 1
+//    (LaoSettings) the emission and AE live on that coarser grid (extinction averaged over its
+//    blocks); AE on the T1 grid is interpolated from it only when asked for.
+// AE is exactly zero outside AmbientEmissionBox() after every update: where emission was
+// removed, the rounding residue of the difference is cleared, not left behind.
+// Uses the fast method (ShearedRayLao); the brute-force reference is for tests. Not
+// thread-safe: one thread at a time (the live session's worker) uses an object.
 
 #include "IndexBox.h"
 #include "LaoSettings.h"
+#include "OpticalFields.h"
 #include "ShearedRayLao.h"
 #include "RayDirections.h"
 #include "TransferFunction.h"
@@ -18,6 +24,7 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <vector>
 
 namespace neuroglow
@@ -31,7 +38,9 @@ public:
   {
     bool incremental = false; // by the difference (true) or from scratch
     IndexBox changed;         // voxels of the emission grid whose emission may have changed
-    double seconds = 0.0;     // emission evaluation + AE
+    int clusters = 0;         // the emitting clusters swept, each in its own box
+    long long sweptVoxels = 0; // voxels of those clusters' reach boxes (emission grid)
+    double seconds = 0.0;     // emission evaluation + AE (on the emission grid)
   };
 
   explicit AmbientOcclusionVolume(const LaoSettings& settings = {});
@@ -44,20 +53,29 @@ public:
   void SetProgress(const LaoProgress& progress) { this->Progress = progress; }
 
   /// A new activity map (fMRI grid) shown through `emissionTf`; `fmriToT1` maps fMRI world
-  /// to T1 world (RAS mm). Updates AE now.
+  /// to T1 world (RAS mm). Updates AE on the emission grid now.
   void SetActivity(const Volume& activity, const Eigen::Matrix4d& fmriToT1, const TransferFunction& emissionTf);
 
   /// AL in [0, 1] on the T1 grid (computed here if stale; reports progress).
   const Volume& AmbientLight();
-  /// AE (RGB) on the T1 grid; zero before any activity.
+  /// AE (RGB) on the T1 grid; zero before any activity. With an emission grid factor above 1
+  /// it is interpolated from the emission grid here, when asked for (the live update does
+  /// not pay for it).
   const Volume& AmbientEmission();
   /// cE (RGB) on the emission grid, as last set.
   const Volume& Emission() const { return this->CurrentEmission; }
   /// Extinction (per mm) on the T1 grid, and on the emission grid (the same when the factor is 1).
   const Volume& Extinction() const { return this->Tau; }
   const Volume& EmissionExtinction() const { return this->Settings.emissionGridFactor > 1 ? this->CoarseTau : this->Tau; }
-  /// AE on the emission grid (the same as AmbientEmission() when the factor is 1).
+  /// AE on the emission grid (the same as AmbientEmission() when the factor is 1): what the
+  /// renderer uploads, over AmbientEmissionBox() only.
   const Volume& EmissionGridAmbientEmission();
+  /// The box of the emission grid outside of which AE is exactly zero: the current emitting
+  /// clusters' reach (R and a step upstream of them along any ray, plus the interpolation's
+  /// margin), clipped to the grid; empty when nothing emits.
+  IndexBox AmbientEmissionBox() const { return this->GlowBox; }
+  /// The current emitting clusters (emission grid), as swept.
+  const std::vector<IndexBox>& EmittingClusterBoxes() const { return this->Clusters; }
   const RayDirections& Directions() const { return this->Rays; }
   const EmissionUpdate& LastEmissionUpdate() const { return this->LastUpdate; }
   /// How many times AL has been computed (tests check it is not recomputed needlessly).
@@ -65,17 +83,26 @@ public:
 
 private:
   void RecomputeEmissionLight();
+  void EnsureEmissionLight();
   Volume& EmissionGridGlow() { return this->Settings.emissionGridFactor > 1 ? this->CoarseGlow : this->Glow; }
+  std::vector<IndexBox> ReachOf(const std::vector<IndexBox>& clusters) const;
 
   LaoSettings Settings;
   LaoProgress Progress;
-  Volume Anatomy, Tau, Light, Glow;
+  Volume Anatomy, Tau, Light, Glow; // Glow: AE on the T1 grid (with a factor above 1, when asked for)
   Geometry EmissionGrid;
-  Volume CoarseTau, CurrentEmission, Scratch, CoarseGlow; // on EmissionGrid
+  Volume CoarseTau, CurrentEmission, Scratch, CoarseGlow; // on EmissionGrid; Scratch is zero between updates
   RayDirections Rays;
+  EmissionReach Reach;
+  AmbientEmissionSweeper Sweeper; // prepared for EmissionExtinction()
+  std::optional<EmissionTransfer> EmissionTable; // the last emission transfer function, tabulated
   std::vector<double> OpacityTable;
-  IndexBox EmissionBox;
-  bool LightValid = false, GlowValid = false, HaveTf = false;
+  IndexBox EmissionBox;              // where the current emission may be non-zero
+  std::vector<IndexBox> Clusters;    // the current emission's clusters
+  std::vector<IndexBox> GlowReach;   // their reach: AE is zero outside these boxes
+  IndexBox GlowBox;                  // the box around GlowReach
+  IndexBox FineGlowBox;              // where Glow was last interpolated (factor above 1)
+  bool LightValid = false, GlowValid = false, FineGlowValid = false, HaveTf = false;
   int LightComputations = 0;
   EmissionUpdate LastUpdate;
 };

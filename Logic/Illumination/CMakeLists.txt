@@ -4,6 +4,7 @@ add_library(NeuroGlowIllumination STATIC
   RayDirections.cxx
   OpticalFields.cxx
   GridCoarsening.cxx
+  EmissionClusters.cxx
   LaoReference.cxx
   ShearedRayLao.cxx
   AmbientOcclusionVolume.cxx

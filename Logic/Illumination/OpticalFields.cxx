@@ -7,6 +7,7 @@
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -71,10 +72,14 @@ Table TabulateExtinction(const Volume& t1, const TransferFunction& tf, double un
   return t;
 }
 
+using NodeTable = Table;
+
+} // namespace
+
 /// Emission colour * opacity of the emission TF at nodes over its range.
-struct EmissionTable
+struct EmissionTransfer::Table
 {
-  Table r, g, b, alpha;
+  NodeTable r, g, b, alpha;
   std::vector<int> emittingPrefix; // emittingPrefix[n] = nodes < n with opacity > 0
 
   /// True when some value in [x0, x1] has non-zero opacity.
@@ -86,6 +91,10 @@ struct EmissionTable
     return this->emittingPrefix[last + 1] - this->emittingPrefix[first] > 0;
   }
 };
+
+namespace
+{
+using EmissionTable = EmissionTransfer::Table;
 
 EmissionTable TabulateEmission(const TransferFunction& tf)
 {
@@ -144,45 +153,122 @@ Volume ExtinctionField(const Volume& t1, const TransferFunction& tf, double unit
   return tau;
 }
 
-IndexBox EmittingBox(const Volume& activity, const TransferFunction& emissionTf,
-  const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid)
+namespace
+{
+
+/// Per fMRI cell (between 8 neighbouring voxel centres; one along an axis of one voxel)
+/// whether it may emit: the transfer function has opacity somewhere between the smallest
+/// and largest of its finite corners (interpolation reaches all of them).
+struct EmittingCells
+{
+  std::array<int, 3> count{ 0, 0, 0 };
+  std::vector<char> emits;
+  IndexBox box; // of the emitting cells
+
+  EmittingCells(const Volume& activity, const EmissionTable& table)
+  {
+    const auto& d = activity.GetGeometry().dims;
+    for (int a = 0; a < 3; ++a)
+    {
+      this->count[a] = std::max(d[a] - 1, 1);
+    }
+    // The smallest and largest finite corner of every cell, axis by axis (pairs along x,
+    // then along y, then along z); a non-finite voxel counts as +inf / -inf.
+    const float inf = std::numeric_limits<float>::infinity();
+    std::vector<float> lo(activity.Data().size()), hi(lo.size());
+    for (std::size_t v = 0; v < lo.size(); ++v)
+    {
+      const float x = activity.Data()[v];
+      lo[v] = std::isfinite(x) ? x : inf;
+      hi[v] = std::isfinite(x) ? x : -inf;
+    }
+    std::array<int, 3> n = d; // the extent of lo / hi: shrinks to `count` axis by axis
+    const std::size_t strides[3] = { 1, static_cast<std::size_t>(d[0]), static_cast<std::size_t>(d[0]) * d[1] };
+    for (int a = 0; a < 3; ++a)
+    {
+      // Pair i with min(i + 1, d - 1) along axis a, in place (the pair's first is overwritten last).
+      for (int k = 0; k < (a == 2 ? this->count[2] : n[2]); ++k)
+        for (int j = 0; j < (a == 1 ? this->count[1] : n[1]); ++j)
+          for (int i = 0; i < (a == 0 ? this->count[0] : n[0]); ++i)
+          {
+            const std::size_t at = i * strides[0] + j * strides[1] + k * strides[2];
+            const int index[3] = { i, j, k };
+            const std::size_t next = index[a] + 1 < d[a] ? at + strides[a] : at;
+            lo[at] = std::min(lo[at], lo[next]);
+            hi[at] = std::max(hi[at], hi[next]);
+          }
+      n[a] = this->count[a];
+    }
+    this->emits.assign(static_cast<std::size_t>(this->count[0]) * this->count[1] * this->count[2], 0);
+    this->box.lo = { d[0], d[1], d[2] };
+    for (int k = 0; k < this->count[2]; ++k)
+      for (int j = 0; j < this->count[1]; ++j)
+        for (int i = 0; i < this->count[0]; ++i)
+        {
+          const std::size_t at = i * strides[0] + j * strides[1] + k * strides[2];
+          if (lo[at] <= hi[at] && table.EmitsWithin(lo[at], hi[at]))
+          {
+            this->emits[this->Index(i, j, k)] = 1;
+            this->box.lo = { std::min(this->box.lo[0], i), std::min(this->box.lo[1], j), std::min(this->box.lo[2], k) };
+            this->box.hi = { std::max(this->box.hi[0], i), std::max(this->box.hi[1], j), std::max(this->box.hi[2], k) };
+          }
+        }
+  }
+  std::size_t Index(int i, int j, int k) const
+  {
+    return (static_cast<std::size_t>(k) * this->count[1] + j) * this->count[0] + i;
+  }
+  /// Whether the cell holding fMRI index position p (inside the grid) may emit; the cell is
+  /// the one Volume::SampleIndex interpolates in.
+  bool At(const Eigen::Vector3d& p) const
+  {
+    int c[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      c[a] = std::min(static_cast<int>(p[a]), this->count[a] - 1);
+    }
+    return this->emits[this->Index(c[0], c[1], c[2])] != 0;
+  }
+};
+
+void CheckActivity(const Volume& activity)
 {
   if (activity.Empty() || activity.GetComponents() != 1)
   {
     throw InputError("emission: the activity map must be a non-empty scalar volume");
   }
-  const EmissionTable table = TabulateEmission(emissionTf);
-  const auto& d = activity.GetGeometry().dims;
-  // A cell between 8 neighbouring fMRI voxel centres may emit if the TF has opacity anywhere
-  // between the smallest and largest of its 8 values (interpolation reaches all of them).
-  IndexBox cells;
-  cells.lo = { d[0], d[1], d[2] };
-  cells.hi = { -1, -1, -1 };
-  for (int k = 0; k < std::max(d[2] - 1, 1); ++k)
-  {
-    for (int j = 0; j < std::max(d[1] - 1, 1); ++j)
-    {
-      for (int i = 0; i < std::max(d[0] - 1, 1); ++i)
-      {
-        float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-        for (int c = 0; c < 8; ++c)
-        {
-          const float x = activity.At(std::min(i + (c & 1), d[0] - 1), std::min(j + ((c >> 1) & 1), d[1] - 1),
-            std::min(k + ((c >> 2) & 1), d[2] - 1));
-          if (std::isfinite(x))
-          {
-            lo = std::min(lo, x);
-            hi = std::max(hi, x);
-          }
-        }
-        if (lo <= hi && table.EmitsWithin(lo, hi))
-        {
-          cells.lo = { std::min(cells.lo[0], i), std::min(cells.lo[1], j), std::min(cells.lo[2], k) };
-          cells.hi = { std::max(cells.hi[0], i), std::max(cells.hi[1], j), std::max(cells.hi[2], k) };
-        }
-      }
-    }
-  }
+}
+
+} // namespace
+
+EmissionTransfer::EmissionTransfer(const TransferFunction& tf)
+  : Values(std::make_shared<const Table>(TabulateEmission(tf)))
+  , Color(tf.GetColorFunction())
+  , Opacity(tf.GetOpacityFunction())
+  , ColorTime(tf.GetColorFunction() ? tf.GetColorFunction()->GetMTime() : 0)
+  , OpacityTime(tf.GetOpacityFunction() ? tf.GetOpacityFunction()->GetMTime() : 0)
+{
+}
+
+bool EmissionTransfer::Tabulates(const TransferFunction& tf) const
+{
+  return tf.GetColorFunction() == this->Color.Get() && tf.GetOpacityFunction() == this->Opacity.Get() &&
+    (!this->Color || this->Color->GetMTime() == this->ColorTime) &&
+    (!this->Opacity || this->Opacity->GetMTime() == this->OpacityTime);
+}
+
+IndexBox EmittingBox(const Volume& activity, const TransferFunction& emissionTf,
+  const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid)
+{
+  CheckActivity(activity);
+  return EmittingBox(activity, EmissionTransfer(emissionTf), fmriToT1, t1Grid);
+}
+
+IndexBox EmittingBox(const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1,
+  const Geometry& t1Grid)
+{
+  CheckActivity(activity);
+  const IndexBox cells = EmittingCells(activity, emission.Tabulated()).box;
   if (cells.Empty())
   {
     return {};
@@ -210,6 +296,20 @@ IndexBox EmittingBox(const Volume& activity, const TransferFunction& emissionTf,
 void EvaluateEmission(const Volume& activity, const TransferFunction& emissionTf,
   const Eigen::Matrix4d& fmriToT1, const IndexBox& box, Volume& rgb)
 {
+  if (box.Empty())
+  {
+    if (rgb.GetComponents() != 3)
+    {
+      throw InputError("emission: the output must have 3 components (RGB)");
+    }
+    return;
+  }
+  EvaluateEmission(activity, EmissionTransfer(emissionTf), fmriToT1, box, rgb);
+}
+
+void EvaluateEmission(const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1,
+  const IndexBox& box, Volume& rgb)
+{
   if (rgb.GetComponents() != 3)
   {
     throw InputError("emission: the output must have 3 components (RGB)");
@@ -218,8 +318,11 @@ void EvaluateEmission(const Volume& activity, const TransferFunction& emissionTf
   {
     return;
   }
-  const EmissionTable table = TabulateEmission(emissionTf);
+  CheckActivity(activity);
+  const EmissionTable& table = emission.Tabulated();
+  const EmittingCells cells(activity, table);
   const Eigen::Matrix4d toFmri = T1IndexToFmriIndex(activity.GetGeometry(), fmriToT1, rgb.GetGeometry());
+  const auto& d = activity.GetGeometry().dims;
   const float outside = std::numeric_limits<float>::quiet_NaN();
   vtkSMPTools::For(box.lo[2], box.hi[2] + 1, [&](int k0, int k1) {
     for (int k = k0; k < k1; ++k)
@@ -229,7 +332,10 @@ void EvaluateEmission(const Volume& activity, const TransferFunction& emissionTf
         for (int i = box.lo[0]; i <= box.hi[0]; ++i)
         {
           const Eigen::Vector3d p = (toFmri * Eigen::Vector4d(i, j, k, 1.0)).head<3>();
-          const float e = activity.SampleIndex(p, 0, outside);
+          // Outside the fMRI grid (SampleIndex's test) or in a cell that cannot emit: dark.
+          const bool inside = p[0] >= 0.0 && p[1] >= 0.0 && p[2] >= 0.0 && p[0] <= d[0] - 1 && p[1] <= d[1] - 1 &&
+            p[2] <= d[2] - 1;
+          const float e = inside && cells.At(p) ? activity.SampleIndex(p, 0, outside) : outside;
           const bool glows = std::isfinite(e);
           rgb.At(i, j, k, 0) = glows ? static_cast<float>(table.r(e)) : 0.0f;
           rgb.At(i, j, k, 1) = glows ? static_cast<float>(table.g(e)) : 0.0f;

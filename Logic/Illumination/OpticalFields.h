@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include <memory>
 #include <vector>
 
 namespace neuroglow
@@ -28,16 +29,42 @@ Volume ExtinctionField(const Volume& t1, const TransferFunction& tf, double unit
 /// the opacity only, not on the colours).
 std::vector<double> ExtinctionTable(const Volume& t1, const TransferFunction& tf, double unitMm = 0.0);
 
+/// The emission transfer function tabulated for repeated evaluation: colour x opacity at 4096
+/// nodes over its range (linear between), and where its opacity is non-zero. The functions
+/// below tabulate it on each call otherwise (some ms of VTK evaluations), so a live session
+/// keeps one for as long as the transfer function does not change.
+class EmissionTransfer
+{
+public:
+  explicit EmissionTransfer(const TransferFunction& tf);
+  /// Whether this tabulates `tf` as it is now: the same VTK functions, unmodified since.
+  bool Tabulates(const TransferFunction& tf) const;
+
+  struct Table;
+  const Table& Tabulated() const { return *this->Values; }
+
+private:
+  std::shared_ptr<const Table> Values;
+  vtkSmartPointer<vtkColorTransferFunction> Color; // kept, so the identity test cannot be fooled
+  vtkSmartPointer<vtkPiecewiseFunction> Opacity;
+  vtkMTimeType ColorTime = 0, OpacityTime = 0;
+};
+
 /// The T1 voxels that may emit: the bounding box of the emitting fMRI voxels (opacity > 0,
 /// widened by one fMRI voxel for interpolation) mapped to the T1 grid; empty if nothing glows.
 /// `fmriToT1` maps fMRI world to T1 world (RAS mm).
 IndexBox EmittingBox(const Volume& activity, const TransferFunction& emissionTf,
   const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid);
+IndexBox EmittingBox(const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1,
+  const Geometry& t1Grid);
 
 /// Writes cE of `activity` into the 3-component `rgb` (T1 grid) for the voxels of `box`;
-/// voxels outside the box are left as they are.
+/// voxels outside the box are left as they are. A voxel inside an fMRI cell that cannot emit
+/// (no value between its 8 corners has opacity) is zero without being sampled.
 void EvaluateEmission(const Volume& activity, const TransferFunction& emissionTf,
   const Eigen::Matrix4d& fmriToT1, const IndexBox& box, Volume& rgb);
+void EvaluateEmission(const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1,
+  const IndexBox& box, Volume& rgb);
 
 /// cE on the whole T1 grid (zero outside the emitting box).
 Volume ComputeEmission(const Volume& activity, const TransferFunction& emissionTf,

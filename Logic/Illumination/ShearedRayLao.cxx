@@ -1,270 +1,74 @@
 #include "ShearedRayLao.h"
 
 #include "InputError.h"
+#include "ShearedLines.h"
 
 #include <vtkSMPThreadLocal.h>
 #include <vtkSMPTools.h>
 
 #include <algorithm>
 #include <array>
+#include <climits>
 #include <cmath>
 #include <cstdlib>
-#include <functional>
+#include <memory>
+#include <tuple>
+
+// The loops over lines side by side are compiled twice, for AVX2 and for the generic x86-64
+// the project builds for, and the one the processor can run is picked when the program loads
+// (GCC's function multiversioning). AVX2 without FMA: the same roundings in both.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define NEUROGLOW_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+// The helpers of those loops are inlined into them, so they are compiled for both too.
+#define NEUROGLOW_INLINE __attribute__((always_inline)) inline
+#else
+#define NEUROGLOW_VECTOR_CLONES
+#define NEUROGLOW_INLINE inline
+#endif
 
 namespace neuroglow
 {
 namespace
 {
-
-/// One direction's sweep through a box of the grid, and how it discretises [a, R].
-struct Sweep
-{
-  int lateral[2] = { 0, 1 }; // the sheared axes
-  int sweep = 2;             // the axis advanced one slice per step
-  int sign = 1;              // +1: slices in increasing index order
-  double sigma[2] = { 0.0, 0.0 }; // sideways shift per step, voxels
-  double slice = 1.0;        // mm per slice along the ray
-  int substeps = 1;          // steps per slice
-  double h = 1.0;            // mm per step
-  int offsetWhole = 0;       // whole steps to an interval's representative sample
-  double offsetFrac = 0.0;   // and the fraction of a step beyond
-  int full = 0;              // whole intervals of length h inside [a, R]
-  double rest = 0.0;         // length of the last, partial interval, mm
-  double referenceStep = 1.0; // D
-  Eigen::Vector3d indexPerMm = Eigen::Vector3d::Zero();
-
-  /// What the reference's steps of D sum to over an interval of `length` mm at extinction
-  /// tau: D (1 - exp(-tau L)) / (1 - exp(-tau D)); L / D steps when clear.
-  double Weight(double tau, double length) const
-  {
-    if (tau * this->referenceStep < 1e-12)
-    {
-      return length;
-    }
-    return this->referenceStep * std::expm1(-tau * length) / std::expm1(-tau * this->referenceStep);
-  }
-
-  // exp(-tau h), Weight(tau, h) and Weight(tau, rest) tabulated over [0, max tau], one node's
-  // three values side by side (one cache line per lookup), linear between nodes (relative
-  // error below 1e-6), so a step costs no exponential.
-  double tableStep = 1.0, inverseTableStep = 1.0;
-  std::vector<std::array<double, 4>> table;
-
-  void Tabulate(double maxTau)
-  {
-    const int nodes = 2048;
-    this->tableStep = std::max(maxTau, 1e-6) / (nodes - 1);
-    this->inverseTableStep = 1.0 / this->tableStep;
-    this->table.resize(nodes + 1);
-    for (int n = 0; n <= nodes; ++n)
-    {
-      const double tau = n * this->tableStep;
-      this->table[n] = { { std::exp(-tau * this->h), this->Weight(tau, this->h),
-        this->rest > 0.0 ? this->Weight(tau, this->rest) : 0.0, 0.0 } };
-    }
-  }
-  /// decay, weight and partial-interval weight at extinction tau.
-  void Lookup(double tau, double& decay, double& weight, double& restWeight) const
-  {
-    const double x = std::max(tau * this->inverseTableStep, 0.0);
-    const auto i = std::min(static_cast<std::size_t>(x), this->table.size() - 2);
-    const double f = x - i;
-    const auto& a = this->table[i];
-    const auto& b = this->table[i + 1];
-    decay = a[0] + f * (b[0] - a[0]);
-    weight = a[1] + f * (b[1] - a[1]);
-    restWeight = a[2] + f * (b[2] - a[2]);
-  }
-};
-
-/// The sweep of direction `world` (RAS unit vector); call Tabulate before integrating.
-Sweep MakeSweep(const Eigen::Vector3d& world, const Geometry& g, const LaoSettings& s)
-{
-  Sweep w;
-  w.indexPerMm = g.WorldToIndex().topLeftCorner<3, 3>() * world;
-  const Eigen::Vector3d& u = w.indexPerMm;
-  u.cwiseAbs().maxCoeff(&w.sweep);
-  w.lateral[0] = w.sweep == 0 ? 1 : 0;
-  w.lateral[1] = w.sweep == 2 ? 1 : 2;
-  w.sign = u[w.sweep] > 0 ? 1 : -1;
-  for (int l = 0; l < 2; ++l)
-  {
-    w.sigma[l] = u[w.lateral[l]] / std::abs(u[w.sweep]);
-  }
-  w.slice = 1.0 / std::abs(u[w.sweep]);
-  w.substeps = s.sweepStepMm > 0.0 ? std::max(1, static_cast<int>(std::lround(w.slice / s.sweepStepMm))) : 1;
-  w.h = w.slice / w.substeps;
-  // Each interval [a + m h, a + (m+1) h] is represented by the field at the centroid of the
-  // reference's samples inside it, a + m h + (h - D) / 2 (its start when h <= D).
-  const double offset = (s.offsetMm + 0.5 * std::max(0.0, w.h - s.StepMm())) / w.h;
-  w.offsetWhole = static_cast<int>(std::floor(offset));
-  w.offsetFrac = offset - w.offsetWhole;
-  const double window = s.radiusMm - s.offsetMm;
-  w.full = static_cast<int>(std::floor(window / w.h + 1e-9));
-  w.rest = std::max(0.0, window - w.full * w.h);
-  w.referenceStep = s.StepMm();
-  return w;
-}
-
-/// Indices m in [0, count) where lo <= start + steps[m] <= hi, for monotone `steps`.
-std::pair<int, int> StepsWithin(const std::vector<int>& steps, int count, int start, int lo, int hi)
-{
-  const auto begin = steps.begin(), end = steps.begin() + count;
-  std::vector<int>::const_iterator first, last;
-  if (count == 0 || steps[count - 1] >= steps[0])
-  {
-    first = std::lower_bound(begin, end, lo - start);
-    last = std::upper_bound(begin, end, hi - start);
-  }
-  else
-  {
-    first = std::lower_bound(begin, end, hi - start, std::greater<int>());
-    last = std::upper_bound(begin, end, lo - start, std::greater<int>());
-  }
-  return { static_cast<int>(first - begin), static_cast<int>(last - begin) - 1 };
-}
-
-/// A box of the volume seen along one sweep: lateral sizes n0, n1 and slices, with strides.
-struct SweptBox
-{
-  int n0 = 0, n1 = 0, slices = 0;
-  std::size_t stride0 = 0, stride1 = 0, strideSweep = 0, base = 0;
-
-  SweptBox(const Geometry& g, const IndexBox& box, const Sweep& w)
-  {
-    const std::size_t strides[3] = { 1, static_cast<std::size_t>(g.dims[0]),
-      static_cast<std::size_t>(g.dims[0]) * g.dims[1] };
-    this->n0 = box.hi[w.lateral[0]] - box.lo[w.lateral[0]] + 1;
-    this->n1 = box.hi[w.lateral[1]] - box.lo[w.lateral[1]] + 1;
-    this->slices = box.hi[w.sweep] - box.lo[w.sweep] + 1;
-    this->stride0 = strides[w.lateral[0]];
-    this->stride1 = strides[w.lateral[1]];
-    this->strideSweep = strides[w.sweep];
-    this->base = box.lo[0] * strides[0] + box.lo[1] * strides[1] + box.lo[2] * strides[2];
-  }
-  std::size_t Voxel(int i, int j, int k) const
-  {
-    return this->base + i * this->stride0 + j * this->stride1 + k * this->strideSweep;
-  }
-};
-
-/// Where the sheared lines of one sweep run. Step t = m q + r lies r/q of the way from slice m
-/// to m + 1; a line starting at lateral (x0, y0) is at (x0 + whole + frac) after t steps.
-/// Steps count from the grid's first slice, not the box's, so a box sweeps the very lines
-/// (and samples) the whole grid would. Results are kept per slice in a grid of cells: in
-/// slice m, line points sit at lateral n + frac for n = -1 .. n0 - 1 (and likewise across).
-struct ShearedLines
-{
-  int slices = 0, q = 1, steps = 0, sign = 1;
-  std::vector<int> whole[2];     // per step
-  std::vector<double> frac[2];   // per step
-  std::vector<int> sliceWhole[2]; // per slice
-  std::vector<int> stepSlice;     // slice m of step t
-  std::vector<double> stepBetween; // fraction of the way to slice m + 1
-  int lo0 = 0, hi0 = -1, lo1 = 0, hi1 = -1, lines0 = 0, lines1 = 0; // line starts
-  int cells0 = 0, cells1 = 0;     // result grid per slice
-
-  ShearedLines(const Sweep& w, const SweptBox& b, const IndexBox& box, const Geometry& g)
-    : slices(b.slices)
-    , q(w.substeps)
-    , steps(b.slices * w.substeps)
-    , sign(w.sign)
-  {
-    const int phase = w.sign > 0 ? box.lo[w.sweep] : g.dims[w.sweep] - 1 - box.hi[w.sweep];
-    for (int l = 0; l < 2; ++l)
-    {
-      this->whole[l].resize(this->steps);
-      this->frac[l].resize(this->steps);
-      this->sliceWhole[l].resize(this->slices);
-      const double origin = std::floor(phase * w.sigma[l]);
-      for (int t = 0; t < this->steps; ++t)
-      {
-        const double x = (phase + static_cast<double>(t) / this->q) * w.sigma[l];
-        const double f = std::floor(x);
-        this->whole[l][t] = static_cast<int>(f - origin);
-        this->frac[l][t] = x - f;
-      }
-      for (int m = 0; m < this->slices; ++m)
-      {
-        this->sliceWhole[l][m] = this->whole[l][m * this->q];
-      }
-    }
-    this->stepSlice.resize(this->steps);
-    this->stepBetween.resize(this->steps);
-    for (int t = 0; t < this->steps; ++t)
-    {
-      this->stepSlice[t] = t / this->q;
-      this->stepBetween[t] = static_cast<double>(t % this->q) / this->q;
-    }
-    this->lo0 = -1 - std::max(this->sliceWhole[0].front(), this->sliceWhole[0].back());
-    this->hi0 = b.n0 - 1 - std::min(this->sliceWhole[0].front(), this->sliceWhole[0].back());
-    this->lo1 = -1 - std::max(this->sliceWhole[1].front(), this->sliceWhole[1].back());
-    this->hi1 = b.n1 - 1 - std::min(this->sliceWhole[1].front(), this->sliceWhole[1].back());
-    this->lines0 = this->hi0 - this->lo0 + 1;
-    this->lines1 = this->hi1 - this->lo1 + 1;
-    this->cells0 = b.n0 + 1;
-    this->cells1 = b.n1 + 1;
-  }
-  int SliceOf(int m) const { return this->sign > 0 ? m : this->slices - 1 - m; }
-  std::size_t LineIndex(int x0, int y0) const
-  {
-    return static_cast<std::size_t>(y0 - this->lo1) * this->lines0 + (x0 - this->lo0);
-  }
-  /// Slices [first, last] in which line (x0, y0) has result cells (empty if first > last).
-  std::pair<int, int> SliceRange(int x0, int y0) const
-  {
-    const auto r0 = StepsWithin(this->sliceWhole[0], this->slices, x0, -1, this->cells0 - 2);
-    const auto r1 = StepsWithin(this->sliceWhole[1], this->slices, y0, -1, this->cells1 - 2);
-    return { std::max(r0.first, r1.first), std::min(r0.second, r1.second) };
-  }
-  std::size_t Cell(int m, int x0, int y0) const
-  {
-    return (static_cast<std::size_t>(m) * this->cells1 + (y0 + this->sliceWhole[1][m] + 1)) * this->cells0 +
-      (x0 + this->sliceWhole[0][m] + 1);
-  }
-};
-
-/// The samples of a tile of neighbouring lines, each line's run of steps (zero-padded) side
-/// by side.
-struct TileSamples
-{
-  struct Line
-  {
-    int x0, y0, mFirst, mLast, tFirst;
-    std::size_t count, offset; // steps; where its samples start (times the channel count)
-  };
-  std::vector<Line> lines;
-  std::vector<double> tau, emission; // emission: per line, its 3 channels one after another
-};
-
-/// One line's work arrays.
-struct LineBuffers
-{
-  std::vector<double> prefix, suffix, decay, weight, restWeight, reversed, reversedEmission;
-  std::vector<double> source[3];
-};
-
-/// Buffers kept across the directions of one call (no allocation, no page faults per
-/// direction).
-struct SweepWorkspace
-{
-  std::vector<float> result;
-  vtkSMPThreadLocal<LineBuffers> lines;
-  vtkSMPThreadLocal<TileSamples> tiles;
-};
+using namespace sheared;
 
 constexpr int TileWidth = 32, TileHeight = 4;
+/// Lines side by side in the vectorised passes: two AVX2 registers of doubles per value.
+constexpr int VectorLanes = 8;
 
-/// Each interval's representative value (linear between the line's points); zero beyond.
-void IntervalValues(const Sweep& w, const double* points, std::size_t count, std::vector<double>& values)
+/// L neighbouring lines of one row, x0 .. x0 + L - 1 at y0, integrated side by side. The group
+/// runs over the union of its lines' steps; outside its own steps a line is beside the box,
+/// where its samples are zero (as the one-line pass's zero padding), and keeps no results.
+template <int L>
+struct LineGroup
 {
-  const double f = w.offsetFrac;
-  for (std::size_t u = 0; u < values.size(); ++u)
-  {
-    const std::size_t p = u + w.offsetWhole;
-    values[u] = p + 1 < count ? (1.0 - f) * points[p] + f * points[p + 1] : 0.0;
-  }
-}
+  int x0 = 0, y0 = 0;
+  int mFirst[L], mLast[L];   // each line's slices with result cells (none: first > last)
+  int mAllFirst = 0, mAllLast = -1; // the slices where every line has cells
+  int tEmitFirst = 0, tEmitLast = -1; // the steps where some line samples emission
+  int tFirst = 0, count = 0; // the group's steps
+  std::size_t offset = 0;    // where its extinction samples start in the tile
+};
+
+/// The samples of a tile of neighbouring lines: per group, a run of margin + count + margin
+/// steps of L values (step s of line l at [s * L + l]), zero in the margins, so both walks
+/// read beyond the ends without a test; emission: the 3 channels' runs one after another.
+template <int L>
+struct TileSamples
+{
+  std::vector<LineGroup<L>> groups;
+  std::vector<double> tau, emission;
+  int margin = 0;
+
+  std::size_t Run(const LineGroup<L>& g) const { return static_cast<std::size_t>(g.count + 2 * this->margin) * L; }
+};
+
+/// One group's work arrays (structure of arrays over its lines).
+struct PassBuffers
+{
+  std::vector<double> interval, source, decay, weight, restWeight, prefix, suffix;
+};
+
 
 /// Bilinear value of component c in slice k at lateral position (i + fi, j + fj); zero off
 /// the box (beyond its last voxel centre, as the reference's trilinear sampling).
@@ -303,12 +107,28 @@ double SampleStep(const float* data, int c, const SweptBox& b, const ShearedLine
   return (1.0 - f) * v + f * SampleSlice<Components>(data, b, lines.SliceOf(m + 1), i, fi, j, fj, c);
 }
 
-/// The lines that sample an emitting voxel (a sample at step t reads cells n, n + 1 of slices
-/// m(t) and m(t) + 1).
-std::vector<char> MarkEmittingLines(const std::vector<Eigen::Vector3i>& emitters, const IndexBox& box,
-  const Sweep& w, const ShearedLines& lines)
+/// Per line, the steps [first, last] at which it samples an emitting voxel (a sample at step
+/// t reads cells n, n + 1 of slices m(t) and m(t) + 1); first > last for the lines that do not.
+struct EmittingSteps
 {
-  std::vector<char> active(static_cast<std::size_t>(lines.lines0) * lines.lines1, 0);
+  std::vector<std::pair<int, int>> steps; // per line (ShearedLines::LineIndex); empty: every line, all along
+
+  bool Active(const ShearedLines& lines, int x0, int y0) const
+  {
+    if (this->steps.empty())
+    {
+      return true;
+    }
+    const auto& r = this->steps[lines.LineIndex(x0, y0)];
+    return r.first <= r.second;
+  }
+};
+
+EmittingSteps MarkEmittingLines(const std::vector<Eigen::Vector3i>& emitters, const IndexBox& box, const Sweep& w,
+  const ShearedLines& lines)
+{
+  EmittingSteps e;
+  e.steps.assign(static_cast<std::size_t>(lines.lines0) * lines.lines1, { INT_MAX, INT_MIN });
   for (const Eigen::Vector3i& v : emitters)
   {
     if (!box.Contains(v[0], v[1], v[2]))
@@ -326,178 +146,382 @@ std::vector<char> MarkEmittingLines(const std::vector<Eigen::Vector3i>& emitters
         const int x0 = i - (d & 1) - lines.whole[0][t], y0 = j - (d >> 1) - lines.whole[1][t];
         if (x0 >= lines.lo0 && x0 <= lines.hi0 && y0 >= lines.lo1 && y0 <= lines.hi1)
         {
-          active[lines.LineIndex(x0, y0)] = 1;
+          auto& r = e.steps[lines.LineIndex(x0, y0)];
+          r = { std::min(r.first, t), std::max(r.second, t) };
         }
       }
     }
   }
-  return active;
+  return e;
 }
 
-/// Collects the lines of tile `index` (those with result cells, and if `active` is given only
-/// the active ones) and gathers their samples slice by slice: the lines of a tile cross each
-/// slice close together, so the reads stay in cache. Interior samples share one set of
-/// bilinear weights per step: four loads per slice.
-template <int Channels>
-void GatherTile(int index, const ShearedLines& lines, const SweptBox& b, const float* tauData,
-  const float* emissionData, const std::vector<char>& active, int pad, TileSamples& tile)
+/// The groups of tile `index` that have a line with result cells and, for emission, a line
+/// that samples it, with their step ranges; returns the tile's steps [first, last]. For
+/// emission a group's steps are cut to `margin` around those that sample it: its walks read
+/// the extinction no further (windows of full intervals, the interval offset and the
+/// interpolation between points).
+template <int L>
+std::pair<int, int> CollectGroups(int index, const ShearedLines& lines, const EmittingSteps& emitting, int margin,
+  TileSamples<L>& tile)
 {
-  tile.lines.clear();
+  tile.groups.clear();
   std::size_t size = 0;
   int tMin = lines.steps, tMax = -1;
   const int tiles0 = (lines.lines0 + TileWidth - 1) / TileWidth;
   const int tx = index % tiles0, ty = index / tiles0;
   for (int dy = 0; dy < TileHeight; ++dy)
   {
-    for (int dx = 0; dx < TileWidth; ++dx)
+    for (int dx = 0; dx < TileWidth; dx += L)
     {
-      const int x0 = lines.lo0 + tx * TileWidth + dx, y0 = lines.lo1 + ty * TileHeight + dy;
-      if (x0 > lines.hi0 || y0 > lines.hi1 || (!active.empty() && !active[lines.LineIndex(x0, y0)]))
+      LineGroup<L> g;
+      g.x0 = lines.lo0 + tx * TileWidth + dx;
+      g.y0 = lines.lo1 + ty * TileHeight + dy;
+      if (g.y0 > lines.hi1 || g.x0 > lines.hi0)
       {
         continue;
       }
-      const auto range = lines.SliceRange(x0, y0);
-      if (range.first > range.second)
+      g.tEmitFirst = 0;
+      g.tEmitLast = lines.steps - 1;
+      if (!emitting.steps.empty())
+      {
+        g.tEmitFirst = INT_MAX;
+        g.tEmitLast = INT_MIN;
+        for (int l = 0; l < L && g.x0 + l <= lines.hi0; ++l)
+        {
+          const auto& r = emitting.steps[lines.LineIndex(g.x0 + l, g.y0)];
+          g.tEmitFirst = std::min(g.tEmitFirst, r.first);
+          g.tEmitLast = std::max(g.tEmitLast, r.second);
+        }
+        if (g.tEmitFirst > g.tEmitLast)
+        {
+          continue; // no line of the group samples emission
+        }
+      }
+      int first = INT_MAX, end = -1;
+      g.mAllFirst = 0;
+      g.mAllLast = lines.slices - 1;
+      for (int l = 0; l < L; ++l)
+      {
+        const int x0 = g.x0 + l;
+        const auto range = x0 <= lines.hi0 ? lines.SliceRange(x0, g.y0) : std::pair<int, int>(1, 0);
+        g.mFirst[l] = range.first;
+        g.mLast[l] = range.second;
+        g.mAllFirst = std::max(g.mAllFirst, range.first);
+        g.mAllLast = std::min(g.mAllLast, range.second);
+        if (range.first <= range.second)
+        {
+          // Steps from slice mFirst to the last step before slice mLast + 1.
+          first = std::min(first, range.first * lines.q);
+          end = std::max(end, std::min(lines.steps, (range.second + 1) * lines.q));
+        }
+      }
+      if (margin >= 0)
+      {
+        first = std::max(first, g.tEmitFirst - margin);
+        end = std::min(end, g.tEmitLast + margin + 1);
+      }
+      if (end <= first)
       {
         continue;
       }
-      // Steps from slice mFirst to the last step before slice mLast + 1.
-      TileSamples::Line l{ x0, y0, range.first, range.second, range.first * lines.q, 0, size };
-      l.count = std::min(lines.steps, (range.second + 1) * lines.q) - l.tFirst;
-      size += (l.count + pad + 1) * Channels;
-      tMin = std::min(tMin, l.tFirst);
-      tMax = std::max(tMax, l.tFirst + static_cast<int>(l.count) - 1);
-      tile.lines.push_back(l);
+      g.tFirst = first;
+      g.count = end - first;
+      g.offset = size;
+      size += tile.Run(g);
+      tMin = std::min(tMin, first);
+      tMax = std::max(tMax, end - 1);
+      tile.groups.push_back(g);
     }
   }
-  // Every line's steps are written below; only its padding needs zeros.
-  tile.tau.resize(size / Channels);
-  tile.emission.resize(Channels == 3 ? size : 0);
-  for (const auto& l : tile.lines)
+  tile.tau.resize(size);
+  return { tMin, tMax };
+}
+
+/// Trilinear at an interior point of a step (bilinear weights w, `between` the way to the
+/// next slice); `components` interleaved values per voxel.
+struct StepWeights
+{
+  double w00, w10, w01, w11, between;
+  bool twoSlices;
+  std::size_t slice0, slice1, s0, s1;
+
+  NEUROGLOW_INLINE double Bilinear(const float* p, std::size_t a, std::size_t b) const
   {
-    std::fill_n(tile.tau.begin() + l.offset / Channels + l.count, pad + 1, 0.0);
-    for (int c = 0; Channels == 3 && c < 3; ++c)
+    return this->w00 * p[0] + this->w10 * p[a] + this->w01 * p[b] + this->w11 * p[a + b];
+  }
+  NEUROGLOW_INLINE double At(const float* data, int components, std::size_t lateral) const
+  {
+    const std::size_t a = components * this->s0, b = components * this->s1;
+    const double v = this->Bilinear(data + components * (this->slice0 + lateral), a, b);
+    if (this->between == 0.0)
     {
-      std::fill_n(tile.emission.begin() + l.offset + c * (l.count + pad + 1) + l.count, pad + 1, 0.0);
+      return v;
+    }
+    return this->twoSlices
+      ? (1.0 - this->between) * v + this->between * this->Bilinear(data + components * (this->slice1 + lateral), a, b)
+      : 0.0;
+  }
+};
+
+StepWeights WeightsOfStep(const ShearedLines& lines, const SweptBox& b, int t)
+{
+  const int m = lines.stepSlice[t];
+  const double fi = lines.frac[0][t], fj = lines.frac[1][t];
+  StepWeights s;
+  s.between = lines.stepBetween[t];
+  s.twoSlices = s.between > 0.0 && m + 1 < lines.slices;
+  s.w00 = (1.0 - fi) * (1.0 - fj);
+  s.w10 = fi * (1.0 - fj);
+  s.w01 = (1.0 - fi) * fj;
+  s.w11 = fi * fj;
+  s.slice0 = b.Voxel(0, 0, lines.SliceOf(m));
+  s.slice1 = s.twoSlices ? b.Voxel(0, 0, lines.SliceOf(m + 1)) : 0;
+  s.s0 = b.stride0;
+  s.s1 = b.stride1;
+  return s;
+}
+
+/// Component c of a group's L samples at step t into out[0 .. L): the interior formula for
+/// the lines inside the box's interior (all of them at once when the group is), the careful
+/// one for the others, as a line alone would take them.
+template <int Components, int L>
+NEUROGLOW_INLINE void SampleGroupStep(const float* data, int c, const LineGroup<L>& g, const StepWeights& s, const ShearedLines& lines,
+  const SweptBox& b, int t, double* out)
+{
+  const int i = g.x0 + lines.whole[0][t], j = g.y0 + lines.whole[1][t];
+  const bool rowInterior = j >= 0 && j < b.n1 - 1;
+  const std::size_t row = rowInterior ? j * b.stride1 : 0;
+  if (rowInterior && i >= 0 && i + L - 1 < b.n0 - 1)
+  {
+    // StepWeights::At for the L lines at once (the same arithmetic, in vector registers).
+    const std::size_t a = Components * b.stride0, across = Components * b.stride1;
+    const float* p = data + c + Components * (s.slice0 + row + i * b.stride0);
+    for (int l = 0; l < L; ++l)
+    {
+      out[l] = s.Bilinear(p + l * a, a, across);
+    }
+    if (s.between != 0.0)
+    {
+      double next[L];
+      const float* p1 = data + c + Components * (s.slice1 + row + i * b.stride0);
+      for (int l = 0; s.twoSlices && l < L; ++l)
+      {
+        next[l] = s.Bilinear(p1 + l * a, a, across);
+      }
+      for (int l = 0; l < L; ++l)
+      {
+        out[l] = s.twoSlices ? (1.0 - s.between) * out[l] + s.between * next[l] : 0.0;
+      }
+    }
+    return;
+  }
+  for (int l = 0; l < L; ++l)
+  {
+    const bool interior = rowInterior && i + l >= 0 && i + l < b.n0 - 1;
+    out[l] = interior ? s.At(data + c, Components, row + (i + l) * b.stride0)
+                      : SampleStep<Components>(data, c, b, lines, g.x0 + l, g.y0, t);
+  }
+}
+
+/// The 3 channels of a group's emission samples at step t at once when its lines cross
+/// consecutive voxels of the box's interior (the first lateral axis is the grid's x): the
+/// 3 L values of each corner lie side by side, and are split by channel after (the same
+/// arithmetic as per channel). out[c * channelStride + l]; false when not applicable.
+template <int L>
+NEUROGLOW_INLINE bool SampleGroupRgb(const float* data, const LineGroup<L>& g, const StepWeights& s,
+  const ShearedLines& lines, const SweptBox& b, int t, double* out, std::size_t channelStride)
+{
+  const int i = g.x0 + lines.whole[0][t], j = g.y0 + lines.whole[1][t];
+  if (b.stride0 != 1 || j < 0 || j >= b.n1 - 1 || i < 0 || i + L - 1 >= b.n0 - 1)
+  {
+    return false;
+  }
+  const std::size_t across = 3 * b.stride1, lateral = j * b.stride1 + i;
+  const float* p = data + 3 * (s.slice0 + lateral);
+  double v[3 * L];
+  for (int k = 0; k < 3 * L; ++k)
+  {
+    v[k] = s.Bilinear(p + k, 3, across);
+  }
+  if (s.between != 0.0)
+  {
+    const float* p1 = data + 3 * (s.slice1 + lateral);
+    for (int k = 0; k < 3 * L; ++k)
+    {
+      v[k] = s.twoSlices ? (1.0 - s.between) * v[k] + s.between * s.Bilinear(p1 + k, 3, across) : 0.0;
     }
   }
-  for (int t = tMin; t <= tMax; ++t)
+  for (int c = 0; c < 3; ++c)
   {
-    const int m = lines.stepSlice[t];
-    const double between = lines.stepBetween[t];
-    const bool twoSlices = between > 0.0 && m + 1 < lines.slices;
-    const double fi = lines.frac[0][t], fj = lines.frac[1][t];
-    const double w00 = (1.0 - fi) * (1.0 - fj), w10 = fi * (1.0 - fj), w01 = (1.0 - fi) * fj, w11 = fi * fj;
-    const std::size_t slice0 = b.Voxel(0, 0, lines.SliceOf(m));
-    const std::size_t slice1 = twoSlices ? b.Voxel(0, 0, lines.SliceOf(m + 1)) : 0;
-    // Trilinear at an interior point; `components` interleaved values per voxel.
-    auto trilinear = [&](const float* data, int components, std::size_t lateral) {
-      const std::size_t s0 = components * b.stride0, s1 = components * b.stride1;
-      auto bilinear = [&](std::size_t at) {
-        const float* p = data + components * at;
-        return w00 * p[0] + w10 * p[s0] + w01 * p[s1] + w11 * p[s0 + s1];
-      };
-      const double v = bilinear(slice0 + lateral);
-      if (between == 0.0)
-      {
-        return v;
-      }
-      return twoSlices ? (1.0 - between) * v + between * bilinear(slice1 + lateral) : 0.0;
-    };
-    for (const auto& l : tile.lines)
+    for (int l = 0; l < L; ++l)
     {
-      if (t < l.tFirst || t >= l.tFirst + static_cast<int>(l.count))
+      out[c * channelStride + l] = v[3 * l + c];
+    }
+  }
+  return true;
+}
+
+/// Collects the groups of tile `index` and gathers their samples slice by slice: the lines of
+/// a tile cross each slice close together, so the reads stay in cache. Emission is read only
+/// in the steps where some line of a group samples it (it is zero elsewhere).
+template <int Channels, int L>
+NEUROGLOW_VECTOR_CLONES void GatherTile(int index, const ShearedLines& lines, const SweptBox& b, const float* tauData,
+  const float* emissionData, const EmittingSteps& emitting, int emissionMargin, TileSamples<L>& tile)
+{
+  const auto steps = CollectGroups<L>(index, lines, emitting, emissionMargin, tile);
+  const std::size_t margin = static_cast<std::size_t>(tile.margin) * L;
+  tile.emission.assign(Channels == 3 ? 3 * tile.tau.size() : 0, 0.0);
+  for (const auto& g : tile.groups)
+  {
+    // Every step of the run is written below; only the margins need zeros.
+    std::fill_n(tile.tau.begin() + g.offset, margin, 0.0);
+    std::fill_n(tile.tau.begin() + g.offset + tile.Run(g) - margin, margin, 0.0);
+  }
+  auto sample = [&](const LineGroup<L>& g, const StepWeights& s, int t) {
+    const std::size_t at = margin + static_cast<std::size_t>(t - g.tFirst) * L;
+    SampleGroupStep<1, L>(tauData, 0, g, s, lines, b, t, tile.tau.data() + g.offset + at);
+    double* out = tile.emission.data() + 3 * g.offset + at;
+    if (Channels == 1 || t < g.tEmitFirst || t > g.tEmitLast ||
+      SampleGroupRgb<L>(emissionData, g, s, lines, b, t, out, tile.Run(g)))
+    {
+      return;
+    }
+    for (int c = 0; c < 3; ++c)
+    {
+      SampleGroupStep<3, L>(emissionData, c, g, s, lines, b, t, out + c * tile.Run(g));
+    }
+  };
+  if (b.strideSweep == 1)
+  {
+    // Swept along the grid's x: a line's next step reads the next voxels of the same cache
+    // lines, so each group is gathered along its whole run while they stay in cache.
+    std::vector<StepWeights> weights;
+    for (int t = steps.first; t <= steps.second; ++t)
+    {
+      weights.push_back(WeightsOfStep(lines, b, t));
+    }
+    for (const auto& g : tile.groups)
+    {
+      for (int t = g.tFirst; t < g.tFirst + g.count; ++t)
       {
-        continue;
+        sample(g, weights[t - steps.first], t);
       }
-      const int i = l.x0 + lines.whole[0][t], j = l.y0 + lines.whole[1][t];
-      const std::size_t step = t - l.tFirst, run = l.count + pad + 1;
-      const bool interior = i >= 0 && j >= 0 && i < b.n0 - 1 && j < b.n1 - 1;
-      const std::size_t lateral = interior ? i * b.stride0 + j * b.stride1 : 0;
-      tile.tau[l.offset / Channels + step] =
-        interior ? trilinear(tauData, 1, lateral) : SampleStep<1>(tauData, 0, b, lines, l.x0, l.y0, t);
-      for (int c = 0; Channels == 3 && c < 3; ++c)
+    }
+    return;
+  }
+  // Otherwise a step reads a new slice, whose voxels the neighbouring groups share: all
+  // groups step by step.
+  for (int t = steps.first; t <= steps.second; ++t)
+  {
+    const StepWeights s = WeightsOfStep(lines, b, t);
+    for (const auto& g : tile.groups)
+    {
+      if (t >= g.tFirst && t < g.tFirst + g.count)
       {
-        tile.emission[l.offset + c * run + step] = interior ? trilinear(emissionData + c, 3, lateral)
-                                                            : SampleStep<3>(emissionData, c, b, lines, l.x0, l.y0, t);
+        sample(g, s, t);
       }
     }
   }
 }
 
-/// The backward pass of one line (see the header) over points [bottom, top) of `count`
-/// samples (zero-padded by `pad`): keep(p, values) receives each point's window sums, one per
-/// channel (AL not yet normalised). For emission, buf.source holds the interval values.
-template <int Channels, typename Keep>
-void BackwardPass(const double* centres, std::size_t count, int pad, std::size_t bottom, std::size_t top,
-  const Sweep& w, LineBuffers& buf, Keep&& keep)
+/// The walk along a group's lines in one direction: step s of the walk reads run step
+/// margin + s forwards, margin + count - 1 - s backwards.
+struct Walk
 {
-  const std::size_t total = count + pad, points = total + 1;
-  for (auto* v : { &buf.prefix, &buf.suffix, &buf.decay, &buf.weight, &buf.restWeight })
+  int count, total, margin;
+  bool backwards;
+
+  int RunStep(int s) const { return this->backwards ? this->margin + this->count - 1 - s : this->margin + s; }
+  /// The group's step of walk point p.
+  int Step(int tFirst, int p) const { return tFirst + (this->backwards ? this->count - 1 - p : p); }
+};
+
+/// Each interval's representative value per line (linear between the line's points), in walk
+/// order, into values[u * L + l] for u in [u0, u1); zero beyond the line.
+template <int L>
+NEUROGLOW_INLINE void IntervalValues(const Sweep& w, const Walk& walk, const double* __restrict run,
+  double* __restrict values, int u0, int u1)
+{
+  const double f = w.offsetFrac;
+  for (int u = u0; u < u1; ++u)
   {
-    v->resize(points); // every element read below is written first
+    const double* a = run + static_cast<std::size_t>(walk.RunStep(u + w.offsetWhole)) * L;
+    const double* b = run + static_cast<std::size_t>(walk.RunStep(u + w.offsetWhole + 1)) * L;
+    for (int l = 0; l < L; ++l)
+    {
+      values[u * L + l] = (1.0 - f) * a[l] + f * b[l];
+    }
   }
-  // Interval values, their decay and weights, and the block-wise prefix products of the
-  // decay, in one pass. T(p+1, p+full) is the product of decay over the full - 1 intervals
-  // between: block-wise prefix and suffix products (blocks of that length), two per window,
-  // no division and no exponential of a long sum.
-  const std::size_t span = std::max(w.full - 1, 0);
-  for (std::size_t u = 0, r = 0; u < total; ++u)
+}
+
+/// First and last u in [u0, u1) where some line has a non-zero value in one of `channels`
+/// planes of `stride` values; first > last when none.
+template <int L>
+NEUROGLOW_INLINE std::pair<int, int> NonZeroStretch(const double* values, int channels, std::size_t stride, int u0,
+  int u1)
+{
+  int first = u1, last = -1;
+  for (int u = u0; u < u1; ++u)
   {
-    const std::size_t at = u + w.offsetWhole;
-    const double t = at + 1 < points ? (1.0 - w.offsetFrac) * centres[at] + w.offsetFrac * centres[at + 1] : 0.0;
-    w.Lookup(t, buf.decay[u], buf.weight[u], buf.restWeight[u]);
+    bool any = false;
+    for (int c = 0; c < channels; ++c)
+    {
+      for (int l = 0; l < L; ++l)
+      {
+        any |= values[c * stride + u * L + l] != 0.0;
+      }
+    }
+    if (any)
+    {
+      first = std::min(first, u);
+      last = u;
+    }
+  }
+  return { first, last };
+}
+
+/// Decay and weights of intervals [lo, hi) and the block-wise prefix products of the decay
+/// (blocks of `span` from u = lo). T(p+1, p+full) is the product of decay over the full - 1
+/// intervals between: block-wise prefix and suffix products, two per window, no division and
+/// no exponential of a long sum.
+template <int L>
+NEUROGLOW_INLINE void DecayAndWeights(const Sweep& w, const double* __restrict interval, int lo, int hi, int span,
+  double* __restrict decay, double* __restrict weight, double* __restrict restWeight, double* __restrict prefix)
+{
+  for (int u = lo; u < hi; ++u)
+  {
+    // Sweep::Lookup for the L lines: the table positions in vector registers, the loads one
+    // by one (no gathers), the interpolation in vector registers again.
+    const std::size_t at = static_cast<std::size_t>(u) * L;
+    int node[L];
+    double f[L], a[6][L];
+    for (int l = 0; l < L; ++l)
+    {
+      w.Locate(interval[at + l], node[l], f[l]);
+    }
+    for (int l = 0; l < L; ++l)
+    {
+      const double* n = w.table[node[l]].v;
+      for (int k = 0; k < 6; ++k)
+      {
+        a[k][l] = n[k];
+      }
+    }
+    for (int l = 0; l < L; ++l)
+    {
+      decay[at + l] = a[0][l] + f[l] * a[1][l];
+      weight[at + l] = a[2][l] + f[l] * a[3][l];
+      restWeight[at + l] = a[4][l] + f[l] * a[5][l];
+    }
     if (span > 0)
     {
-      buf.prefix[u] = r == 0 ? buf.decay[u] : buf.prefix[u - 1] * buf.decay[u];
-      r = r + 1 == span ? 0 : r + 1;
-    }
-  }
-  // The suffix products beyond `top` now; those below it inside the backward loop, one step
-  // behind their use.
-  if (span > 0)
-  {
-    std::size_t r = (total - 1) % span; // position of u within its block
-    for (std::size_t u = total; u-- > top; r = r == 0 ? span - 1 : r - 1)
-    {
-      buf.suffix[u] = r + 1 == span || u + 1 == total ? buf.decay[u] : buf.suffix[u + 1] * buf.decay[u];
-    }
-  }
-  // F = sum_{u=p}^{p+full-1} src_u g_u T(p, u); beyond `top` all is clear (the AL window
-  // fully lit) and, for emission, dark.
-  double F[Channels], value[Channels];
-  for (int c = 0; c < Channels; ++c)
-  {
-    F[c] = Channels == 1 ? w.full * w.h : 0.0;
-  }
-  std::size_t block = span > 0 ? top % span : 0; // (p + 1) % span
-  for (std::size_t p = top; p-- > bottom; block = block == 0 ? (span > 0 ? span - 1 : 0) : block - 1)
-  {
-    const std::size_t end = p + w.full; // the partial interval
-    double tailT = 1.0;                 // T(p, end)
-    if (w.full > 0)
-    {
-      const double nextT = span == 0 ? 1.0
-        : block == 0                  ? buf.suffix[p + 1]
-                                      : buf.suffix[p + 1] * buf.prefix[p + span]; // T(p+1, end)
-      for (int c = 0; c < Channels; ++c)
+      const bool start = (u - lo) % span == 0;
+      for (int l = 0; l < L; ++l)
       {
-        const double src = Channels == 1 ? 1.0 : buf.source[c][p];
-        const double srcEnd = Channels == 1 ? 1.0 : buf.source[c][end];
-        F[c] = src * buf.weight[p] + buf.decay[p] * (F[c] - srcEnd * buf.weight[end] * nextT);
+        const std::size_t v = static_cast<std::size_t>(u) * L + l;
+        prefix[v] = start ? decay[v] : prefix[v - L] * decay[v];
       }
-      tailT = buf.decay[p] * nextT;
     }
-    if (span > 0) // p's own suffix product, for the step below (block == 0: p ends a block)
-    {
-      buf.suffix[p] = block == 0 || p + 1 == total ? buf.decay[p] : buf.suffix[p + 1] * buf.decay[p];
-    }
-    for (int c = 0; c < Channels; ++c)
-    {
-      const double srcEnd = Channels == 1 ? 1.0 : buf.source[c][end];
-      value[c] = F[c] + srcEnd * buf.restWeight[end] * tailT;
-    }
-    keep(p, value);
   }
 }
 
@@ -513,140 +537,300 @@ inline bool OnSlice(const ShearedLines& lines, int t, int& m)
   return t % lines.q == 0;
 }
 
-/// One walk along a line: `centres` (and for emission `emission`, its 3 channels in runs of
-/// count + pad + 1 values) in walking order, forwards or backwards along the line's steps.
-/// Sets (or adds) scale * result in the line's cells; AL is normalised by `window` = R - a.
-/// For emission only the stretch from R before the first emitting interval to the last is
-/// walked (the rest sees none: its cells stay as they are).
-template <int Channels>
-void WalkLine(const double* centres, const double* emission, const TileSamples::Line& l, const Sweep& w,
-  const ShearedLines& lines, int pad, double window, double scale, bool backwards, bool add, LineBuffers& buf,
-  std::vector<float>& result)
+/// Sets (or adds) scale * (values[c * L + l] / divisor) into the cells of the group's lines at
+/// step t, for the lines with cells in that slice.
+template <int Channels, int L>
+NEUROGLOW_INLINE void KeepResults(const LineGroup<L>& g, const ShearedLines& lines, int t, const double* values, double scale,
+  double divisor, bool add, std::vector<float>& result)
 {
-  const std::size_t count = l.count, points = count + pad + 1;
-  std::size_t top = count, bottom = 0;
-  if constexpr (Channels == 3)
+  int m;
+  if (!OnSlice(lines, t, m))
   {
-    std::size_t first = points, last = 0;
-    for (int c = 0; c < 3; ++c)
+    return;
+  }
+  const std::ptrdiff_t plane = static_cast<std::ptrdiff_t>(lines.Plane());
+  const bool all = m >= g.mAllFirst && m <= g.mAllLast;
+  for (int c = 0; c < Channels; ++c)
+  {
+    const std::ptrdiff_t cell = c * plane + lines.Cell(m, g.x0, g.y0);
+    float v[L];
+    for (int l = 0; l < L; ++l)
     {
-      buf.source[c].resize(points);
-      IntervalValues(w, emission + c * points, points, buf.source[c]);
-      for (std::size_t u = 0; u < points; ++u)
+      v[l] = static_cast<float>(scale * (Channels == 1 ? values[c * L + l] / divisor : values[c * L + l]));
+    }
+    if (all) // every line has its cell here: vector stores
+    {
+      float* target = result.data() + cell;
+      if (add)
       {
-        if (buf.source[c][u] != 0.0)
+        for (int l = 0; l < L; ++l)
         {
-          first = std::min(first, u);
-          last = std::max(last, u);
+          target[l] += v[l];
         }
       }
-    }
-    if (first == points)
-    {
-      return; // nothing glows on this line
-    }
-    top = std::min(count, last + 1);
-    bottom = first > static_cast<std::size_t>(w.full) ? first - w.full : 0;
-  }
-  BackwardPass<Channels>(centres, count, pad, bottom, top, w, buf, [&](std::size_t p, const double* value) {
-    int m;
-    const std::size_t step = backwards ? count - 1 - p : p;
-    if (OnSlice(lines, l.tFirst + static_cast<int>(step), m))
-    {
-      const std::size_t cell = lines.Cell(m, l.x0, l.y0);
-      for (int c = 0; c < Channels; ++c)
+      else
       {
-        const float v = static_cast<float>(scale * (Channels == 1 ? value[c] / window : value[c]));
-        float& target = result[Channels * cell + c];
-        target = add ? target + v : v;
+        std::copy_n(v, L, target);
+      }
+      continue;
+    }
+    for (int l = 0; l < L; ++l)
+    {
+      if (m >= g.mFirst[l] && m <= g.mLast[l])
+      {
+        float& target = result[cell + l];
+        target = add ? target + v[l] : v[l];
       }
     }
-  });
+  }
 }
 
-/// True when the line's extinction is zero all along; AL is then 1 in all its cells (times
-/// `weight`), written here.
-bool ClearLine(const TileSamples::Line& l, const double* centres, const ShearedLines& lines, double weight,
-  std::vector<float>& result)
+/// Where a walk keeps its results: scale * (window sum / divisor), set or added.
+struct Keeping
 {
-  if (!std::all_of(centres, centres + l.count, [](double t) { return t == 0.0; }))
-  {
-    return false;
-  }
-  for (int m = l.mFirst; m <= l.mLast; ++m)
-  {
-    result[lines.Cell(m, l.x0, l.y0)] = static_cast<float>(weight);
-  }
-  return true;
-}
+  double scale, divisor;
+  bool add;
+};
 
-/// One line for one direction: its results into its cells of `result`.
-template <int Channels>
-void IntegrateLine(const TileSamples::Line& l, const TileSamples& tile, const Sweep& w, const ShearedLines& lines,
-  int pad, double window, LineBuffers& buf, std::vector<float>& result)
+/// The backward pass of a group's lines (see the header) over points [bottom, top) of a walk
+/// with `total` intervals: each point's window sums (AL not yet normalised) go to its cells.
+/// buf.interval holds the extinction's interval values, buf.source (emission) the emission's
+/// per channel.
+template <int Channels, int L>
+NEUROGLOW_INLINE void BackwardPass(const LineGroup<L>& g, const ShearedLines& lines, const Sweep& w, const Walk& walk,
+  int bottom, int top, const Keeping& keeping, PassBuffers& buf, std::vector<float>& result)
 {
-  const double* centres = tile.tau.data() + l.offset / Channels;
-  if (Channels == 1 && ClearLine(l, centres, lines, 1.0, result))
+  const int total = walk.total;
+  const int span = std::max(w.full - 1, 0);
+  // The intervals the points read, [p, p + full]; the products' blocks start at `bottom`.
+  const int lo = bottom, hi = std::min(total, top + w.full + 1);
+  double* __restrict decay = buf.decay.data();
+  double* __restrict weight = buf.weight.data();
+  double* __restrict restWeight = buf.restWeight.data();
+  double* __restrict prefix = buf.prefix.data();
+  double* __restrict suffix = buf.suffix.data();
+  const double* __restrict source = buf.source.data();
+  const std::size_t plane = static_cast<std::size_t>(total) * L;
+  DecayAndWeights<L>(w, buf.interval.data(), lo, hi, span, decay, weight, restWeight, prefix);
+  // The suffix products of top's block now, from its end (within [p, p + full - 1] of the
+  // last point); those below inside the backward loop, one step behind their use.
+  const int topBlockEnd = span > 0 ? std::min(total, lo + ((top - lo) / span + 1) * span) : top;
+  for (int u = topBlockEnd; span > 0 && u-- > top;)
   {
-    return;
-  }
-  const double* emission = Channels == 3 ? tile.emission.data() + l.offset : nullptr;
-  WalkLine<Channels>(centres, emission, l, w, lines, pad, window, 1.0, false, false, buf, result);
-}
-
-/// One line for a direction and its opposite at once (the same line walked both ways):
-/// weightForward * result(d) + weightBackward * result(-d) into its cells. Before the line's
-/// first sample the fields are zero (the line is outside the box there), as after its last.
-template <int Channels>
-void IntegrateLinePair(const TileSamples::Line& l, const TileSamples& tile, const Sweep& w, const ShearedLines& lines,
-  int pad, double window, double weightForward, double weightBackward, LineBuffers& buf, std::vector<float>& result)
-{
-  const std::size_t count = l.count, points = count + pad + 1;
-  const double* centres = tile.tau.data() + l.offset / Channels;
-  if (Channels == 1 && ClearLine(l, centres, lines, weightForward + weightBackward, result))
-  {
-    return;
-  }
-  const double* emission = Channels == 3 ? tile.emission.data() + l.offset : nullptr;
-  WalkLine<Channels>(centres, emission, l, w, lines, pad, window, weightForward, false, false, buf, result);
-  buf.reversed.assign(points, 0.0);
-  std::reverse_copy(centres, centres + count, buf.reversed.begin());
-  if (Channels == 3)
-  {
-    buf.reversedEmission.assign(3 * points, 0.0);
-    for (int c = 0; c < 3; ++c)
+    const bool end = (u + 1 - lo) % span == 0 || u + 1 == total;
+    for (int l = 0; l < L; ++l)
     {
-      std::reverse_copy(emission + c * points, emission + c * points + count, buf.reversedEmission.begin() + c * points);
+      suffix[u * L + l] = end ? decay[u * L + l] : suffix[(u + 1) * L + l] * decay[u * L + l];
     }
   }
-  WalkLine<Channels>(buf.reversed.data(), Channels == 3 ? buf.reversedEmission.data() : nullptr, l, w, lines, pad,
-    window, weightBackward, true, true, buf, result);
+  // F = sum_{u=p}^{p+full-1} src_u g_u T(p, u); beyond `top` all is clear (the AL window
+  // fully lit) and, for emission, dark.
+  double F[Channels * L], value[Channels * L], nextT[L], tailT[L];
+  std::fill_n(F, Channels * L, Channels == 1 ? w.full * w.h : 0.0);
+  for (int p = top; p-- > bottom;)
+  {
+    const std::size_t at = static_cast<std::size_t>(p) * L, end = static_cast<std::size_t>(p + w.full) * L;
+    const bool blockStart = span == 0 || (p + 1 - lo) % span == 0; // the window [p+1, p+span] is one block
+    for (int l = 0; l < L; ++l)
+    {
+      nextT[l] = span == 0 ? 1.0 : blockStart ? suffix[at + L + l] : suffix[at + L + l] * prefix[at + span * L + l];
+      tailT[l] = w.full > 0 ? decay[at + l] * nextT[l] : 1.0;
+    }
+    for (int c = 0; w.full > 0 && c < Channels; ++c)
+    {
+      for (int l = 0; l < L; ++l)
+      {
+        const double src = Channels == 1 ? 1.0 : source[c * plane + at + l];
+        const double srcEnd = Channels == 1 ? 1.0 : source[c * plane + end + l];
+        F[c * L + l] = src * weight[at + l] + decay[at + l] * (F[c * L + l] - srcEnd * weight[end + l] * nextT[l]);
+      }
+    }
+    for (int l = 0; span > 0 && l < L; ++l) // p's own suffix product, for the step below
+    {
+      suffix[at + l] = blockStart || p + 1 == total ? decay[at + l] : suffix[at + L + l] * decay[at + l];
+    }
+    for (int c = 0; c < Channels; ++c)
+    {
+      for (int l = 0; l < L; ++l)
+      {
+        const double srcEnd = Channels == 1 ? 1.0 : source[c * plane + end + l];
+        value[c * L + l] = F[c * L + l] + srcEnd * restWeight[end + l] * tailT[l];
+      }
+    }
+    KeepResults<Channels, L>(g, lines, walk.Step(g.tFirst, p), value, keeping.scale, keeping.divisor, keeping.add,
+      result);
+  }
 }
 
-/// The result grid back to the voxel centres of each slice (centre i lies between line
-/// points n = i-1 and n = i), adding weight * value to `out`.
+/// Slices [first, last] of the on-slice steps of walk points [bottom, top) (empty: first > last).
+inline std::pair<int, int> SlicesOfStretch(const Walk& walk, int tFirst, int bottom, int top, int q)
+{
+  if (bottom >= top)
+  {
+    return { 1, 0 };
+  }
+  const int a = walk.Step(tFirst, bottom), b = walk.Step(tFirst, top - 1);
+  return { (std::min(a, b) + q - 1) / q, std::max(a, b) / q };
+}
+
+/// One walk along a group's lines: sets (or adds) scale * result in their cells; AL is
+/// normalised by `window` = R - a. Only the stretch that sees extinction (AL) or emission
+/// (AE) is walked: beyond it AL is fully lit (1, written here) and AE dark (its cells stay).
+/// Returns the slices where AE was written.
+template <int Channels, int L>
+NEUROGLOW_VECTOR_CLONES std::pair<int, int> WalkGroup(const LineGroup<L>& g, const TileSamples<L>& tile, const Sweep& w,
+  const ShearedLines& lines, int pad, double window, double scale, bool backwards, bool add, PassBuffers& buf,
+  std::vector<float>& result)
+{
+  const Walk walk{ g.count, g.count + pad, tile.margin, backwards };
+  const std::size_t plane = static_cast<std::size_t>(walk.total) * L;
+  for (auto* v : { &buf.interval, &buf.decay, &buf.weight, &buf.restWeight, &buf.prefix, &buf.suffix })
+  {
+    v->resize(plane); // every element read is written first
+  }
+  std::pair<int, int> stretch, emitting{ 0, walk.total };
+  if constexpr (Channels == 3)
+  {
+    // The emission's samples are zero but at the group's emitting steps; interval u reads
+    // walk points u + offset and u + offset + 1.
+    int e0 = g.tEmitFirst - g.tFirst, e1 = g.tEmitLast - g.tFirst;
+    if (backwards)
+    {
+      std::tie(e0, e1) = std::make_pair(g.count - 1 - e1, g.count - 1 - e0);
+    }
+    emitting = { std::max(0, e0 - w.offsetWhole - 1), std::min(walk.total, e1 - w.offsetWhole + 1) };
+    buf.source.resize(3 * plane);
+    for (int c = 0; c < 3; ++c)
+    {
+      IntervalValues<L>(w, walk, tile.emission.data() + 3 * g.offset + c * tile.Run(g), buf.source.data() + c * plane,
+        emitting.first, emitting.second);
+    }
+    stretch = NonZeroStretch<L>(buf.source.data(), 3, plane, emitting.first, emitting.second);
+  }
+  else
+  {
+    IntervalValues<L>(w, walk, tile.tau.data() + g.offset, buf.interval.data(), 0, walk.total);
+    stretch = NonZeroStretch<L>(buf.interval.data(), 1, plane, 0, walk.total);
+  }
+  // Points whose window [p, p + full] holds a non-zero interval.
+  const int top = std::min(g.count, stretch.second + 1);
+  const int bottom = stretch.first > w.full ? stretch.first - w.full : 0;
+  const int hi = std::min(walk.total, top + w.full + 1); // the intervals the pass reads: [bottom, hi)
+  if (Channels == 3 && bottom < top)
+  {
+    IntervalValues<L>(w, walk, tile.tau.data() + g.offset, buf.interval.data(), bottom, hi);
+    for (int c = 0; c < 3; ++c) // zero source outside the emitting intervals
+    {
+      double* source = buf.source.data() + c * plane;
+      std::fill(source + static_cast<std::size_t>(bottom) * L, source + static_cast<std::size_t>(std::max(bottom, emitting.first)) * L, 0.0);
+      std::fill(source + static_cast<std::size_t>(std::min(hi, std::max(emitting.second, bottom))) * L, source + static_cast<std::size_t>(hi) * L, 0.0);
+    }
+  }
+  if (Channels == 1)
+  {
+    double lit[L];
+    std::fill_n(lit, L, 1.0);
+    for (int p = 0; p < g.count; ++p)
+    {
+      if (p < bottom || p >= top)
+      {
+        KeepResults<1, L>(g, lines, walk.Step(g.tFirst, p), lit, scale, 1.0, add, result);
+      }
+    }
+  }
+  if (bottom >= top)
+  {
+    return { 1, 0 }; // nothing to see along these lines
+  }
+  BackwardPass<Channels, L>(g, lines, w, walk, bottom, top, Keeping{ scale, Channels == 1 ? window : 1.0, add }, buf,
+    result);
+  return SlicesOfStretch(walk, g.tFirst, bottom, top, lines.q);
+}
+
+/// One group of lines for one direction (or, with weightBackward >= 0, for a direction and
+/// its opposite at once: the same lines walked both ways, weightForward * result(d) +
+/// weightBackward * result(-d) into their cells).
+/// Returns the slices where results were written (AE).
+template <int Channels, int L>
+std::pair<int, int> IntegrateGroup(const LineGroup<L>& g, const TileSamples<L>& tile, const Sweep& w,
+  const ShearedLines& lines, int pad, double window, double weightForward, double weightBackward, PassBuffers& buf,
+  std::vector<float>& result)
+{
+  const bool pair = weightBackward >= 0.0;
+  auto written = WalkGroup<Channels, L>(g, tile, w, lines, pad, window, pair ? weightForward : 1.0, false, false, buf,
+    result);
+  if (pair)
+  {
+    const auto back = WalkGroup<Channels, L>(g, tile, w, lines, pad, window, weightBackward, true, true, buf, result);
+    if (back.first <= back.second)
+    {
+      written = written.first <= written.second
+        ? std::pair<int, int>(std::min(written.first, back.first), std::max(written.second, back.second))
+        : back;
+    }
+  }
+  return written;
+}
+
 /// Line starts [lo0, hi0] x [lo1, hi1] whose results are interpolated (the rest are zero).
 struct LineBounds
 {
   int lo0, hi0, lo1, hi1;
 };
 
-/// Calls f(m, first cell, last cell, row) for the cell rows of each slice that the
-/// interpolation to voxels reads for lines within `bounds`: voxel i reads cells i and i + 1,
-/// which belong to lines x0 = i - shift - 1 and i - shift.
-template <typename F>
-void ForReadCells(const ShearedLines& lines, const SweptBox& b, const LineBounds& bounds, F&& f)
+/// Row j of slice m of the result grid back to its voxel centres i0..i1 (centre i lies
+/// between line points n = i-1 and n = i), adding weight * value to `target`.
+template <int Channels>
+NEUROGLOW_INLINE void InterpolateRow(const std::vector<float>& result, const ShearedLines& lines, const SweptBox& b,
+  int m, int j, int i0, int i1, double weight, float* target)
 {
-  for (int m = 0; m < lines.slices; ++m)
+  const std::size_t plane = lines.Plane();
+  const double f0 = lines.frac[0][m * lines.q], f1 = lines.frac[1][m * lines.q];
+  // The bilinear weights times `weight`, for the four cells around a voxel.
+  const float w00 = static_cast<float>(weight * f1 * f0), w10 = static_cast<float>(weight * f1 * (1.0 - f0));
+  const float w01 = static_cast<float>(weight * (1.0 - f1) * f0), w11 = static_cast<float>(weight * (1.0 - f1) * (1.0 - f0));
+  float* row = target + Channels * b.Voxel(0, j, lines.SliceOf(m));
+  const std::size_t stride = Channels * b.stride0;
+  // Voxel row j reads cell rows j and j + 1: the rows of lines j - shift - 1 and j - shift.
+  const std::size_t a0 = lines.RowStart(m, j - lines.sliceWhole[1][m] - 1);
+  const std::size_t a1 = lines.RowStart(m, j - lines.sliceWhole[1][m]);
+  float v[Channels][64];
+  for (int start = i0; start <= i1; start += 64) // in chunks of a row that stay in registers and L1
   {
-    const int c0 = std::max(0, bounds.lo0 + lines.sliceWhole[0][m]);
-    const int c1 = std::min(b.n0, bounds.hi0 + lines.sliceWhole[0][m] + 2);
-    const int r0 = std::max(0, bounds.lo1 + lines.sliceWhole[1][m]);
-    const int r1 = std::min(b.n1, bounds.hi1 + lines.sliceWhole[1][m] + 2);
-    for (int row = r0; row <= r1; ++row)
+    const int n = std::min(64, i1 - start + 1);
+    for (int c = 0; c < Channels; ++c)
     {
-      f(m, c0, c1, row);
+      const float* r0 = result.data() + c * plane + a0 + start;
+      const float* r1 = result.data() + c * plane + a1 + start;
+      for (int i = 0; i < n; ++i)
+      {
+        v[c][i] = w00 * r0[i] + w10 * r0[i + 1] + w01 * r1[i] + w11 * r1[i + 1];
+      }
     }
+    float* out = row + start * stride;
+    for (int i = 0; i < n; ++i)
+    {
+      for (int c = 0; c < Channels; ++c)
+      {
+        out[i * stride + c] += v[c][i];
+      }
+    }
+  }
+}
+
+/// Slice m back to the voxels, for the lines within `bounds` (AL: all of them).
+template <int Channels>
+NEUROGLOW_VECTOR_CLONES void InterpolateSlice(const std::vector<float>& result, const ShearedLines& lines,
+  const SweptBox& b, const LineBounds& bounds, double weight, int m, float* target)
+{
+  // Voxel i reads cells i and i + 1, which belong to lines x0 = i - shift - 1 and i - shift.
+  const int i0 = std::max(0, bounds.lo0 + lines.sliceWhole[0][m]);
+  const int i1 = std::min(b.n0 - 1, bounds.hi0 + lines.sliceWhole[0][m] + 1);
+  const int j0 = std::max(0, bounds.lo1 + lines.sliceWhole[1][m]);
+  const int j1 = std::min(b.n1 - 1, bounds.hi1 + lines.sliceWhole[1][m] + 1);
+  for (int j = j0; j <= j1; ++j)
+  {
+    InterpolateRow<Channels>(result, lines, b, m, j, i0, i1, weight, target);
   }
 }
 
@@ -655,34 +839,118 @@ void InterpolateToVoxels(const std::vector<float>& result, const ShearedLines& l
   const LineBounds& bounds, double weight, Volume& out)
 {
   float* target = out.Data().data();
-  const int g0 = lines.cells0, g1 = lines.cells1;
   vtkSMPTools::For(0, lines.slices, [&](int m0, int m1) {
     for (int m = m0; m < m1; ++m)
     {
-      const int k = lines.SliceOf(m);
-      const double f0 = lines.frac[0][m * lines.q], f1 = lines.frac[1][m * lines.q];
-      // Voxel i reads cells i and i + 1, which belong to lines x0 = i - shift - 1 and i - shift.
-      const int i0 = std::max(0, bounds.lo0 + lines.sliceWhole[0][m]);
-      const int i1 = std::min(b.n0 - 1, bounds.hi0 + lines.sliceWhole[0][m] + 1);
-      const int j0 = std::max(0, bounds.lo1 + lines.sliceWhole[1][m]);
-      const int j1 = std::min(b.n1 - 1, bounds.hi1 + lines.sliceWhole[1][m] + 1);
-      for (int j = j0; j <= j1; ++j)
+      InterpolateSlice<Channels>(result, lines, b, bounds, weight, m, target);
+    }
+  });
+}
+
+/// For emission, where results were written: per slice m and row of lines y0, the lines
+/// [first, last] of the groups whose walks wrote there (rows[m * lines1 + y0 - lo1]). The
+/// emission's result grid is zero elsewhere: only these cells are interpolated, and cleared
+/// after (so the grid is zero again for the next direction).
+struct WrittenCells
+{
+  int groupsPerRow = 0;
+  std::vector<std::pair<int, int>> groups; // per group: its slices [first, last]
+  std::vector<std::pair<int, int>> rows;
+
+  void Start(const ShearedLines& lines, int lanes)
+  {
+    const int tiles0 = (lines.lines0 + TileWidth - 1) / TileWidth;
+    this->groupsPerRow = tiles0 * (TileWidth / lanes);
+    this->groups.assign(static_cast<std::size_t>(this->groupsPerRow) * lines.lines1, { 1, 0 });
+  }
+  std::pair<int, int>& Group(const ShearedLines& lines, int x0, int y0, int lanes)
+  {
+    return this->groups[static_cast<std::size_t>(y0 - lines.lo1) * this->groupsPerRow + (x0 - lines.lo0) / lanes];
+  }
+  /// The rows from the groups' slices.
+  void Finish(const ShearedLines& lines, int lanes)
+  {
+    this->rows.assign(static_cast<std::size_t>(lines.slices) * lines.lines1, { INT_MAX, INT_MIN });
+    for (int y = 0; y < lines.lines1; ++y)
+    {
+      for (int col = 0; col < this->groupsPerRow; ++col)
       {
-        for (int i = i0; i <= i1; ++i)
+        const auto slices = this->groups[static_cast<std::size_t>(y) * this->groupsPerRow + col];
+        const int x0 = lines.lo0 + col * lanes, x1 = std::min(x0 + lanes - 1, lines.hi0);
+        for (int m = slices.first; m <= slices.second; ++m)
         {
-          const std::size_t c00 = (static_cast<std::size_t>(m) * g1 + j) * g0 + i;
-          const std::size_t c01 = c00 + g0;
-          for (int c = 0; c < Channels; ++c)
-          {
-            const float r00 = result[Channels * c00 + c], r10 = result[Channels * (c00 + 1) + c];
-            const float r01 = result[Channels * c01 + c], r11 = result[Channels * (c01 + 1) + c];
-            if (Channels == 3 && r00 == 0.0f && r10 == 0.0f && r01 == 0.0f && r11 == 0.0f)
-            {
-              continue; // out of the glow's reach
-            }
-            const double v = f1 * (f0 * r00 + (1.0 - f0) * r10) + (1.0 - f1) * (f0 * r01 + (1.0 - f0) * r11);
-            target[Channels * b.Voxel(i, j, k) + c] += static_cast<float>(weight * v);
-          }
+          auto& r = this->rows[static_cast<std::size_t>(m) * lines.lines1 + y];
+          r = { std::min(r.first, x0), std::max(r.second, x1) };
+        }
+      }
+    }
+  }
+  /// Lines of row y0 (any) written in slice m, as [first, last].
+  std::pair<int, int> Row(const ShearedLines& lines, int m, int y0) const
+  {
+    if (y0 < lines.lo1 || y0 > lines.hi1)
+    {
+      return { INT_MAX, INT_MIN };
+    }
+    return this->rows[static_cast<std::size_t>(m) * lines.lines1 + (y0 - lines.lo1)];
+  }
+};
+
+/// Buffers kept across the directions of one call (no allocation, no page faults per
+/// direction). Results: one plane of cells per channel (ShearedLines::Plane); for emission
+/// all zero between directions.
+template <int L>
+struct SweepWorkspace
+{
+  std::vector<float> result;
+  WrittenCells written;
+  vtkSMPThreadLocal<PassBuffers> passes;
+  vtkSMPThreadLocal<TileSamples<L>> tiles;
+};
+
+/// Slice m of the emission's result grid back to the voxels where it was written.
+NEUROGLOW_VECTOR_CLONES void InterpolateWrittenSlice(const std::vector<float>& result, const ShearedLines& lines,
+  const SweptBox& b, const WrittenCells& written, double weight, int m, float* target)
+{
+  for (int j = 0; j < b.n1; ++j)
+  {
+    // Voxel row j reads cell rows j and j + 1: line rows j - shift - 1 and j - shift.
+    const int y0 = j - lines.sliceWhole[1][m] - 1;
+    const auto a = written.Row(lines, m, y0), c = written.Row(lines, m, y0 + 1);
+    const int first = std::min(a.first, c.first), last = std::max(a.second, c.second);
+    if (first > last)
+    {
+      continue;
+    }
+    const int i0 = std::max(0, first + lines.sliceWhole[0][m]);
+    const int i1 = std::min(b.n0 - 1, last + lines.sliceWhole[0][m] + 1);
+    InterpolateRow<3>(result, lines, b, m, j, i0, i1, weight, target);
+  }
+}
+
+/// The emission's results to the voxels, then their cells cleared.
+void InterpolateWrittenCells(std::vector<float>& result, const ShearedLines& lines, const SweptBox& b,
+  const WrittenCells& written, double weight, Volume& out)
+{
+  float* target = out.Data().data();
+  const std::size_t plane = lines.Plane();
+  vtkSMPTools::For(0, lines.slices, [&](int m0, int m1) {
+    for (int m = m0; m < m1; ++m)
+    {
+      InterpolateWrittenSlice(result, lines, b, written, weight, m, target);
+      for (int y0 = lines.lo1; y0 <= lines.hi1; ++y0)
+      {
+        const auto r = written.Row(lines, m, y0);
+        const int c0 = std::max(0, r.first + lines.sliceWhole[0][m] + 1);
+        const int c1 = std::min(lines.cells0 - 1, r.second + lines.sliceWhole[0][m] + 1);
+        if (c0 > c1)
+        {
+          continue;
+        }
+        const std::size_t at = lines.RowStart(m, y0);
+        for (std::size_t c = 0; c < 3; ++c)
+        {
+          std::fill(result.begin() + c * plane + at + c0, result.begin() + c * plane + at + c1 + 1, 0.0f);
         }
       }
     }
@@ -691,76 +959,57 @@ void InterpolateToVoxels(const std::vector<float>& result, const ShearedLines& l
 
 /// One direction over `box`: the lines, tile by tile, then back to the voxels. With
 /// `oppositeWeight` >= 0 the opposite direction is swept along the same lines too, with that
-/// weight.
-template <int Channels>
-void SweepDirection(const Volume& tau, const Volume* emission, const IndexBox& box, const Sweep& w,
-  const LaoSettings& s, double weight, Volume& out, SweepWorkspace& workspace,
+/// weight. Emission only along the lines through `emitters` if given.
+template <int Channels, int L>
+void SweepDirection(const Volume& tau, const Volume* emission, const IndexBox& box,
+  const Sweep& w, const LaoSettings& s, double weight, Volume& out, SweepWorkspace<L>& workspace,
   const std::vector<Eigen::Vector3i>* emitters = nullptr, double oppositeWeight = -1.0)
 {
   const SweptBox b(tau.GetGeometry(), box, w);
   const ShearedLines lines(w, b, box, tau.GetGeometry());
   // The result grid is reused across directions. For AL every cell is written by its line;
-  // for emission only the emitting lines are swept, so the cells the interpolation reads
-  // (around those lines) are cleared first.
-  const std::size_t cells = static_cast<std::size_t>(lines.cells0) * lines.cells1 * lines.slices * Channels;
-  if (Channels == 3 && !emitters)
+  // for emission the grid is zero and only the cells written are read and cleared again.
+  workspace.result.resize(lines.Plane() * Channels);
+  const EmittingSteps emitting = emitters ? MarkEmittingLines(*emitters, box, w, lines) : EmittingSteps();
+  if (Channels == 3)
   {
-    workspace.result.assign(cells, 0.0f); // every line swept, the dark ones not written
-  }
-  else
-  {
-    workspace.result.resize(cells);
-  }
-  const std::vector<char> active = emitters ? MarkEmittingLines(*emitters, box, w, lines) : std::vector<char>();
-  LineBounds bounds{ lines.lo0, lines.hi0, lines.lo1, lines.hi1 };
-  if (emitters)
-  {
-    bounds = { lines.hi0 + 1, lines.lo0 - 1, lines.hi1 + 1, lines.lo1 - 1 };
-    for (int y0 = lines.lo1; y0 <= lines.hi1; ++y0)
-    {
-      for (int x0 = lines.lo0; x0 <= lines.hi0; ++x0)
-      {
-        if (active[lines.LineIndex(x0, y0)])
-        {
-          bounds = { std::min(bounds.lo0, x0), std::max(bounds.hi0, x0), std::min(bounds.lo1, y0),
-            std::max(bounds.hi1, y0) };
-        }
-      }
-    }
-    if (bounds.lo0 > bounds.hi0)
-    {
-      return; // no line carries emission in this direction
-    }
-    ForReadCells(lines, b, bounds, [&](int m, int c0, int c1, int row) {
-      const std::size_t at = (static_cast<std::size_t>(m) * lines.cells1 + row) * lines.cells0;
-      std::fill(workspace.result.begin() + Channels * (at + c0), workspace.result.begin() + Channels * (at + c1 + 1), 0.0f);
-    });
+    workspace.written.Start(lines, L);
   }
   const int pad = w.full + w.offsetWhole + 4;
   const double window = s.radiusMm - s.offsetMm;
   const float* tauData = tau.Data().data();
   const float* emissionData = emission ? emission->Data().data() : nullptr;
+  const int margin = Channels == 3 && emitters ? w.full + w.offsetWhole + 2 : -1;
   const int tiles = ((lines.lines0 + TileWidth - 1) / TileWidth) * ((lines.lines1 + TileHeight - 1) / TileHeight);
   vtkSMPTools::For(0, tiles, [&](int first, int last) {
-    LineBuffers& buf = workspace.lines.Local();
-    TileSamples& tile = workspace.tiles.Local();
+    PassBuffers& buf = workspace.passes.Local();
+    TileSamples<L>& tile = workspace.tiles.Local();
+    tile.margin = pad + w.offsetWhole + 1; // both walks read up to pad + offset beyond the ends
     for (int index = first; index < last; ++index)
     {
-      GatherTile<Channels>(index, lines, b, tauData, emissionData, active, pad, tile);
-      for (const auto& l : tile.lines)
+      GatherTile<Channels, L>(index, lines, b, tauData, emissionData, emitting, margin, tile);
+      for (const auto& g : tile.groups)
       {
-        if (oppositeWeight >= 0.0)
+        const auto slices =
+          IntegrateGroup<Channels, L>(g, tile, w, lines, pad, window, weight, oppositeWeight, buf, workspace.result);
+        if (Channels == 3)
         {
-          IntegrateLinePair<Channels>(l, tile, w, lines, pad, window, weight, oppositeWeight, buf, workspace.result);
-        }
-        else
-        {
-          IntegrateLine<Channels>(l, tile, w, lines, pad, window, buf, workspace.result);
+          workspace.written.Group(lines, g.x0, g.y0, L) = slices; // each group has its own entry
         }
       }
     }
   });
-  InterpolateToVoxels<Channels>(workspace.result, lines, b, bounds, oppositeWeight >= 0.0 ? 1.0 : weight, out);
+  const double scale = oppositeWeight >= 0.0 ? 1.0 : weight;
+  if (Channels == 3)
+  {
+    workspace.written.Finish(lines, L);
+    InterpolateWrittenCells(workspace.result, lines, b, workspace.written, scale, out);
+  }
+  else
+  {
+    InterpolateToVoxels<1>(workspace.result, lines, b, LineBounds{ lines.lo0, lines.hi0, lines.lo1, lines.hi1 }, scale,
+      out);
+  }
 }
 
 /// For each direction, the index of its opposite in the set (FibonacciDirections puts it K/2
@@ -780,15 +1029,13 @@ std::vector<int> OppositePartners(const RayDirections& directions)
   return partner;
 }
 
-} // namespace
-
-Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const RayDirections& directions,
+template <int L>
+Volume SweepLight(const Volume& tau, const LaoSettings& settings, const RayDirections& directions,
   const LaoProgress& progress)
 {
-  ValidateLaoInputs(tau, settings, directions);
   Volume light(tau.GetGeometry());
   const double maxTau = *std::max_element(tau.Data().begin(), tau.Data().end());
-  SweepWorkspace workspace;
+  SweepWorkspace<L> workspace;
   const IndexBox whole = IndexBox::Whole(tau.GetGeometry().dims);
   const int k = directions.Count();
   const std::vector<int> partner = OppositePartners(directions);
@@ -802,7 +1049,8 @@ Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const Ra
     Sweep w = MakeSweep(directions.world[i], tau.GetGeometry(), settings);
     w.Tabulate(maxTau);
     const double opposite = partner[i] >= 0 ? directions.weights[partner[i]] : -1.0;
-    SweepDirection<1>(tau, nullptr, whole, w, settings, directions.weights[i], light, workspace, nullptr, opposite);
+    SweepDirection<1, L>(tau, nullptr, whole, w, settings, directions.weights[i], light, workspace, nullptr,
+      opposite);
     done += partner[i] >= 0 ? 2 : 1;
     if (progress)
     {
@@ -812,97 +1060,293 @@ Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const Ra
   return light;
 }
 
+} // namespace
+
+IndexBox EmissionReach::Around(const IndexBox& emitters, const std::array<int, 3>& dims) const
+{
+  if (emitters.Empty())
+  {
+    return {};
+  }
+  IndexBox box;
+  for (int a = 0; a < 3; ++a)
+  {
+    box.lo[a] = emitters.lo[a] - this->below[a];
+    box.hi[a] = emitters.hi[a] + this->above[a];
+  }
+  return box.Clipped(dims);
+}
+
+EmissionReach AmbientEmissionReach(const Geometry& grid, const LaoSettings& settings, const RayDirections& directions)
+{
+  // As SweepEmission's boxes: per direction, up to R plus a step upstream of an emitter, with
+  // a margin of 3 voxels for the interpolation along and across the lines.
+  EmissionReach reach;
+  for (int k = 0; k < directions.Count(); ++k)
+  {
+    const Sweep w = MakeSweep(directions.world[k], grid, settings);
+    const Eigen::Vector3d upstream = -(settings.radiusMm + w.h) * w.indexPerMm;
+    for (int a = 0; a < 3; ++a)
+    {
+      reach.below[a] = std::max(reach.below[a], 3 - static_cast<int>(std::floor(std::min(0.0, upstream[a]))));
+      reach.above[a] = std::max(reach.above[a], 3 + static_cast<int>(std::ceil(std::max(0.0, upstream[a]))));
+    }
+  }
+  return reach;
+}
+
+Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const RayDirections& directions,
+  const LaoProgress& progress)
+{
+  return AmbientLightFast(tau, settings, directions, progress, LinePasses::Vectorised);
+}
+
+Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const RayDirections& directions,
+  const LaoProgress& progress, LinePasses passes)
+{
+  ValidateLaoInputs(tau, settings, directions);
+  return passes == LinePasses::Scalar ? SweepLight<1>(tau, settings, directions, progress)
+                                      : SweepLight<VectorLanes>(tau, settings, directions, progress);
+}
+
 namespace
 {
 
-/// AE of `emission` (zero outside `emitters`) added to `glow`; `onlyEmittingLines` restricts
-/// each sweep to the lines that sample an emitting voxel.
-void SweepEmission(const Volume& tau, const Volume& emission, const IndexBox& emitters, const LaoSettings& settings,
-  const RayDirections& directions, float scale, Volume& glow, bool onlyEmittingLines)
+/// The emitting voxels of `source` (non-zero in some channel).
+std::vector<Eigen::Vector3i> EmittingVoxels(const Volume& emission, const IndexBox& source)
 {
-  ValidateLaoInputs(tau, settings, directions);
-  const Geometry& g = tau.GetGeometry();
-  if (emission.GetComponents() != 3 || !emission.GetGeometry().SameGrid(g) || glow.GetComponents() != 3 ||
-    !glow.GetGeometry().SameGrid(g))
-  {
-    throw InputError("LAO: emission and its ambient light must be RGB on the extinction's grid");
-  }
-  const IndexBox source = emitters.Clipped(g.dims);
-  if (source.Empty())
-  {
-    return;
-  }
   std::vector<Eigen::Vector3i> emitting;
-  for (int k = source.lo[2]; onlyEmittingLines && k <= source.hi[2]; ++k)
+  for (int k = source.lo[2]; k <= source.hi[2]; ++k)
   {
     for (int j = source.lo[1]; j <= source.hi[1]; ++j)
     {
       for (int i = source.lo[0]; i <= source.hi[0]; ++i)
       {
-        if (emission.At(i, j, k, 0) != 0.0f || emission.At(i, j, k, 1) != 0.0f || emission.At(i, j, k, 2) != 0.0f)
+        const float* v = emission.Data().data() + emission.Offset(i, j, k);
+        if (v[0] != 0.0f || v[1] != 0.0f || v[2] != 0.0f)
         {
           emitting.emplace_back(i, j, k);
         }
       }
     }
   }
-  // Per direction the voxels the emission can reach: up to R (plus a step) upstream of an
-  // emitter, with a margin of 3 voxels for the interpolation along and across the lines.
-  std::vector<Sweep> sweeps;
-  std::vector<IndexBox> boxes;
-  IndexBox reach;
-  for (int k = 0; k < directions.Count(); ++k)
+  return emitting;
+}
+
+/// Per direction the voxels the emission of `source` can reach: up to R (plus a step)
+/// upstream of an emitter, with a margin of 3 voxels for the interpolation along and across
+/// the lines.
+IndexBox DirectionReach(const IndexBox& source, const Sweep& w, const LaoSettings& settings, const Geometry& g)
+{
+  const Eigen::Vector3d upstream = -(settings.radiusMm + w.h) * w.indexPerMm;
+  IndexBox box;
+  for (int c = 0; c < 3; ++c)
   {
-    sweeps.push_back(MakeSweep(directions.world[k], g, settings));
-    const Eigen::Vector3d upstream = -(settings.radiusMm + sweeps.back().h) * sweeps.back().indexPerMm;
-    IndexBox box;
-    for (int c = 0; c < 3; ++c)
-    {
-      box.lo[c] = static_cast<int>(std::floor(std::min<double>(source.lo[c], source.lo[c] + upstream[c]))) - 3;
-      box.hi[c] = static_cast<int>(std::ceil(std::max<double>(source.hi[c], source.hi[c] + upstream[c]))) + 3;
-    }
-    boxes.push_back(box.Clipped(g.dims));
-    reach = reach.United(boxes.back());
+    box.lo[c] = static_cast<int>(std::floor(std::min<double>(source.lo[c], source.lo[c] + upstream[c]))) - 3;
+    box.hi[c] = static_cast<int>(std::ceil(std::max<double>(source.hi[c], source.hi[c] + upstream[c]))) + 3;
   }
-  // The tables need the largest extinction the sweeps can meet.
+  return box.Clipped(g.dims);
+}
+
+/// The largest extinction in `box`.
+double MaxWithin(const Volume& tau, const IndexBox& box)
+{
   double maxTau = 0.0;
-  for (int k = reach.lo[2]; k <= reach.hi[2]; ++k)
+  for (int k = box.lo[2]; k <= box.hi[2]; ++k)
   {
-    for (int j = reach.lo[1]; j <= reach.hi[1]; ++j)
+    for (int j = box.lo[1]; j <= box.hi[1]; ++j)
     {
-      const float* row = tau.Data().data() + tau.Offset(reach.lo[0], j, k);
-      maxTau = std::max<double>(maxTau, *std::max_element(row, row + (reach.hi[0] - reach.lo[0] + 1)));
+      const float* row = tau.Data().data() + tau.Offset(box.lo[0], j, k);
+      maxTau = std::max<double>(maxTau, *std::max_element(row, row + (box.hi[0] - box.lo[0] + 1)));
     }
   }
-  SweepWorkspace workspace;
-  const std::vector<int> partner = OppositePartners(directions);
-  for (int k = 0; k < directions.Count(); ++k)
+  return maxTau;
+}
+
+/// One emitting cluster: its box, its emitting voxels and its reach per direction.
+struct Cluster
+{
+  IndexBox source;
+  std::vector<Eigen::Vector3i> emitting;
+  std::vector<IndexBox> boxes;
+};
+
+} // namespace
+
+/// The sweeps, their tables and the buffers kept between calls.
+struct AmbientEmissionSweeper::State
+{
+  LaoSettings settings;
+  RayDirections directions;
+  Geometry grid;
+  std::vector<sheared::Sweep> sweeps;
+  std::vector<int> partner;
+  EmissionReach reach;
+  std::unique_ptr<SweepWorkspace<VectorLanes>> vector = std::make_unique<SweepWorkspace<VectorLanes>>();
+  std::unique_ptr<SweepWorkspace<1>> scalar = std::make_unique<SweepWorkspace<1>>();
+
+  State(const Geometry& g, const LaoSettings& s, const RayDirections& d, double maxTau)
+    : settings(s)
+    , directions(d)
+    , grid(g)
+    , partner(OppositePartners(d))
+    , reach(AmbientEmissionReach(g, s, d))
   {
-    const int j = partner[k];
+    for (int k = 0; k < d.Count(); ++k)
+    {
+      this->sweeps.push_back(MakeSweep(d.world[k], g, s));
+      if (this->partner[k] < 0 || this->partner[k] > k) // the directions swept (with their opposites)
+      {
+        this->sweeps.back().Tabulate(maxTau);
+      }
+    }
+  }
+  State(const State& other)
+    : State(other.grid, other.settings, other.directions, 0.0)
+  {
+    this->sweeps = other.sweeps; // the tables; the buffers are new
+  }
+
+  template <int L>
+  void Run(SweepWorkspace<L>& workspace, const Volume& tau, const Volume& emission,
+    const std::vector<IndexBox>& emitters, float scale, Volume& glow, bool onlyEmittingLines) const;
+};
+
+template <int L>
+void AmbientEmissionSweeper::State::Run(SweepWorkspace<L>& workspace, const Volume& tau, const Volume& emission,
+  const std::vector<IndexBox>& emitters, float scale, Volume& glow, bool onlyEmittingLines) const
+{
+  std::vector<Cluster> clusters;
+  for (const IndexBox& box : emitters)
+  {
+    Cluster c;
+    c.source = box.Clipped(this->grid.dims);
+    if (c.source.Empty())
+    {
+      continue;
+    }
+    if (onlyEmittingLines)
+    {
+      c.emitting = EmittingVoxels(emission, c.source);
+    }
+    for (const auto& w : this->sweeps)
+    {
+      c.boxes.push_back(DirectionReach(c.source, w, this->settings, this->grid));
+    }
+    clusters.push_back(std::move(c));
+  }
+  const RayDirections& d = this->directions;
+  for (int k = 0; k < d.Count() && !clusters.empty(); ++k)
+  {
+    const int j = this->partner[k];
     if (j >= 0 && j < k)
     {
       continue; // swept with its opposite
     }
-    sweeps[k].Tabulate(maxTau);
-    SweepDirection<3>(tau, &emission, j >= 0 ? boxes[k].United(boxes[j]) : boxes[k], sweeps[k], settings,
-      scale * directions.weights[k], glow, workspace, onlyEmittingLines ? &emitting : nullptr,
-      j >= 0 ? scale * directions.weights[j] : -1.0);
+    for (const Cluster& c : clusters)
+    {
+      SweepDirection<3, L>(tau, &emission, j >= 0 ? c.boxes[k].United(c.boxes[j]) : c.boxes[k], this->sweeps[k],
+        this->settings, scale * d.weights[k], glow, workspace, onlyEmittingLines ? &c.emitting : nullptr,
+        j >= 0 ? scale * d.weights[j] : -1.0);
+    }
   }
 }
 
-} // namespace
+AmbientEmissionSweeper::AmbientEmissionSweeper() = default;
+
+AmbientEmissionSweeper::AmbientEmissionSweeper(const Volume& tau, const LaoSettings& settings,
+  const RayDirections& directions)
+{
+  ValidateLaoInputs(tau, settings, directions);
+  const double maxTau = *std::max_element(tau.Data().begin(), tau.Data().end());
+  this->S = std::make_unique<State>(tau.GetGeometry(), settings, directions, maxTau);
+}
+
+AmbientEmissionSweeper::AmbientEmissionSweeper(const AmbientEmissionSweeper& other)
+  : S(other.S ? std::make_unique<State>(*other.S) : nullptr)
+{
+}
+
+AmbientEmissionSweeper& AmbientEmissionSweeper::operator=(const AmbientEmissionSweeper& other)
+{
+  if (this != &other)
+  {
+    this->S = other.S ? std::make_unique<State>(*other.S) : nullptr;
+  }
+  return *this;
+}
+
+AmbientEmissionSweeper::AmbientEmissionSweeper(AmbientEmissionSweeper&&) noexcept = default;
+AmbientEmissionSweeper& AmbientEmissionSweeper::operator=(AmbientEmissionSweeper&&) noexcept = default;
+AmbientEmissionSweeper::~AmbientEmissionSweeper() = default;
+
+const EmissionReach& AmbientEmissionSweeper::Reach() const
+{
+  if (!this->S)
+  {
+    throw InputError("LAO: the emission sweeps are not prepared");
+  }
+  return this->S->reach;
+}
+
+void AmbientEmissionSweeper::Accumulate(const Volume& tau, const Volume& emission,
+  const std::vector<IndexBox>& clusters, float scale, Volume& glow, LinePasses passes)
+{
+  this->Run(tau, emission, clusters, scale, glow, passes, true);
+}
+
+void AmbientEmissionSweeper::Run(const Volume& tau, const Volume& emission, const std::vector<IndexBox>& clusters,
+  float scale, Volume& glow, LinePasses passes, bool onlyEmittingLines)
+{
+  const Geometry& g = tau.GetGeometry();
+  if (!this->S || !g.SameGrid(this->S->grid) || tau.GetComponents() != 1)
+  {
+    throw InputError("LAO: the emission sweeps were prepared for another extinction grid");
+  }
+  if (emission.GetComponents() != 3 || !emission.GetGeometry().SameGrid(g) || glow.GetComponents() != 3 ||
+    !glow.GetGeometry().SameGrid(g))
+  {
+    throw InputError("LAO: emission and its ambient light must be RGB on the extinction's grid");
+  }
+  if (passes == LinePasses::Scalar)
+  {
+    this->S->template Run<1>(*this->S->scalar, tau, emission, clusters, scale, glow, onlyEmittingLines);
+  }
+  else
+  {
+    this->S->template Run<VectorLanes>(*this->S->vector, tau, emission, clusters, scale, glow, onlyEmittingLines);
+  }
+}
 
 void AccumulateAmbientEmission(const Volume& tau, const Volume& emission, const IndexBox& emitters,
   const LaoSettings& settings, const RayDirections& directions, float scale, Volume& glow)
 {
-  SweepEmission(tau, emission, emitters, settings, directions, scale, glow, true);
+  AccumulateAmbientEmission(tau, emission, std::vector<IndexBox>{ emitters }, settings, directions, scale, glow);
+}
+
+void AccumulateAmbientEmission(const Volume& tau, const Volume& emission, const std::vector<IndexBox>& clusters,
+  const LaoSettings& settings, const RayDirections& directions, float scale, Volume& glow, LinePasses passes)
+{
+  ValidateLaoInputs(tau, settings, directions);
+  // The tables need the largest extinction the sweeps can meet: within the clusters' reach.
+  const EmissionReach reach = AmbientEmissionReach(tau.GetGeometry(), settings, directions);
+  double maxTau = 0.0;
+  for (const IndexBox& box : clusters)
+  {
+    const IndexBox around = reach.Around(box.Clipped(tau.GetGeometry().dims), tau.GetGeometry().dims);
+    maxTau = around.Empty() ? maxTau : std::max(maxTau, MaxWithin(tau, around));
+  }
+  AmbientEmissionSweeper sweeper;
+  sweeper.S = std::make_unique<AmbientEmissionSweeper::State>(tau.GetGeometry(), settings, directions, maxTau);
+  sweeper.Accumulate(tau, emission, clusters, scale, glow, passes);
 }
 
 Volume AmbientEmissionFast(const Volume& tau, const Volume& emission, const LaoSettings& settings,
-  const RayDirections& directions)
+  const RayDirections& directions, LinePasses passes)
 {
   Volume glow(tau.GetGeometry(), 3);
-  SweepEmission(tau, emission, IndexBox::Whole(tau.GetGeometry().dims), settings, directions, 1.0f, glow, false);
+  AmbientEmissionSweeper sweeper(tau, settings, directions);
+  sweeper.Run(tau, emission, { IndexBox::Whole(tau.GetGeometry().dims) }, 1.0f, glow, passes, false);
   return glow;
 }
 

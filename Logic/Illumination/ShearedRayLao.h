@@ -25,7 +25,15 @@
 // |AL - reference| <= 0.015 with one slice per step, <= 0.01 with 0.5 mm steps.
 //
 // For the emission only the lines that sample an emitting voxel are swept, and on each only
-// the stretch from R before its first emitting interval to its last.
+// the stretch from R before its first emitting interval to its last (for AL likewise only the
+// stretch that sees some extinction: the rest is fully lit).
+//
+// The passes are vectorised across lines: 8 neighbouring lines of a row run side by
+// side as a structure of arrays (value u of line l at [u * lanes + l]), so every step of the
+// backward pass is one vector operation over the lines instead of a chain of dependent scalar
+// ones; the loops are compiled for AVX2 and for generic x86-64 and picked when the program
+// loads. Without FMA contraction either way, each line's arithmetic is the one-line scalar
+// pass's; they differ only where a group's lines start or end at different steps (rounding).
 //
 // Why not rays along lattice vectors through voxel centres (no interpolation at all, the
 // method note's sketch): on the real T1 such rays see the voxel values unsmoothed and are
@@ -37,7 +45,10 @@
 #include "RayDirections.h"
 #include "Volume.h"
 
+#include <array>
 #include <functional>
+#include <memory>
+#include <vector>
 
 namespace neuroglow
 {
@@ -45,10 +56,34 @@ namespace neuroglow
 /// Called with the fraction done, 0..1, on the calling thread.
 using LaoProgress = std::function<void(double)>;
 
+/// How the passes run: neighbouring lines side by side (the default), or one line at a time
+/// (the plain scalar passes, which the tests compare the vectorised ones with).
+enum class LinePasses
+{
+  Vectorised,
+  Scalar
+};
+
+/// How far AE reaches from the emission: AccumulateAmbientEmission changes AE only within the
+/// emitting box grown by `below` / `above` voxels along each axis (R and one step upstream
+/// along some direction, plus 3 voxels for the interpolation between lines and voxels).
+struct EmissionReach
+{
+  std::array<int, 3> below{ 0, 0, 0 }, above{ 0, 0, 0 };
+
+  /// The voxels whose AE emission inside `emitters` can change, clipped to `dims`.
+  IndexBox Around(const IndexBox& emitters, const std::array<int, 3>& dims) const;
+};
+
+/// The reach of AE on `grid` for these settings and directions (independent of the extinction).
+EmissionReach AmbientEmissionReach(const Geometry& grid, const LaoSettings& settings, const RayDirections& directions);
+
 /// AL on tau's grid for any ray directions. Multi-threaded over the lines of each direction
 /// (vtkSMPTools).
 Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const RayDirections& directions,
   const LaoProgress& progress = {});
+Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const RayDirections& directions,
+  const LaoProgress& progress, LinePasses passes);
 
 /// Adds `scale` * AE of `emission` (RGB on tau's grid) to `glow` (RGB, same grid). Emission
 /// must be zero outside `emitters`: only the sub-volume within reach of that box (R upstream
@@ -57,9 +92,50 @@ Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const Ra
 void AccumulateAmbientEmission(const Volume& tau, const Volume& emission, const IndexBox& emitters,
   const LaoSettings& settings, const RayDirections& directions, float scale, Volume& glow);
 
+/// The same for emission in several disjoint boxes (emission zero outside their union), each
+/// swept with its own reach: two separate clusters cost their own neighbourhoods, not the
+/// box around both. The boxes must not overlap (a voxel in two would be counted twice).
+void AccumulateAmbientEmission(const Volume& tau, const Volume& emission, const std::vector<IndexBox>& clusters,
+  const LaoSettings& settings, const RayDirections& directions, float scale, Volume& glow,
+  LinePasses passes = LinePasses::Vectorised);
+
+/// The AE sweeps of one extinction volume prepared once and kept from one update to the
+/// next: the per-direction tables of decay and weights (made for the volume's largest
+/// extinction) and the work buffers, so that an update computes no exponential and, after
+/// the first, allocates almost nothing. For one user at a time; a copy gets its own buffers.
+class AmbientEmissionSweeper
+{
+public:
+  AmbientEmissionSweeper();
+  AmbientEmissionSweeper(const Volume& tau, const LaoSettings& settings, const RayDirections& directions);
+  AmbientEmissionSweeper(const AmbientEmissionSweeper& other);
+  AmbientEmissionSweeper& operator=(const AmbientEmissionSweeper& other);
+  AmbientEmissionSweeper(AmbientEmissionSweeper&&) noexcept;
+  AmbientEmissionSweeper& operator=(AmbientEmissionSweeper&&) noexcept;
+  ~AmbientEmissionSweeper();
+
+  bool Prepared() const { return this->S != nullptr; }
+  /// Adds `scale` * AE of `emission` (RGB on tau's grid, zero outside the disjoint boxes
+  /// `clusters`) to `glow`, as AccumulateAmbientEmission; `tau` is the volume prepared for.
+  void Accumulate(const Volume& tau, const Volume& emission, const std::vector<IndexBox>& clusters, float scale,
+    Volume& glow, LinePasses passes = LinePasses::Vectorised);
+  /// How far AE reaches from the emission on this grid.
+  const EmissionReach& Reach() const;
+
+private:
+  void Run(const Volume& tau, const Volume& emission, const std::vector<IndexBox>& clusters, float scale,
+    Volume& glow, LinePasses passes, bool onlyEmittingLines);
+  struct State;
+  std::unique_ptr<State> S;
+
+  friend void AccumulateAmbientEmission(const Volume&, const Volume&, const std::vector<IndexBox>&,
+    const LaoSettings&, const RayDirections&, float, Volume&, LinePasses);
+  friend Volume AmbientEmissionFast(const Volume&, const Volume&, const LaoSettings&, const RayDirections&, LinePasses);
+};
+
 /// AE of `emission` on the whole grid with every line swept: the full recomputation the
 /// sparse path is compared with (same result).
 Volume AmbientEmissionFast(const Volume& tau, const Volume& emission, const LaoSettings& settings,
-  const RayDirections& directions);
+  const RayDirections& directions, LinePasses passes = LinePasses::Vectorised);
 
 } // namespace neuroglow

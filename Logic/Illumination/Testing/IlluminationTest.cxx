@@ -1,6 +1,7 @@
 // Local ambient occlusion: the brute-force reference against closed-form answers, and the
 // fast sheared-ray method and the incremental AE against the reference.
 #include "AmbientOcclusionVolume.h"
+#include "EmissionClusters.h"
 #include "GridCoarsening.h"
 #include "InputError.h"
 #include "LaoReference.h"
@@ -107,6 +108,62 @@ double MaxAbsoluteDifference(const Volume& a, const Volume& b, int sliceStep = 1
       for (int i = 0; i < d[0]; ++i)
         worst = std::max<double>(worst, std::abs(a.At(i, j, k, component) - b.At(i, j, k, component)));
   return worst;
+}
+
+
+/// An fMRI grid of 3 mm voxels over the phantom's T1 cube (1 mm voxels from the origin).
+Geometry FmriGrid(int n)
+{
+  Geometry fmri;
+  fmri.dims = { n, n, n };
+  fmri.spacing = { 3.0, 3.0, 3.0 };
+  return fmri;
+}
+
+/// Activity `value` (above the emission preset's threshold of 0.3) in the fMRI voxels of
+/// the box [lo, hi], scaled by 1 + 0.1 * a voxel-dependent wobble seeded by `seed`.
+void AddBlob(Volume& activity, const Eigen::Vector3i& lo, const Eigen::Vector3i& hi, float value, unsigned seed)
+{
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<float> wobble(-0.1f, 0.1f);
+  for (int k = lo[2]; k <= hi[2]; ++k)
+    for (int j = lo[1]; j <= hi[1]; ++j)
+      for (int i = lo[0]; i <= hi[0]; ++i)
+        activity.At(i, j, k) = value * (1.0f + wobble(random));
+}
+
+/// The bounding box of the non-zero voxels of an RGB volume within `within`.
+IndexBox NonZeroBox(const Volume& rgb, const IndexBox& within)
+{
+  IndexBox box;
+  for (int k = within.lo[2]; k <= within.hi[2]; ++k)
+    for (int j = within.lo[1]; j <= within.hi[1]; ++j)
+      for (int i = within.lo[0]; i <= within.hi[0]; ++i)
+        for (int c = 0; c < 3; ++c)
+          if (rgb.At(i, j, k, c) != 0.0f)
+            box = box.United({ { i, j, k }, { i, j, k } });
+  return box;
+}
+
+/// The largest |value| of an RGB volume outside `box` (0 when it is exactly zero there).
+float LargestOutside(const Volume& rgb, const IndexBox& box)
+{
+  float worst = 0.0f;
+  const auto& d = rgb.GetGeometry().dims;
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < d[1]; ++j)
+      for (int i = 0; i < d[0]; ++i)
+        for (int c = 0; c < 3 && !box.Contains(i, j, k); ++c)
+          worst = std::max(worst, std::abs(rgb.At(i, j, k, c)));
+  return worst;
+}
+
+double Peak(const Volume& v)
+{
+  double peak = 0.0;
+  for (const float x : v.Data())
+    peak = std::isfinite(x) ? std::max<double>(peak, std::abs(x)) : peak;
+  return peak;
 }
 
 } // namespace
@@ -516,6 +573,243 @@ TEST(AmbientOcclusionVolume, OnACoarserEmissionGridIncrementalUpdatesMatchARecom
   for (int c = 0; c < 3; ++c)
     EXPECT_LT(MaxAbsoluteDifference(live.AmbientEmission(), fresh.AmbientEmission(), 1, c), 1e-5 * std::max(1.0, peak));
   EXPECT_EQ(live.EmissionGridAmbientEmission().GetGeometry().dims, (std::array<int, 3>{ 20, 20, 20 }));
+}
+
+TEST(ShearedRayLao, VectorisedPassesEqualTheScalarOnes)
+{
+  // An oblique, anisotropic grid (sheared lines in every direction, groups of lines that
+  // start and end at different steps), with one slice per step and with substeps.
+  Volume tau = Phantom(30, 5);
+  Geometry g = tau.GetGeometry();
+  g.spacing = { 1.0, 1.3, 0.8 };
+  g.direction = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 0).normalized()).toRotationMatrix();
+  Volume oblique(g);
+  oblique.Data() = tau.Data();
+  Volume emission(g, 3);
+  for (int k = 12; k <= 16; ++k)
+    for (int j = 8; j <= 13; ++j)
+      for (int i = 10; i <= 18; ++i)
+      {
+        emission.At(i, j, k, 0) = 1.0f;
+        emission.At(i, j, k, 2) = 0.1f * (k - 11);
+      }
+  const RayDirections rays = FibonacciDirections(16);
+  for (const double step : { 0.0, 0.5 })
+  {
+    LaoSettings s;
+    s.radiusMm = 8.0;
+    s.sweepStepMm = step;
+    const Volume vectorised = AmbientLightFast(oblique, s, rays, {}, LinePasses::Vectorised);
+    const Volume scalar = AmbientLightFast(oblique, s, rays, {}, LinePasses::Scalar);
+    EXPECT_LT(MaxAbsoluteDifference(vectorised, scalar), 1e-6) << "AL, sweep step " << step;
+    EXPECT_GT(MeanAbsoluteDifference(vectorised, Volume(g)), 0.3); // not trivially equal
+    const Volume glow = AmbientEmissionFast(oblique, emission, s, rays, LinePasses::Vectorised);
+    const Volume scalarGlow = AmbientEmissionFast(oblique, emission, s, rays, LinePasses::Scalar);
+    Volume sparse(g, 3), scalarSparse(g, 3);
+    const std::vector<IndexBox> clusters{ { { 10, 8, 12 }, { 18, 13, 16 } } };
+    AccumulateAmbientEmission(oblique, emission, clusters, s, rays, 1.0f, sparse, LinePasses::Vectorised);
+    AccumulateAmbientEmission(oblique, emission, clusters, s, rays, 1.0f, scalarSparse, LinePasses::Scalar);
+    const double peak = Peak(scalarGlow);
+    ASSERT_GT(peak, 0.1);
+    for (int c = 0; c < 3; c += 2)
+    {
+      EXPECT_LT(MaxAbsoluteDifference(glow, scalarGlow, 1, c), 1e-6 * peak) << "AE, sweep step " << step;
+      EXPECT_LT(MaxAbsoluteDifference(sparse, scalarSparse, 1, c), 1e-6 * peak) << "sparse AE, sweep step " << step;
+      EXPECT_LT(MaxAbsoluteDifference(sparse, glow, 1, c), 1e-6 * peak) << "sparse against full, sweep step " << step;
+    }
+  }
+}
+
+TEST(EmissionClusters, SeparateBlobsAreSeparateBoxesAndOverlappingOrCloseOnesOne)
+{
+  Volume rgb(Cube(40), 3);
+  auto fill = [&](const IndexBox& b, int channel) {
+    for (int k = b.lo[2]; k <= b.hi[2]; ++k)
+      for (int j = b.lo[1]; j <= b.hi[1]; ++j)
+        for (int i = b.lo[0]; i <= b.hi[0]; ++i)
+          rgb.At(i, j, k, channel) = 0.5f;
+  };
+  EmissionReach reach;
+  reach.below = reach.above = { 2, 2, 2 };
+  const IndexBox whole = IndexBox::Whole(rgb.GetGeometry().dims);
+  EXPECT_TRUE(EmittingClusters(rgb, whole, reach).empty());
+  // Two blobs 20 voxels apart (their reach boxes far apart), one emitting only blue.
+  const IndexBox a{ { 2, 3, 4 }, { 6, 8, 7 } }, b{ { 28, 20, 30 }, { 33, 25, 34 } };
+  fill(a, 0);
+  fill(b, 2);
+  auto clusters = EmittingClusters(rgb, whole, reach);
+  ASSERT_EQ(clusters.size(), 2u);
+  std::sort(clusters.begin(), clusters.end(), [](const IndexBox& x, const IndexBox& y) { return x.lo[0] < y.lo[0]; });
+  EXPECT_EQ(clusters[0].lo, a.lo);
+  EXPECT_EQ(clusters[0].hi, a.hi);
+  EXPECT_EQ(clusters[1].lo, b.lo);
+  EXPECT_EQ(clusters[1].hi, b.hi);
+  EXPECT_EQ(BoundingBox(clusters).lo, a.lo);
+  EXPECT_EQ(BoundingBox(clusters).hi, b.hi);
+  // Only the clusters within `within` count.
+  ASSERT_EQ(EmittingClusters(rgb, { { 20, 0, 0 }, { 39, 39, 39 } }, reach).size(), 1u);
+  // A thin bridge of voxels joins them into one connected cluster.
+  Volume joined = rgb;
+  for (int i = 6; i <= 28; ++i)
+    joined.At(i, 8, 7, 1) = 0.2f;
+  for (int j = 8; j <= 20; ++j)
+    joined.At(28, j, 7, 1) = 0.2f;
+  for (int k = 7; k <= 30; ++k)
+    joined.At(28, 20, k, 1) = 0.2f;
+  EXPECT_EQ(EmittingClusters(joined, whole, reach).size(), 1u);
+  // Separate but with overlapping boxes (an L around a blob): one box, or the sweep of one
+  // would count the other's emission inside it.
+  Volume nested(Cube(40), 3);
+  for (int i = 5; i <= 30; ++i)
+    nested.At(i, 5, 5, 0) = 1.0f;
+  for (int j = 5; j <= 30; ++j)
+    nested.At(30, j, 5, 0) = 1.0f;
+  nested.At(20, 20, 5, 0) = 1.0f; // inside the L's box, not touching it
+  EXPECT_EQ(EmittingClusters(nested, whole, reach).size(), 1u);
+  // Two blobs 6 voxels apart: separate when they reach little, merged when their reach
+  // boxes overlap so much that one sweep of their joint box costs no more than two.
+  Volume close(Cube(40), 3);
+  for (int k = 5; k <= 9; ++k)
+    for (int j = 5; j <= 9; ++j)
+      for (int i = 5; i <= 20; ++i)
+        close.At(i, j, k, 0) = i <= 9 || i >= 16 ? 1.0f : 0.0f;
+  EXPECT_EQ(EmittingClusters(close, whole, reach).size(), 2u);
+  EmissionReach wide;
+  wide.below = wide.above = { 16, 16, 16 };
+  EXPECT_EQ(EmittingClusters(close, whole, wide).size(), 1u);
+  EXPECT_EQ(EmittingClusters(rgb, whole, wide).size(), 2u); // far apart: still two
+}
+
+TEST(OpticalFields, EmissionIsZeroOnlyWhereNoValueCanEmitAndItsTableIsKeptUntilTheFunctionChanges)
+{
+  TransferFunction etf = Preset("EmissionRamp.json");
+  const Geometry fmri = FmriGrid(10);
+  Volume activity(fmri);
+  AddBlob(activity, { 3, 3, 3 }, { 5, 6, 4 }, 0.8f, 2);
+  activity.At(8, 8, 8) = 0.2f; // below the threshold: its cells cannot emit
+  Geometry t1 = Cube(30);
+  t1.origin = { 0.7, -0.4, 0.2 };
+  Volume rgb(t1, 3);
+  const Eigen::Matrix4d identity = Eigen::Matrix4d::Identity();
+  const EmissionTransfer table(etf);
+  EXPECT_TRUE(table.Tabulates(etf));
+  EvaluateEmission(activity, table, identity, IndexBox::Whole(t1.dims), rgb);
+  // Against the transfer function itself at the activity sampled at each voxel.
+  const Eigen::Matrix4d toFmri = fmri.WorldToIndex() * t1.IndexToWorld();
+  int lit = 0;
+  for (int k = 0; k < 30; ++k)
+    for (int j = 0; j < 30; ++j)
+      for (int i = 0; i < 30; ++i)
+      {
+        const float e = activity.SampleIndex((toFmri * Eigen::Vector4d(i, j, k, 1.0)).head<3>(), 0, 0.0f);
+        const auto colour = etf.Color(e);
+        for (int c = 0; c < 3; ++c)
+        {
+          const double expected = colour[c] * etf.Opacity(e);
+          ASSERT_NEAR(rgb.At(i, j, k, c), expected, 2e-3) << i << " " << j << " " << k;
+          ASSERT_TRUE(expected < 1e-6 || rgb.At(i, j, k, c) > 0.0f) << i << " " << j << " " << k;
+        }
+        lit += rgb.At(i, j, k, 0) > 0.0f;
+      }
+  EXPECT_GT(lit, 100);
+  const TransferFunction copy = etf; // shares its functions: the same transfer function
+  EXPECT_TRUE(table.Tabulates(copy));
+  etf.GetColorFunction()->AddRGBPoint(0.5, 0.0, 1.0, 0.0);
+  EXPECT_FALSE(table.Tabulates(etf));
+  EXPECT_FALSE(table.Tabulates(Preset("EmissionRamp.json")));
+}
+
+TEST(AmbientOcclusionVolume, SeparateClustersUpdateOnTheirOwnAndMatchARecomputation)
+{
+  // Two activations far apart (about 28 mm, R = 8 mm): each change sweeps only its own
+  // cluster; after every map AE equals AE of the current emission from scratch, is exactly
+  // zero outside AmbientEmissionBox, and that box is the clusters' reach.
+  const Volume t1 = PhantomAnatomy(48, 17);
+  const TransferFunction tf = Preset("T1Brain.json");
+  const TransferFunction etf = Preset("EmissionRamp.json");
+  LaoSettings s;
+  s.rays = 16;
+  s.radiusMm = 8.0;
+  AmbientOcclusionVolume lao(s);
+  lao.SetAnatomy(t1);
+  lao.SetTransferFunction(tf);
+  const Geometry fmri = FmriGrid(16);
+  const Eigen::Matrix4d identity = Eigen::Matrix4d::Identity();
+  const EmissionReach reach = AmbientEmissionReach(t1.GetGeometry(), s, lao.Directions());
+  // The reach is R and a step (at most sqrt(3) mm here) upstream, plus 3 voxels, along each axis.
+  for (int a = 0; a < 3; ++a)
+  {
+    EXPECT_GE(reach.below[a], 8 + 1 + 3);
+    EXPECT_LE(reach.below[a], 8 + 2 + 3);
+    EXPECT_EQ(reach.below[a], reach.above[a]);
+  }
+  // Blob A near x = 6..12 mm, blob B near x = 36..42 mm (fMRI voxels 2..4 and 12..14).
+  struct Map
+  {
+    bool a, b;
+    unsigned seedA, seedB;
+    int sweptClusters; // the clusters the update sweeps
+  };
+  const std::vector<Map> maps{ { true, true, 1, 2, 2 }, { true, true, 3, 2, 1 }, { true, true, 3, 4, 1 },
+    { false, true, 0, 4, 1 }, { true, true, 5, 4, 1 }, { false, false, 0, 0, 2 } };
+  const int half = 24; // the T1 voxels x < 24 belong to A
+  for (std::size_t n = 0; n < maps.size(); ++n)
+  {
+    Volume activity(fmri);
+    if (maps[n].a)
+      AddBlob(activity, { 2, 5, 5 }, { 4, 8, 7 }, 0.8f, maps[n].seedA);
+    if (maps[n].b)
+      AddBlob(activity, { 12, 6, 4 }, { 14, 9, 8 }, 0.7f, maps[n].seedB);
+    lao.SetActivity(activity, identity, etf);
+    const auto& update = lao.LastEmissionUpdate();
+    EXPECT_EQ(update.incremental, n > 0);
+    EXPECT_EQ(update.clusters, maps[n].sweptClusters) << "map " << n;
+    EXPECT_EQ(lao.EmittingClusterBoxes().size(), static_cast<std::size_t>(maps[n].a + maps[n].b)) << "map " << n;
+    // The box: the reach of each blob's emitting voxels, found here by brute force.
+    const Volume& emission = lao.Emission();
+    IndexBox expected;
+    for (const IndexBox& side : { IndexBox{ { 0, 0, 0 }, { half - 1, 47, 47 } }, IndexBox{ { half, 0, 0 }, { 47, 47, 47 } } })
+      expected = expected.United(reach.Around(NonZeroBox(emission, side), t1.GetGeometry().dims));
+    const IndexBox box = lao.AmbientEmissionBox();
+    EXPECT_EQ(box.lo, expected.lo) << "map " << n;
+    EXPECT_EQ(box.hi, expected.hi) << "map " << n;
+    const Volume& glow = lao.EmissionGridAmbientEmission();
+    EXPECT_EQ(LargestOutside(glow, box), 0.0f) << "map " << n;
+    const Volume scratch = AmbientEmissionFast(lao.Extinction(), emission, s, lao.Directions());
+    const double peak = std::max(1.0, Peak(scratch));
+    for (int c = 0; c < 3; ++c)
+      EXPECT_LT(MaxAbsoluteDifference(glow, scratch, 1, c), 1e-5 * peak) << "map " << n;
+  }
+  EXPECT_TRUE(lao.AmbientEmissionBox().Empty());
+  EXPECT_EQ(Peak(lao.AmbientEmission()), 0.0);
+}
+
+TEST(AmbientOcclusionVolume, OnACoarserGridTheT1AmbientEmissionIsInterpolatedWhenAskedForAndFollowsTheGlow)
+{
+  const Volume t1 = PhantomAnatomy(40, 19);
+  LaoSettings s;
+  s.rays = 16;
+  s.radiusMm = 6.0;
+  s.emissionGridFactor = 2;
+  AmbientOcclusionVolume lao(s);
+  lao.SetAnatomy(t1);
+  lao.SetTransferFunction(Preset("T1Brain.json"));
+  const TransferFunction etf = Preset("EmissionRamp.json");
+  const Eigen::Matrix4d identity = Eigen::Matrix4d::Identity();
+  // The glow moves from one corner to the far one: nothing of the first may stay on the T1 grid.
+  for (const int at : { 1, 9 })
+  {
+    Volume activity(FmriGrid(14));
+    AddBlob(activity, { at, at, at }, { at + 2, at + 2, at + 2 }, 0.9f, at);
+    lao.SetActivity(activity, identity, etf);
+    const Volume& coarse = lao.EmissionGridAmbientEmission();
+    EXPECT_EQ(LargestOutside(coarse, lao.AmbientEmissionBox()), 0.0f);
+    Volume everywhere(t1.GetGeometry(), 3);
+    InterpolateToFiner(coarse, 2, IndexBox::Whole(t1.GetGeometry().dims), everywhere);
+    ASSERT_GT(Peak(everywhere), 0.01);
+    for (int c = 0; c < 3; ++c)
+      EXPECT_EQ(MaxAbsoluteDifference(lao.AmbientEmission(), everywhere, 1, c), 0.0) << "blob at " << at;
+  }
 }
 
 TEST(LaoSettings, RefusesNonsense)
