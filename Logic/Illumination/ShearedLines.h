@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstddef>
 #include <functional>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -55,8 +56,13 @@ struct Sweep
   {
     double v[8]; // decay, its slope, weight, its slope, rest weight, its slope
   };
+  struct alignas(32) NodeF // the same in float, for the float passes (AL)
+  {
+    float v[8];
+  };
   double tableStep = 1.0, inverseTableStep = 1.0;
   std::vector<Node> table;
+  std::vector<NodeF> tableF;
 
   void Tabulate(double maxTau)
   {
@@ -71,24 +77,41 @@ struct Sweep
         this->rest > 0.0 ? this->Weight(tau, this->rest) : 0.0 } };
     }
     this->table.assign(nodes, Node{});
+    this->tableF.assign(nodes, NodeF{});
     for (int n = 0; n < nodes; ++n)
     {
       for (int k = 0; k < 3; ++k)
       {
         this->table[n].v[2 * k] = values[n][k];
         this->table[n].v[2 * k + 1] = values[n + 1][k] - values[n][k];
+        this->tableF[n].v[2 * k] = static_cast<float>(values[n][k]);
+        this->tableF[n].v[2 * k + 1] = static_cast<float>(values[n + 1][k]) - static_cast<float>(values[n][k]);
       }
+    }
+  }
+  /// Node i's values in the precision of the pass.
+  template <typename R>
+  const R* NodeValues(int i) const
+  {
+    if constexpr (std::is_same_v<R, float>)
+    {
+      return this->tableF[i].v;
+    }
+    else
+    {
+      return this->table[i].v;
     }
   }
   /// Where tau falls in the table: node i and the fraction f beyond it. Clamped before the
   /// conversion (a tau beyond the table takes its last node's line); an int index converts
   /// in vector registers, a size_t does not.
-  void Locate(double tau, int& i, double& f) const
+  template <typename R>
+  void Locate(R tau, int& i, R& f) const
   {
-    const double last = static_cast<double>(this->table.size() - 1);
-    const double x = std::min(std::max(tau * this->inverseTableStep, 0.0), last);
+    const R last = static_cast<R>(this->table.size() - 1);
+    const R x = std::min(std::max(tau * static_cast<R>(this->inverseTableStep), R(0)), last);
     i = static_cast<int>(x);
-    f = x - i;
+    f = x - static_cast<R>(i);
   }
   /// decay, weight and partial-interval weight at extinction tau.
   void Lookup(double tau, double& decay, double& weight, double& restWeight) const

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <memory>
 #include <tuple>
+#include <type_traits>
 
 // The loops over lines side by side are compiled twice, for AVX2 and for the generic x86-64
 // the project builds for, and the one the processor can run is picked when the program loads
@@ -33,8 +34,14 @@ namespace
 using namespace sheared;
 
 constexpr int TileWidth = 32, TileHeight = 4;
-/// Lines side by side in the vectorised passes: two AVX2 registers of doubles per value.
+/// Lines side by side in the vectorised passes: one AVX2 register of floats (AL), two of
+/// doubles (AE) per value.
 constexpr int VectorLanes = 8;
+
+/// The arithmetic of the passes: float for AL (its error bound is 0.015; float carries 1e-7),
+/// double for AE (an update adds the glow of a difference, whose last digits must cancel).
+template <int Channels>
+using Real = std::conditional_t<Channels == 1, float, double>;
 
 /// L neighbouring lines of one row, x0 .. x0 + L - 1 at y0, integrated side by side. The group
 /// runs over the union of its lines' steps; outside its own steps a line is beside the box,
@@ -53,20 +60,21 @@ struct LineGroup
 /// The samples of a tile of neighbouring lines: per group, a run of margin + count + margin
 /// steps of L values (step s of line l at [s * L + l]), zero in the margins, so both walks
 /// read beyond the ends without a test; emission: the 3 channels' runs one after another.
-template <int L>
+template <int L, typename R>
 struct TileSamples
 {
   std::vector<LineGroup<L>> groups;
-  std::vector<double> tau, emission;
+  std::vector<R> tau, emission;
   int margin = 0;
 
   std::size_t Run(const LineGroup<L>& g) const { return static_cast<std::size_t>(g.count + 2 * this->margin) * L; }
 };
 
 /// One group's work arrays (structure of arrays over its lines).
+template <typename R>
 struct PassBuffers
 {
-  std::vector<double> interval, source, decay, weight, restWeight, prefix, suffix;
+  std::vector<R> interval, source, decay, weight, restWeight, prefix, suffix;
 };
 
 
@@ -155,14 +163,57 @@ EmittingSteps MarkEmittingLines(const std::vector<Eigen::Vector3i>& emitters, co
   return e;
 }
 
-/// The groups of tile `index` that have a line with result cells and, for emission, a line
-/// that samples it, with their step ranges; returns the tile's steps [first, last]. For
-/// emission a group's steps are cut to `margin` around those that sample it: its walks read
-/// the extinction no further (windows of full intervals, the interval offset and the
-/// interpolation between points).
+/// The group of lines (x0 .. x0 + L - 1, y0): where its lines have cells and sample emission,
+/// and its steps (for emission only within `margin` of those that sample it: its walks read
+/// the extinction no further, windows of full intervals, the interval offset and the
+/// interpolation between points). False when it has nothing to do.
 template <int L>
+bool DescribeGroup(LineGroup<L>& g, const ShearedLines& lines, const EmittingSteps& emitting, int margin)
+{
+  g.tEmitFirst = emitting.steps.empty() ? 0 : INT_MAX;
+  g.tEmitLast = emitting.steps.empty() ? lines.steps - 1 : INT_MIN;
+  for (int l = 0; !emitting.steps.empty() && l < L && g.x0 + l <= lines.hi0; ++l)
+  {
+    const auto& r = emitting.steps[lines.LineIndex(g.x0 + l, g.y0)];
+    g.tEmitFirst = std::min(g.tEmitFirst, r.first);
+    g.tEmitLast = std::max(g.tEmitLast, r.second);
+  }
+  if (g.tEmitFirst > g.tEmitLast)
+  {
+    return false; // no line of the group samples emission
+  }
+  int first = INT_MAX, end = -1;
+  g.mAllFirst = 0;
+  g.mAllLast = lines.slices - 1;
+  for (int l = 0; l < L; ++l)
+  {
+    const auto range = g.x0 + l <= lines.hi0 ? lines.SliceRange(g.x0 + l, g.y0) : std::pair<int, int>(1, 0);
+    g.mFirst[l] = range.first;
+    g.mLast[l] = range.second;
+    g.mAllFirst = std::max(g.mAllFirst, range.first);
+    g.mAllLast = std::min(g.mAllLast, range.second);
+    if (range.first <= range.second)
+    {
+      // Steps from slice mFirst to the last step before slice mLast + 1.
+      first = std::min(first, range.first * lines.q);
+      end = std::max(end, std::min(lines.steps, (range.second + 1) * lines.q));
+    }
+  }
+  if (margin >= 0)
+  {
+    first = std::max(first, g.tEmitFirst - margin);
+    end = std::min(end, g.tEmitLast + margin + 1);
+  }
+  g.tFirst = first;
+  g.count = end - first;
+  return end > first;
+}
+
+/// The groups of tile `index` that have something to do (DescribeGroup), laid out in the
+/// tile's samples; returns the tile's steps [first, last].
+template <int L, typename R>
 std::pair<int, int> CollectGroups(int index, const ShearedLines& lines, const EmittingSteps& emitting, int margin,
-  TileSamples<L>& tile)
+  TileSamples<L, R>& tile)
 {
   tile.groups.clear();
   std::size_t size = 0;
@@ -176,60 +227,14 @@ std::pair<int, int> CollectGroups(int index, const ShearedLines& lines, const Em
       LineGroup<L> g;
       g.x0 = lines.lo0 + tx * TileWidth + dx;
       g.y0 = lines.lo1 + ty * TileHeight + dy;
-      if (g.y0 > lines.hi1 || g.x0 > lines.hi0)
+      if (g.y0 > lines.hi1 || g.x0 > lines.hi0 || !DescribeGroup<L>(g, lines, emitting, margin))
       {
         continue;
       }
-      g.tEmitFirst = 0;
-      g.tEmitLast = lines.steps - 1;
-      if (!emitting.steps.empty())
-      {
-        g.tEmitFirst = INT_MAX;
-        g.tEmitLast = INT_MIN;
-        for (int l = 0; l < L && g.x0 + l <= lines.hi0; ++l)
-        {
-          const auto& r = emitting.steps[lines.LineIndex(g.x0 + l, g.y0)];
-          g.tEmitFirst = std::min(g.tEmitFirst, r.first);
-          g.tEmitLast = std::max(g.tEmitLast, r.second);
-        }
-        if (g.tEmitFirst > g.tEmitLast)
-        {
-          continue; // no line of the group samples emission
-        }
-      }
-      int first = INT_MAX, end = -1;
-      g.mAllFirst = 0;
-      g.mAllLast = lines.slices - 1;
-      for (int l = 0; l < L; ++l)
-      {
-        const int x0 = g.x0 + l;
-        const auto range = x0 <= lines.hi0 ? lines.SliceRange(x0, g.y0) : std::pair<int, int>(1, 0);
-        g.mFirst[l] = range.first;
-        g.mLast[l] = range.second;
-        g.mAllFirst = std::max(g.mAllFirst, range.first);
-        g.mAllLast = std::min(g.mAllLast, range.second);
-        if (range.first <= range.second)
-        {
-          // Steps from slice mFirst to the last step before slice mLast + 1.
-          first = std::min(first, range.first * lines.q);
-          end = std::max(end, std::min(lines.steps, (range.second + 1) * lines.q));
-        }
-      }
-      if (margin >= 0)
-      {
-        first = std::max(first, g.tEmitFirst - margin);
-        end = std::min(end, g.tEmitLast + margin + 1);
-      }
-      if (end <= first)
-      {
-        continue;
-      }
-      g.tFirst = first;
-      g.count = end - first;
       g.offset = size;
       size += tile.Run(g);
-      tMin = std::min(tMin, first);
-      tMax = std::max(tMax, end - 1);
+      tMin = std::min(tMin, g.tFirst);
+      tMax = std::max(tMax, g.tFirst + g.count - 1);
       tile.groups.push_back(g);
     }
   }
@@ -239,41 +244,43 @@ std::pair<int, int> CollectGroups(int index, const ShearedLines& lines, const Em
 
 /// Trilinear at an interior point of a step (bilinear weights w, `between` the way to the
 /// next slice); `components` interleaved values per voxel.
+template <typename R>
 struct StepWeights
 {
-  double w00, w10, w01, w11, between;
+  R w00, w10, w01, w11, between;
   bool twoSlices;
   std::size_t slice0, slice1, s0, s1;
 
-  NEUROGLOW_INLINE double Bilinear(const float* p, std::size_t a, std::size_t b) const
+  NEUROGLOW_INLINE R Bilinear(const float* p, std::size_t a, std::size_t b) const
   {
     return this->w00 * p[0] + this->w10 * p[a] + this->w01 * p[b] + this->w11 * p[a + b];
   }
-  NEUROGLOW_INLINE double At(const float* data, int components, std::size_t lateral) const
+  NEUROGLOW_INLINE R At(const float* data, int components, std::size_t lateral) const
   {
     const std::size_t a = components * this->s0, b = components * this->s1;
-    const double v = this->Bilinear(data + components * (this->slice0 + lateral), a, b);
-    if (this->between == 0.0)
+    const R v = this->Bilinear(data + components * (this->slice0 + lateral), a, b);
+    if (this->between == 0)
     {
       return v;
     }
     return this->twoSlices
-      ? (1.0 - this->between) * v + this->between * this->Bilinear(data + components * (this->slice1 + lateral), a, b)
-      : 0.0;
+      ? (1 - this->between) * v + this->between * this->Bilinear(data + components * (this->slice1 + lateral), a, b)
+      : 0;
   }
 };
 
-StepWeights WeightsOfStep(const ShearedLines& lines, const SweptBox& b, int t)
+template <typename R>
+StepWeights<R> WeightsOfStep(const ShearedLines& lines, const SweptBox& b, int t)
 {
   const int m = lines.stepSlice[t];
   const double fi = lines.frac[0][t], fj = lines.frac[1][t];
-  StepWeights s;
-  s.between = lines.stepBetween[t];
-  s.twoSlices = s.between > 0.0 && m + 1 < lines.slices;
-  s.w00 = (1.0 - fi) * (1.0 - fj);
-  s.w10 = fi * (1.0 - fj);
-  s.w01 = (1.0 - fi) * fj;
-  s.w11 = fi * fj;
+  StepWeights<R> s;
+  s.between = static_cast<R>(lines.stepBetween[t]);
+  s.twoSlices = s.between > 0 && m + 1 < lines.slices;
+  s.w00 = static_cast<R>((1.0 - fi) * (1.0 - fj));
+  s.w10 = static_cast<R>(fi * (1.0 - fj));
+  s.w01 = static_cast<R>((1.0 - fi) * fj);
+  s.w11 = static_cast<R>(fi * fj);
   s.slice0 = b.Voxel(0, 0, lines.SliceOf(m));
   s.slice1 = s.twoSlices ? b.Voxel(0, 0, lines.SliceOf(m + 1)) : 0;
   s.s0 = b.stride0;
@@ -284,9 +291,9 @@ StepWeights WeightsOfStep(const ShearedLines& lines, const SweptBox& b, int t)
 /// Component c of a group's L samples at step t into out[0 .. L): the interior formula for
 /// the lines inside the box's interior (all of them at once when the group is), the careful
 /// one for the others, as a line alone would take them.
-template <int Components, int L>
-NEUROGLOW_INLINE void SampleGroupStep(const float* data, int c, const LineGroup<L>& g, const StepWeights& s, const ShearedLines& lines,
-  const SweptBox& b, int t, double* out)
+template <int Components, int L, typename R>
+NEUROGLOW_INLINE void SampleGroupStep(const float* data, int c, const LineGroup<L>& g, const StepWeights<R>& s,
+  const ShearedLines& lines, const SweptBox& b, int t, R* out)
 {
   const int i = g.x0 + lines.whole[0][t], j = g.y0 + lines.whole[1][t];
   const bool rowInterior = j >= 0 && j < b.n1 - 1;
@@ -300,9 +307,9 @@ NEUROGLOW_INLINE void SampleGroupStep(const float* data, int c, const LineGroup<
     {
       out[l] = s.Bilinear(p + l * a, a, across);
     }
-    if (s.between != 0.0)
+    if (s.between != 0)
     {
-      double next[L];
+      R next[L];
       const float* p1 = data + c + Components * (s.slice1 + row + i * b.stride0);
       for (int l = 0; s.twoSlices && l < L; ++l)
       {
@@ -310,7 +317,7 @@ NEUROGLOW_INLINE void SampleGroupStep(const float* data, int c, const LineGroup<
       }
       for (int l = 0; l < L; ++l)
       {
-        out[l] = s.twoSlices ? (1.0 - s.between) * out[l] + s.between * next[l] : 0.0;
+        out[l] = s.twoSlices ? (1 - s.between) * out[l] + s.between * next[l] : 0;
       }
     }
     return;
@@ -319,7 +326,7 @@ NEUROGLOW_INLINE void SampleGroupStep(const float* data, int c, const LineGroup<
   {
     const bool interior = rowInterior && i + l >= 0 && i + l < b.n0 - 1;
     out[l] = interior ? s.At(data + c, Components, row + (i + l) * b.stride0)
-                      : SampleStep<Components>(data, c, b, lines, g.x0 + l, g.y0, t);
+                      : static_cast<R>(SampleStep<Components>(data, c, b, lines, g.x0 + l, g.y0, t));
   }
 }
 
@@ -327,9 +334,9 @@ NEUROGLOW_INLINE void SampleGroupStep(const float* data, int c, const LineGroup<
 /// consecutive voxels of the box's interior (the first lateral axis is the grid's x): the
 /// 3 L values of each corner lie side by side, and are split by channel after (the same
 /// arithmetic as per channel). out[c * channelStride + l]; false when not applicable.
-template <int L>
-NEUROGLOW_INLINE bool SampleGroupRgb(const float* data, const LineGroup<L>& g, const StepWeights& s,
-  const ShearedLines& lines, const SweptBox& b, int t, double* out, std::size_t channelStride)
+template <int L, typename R>
+NEUROGLOW_INLINE bool SampleGroupRgb(const float* data, const LineGroup<L>& g, const StepWeights<R>& s,
+  const ShearedLines& lines, const SweptBox& b, int t, R* out, std::size_t channelStride)
 {
   const int i = g.x0 + lines.whole[0][t], j = g.y0 + lines.whole[1][t];
   if (b.stride0 != 1 || j < 0 || j >= b.n1 - 1 || i < 0 || i + L - 1 >= b.n0 - 1)
@@ -338,17 +345,17 @@ NEUROGLOW_INLINE bool SampleGroupRgb(const float* data, const LineGroup<L>& g, c
   }
   const std::size_t across = 3 * b.stride1, lateral = j * b.stride1 + i;
   const float* p = data + 3 * (s.slice0 + lateral);
-  double v[3 * L];
+  R v[3 * L];
   for (int k = 0; k < 3 * L; ++k)
   {
     v[k] = s.Bilinear(p + k, 3, across);
   }
-  if (s.between != 0.0)
+  if (s.between != 0)
   {
     const float* p1 = data + 3 * (s.slice1 + lateral);
     for (int k = 0; k < 3 * L; ++k)
     {
-      v[k] = s.twoSlices ? (1.0 - s.between) * v[k] + s.between * s.Bilinear(p1 + k, 3, across) : 0.0;
+      v[k] = s.twoSlices ? (1 - s.between) * v[k] + s.between * s.Bilinear(p1 + k, 3, across) : 0;
     }
   }
   for (int c = 0; c < 3; ++c)
@@ -364,61 +371,39 @@ NEUROGLOW_INLINE bool SampleGroupRgb(const float* data, const LineGroup<L>& g, c
 /// Collects the groups of tile `index` and gathers their samples slice by slice: the lines of
 /// a tile cross each slice close together, so the reads stay in cache. Emission is read only
 /// in the steps where some line of a group samples it (it is zero elsewhere).
-template <int Channels, int L>
+template <int Channels, int L, typename R = Real<Channels>>
 NEUROGLOW_VECTOR_CLONES void GatherTile(int index, const ShearedLines& lines, const SweptBox& b, const float* tauData,
-  const float* emissionData, const EmittingSteps& emitting, int emissionMargin, TileSamples<L>& tile)
+  const float* emissionData, const EmittingSteps& emitting, int emissionMargin, TileSamples<L, R>& tile)
 {
-  const auto steps = CollectGroups<L>(index, lines, emitting, emissionMargin, tile);
+  const auto steps = CollectGroups<L, R>(index, lines, emitting, emissionMargin, tile);
   const std::size_t margin = static_cast<std::size_t>(tile.margin) * L;
-  tile.emission.assign(Channels == 3 ? 3 * tile.tau.size() : 0, 0.0);
+  tile.emission.assign(Channels == 3 ? 3 * tile.tau.size() : 0, R(0));
   for (const auto& g : tile.groups)
   {
     // Every step of the run is written below; only the margins need zeros.
-    std::fill_n(tile.tau.begin() + g.offset, margin, 0.0);
-    std::fill_n(tile.tau.begin() + g.offset + tile.Run(g) - margin, margin, 0.0);
+    std::fill_n(tile.tau.begin() + g.offset, margin, R(0));
+    std::fill_n(tile.tau.begin() + g.offset + tile.Run(g) - margin, margin, R(0));
   }
-  auto sample = [&](const LineGroup<L>& g, const StepWeights& s, int t) {
-    const std::size_t at = margin + static_cast<std::size_t>(t - g.tFirst) * L;
-    SampleGroupStep<1, L>(tauData, 0, g, s, lines, b, t, tile.tau.data() + g.offset + at);
-    double* out = tile.emission.data() + 3 * g.offset + at;
-    if (Channels == 1 || t < g.tEmitFirst || t > g.tEmitLast ||
-      SampleGroupRgb<L>(emissionData, g, s, lines, b, t, out, tile.Run(g)))
-    {
-      return;
-    }
-    for (int c = 0; c < 3; ++c)
-    {
-      SampleGroupStep<3, L>(emissionData, c, g, s, lines, b, t, out + c * tile.Run(g));
-    }
-  };
-  if (b.strideSweep == 1)
-  {
-    // Swept along the grid's x: a line's next step reads the next voxels of the same cache
-    // lines, so each group is gathered along its whole run while they stay in cache.
-    std::vector<StepWeights> weights;
-    for (int t = steps.first; t <= steps.second; ++t)
-    {
-      weights.push_back(WeightsOfStep(lines, b, t));
-    }
-    for (const auto& g : tile.groups)
-    {
-      for (int t = g.tFirst; t < g.tFirst + g.count; ++t)
-      {
-        sample(g, weights[t - steps.first], t);
-      }
-    }
-    return;
-  }
-  // Otherwise a step reads a new slice, whose voxels the neighbouring groups share: all
-  // groups step by step.
   for (int t = steps.first; t <= steps.second; ++t)
   {
-    const StepWeights s = WeightsOfStep(lines, b, t);
+    const StepWeights<R> s = WeightsOfStep<R>(lines, b, t);
     for (const auto& g : tile.groups)
     {
-      if (t >= g.tFirst && t < g.tFirst + g.count)
+      if (t < g.tFirst || t >= g.tFirst + g.count)
       {
-        sample(g, s, t);
+        continue;
+      }
+      const std::size_t at = margin + static_cast<std::size_t>(t - g.tFirst) * L;
+      SampleGroupStep<1, L, R>(tauData, 0, g, s, lines, b, t, tile.tau.data() + g.offset + at);
+      R* out = tile.emission.data() + 3 * g.offset + at;
+      if (Channels == 1 || t < g.tEmitFirst || t > g.tEmitLast ||
+        SampleGroupRgb<L, R>(emissionData, g, s, lines, b, t, out, tile.Run(g)))
+      {
+        continue;
+      }
+      for (int c = 0; c < 3; ++c)
+      {
+        SampleGroupStep<3, L, R>(emissionData, c, g, s, lines, b, t, out + c * tile.Run(g));
       }
     }
   }
@@ -438,27 +423,26 @@ struct Walk
 
 /// Each interval's representative value per line (linear between the line's points), in walk
 /// order, into values[u * L + l] for u in [u0, u1); zero beyond the line.
-template <int L>
-NEUROGLOW_INLINE void IntervalValues(const Sweep& w, const Walk& walk, const double* __restrict run,
-  double* __restrict values, int u0, int u1)
+template <int L, typename R>
+NEUROGLOW_INLINE void IntervalValues(const Sweep& w, const Walk& walk, const R* __restrict run, R* __restrict values,
+  int u0, int u1)
 {
-  const double f = w.offsetFrac;
+  const R f = static_cast<R>(w.offsetFrac), g = static_cast<R>(1.0 - w.offsetFrac);
   for (int u = u0; u < u1; ++u)
   {
-    const double* a = run + static_cast<std::size_t>(walk.RunStep(u + w.offsetWhole)) * L;
-    const double* b = run + static_cast<std::size_t>(walk.RunStep(u + w.offsetWhole + 1)) * L;
+    const R* a = run + static_cast<std::size_t>(walk.RunStep(u + w.offsetWhole)) * L;
+    const R* b = run + static_cast<std::size_t>(walk.RunStep(u + w.offsetWhole + 1)) * L;
     for (int l = 0; l < L; ++l)
     {
-      values[u * L + l] = (1.0 - f) * a[l] + f * b[l];
+      values[u * L + l] = g * a[l] + f * b[l];
     }
   }
 }
 
 /// First and last u in [u0, u1) where some line has a non-zero value in one of `channels`
 /// planes of `stride` values; first > last when none.
-template <int L>
-NEUROGLOW_INLINE std::pair<int, int> NonZeroStretch(const double* values, int channels, std::size_t stride, int u0,
-  int u1)
+template <int L, typename R>
+NEUROGLOW_INLINE std::pair<int, int> NonZeroStretch(const R* values, int channels, std::size_t stride, int u0, int u1)
 {
   int first = u1, last = -1;
   for (int u = u0; u < u1; ++u)
@@ -468,7 +452,7 @@ NEUROGLOW_INLINE std::pair<int, int> NonZeroStretch(const double* values, int ch
     {
       for (int l = 0; l < L; ++l)
       {
-        any |= values[c * stride + u * L + l] != 0.0;
+        any |= values[c * stride + u * L + l] != 0;
       }
     }
     if (any)
@@ -484,9 +468,9 @@ NEUROGLOW_INLINE std::pair<int, int> NonZeroStretch(const double* values, int ch
 /// (blocks of `span` from u = lo). T(p+1, p+full) is the product of decay over the full - 1
 /// intervals between: block-wise prefix and suffix products, two per window, no division and
 /// no exponential of a long sum.
-template <int L>
-NEUROGLOW_INLINE void DecayAndWeights(const Sweep& w, const double* __restrict interval, int lo, int hi, int span,
-  double* __restrict decay, double* __restrict weight, double* __restrict restWeight, double* __restrict prefix)
+template <int L, typename R>
+NEUROGLOW_INLINE void DecayAndWeights(const Sweep& w, const R* __restrict interval, int lo, int hi, int span,
+  R* __restrict decay, R* __restrict weight, R* __restrict restWeight, R* __restrict prefix)
 {
   for (int u = lo; u < hi; ++u)
   {
@@ -494,14 +478,14 @@ NEUROGLOW_INLINE void DecayAndWeights(const Sweep& w, const double* __restrict i
     // by one (no gathers), the interpolation in vector registers again.
     const std::size_t at = static_cast<std::size_t>(u) * L;
     int node[L];
-    double f[L], a[6][L];
+    R f[L], a[6][L];
     for (int l = 0; l < L; ++l)
     {
-      w.Locate(interval[at + l], node[l], f[l]);
+      w.Locate<R>(interval[at + l], node[l], f[l]);
     }
     for (int l = 0; l < L; ++l)
     {
-      const double* n = w.table[node[l]].v;
+      const R* n = w.NodeValues<R>(node[l]);
       for (int k = 0; k < 6; ++k)
       {
         a[k][l] = n[k];
@@ -537,11 +521,11 @@ inline bool OnSlice(const ShearedLines& lines, int t, int& m)
   return t % lines.q == 0;
 }
 
-/// Sets (or adds) scale * (values[c * L + l] / divisor) into the cells of the group's lines at
-/// step t, for the lines with cells in that slice.
-template <int Channels, int L>
-NEUROGLOW_INLINE void KeepResults(const LineGroup<L>& g, const ShearedLines& lines, int t, const double* values, double scale,
-  double divisor, bool add, std::vector<float>& result)
+/// Sets (or adds) factor * values[c * L + l] into the cells of the group's lines at step t,
+/// for the lines with cells in that slice.
+template <int Channels, int L, typename R>
+NEUROGLOW_INLINE void KeepResults(const LineGroup<L>& g, const ShearedLines& lines, int t, const R* values, R factor,
+  bool add, std::vector<float>& result)
 {
   int m;
   if (!OnSlice(lines, t, m))
@@ -556,7 +540,7 @@ NEUROGLOW_INLINE void KeepResults(const LineGroup<L>& g, const ShearedLines& lin
     float v[L];
     for (int l = 0; l < L; ++l)
     {
-      v[l] = static_cast<float>(scale * (Channels == 1 ? values[c * L + l] / divisor : values[c * L + l]));
+      v[l] = static_cast<float>(factor * values[c * L + l]);
     }
     if (all) // every line has its cell here: vector stores
     {
@@ -585,35 +569,20 @@ NEUROGLOW_INLINE void KeepResults(const LineGroup<L>& g, const ShearedLines& lin
   }
 }
 
-/// Where a walk keeps its results: scale * (window sum / divisor), set or added.
+/// Where a walk keeps its results: factor * window sum, set or added.
+template <typename R>
 struct Keeping
 {
-  double scale, divisor;
+  R factor;
   bool add;
 };
 
-/// The backward pass of a group's lines (see the header) over points [bottom, top) of a walk
-/// with `total` intervals: each point's window sums (AL not yet normalised) go to its cells.
-/// buf.interval holds the extinction's interval values, buf.source (emission) the emission's
-/// per channel.
-template <int Channels, int L>
-NEUROGLOW_INLINE void BackwardPass(const LineGroup<L>& g, const ShearedLines& lines, const Sweep& w, const Walk& walk,
-  int bottom, int top, const Keeping& keeping, PassBuffers& buf, std::vector<float>& result)
+/// The suffix products of the block (from `lo`, of `span`) holding `top`, from its end: those
+/// below `top` the backward loop makes, one step behind their use.
+template <int L, typename R>
+NEUROGLOW_INLINE void TopBlockSuffix(const R* __restrict decay, R* __restrict suffix, int lo, int top, int span,
+  int total)
 {
-  const int total = walk.total;
-  const int span = std::max(w.full - 1, 0);
-  // The intervals the points read, [p, p + full]; the products' blocks start at `bottom`.
-  const int lo = bottom, hi = std::min(total, top + w.full + 1);
-  double* __restrict decay = buf.decay.data();
-  double* __restrict weight = buf.weight.data();
-  double* __restrict restWeight = buf.restWeight.data();
-  double* __restrict prefix = buf.prefix.data();
-  double* __restrict suffix = buf.suffix.data();
-  const double* __restrict source = buf.source.data();
-  const std::size_t plane = static_cast<std::size_t>(total) * L;
-  DecayAndWeights<L>(w, buf.interval.data(), lo, hi, span, decay, weight, restWeight, prefix);
-  // The suffix products of top's block now, from its end (within [p, p + full - 1] of the
-  // last point); those below inside the backward loop, one step behind their use.
   const int topBlockEnd = span > 0 ? std::min(total, lo + ((top - lo) / span + 1) * span) : top;
   for (int u = topBlockEnd; span > 0 && u-- > top;)
   {
@@ -623,25 +592,48 @@ NEUROGLOW_INLINE void BackwardPass(const LineGroup<L>& g, const ShearedLines& li
       suffix[u * L + l] = end ? decay[u * L + l] : suffix[(u + 1) * L + l] * decay[u * L + l];
     }
   }
+}
+
+/// The backward pass of a group's lines (see the header) over points [bottom, top) of a walk
+/// with `total` intervals: each point's window sums (AL not yet normalised) go to its cells.
+/// buf.interval holds the extinction's interval values, buf.source (emission) the emission's
+/// per channel.
+template <int Channels, int L, typename R>
+NEUROGLOW_INLINE void BackwardPass(const LineGroup<L>& g, const ShearedLines& lines, const Sweep& w, const Walk& walk,
+  int bottom, int top, const Keeping<R>& keeping, PassBuffers<R>& buf, std::vector<float>& result)
+{
+  const int total = walk.total;
+  const int span = std::max(w.full - 1, 0);
+  // The intervals the points read, [p, p + full]; the products' blocks start at `bottom`.
+  const int lo = bottom, hi = std::min(total, top + w.full + 1);
+  R* __restrict decay = buf.decay.data();
+  R* __restrict weight = buf.weight.data();
+  R* __restrict restWeight = buf.restWeight.data();
+  R* __restrict prefix = buf.prefix.data();
+  R* __restrict suffix = buf.suffix.data();
+  const R* __restrict source = buf.source.data();
+  const std::size_t plane = static_cast<std::size_t>(total) * L;
+  DecayAndWeights<L, R>(w, buf.interval.data(), lo, hi, span, decay, weight, restWeight, prefix);
+  TopBlockSuffix<L, R>(decay, suffix, lo, top, span, total);
   // F = sum_{u=p}^{p+full-1} src_u g_u T(p, u); beyond `top` all is clear (the AL window
   // fully lit) and, for emission, dark.
-  double F[Channels * L], value[Channels * L], nextT[L], tailT[L];
-  std::fill_n(F, Channels * L, Channels == 1 ? w.full * w.h : 0.0);
+  R F[Channels * L], value[Channels * L], nextT[L], tailT[L];
+  std::fill_n(F, Channels * L, static_cast<R>(Channels == 1 ? w.full * w.h : 0.0));
   for (int p = top; p-- > bottom;)
   {
     const std::size_t at = static_cast<std::size_t>(p) * L, end = static_cast<std::size_t>(p + w.full) * L;
     const bool blockStart = span == 0 || (p + 1 - lo) % span == 0; // the window [p+1, p+span] is one block
     for (int l = 0; l < L; ++l)
     {
-      nextT[l] = span == 0 ? 1.0 : blockStart ? suffix[at + L + l] : suffix[at + L + l] * prefix[at + span * L + l];
-      tailT[l] = w.full > 0 ? decay[at + l] * nextT[l] : 1.0;
+      nextT[l] = span == 0 ? R(1) : blockStart ? suffix[at + L + l] : suffix[at + L + l] * prefix[at + span * L + l];
+      tailT[l] = w.full > 0 ? decay[at + l] * nextT[l] : R(1);
     }
     for (int c = 0; w.full > 0 && c < Channels; ++c)
     {
       for (int l = 0; l < L; ++l)
       {
-        const double src = Channels == 1 ? 1.0 : source[c * plane + at + l];
-        const double srcEnd = Channels == 1 ? 1.0 : source[c * plane + end + l];
+        const R src = Channels == 1 ? R(1) : source[c * plane + at + l];
+        const R srcEnd = Channels == 1 ? R(1) : source[c * plane + end + l];
         F[c * L + l] = src * weight[at + l] + decay[at + l] * (F[c * L + l] - srcEnd * weight[end + l] * nextT[l]);
       }
     }
@@ -653,12 +645,11 @@ NEUROGLOW_INLINE void BackwardPass(const LineGroup<L>& g, const ShearedLines& li
     {
       for (int l = 0; l < L; ++l)
       {
-        const double srcEnd = Channels == 1 ? 1.0 : source[c * plane + end + l];
+        const R srcEnd = Channels == 1 ? R(1) : source[c * plane + end + l];
         value[c * L + l] = F[c * L + l] + srcEnd * restWeight[end + l] * tailT[l];
       }
     }
-    KeepResults<Channels, L>(g, lines, walk.Step(g.tFirst, p), value, keeping.scale, keeping.divisor, keeping.add,
-      result);
+    KeepResults<Channels, L, R>(g, lines, walk.Step(g.tFirst, p), value, keeping.factor, keeping.add, result);
   }
 }
 
@@ -673,14 +664,51 @@ inline std::pair<int, int> SlicesOfStretch(const Walk& walk, int tFirst, int bot
   return { (std::min(a, b) + q - 1) / q, std::max(a, b) / q };
 }
 
+/// The emission's interval values of a walk where they can be non-zero (its samples are zero
+/// but at the group's emitting steps; interval u reads walk points u + offset and u + offset
+/// + 1), into buf.source; returns the intervals [first, last] that are.
+template <int L, typename R>
+NEUROGLOW_INLINE std::pair<int, int> EmissionIntervals(const LineGroup<L>& g, const TileSamples<L, R>& tile,
+  const Sweep& w, const Walk& walk, PassBuffers<R>& buf, std::pair<int, int>& computed)
+{
+  int e0 = g.tEmitFirst - g.tFirst, e1 = g.tEmitLast - g.tFirst;
+  if (walk.backwards)
+  {
+    std::tie(e0, e1) = std::make_pair(g.count - 1 - e1, g.count - 1 - e0);
+  }
+  computed = { std::max(0, e0 - w.offsetWhole - 1), std::min(walk.total, e1 - w.offsetWhole + 1) };
+  const std::size_t plane = static_cast<std::size_t>(walk.total) * L;
+  buf.source.resize(3 * plane);
+  for (int c = 0; c < 3; ++c)
+  {
+    IntervalValues<L, R>(w, walk, tile.emission.data() + 3 * g.offset + c * tile.Run(g), buf.source.data() + c * plane,
+      computed.first, computed.second);
+  }
+  return NonZeroStretch<L, R>(buf.source.data(), 3, plane, computed.first, computed.second);
+}
+
+/// Zeroes the emission's interval values in [bottom, hi) outside `computed`.
+template <int L, typename R>
+NEUROGLOW_INLINE void ZeroOtherIntervals(PassBuffers<R>& buf, std::size_t plane, int bottom, int hi,
+  std::pair<int, int> computed)
+{
+  for (int c = 0; c < 3; ++c)
+  {
+    R* source = buf.source.data() + c * plane;
+    std::fill(source + static_cast<std::size_t>(bottom) * L, source + static_cast<std::size_t>(std::max(bottom, computed.first)) * L, R(0));
+    std::fill(source + static_cast<std::size_t>(std::min(hi, std::max(computed.second, bottom))) * L,
+      source + static_cast<std::size_t>(hi) * L, R(0));
+  }
+}
+
 /// One walk along a group's lines: sets (or adds) scale * result in their cells; AL is
 /// normalised by `window` = R - a. Only the stretch that sees extinction (AL) or emission
 /// (AE) is walked: beyond it AL is fully lit (1, written here) and AE dark (its cells stay).
 /// Returns the slices where AE was written.
-template <int Channels, int L>
-NEUROGLOW_VECTOR_CLONES std::pair<int, int> WalkGroup(const LineGroup<L>& g, const TileSamples<L>& tile, const Sweep& w,
-  const ShearedLines& lines, int pad, double window, double scale, bool backwards, bool add, PassBuffers& buf,
-  std::vector<float>& result)
+template <int Channels, int L, typename R = Real<Channels>>
+NEUROGLOW_VECTOR_CLONES std::pair<int, int> WalkGroup(const LineGroup<L>& g, const TileSamples<L, R>& tile,
+  const Sweep& w, const ShearedLines& lines, int pad, double window, double scale, bool backwards, bool add,
+  PassBuffers<R>& buf, std::vector<float>& result)
 {
   const Walk walk{ g.count, g.count + pad, tile.margin, backwards };
   const std::size_t plane = static_cast<std::size_t>(walk.total) * L;
@@ -688,29 +716,15 @@ NEUROGLOW_VECTOR_CLONES std::pair<int, int> WalkGroup(const LineGroup<L>& g, con
   {
     v->resize(plane); // every element read is written first
   }
-  std::pair<int, int> stretch, emitting{ 0, walk.total };
+  std::pair<int, int> stretch, computed;
   if constexpr (Channels == 3)
   {
-    // The emission's samples are zero but at the group's emitting steps; interval u reads
-    // walk points u + offset and u + offset + 1.
-    int e0 = g.tEmitFirst - g.tFirst, e1 = g.tEmitLast - g.tFirst;
-    if (backwards)
-    {
-      std::tie(e0, e1) = std::make_pair(g.count - 1 - e1, g.count - 1 - e0);
-    }
-    emitting = { std::max(0, e0 - w.offsetWhole - 1), std::min(walk.total, e1 - w.offsetWhole + 1) };
-    buf.source.resize(3 * plane);
-    for (int c = 0; c < 3; ++c)
-    {
-      IntervalValues<L>(w, walk, tile.emission.data() + 3 * g.offset + c * tile.Run(g), buf.source.data() + c * plane,
-        emitting.first, emitting.second);
-    }
-    stretch = NonZeroStretch<L>(buf.source.data(), 3, plane, emitting.first, emitting.second);
+    stretch = EmissionIntervals<L, R>(g, tile, w, walk, buf, computed);
   }
   else
   {
-    IntervalValues<L>(w, walk, tile.tau.data() + g.offset, buf.interval.data(), 0, walk.total);
-    stretch = NonZeroStretch<L>(buf.interval.data(), 1, plane, 0, walk.total);
+    IntervalValues<L, R>(w, walk, tile.tau.data() + g.offset, buf.interval.data(), 0, walk.total);
+    stretch = NonZeroStretch<L, R>(buf.interval.data(), 1, plane, 0, walk.total);
   }
   // Points whose window [p, p + full] holds a non-zero interval.
   const int top = std::min(g.count, stretch.second + 1);
@@ -718,50 +732,44 @@ NEUROGLOW_VECTOR_CLONES std::pair<int, int> WalkGroup(const LineGroup<L>& g, con
   const int hi = std::min(walk.total, top + w.full + 1); // the intervals the pass reads: [bottom, hi)
   if (Channels == 3 && bottom < top)
   {
-    IntervalValues<L>(w, walk, tile.tau.data() + g.offset, buf.interval.data(), bottom, hi);
-    for (int c = 0; c < 3; ++c) // zero source outside the emitting intervals
-    {
-      double* source = buf.source.data() + c * plane;
-      std::fill(source + static_cast<std::size_t>(bottom) * L, source + static_cast<std::size_t>(std::max(bottom, emitting.first)) * L, 0.0);
-      std::fill(source + static_cast<std::size_t>(std::min(hi, std::max(emitting.second, bottom))) * L, source + static_cast<std::size_t>(hi) * L, 0.0);
-    }
+    IntervalValues<L, R>(w, walk, tile.tau.data() + g.offset, buf.interval.data(), bottom, hi);
+    ZeroOtherIntervals<L, R>(buf, plane, bottom, hi, computed);
   }
-  if (Channels == 1)
+  R lit[L];
+  std::fill_n(lit, L, R(1));
+  for (int p = 0; Channels == 1 && p < g.count; ++p)
   {
-    double lit[L];
-    std::fill_n(lit, L, 1.0);
-    for (int p = 0; p < g.count; ++p)
+    if (p < bottom || p >= top)
     {
-      if (p < bottom || p >= top)
-      {
-        KeepResults<1, L>(g, lines, walk.Step(g.tFirst, p), lit, scale, 1.0, add, result);
-      }
+      KeepResults<1, L, R>(g, lines, walk.Step(g.tFirst, p), lit, static_cast<R>(scale), add, result);
     }
   }
   if (bottom >= top)
   {
     return { 1, 0 }; // nothing to see along these lines
   }
-  BackwardPass<Channels, L>(g, lines, w, walk, bottom, top, Keeping{ scale, Channels == 1 ? window : 1.0, add }, buf,
-    result);
+  // AL is normalised by the window here (a product: no division per step).
+  const Keeping<R> keeping{ static_cast<R>(Channels == 1 ? scale / window : scale), add };
+  BackwardPass<Channels, L, R>(g, lines, w, walk, bottom, top, keeping, buf, result);
   return SlicesOfStretch(walk, g.tFirst, bottom, top, lines.q);
 }
 
 /// One group of lines for one direction (or, with weightBackward >= 0, for a direction and
 /// its opposite at once: the same lines walked both ways, weightForward * result(d) +
-/// weightBackward * result(-d) into their cells).
-/// Returns the slices where results were written (AE).
-template <int Channels, int L>
-std::pair<int, int> IntegrateGroup(const LineGroup<L>& g, const TileSamples<L>& tile, const Sweep& w,
-  const ShearedLines& lines, int pad, double window, double weightForward, double weightBackward, PassBuffers& buf,
+/// weightBackward * result(-d) into their cells). Returns the slices where results were
+/// written (AE).
+template <int Channels, int L, typename R = Real<Channels>>
+std::pair<int, int> IntegrateGroup(const LineGroup<L>& g, const TileSamples<L, R>& tile, const Sweep& w,
+  const ShearedLines& lines, int pad, double window, double weightForward, double weightBackward, PassBuffers<R>& buf,
   std::vector<float>& result)
 {
   const bool pair = weightBackward >= 0.0;
-  auto written = WalkGroup<Channels, L>(g, tile, w, lines, pad, window, pair ? weightForward : 1.0, false, false, buf,
-    result);
+  auto written = WalkGroup<Channels, L, R>(g, tile, w, lines, pad, window, pair ? weightForward : 1.0, false, false,
+    buf, result);
   if (pair)
   {
-    const auto back = WalkGroup<Channels, L>(g, tile, w, lines, pad, window, weightBackward, true, true, buf, result);
+    const auto back =
+      WalkGroup<Channels, L, R>(g, tile, w, lines, pad, window, weightBackward, true, true, buf, result);
     if (back.first <= back.second)
     {
       written = written.first <= written.second
@@ -899,13 +907,13 @@ struct WrittenCells
 /// Buffers kept across the directions of one call (no allocation, no page faults per
 /// direction). Results: one plane of cells per channel (ShearedLines::Plane); for emission
 /// all zero between directions.
-template <int L>
+template <int L, typename R>
 struct SweepWorkspace
 {
   std::vector<float> result;
   WrittenCells written;
-  vtkSMPThreadLocal<PassBuffers> passes;
-  vtkSMPThreadLocal<TileSamples<L>> tiles;
+  vtkSMPThreadLocal<PassBuffers<R>> passes;
+  vtkSMPThreadLocal<TileSamples<L, R>> tiles;
 };
 
 /// Slice m of the emission's result grid back to the voxels where it was written.
@@ -962,7 +970,7 @@ void InterpolateWrittenCells(std::vector<float>& result, const ShearedLines& lin
 /// weight. Emission only along the lines through `emitters` if given.
 template <int Channels, int L>
 void SweepDirection(const Volume& tau, const Volume* emission, const IndexBox& box,
-  const Sweep& w, const LaoSettings& s, double weight, Volume& out, SweepWorkspace<L>& workspace,
+  const Sweep& w, const LaoSettings& s, double weight, Volume& out, SweepWorkspace<L, Real<Channels>>& workspace,
   const std::vector<Eigen::Vector3i>* emitters = nullptr, double oppositeWeight = -1.0)
 {
   const SweptBox b(tau.GetGeometry(), box, w);
@@ -982,8 +990,8 @@ void SweepDirection(const Volume& tau, const Volume* emission, const IndexBox& b
   const int margin = Channels == 3 && emitters ? w.full + w.offsetWhole + 2 : -1;
   const int tiles = ((lines.lines0 + TileWidth - 1) / TileWidth) * ((lines.lines1 + TileHeight - 1) / TileHeight);
   vtkSMPTools::For(0, tiles, [&](int first, int last) {
-    PassBuffers& buf = workspace.passes.Local();
-    TileSamples<L>& tile = workspace.tiles.Local();
+    auto& buf = workspace.passes.Local();
+    auto& tile = workspace.tiles.Local();
     tile.margin = pad + w.offsetWhole + 1; // both walks read up to pad + offset beyond the ends
     for (int index = first; index < last; ++index)
     {
@@ -1035,7 +1043,7 @@ Volume SweepLight(const Volume& tau, const LaoSettings& settings, const RayDirec
 {
   Volume light(tau.GetGeometry());
   const double maxTau = *std::max_element(tau.Data().begin(), tau.Data().end());
-  SweepWorkspace<L> workspace;
+  SweepWorkspace<L, float> workspace;
   const IndexBox whole = IndexBox::Whole(tau.GetGeometry().dims);
   const int k = directions.Count();
   const std::vector<int> partner = OppositePartners(directions);
@@ -1182,8 +1190,8 @@ struct AmbientEmissionSweeper::State
   std::vector<sheared::Sweep> sweeps;
   std::vector<int> partner;
   EmissionReach reach;
-  std::unique_ptr<SweepWorkspace<VectorLanes>> vector = std::make_unique<SweepWorkspace<VectorLanes>>();
-  std::unique_ptr<SweepWorkspace<1>> scalar = std::make_unique<SweepWorkspace<1>>();
+  std::unique_ptr<SweepWorkspace<VectorLanes, double>> vector = std::make_unique<SweepWorkspace<VectorLanes, double>>();
+  std::unique_ptr<SweepWorkspace<1, double>> scalar = std::make_unique<SweepWorkspace<1, double>>();
 
   State(const Geometry& g, const LaoSettings& s, const RayDirections& d, double maxTau)
     : settings(s)
@@ -1208,12 +1216,12 @@ struct AmbientEmissionSweeper::State
   }
 
   template <int L>
-  void Run(SweepWorkspace<L>& workspace, const Volume& tau, const Volume& emission,
+  void Run(SweepWorkspace<L, double>& workspace, const Volume& tau, const Volume& emission,
     const std::vector<IndexBox>& emitters, float scale, Volume& glow, bool onlyEmittingLines) const;
 };
 
 template <int L>
-void AmbientEmissionSweeper::State::Run(SweepWorkspace<L>& workspace, const Volume& tau, const Volume& emission,
+void AmbientEmissionSweeper::State::Run(SweepWorkspace<L, double>& workspace, const Volume& tau, const Volume& emission,
   const std::vector<IndexBox>& emitters, float scale, Volume& glow, bool onlyEmittingLines) const
 {
   std::vector<Cluster> clusters;
