@@ -128,7 +128,8 @@ void AmbientOcclusionVolume::SetAnatomy(const Volume& t1)
   this->Glow = factor > 1 ? Volume() : Volume(t1.GetGeometry(), 3);
   this->CoarseGlow = factor > 1 ? Volume(this->EmissionGrid, 3) : Volume();
   this->Sweeper = AmbientEmissionSweeper();
-  this->EmissionBox = this->GlowBox = this->FineGlowBox = IndexBox();
+  this->GlowBox = this->FineGlowBox = IndexBox();
+  this->EmissionBoxes.clear();
   this->Clusters.clear();
   this->GlowReach.clear();
   this->OpacityTable.clear();
@@ -256,13 +257,23 @@ void AmbientOcclusionVolume::SetActivity(
   {
     this->EmissionTable.emplace(emissionTf);
   }
-  const IndexBox fresh = EmittingBox(activity, *this->EmissionTable, fmriToT1, this->EmissionGrid);
-  const IndexBox changed = fresh.United(this->EmissionBox);
+  // Where the new emission may be non-zero (a box per group of emitting fMRI cells), and where
+  // it may differ from the old.
+  const std::vector<IndexBox> fresh = EmittingBoxes(activity, *this->EmissionTable, fmriToT1, this->EmissionGrid);
+  std::vector<IndexBox> changed = fresh;
+  changed.insert(changed.end(), this->EmissionBoxes.begin(), this->EmissionBoxes.end());
+  changed = DisjointBoxes(changed);
   // The new emission into Scratch (zero outside `fresh`), then Scratch := new - old and
-  // CurrentEmission := new over the changed box.
-  EvaluateEmission(activity, *this->EmissionTable, fmriToT1, fresh, this->Scratch);
-  SwapInDifference(this->Scratch, this->CurrentEmission, changed);
-  this->EmissionBox = fresh;
+  // CurrentEmission := new over the changed boxes.
+  for (const IndexBox& box : fresh)
+  {
+    EvaluateEmission(activity, *this->EmissionTable, fmriToT1, box, this->Scratch);
+  }
+  for (const IndexBox& box : changed)
+  {
+    SwapInDifference(this->Scratch, this->CurrentEmission, box);
+  }
+  this->EmissionBoxes = fresh;
   this->Clusters = EmittingClusters(this->CurrentEmission, fresh, this->Reach);
   const bool incremental = this->GlowValid;
   if (incremental)
@@ -288,9 +299,13 @@ void AmbientOcclusionVolume::SetActivity(
     this->LastUpdate.clusters = static_cast<int>(this->Clusters.size());
     this->LastUpdate.sweptVoxels = VoxelsOf(this->GlowReach);
   }
-  ZeroBox(this->Scratch, changed);
+  for (const IndexBox& box : changed)
+  {
+    ZeroBox(this->Scratch, box);
+  }
   this->LastUpdate.incremental = incremental;
-  this->LastUpdate.changed = changed;
+  this->LastUpdate.changed = BoundingBox(changed);
+  this->LastUpdate.changedVoxels = VoxelsOf(changed);
   this->LastUpdate.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 

@@ -37,7 +37,8 @@ public:
   struct EmissionUpdate
   {
     bool incremental = false; // by the difference (true) or from scratch
-    IndexBox changed;         // voxels of the emission grid whose emission may have changed
+    IndexBox changed;         // the box around the emission grid's voxels whose emission may have changed
+    long long changedVoxels = 0; // those voxels (in a box per emitting region of the old or new map)
     int clusters = 0;         // the emitting clusters swept, each in its own box
     long long sweptVoxels = 0; // voxels of those clusters' reach boxes (emission grid)
     double seconds = 0.0;     // emission evaluation + AE (on the emission grid)
@@ -97,7 +98,7 @@ private:
   AmbientEmissionSweeper Sweeper; // prepared for EmissionExtinction()
   std::optional<EmissionTransfer> EmissionTable; // the last emission transfer function, tabulated
   std::vector<double> OpacityTable;
-  IndexBox EmissionBox;              // where the current emission may be non-zero
+  std::vector<IndexBox> EmissionBoxes; // where the current emission may be non-zero (disjoint)
   std::vector<IndexBox> Clusters;    // the current emission's clusters
   std::vector<IndexBox> GlowReach;   // their reach: AE is zero outside these boxes
   IndexBox GlowBox;                  // the box around GlowReach

@@ -101,18 +101,6 @@ void UniteNeighbours(const std::vector<Run>& runs, const std::vector<std::size_t
   }
 }
 
-bool Overlap(const IndexBox& a, const IndexBox& b)
-{
-  for (int c = 0; c < 3; ++c)
-  {
-    if (a.lo[c] > b.hi[c] || b.lo[c] > a.hi[c])
-    {
-      return false;
-    }
-  }
-  return true;
-}
-
 /// Merges boxes that overlap, or whose joint reach is no bigger than their reaches apart,
 /// until no pair is left to merge.
 void MergeClusters(std::vector<IndexBox>& boxes, const EmissionReach& reach, const std::array<int, 3>& dims)
@@ -126,7 +114,7 @@ void MergeClusters(std::vector<IndexBox>& boxes, const EmissionReach& reach, con
       for (std::size_t b = a + 1; b < boxes.size();)
       {
         const IndexBox joint = boxes[a].United(boxes[b]);
-        if (Overlap(boxes[a], boxes[b]) || cost(joint) <= cost(boxes[a]) + cost(boxes[b]))
+        if (boxes[a].Overlaps(boxes[b]) || cost(joint) <= cost(boxes[a]) + cost(boxes[b]))
         {
           boxes[a] = joint;
           boxes.erase(boxes.begin() + b);
@@ -154,25 +142,18 @@ IndexBox BoundingBox(const std::vector<IndexBox>& boxes)
   return all;
 }
 
-std::vector<IndexBox> EmittingClusters(const Volume& rgb, const IndexBox& within, const EmissionReach& reach)
+namespace
 {
-  if (rgb.GetComponents() != 3)
-  {
-    throw InputError("emission clusters: the emission must have 3 components (RGB)");
-  }
-  const auto& dims = rgb.GetGeometry().dims;
-  const IndexBox box = within.Clipped(dims);
-  if (box.Empty())
-  {
-    return {};
-  }
+
+/// The connected clusters of emission within one box, as bounding boxes.
+void ClustersWithin(const Volume& rgb, const IndexBox& box, std::vector<IndexBox>& clusters)
+{
   std::vector<Run> runs;
   std::vector<std::size_t> rowStart;
   CollectRuns(rgb, box, runs, rowStart);
   DisjointSets sets(runs.size());
   UniteNeighbours(runs, rowStart, box.hi[1] - box.lo[1] + 1, sets);
   std::vector<int> clusterOf(runs.size(), -1);
-  std::vector<IndexBox> clusters;
   for (std::size_t r = 0; r < runs.size(); ++r)
   {
     int& c = clusterOf[sets.Find(static_cast<int>(r))];
@@ -184,12 +165,37 @@ std::vector<IndexBox> EmittingClusters(const Volume& rgb, const IndexBox& within
     const Run& run = runs[r];
     clusters[c] = clusters[c].United({ { run.i0, run.j, run.k }, { run.i1, run.j, run.k } });
   }
+}
+
+} // namespace
+
+std::vector<IndexBox> EmittingClusters(const Volume& rgb, const IndexBox& within, const EmissionReach& reach)
+{
+  return EmittingClusters(rgb, std::vector<IndexBox>{ within }, reach);
+}
+
+std::vector<IndexBox> EmittingClusters(const Volume& rgb, const std::vector<IndexBox>& within, const EmissionReach& reach)
+{
+  if (rgb.GetComponents() != 3)
+  {
+    throw InputError("emission clusters: the emission must have 3 components (RGB)");
+  }
+  const auto& dims = rgb.GetGeometry().dims;
+  std::vector<IndexBox> clusters;
+  for (const IndexBox& box : DisjointBoxes(within))
+  {
+    if (!box.Clipped(dims).Empty())
+    {
+      ClustersWithin(rgb, box.Clipped(dims), clusters);
+    }
+  }
   // Scattered voxels of a noisy map would make very many tiny clusters, each with the fixed
   // cost of a sweep: beyond a few hundred, one box around all (what a single box costs).
   if (clusters.size() > 256)
   {
     return { BoundingBox(clusters) };
   }
+  // Clusters of neighbouring boxes may touch or overlap: merged here like any others.
   MergeClusters(clusters, reach, dims);
   return clusters;
 }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <vector>
 
 namespace neuroglow
 {
@@ -47,6 +48,18 @@ struct IndexBox
     }
     return u;
   }
+  /// Whether the two share a voxel.
+  bool Overlaps(const IndexBox& other) const
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      if (this->lo[c] > other.hi[c] || other.lo[c] > this->hi[c])
+      {
+        return false;
+      }
+    }
+    return !this->Empty() && !other.Empty();
+  }
   IndexBox Clipped(const std::array<int, 3>& dims) const
   {
     IndexBox c = *this;
@@ -58,5 +71,33 @@ struct IndexBox
     return c;
   }
 };
+
+/// The boxes with those that overlap merged (repeatedly, until none do); empty ones dropped.
+inline std::vector<IndexBox> DisjointBoxes(std::vector<IndexBox> boxes)
+{
+  boxes.erase(std::remove_if(boxes.begin(), boxes.end(), [](const IndexBox& b) { return b.Empty(); }), boxes.end());
+  for (bool merged = true; merged;)
+  {
+    merged = false;
+    for (std::size_t a = 0; a < boxes.size(); ++a)
+    {
+      for (std::size_t b = a + 1; b < boxes.size();)
+      {
+        if (boxes[a].Overlaps(boxes[b]))
+        {
+          boxes[a] = boxes[a].United(boxes[b]);
+          boxes.erase(boxes.begin() + b);
+          merged = true;
+          b = a + 1;
+        }
+        else
+        {
+          ++b;
+        }
+      }
+    }
+  }
+  return boxes;
+}
 
 } // namespace neuroglow

@@ -264,19 +264,14 @@ IndexBox EmittingBox(const Volume& activity, const TransferFunction& emissionTf,
   return EmittingBox(activity, EmissionTransfer(emissionTf), fmriToT1, t1Grid);
 }
 
-IndexBox EmittingBox(const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1,
-  const Geometry& t1Grid)
+namespace
 {
-  CheckActivity(activity);
-  const IndexBox cells = EmittingCells(activity, emission.Tabulated()).box;
-  if (cells.Empty())
-  {
-    return {};
-  }
-  // The cells' corners, in T1 index space.
-  const Eigen::Matrix4d toT1 = T1IndexToFmriIndex(activity.GetGeometry(), fmriToT1, t1Grid).inverse();
+
+/// The T1 voxels the fMRI cells `cells` (a box of cell indices) may reach by interpolation.
+IndexBox CellsToT1(const IndexBox& cells, const Eigen::Matrix4d& toT1, const Geometry& t1Grid)
+{
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (int c = 0; c < 8; ++c)
+  for (int c = 0; c < 8; ++c) // the cells' corners, in T1 index space
   {
     const Eigen::Vector4d corner((c & 1) ? cells.hi[0] + 1 : cells.lo[0], ((c >> 1) & 1) ? cells.hi[1] + 1 : cells.lo[1],
       ((c >> 2) & 1) ? cells.hi[2] + 1 : cells.lo[2], 1.0);
@@ -291,6 +286,78 @@ IndexBox EmittingBox(const Volume& activity, const EmissionTransfer& emission, c
     box.hi[a] = static_cast<int>(std::ceil(std::min(hi[a], t1Grid.dims[a] + 1.0)));
   }
   return box.Clipped(t1Grid.dims);
+}
+
+/// The connected groups of emitting cells (neighbours by a face, an edge or a corner), as
+/// boxes of cell indices.
+std::vector<IndexBox> CellGroups(const EmittingCells& cells)
+{
+  std::vector<IndexBox> groups;
+  std::vector<char> seen(cells.emits.size(), 0);
+  std::vector<std::array<int, 3>> stack;
+  const auto& n = cells.count;
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i)
+      {
+        if (!cells.emits[cells.Index(i, j, k)] || seen[cells.Index(i, j, k)])
+        {
+          continue;
+        }
+        IndexBox group{ { i, j, k }, { i, j, k } };
+        seen[cells.Index(i, j, k)] = 1;
+        stack.push_back({ i, j, k });
+        while (!stack.empty())
+        {
+          const auto c = stack.back();
+          stack.pop_back();
+          group = group.United({ c, c });
+          for (int d = 0; d < 27; ++d)
+          {
+            const std::array<int, 3> q{ c[0] + d % 3 - 1, c[1] + (d / 3) % 3 - 1, c[2] + d / 9 - 1 };
+            if (q[0] < 0 || q[1] < 0 || q[2] < 0 || q[0] >= n[0] || q[1] >= n[1] || q[2] >= n[2])
+            {
+              continue;
+            }
+            const std::size_t at = cells.Index(q[0], q[1], q[2]);
+            if (cells.emits[at] && !seen[at])
+            {
+              seen[at] = 1;
+              stack.push_back(q);
+            }
+          }
+        }
+        groups.push_back(group);
+      }
+  return groups;
+}
+
+} // namespace
+
+IndexBox EmittingBox(const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1,
+  const Geometry& t1Grid)
+{
+  CheckActivity(activity);
+  const IndexBox cells = EmittingCells(activity, emission.Tabulated()).box;
+  if (cells.Empty())
+  {
+    return {};
+  }
+  const Eigen::Matrix4d toT1 = T1IndexToFmriIndex(activity.GetGeometry(), fmriToT1, t1Grid).inverse();
+  return CellsToT1(cells, toT1, t1Grid);
+}
+
+std::vector<IndexBox> EmittingBoxes(const Volume& activity, const EmissionTransfer& emission,
+  const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid)
+{
+  CheckActivity(activity);
+  const Eigen::Matrix4d toT1 = T1IndexToFmriIndex(activity.GetGeometry(), fmriToT1, t1Grid).inverse();
+  std::vector<IndexBox> boxes;
+  for (const IndexBox& group : CellGroups(EmittingCells(activity, emission.Tabulated())))
+  {
+    boxes.push_back(CellsToT1(group, toT1, t1Grid));
+  }
+  return DisjointBoxes(boxes);
 }
 
 void EvaluateEmission(const Volume& activity, const TransferFunction& emissionTf,

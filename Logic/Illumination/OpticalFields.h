@@ -57,6 +57,11 @@ IndexBox EmittingBox(const Volume& activity, const TransferFunction& emissionTf,
   const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid);
 IndexBox EmittingBox(const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1,
   const Geometry& t1Grid);
+/// The same per connected group of emitting fMRI cells (neighbours by a face, an edge or a
+/// corner): each group's box, those that overlap merged, so the boxes are disjoint and hold
+/// all the emission; two activations far apart are two boxes, not the box around both.
+std::vector<IndexBox> EmittingBoxes(const Volume& activity, const EmissionTransfer& emission,
+  const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid);
 
 /// Writes cE of `activity` into the 3-component `rgb` (T1 grid) for the voxels of `box`;
 /// voxels outside the box are left as they are. A voxel inside an fMRI cell that cannot emit

@@ -794,15 +794,17 @@ NEUROGLOW_INLINE void InterpolateRow(const std::vector<float>& result, const She
 {
   const std::size_t plane = lines.Plane();
   const double f0 = lines.frac[0][m * lines.q], f1 = lines.frac[1][m * lines.q];
-  // The bilinear weights times `weight`, for the four cells around a voxel.
-  const float w00 = static_cast<float>(weight * f1 * f0), w10 = static_cast<float>(weight * f1 * (1.0 - f0));
-  const float w01 = static_cast<float>(weight * (1.0 - f1) * f0), w11 = static_cast<float>(weight * (1.0 - f1) * (1.0 - f0));
+  // The bilinear weights times `weight`, for the four cells around a voxel, in the passes'
+  // precision (AE in double: an update's glow must add to the last glow as a recomputation).
+  using R = Real<Channels>;
+  const R w00 = static_cast<R>(weight * f1 * f0), w10 = static_cast<R>(weight * f1 * (1.0 - f0));
+  const R w01 = static_cast<R>(weight * (1.0 - f1) * f0), w11 = static_cast<R>(weight * (1.0 - f1) * (1.0 - f0));
   float* row = target + Channels * b.Voxel(0, j, lines.SliceOf(m));
   const std::size_t stride = Channels * b.stride0;
   // Voxel row j reads cell rows j and j + 1: the rows of lines j - shift - 1 and j - shift.
   const std::size_t a0 = lines.RowStart(m, j - lines.sliceWhole[1][m] - 1);
   const std::size_t a1 = lines.RowStart(m, j - lines.sliceWhole[1][m]);
-  float v[Channels][64];
+  R v[Channels][64];
   for (int start = i0; start <= i1; start += 64) // in chunks of a row that stay in registers and L1
   {
     const int n = std::min(64, i1 - start + 1);
@@ -820,7 +822,7 @@ NEUROGLOW_INLINE void InterpolateRow(const std::vector<float>& result, const She
     {
       for (int c = 0; c < Channels; ++c)
       {
-        out[i * stride + c] += v[c][i];
+        out[i * stride + c] = static_cast<float>(out[i * stride + c] + v[c][i]);
       }
     }
   }

@@ -24,16 +24,20 @@
 // reference's sum exactly. The stated bound (tested on Colin27 and against numpy): mean
 // |AL - reference| <= 0.015 with one slice per step, <= 0.01 with 0.5 mm steps.
 //
-// For the emission only the lines that sample an emitting voxel are swept, and on each only
-// the stretch from R before its first emitting interval to its last (for AL likewise only the
-// stretch that sees some extinction: the rest is fully lit).
+// For the emission only the lines that sample an emitting voxel are swept, each only around
+// the steps where it does (its samples gathered within a window's length of them, its walks
+// from R before its first emitting interval to its last), and the results are interpolated
+// to the voxels, and cleared, only where they were written. For AL likewise only the stretch
+// of a line that sees some extinction is walked: the rest is fully lit.
 //
-// The passes are vectorised across lines: 8 neighbouring lines of a row run side by
-// side as a structure of arrays (value u of line l at [u * lanes + l]), so every step of the
-// backward pass is one vector operation over the lines instead of a chain of dependent scalar
-// ones; the loops are compiled for AVX2 and for generic x86-64 and picked when the program
-// loads. Without FMA contraction either way, each line's arithmetic is the one-line scalar
-// pass's; they differ only where a group's lines start or end at different steps (rounding).
+// The passes are vectorised across lines: 8 neighbouring lines of a row run side by side as a
+// structure of arrays (value u of line l at [u * 8 + l]), so every step of the backward pass
+// is one vector operation over the lines instead of a chain of dependent scalar ones; the
+// loops are compiled for AVX2 and for generic x86-64 and the one the processor runs is picked
+// when the program loads. Without FMA contraction either way, each line's arithmetic is the
+// one-line scalar pass's (LinePasses::Scalar); they differ only in rounding where a group's
+// lines start or end at different steps. AL runs in float (its error bound is 0.015), AE in
+// double (an update adds the glow of a difference, whose last digits must cancel).
 //
 // Why not rays along lattice vectors through voxel centres (no interpolation at all, the
 // method note's sketch): on the real T1 such rays see the voxel values unsmoothed and are

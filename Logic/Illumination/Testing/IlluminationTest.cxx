@@ -647,7 +647,10 @@ TEST(EmissionClusters, SeparateBlobsAreSeparateBoxesAndOverlappingOrCloseOnesOne
   EXPECT_EQ(BoundingBox(clusters).lo, a.lo);
   EXPECT_EQ(BoundingBox(clusters).hi, b.hi);
   // Only the clusters within `within` count.
-  ASSERT_EQ(EmittingClusters(rgb, { { 20, 0, 0 }, { 39, 39, 39 } }, reach).size(), 1u);
+  ASSERT_EQ(EmittingClusters(rgb, IndexBox{ { 20, 0, 0 }, { 39, 39, 39 } }, reach).size(), 1u);
+  // Within two boxes that cut blob a in two: its halves touch, and are one cluster again (b the other).
+  const std::vector<IndexBox> halves{ { { 0, 0, 0 }, { 4, 39, 39 } }, { { 5, 0, 0 }, { 39, 39, 39 } } };
+  EXPECT_EQ(EmittingClusters(rgb, halves, reach).size(), 2u);
   // A thin bridge of voxels joins them into one connected cluster.
   Volume joined = rgb;
   for (int i = 6; i <= 28; ++i)
@@ -717,6 +720,44 @@ TEST(OpticalFields, EmissionIsZeroOnlyWhereNoValueCanEmitAndItsTableIsKeptUntilT
   etf.GetColorFunction()->AddRGBPoint(0.5, 0.0, 1.0, 0.0);
   EXPECT_FALSE(table.Tabulates(etf));
   EXPECT_FALSE(table.Tabulates(Preset("EmissionRamp.json")));
+}
+
+TEST(OpticalFields, EachGroupOfEmittingCellsHasItsOwnBoxHoldingAllItsEmission)
+{
+  const TransferFunction etf = Preset("EmissionRamp.json");
+  const EmissionTransfer table(etf);
+  Volume activity(FmriGrid(16));
+  AddBlob(activity, { 2, 2, 2 }, { 4, 5, 3 }, 0.8f, 1);
+  AddBlob(activity, { 11, 10, 9 }, { 13, 12, 12 }, 0.6f, 2);
+  Geometry t1 = Cube(48);
+  t1.origin = { -0.5, 0.3, 0.1 };
+  const Eigen::Matrix4d identity = Eigen::Matrix4d::Identity();
+  const std::vector<IndexBox> boxes = EmittingBoxes(activity, table, identity, t1);
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_FALSE(boxes[0].Overlaps(boxes[1]));
+  // Every emitting T1 voxel lies in a box, and each box is inside the single box around all.
+  const Volume everywhere = ComputeEmission(activity, etf, identity, t1);
+  const IndexBox all = EmittingBox(activity, table, identity, t1);
+  long long outside = 0, inside = 0;
+  for (int k = 0; k < 48; ++k)
+    for (int j = 0; j < 48; ++j)
+      for (int i = 0; i < 48; ++i)
+        if (everywhere.At(i, j, k, 0) != 0.0f)
+          (boxes[0].Contains(i, j, k) || boxes[1].Contains(i, j, k) ? inside : outside) += 1;
+  EXPECT_EQ(outside, 0);
+  EXPECT_GT(inside, 200);
+  for (const IndexBox& b : boxes)
+  {
+    EXPECT_EQ(all.United(b).lo, all.lo);
+    EXPECT_EQ(all.United(b).hi, all.hi);
+  }
+  EXPECT_LT(boxes[0].VoxelCount() + boxes[1].VoxelCount(), all.VoxelCount() / 4);
+  // Cells touching at a corner are one group.
+  activity.At(5, 6, 4) = 0.9f;
+  activity.At(6, 7, 5) = 0.9f;
+  AddBlob(activity, { 7, 8, 6 }, { 10, 9, 8 }, 0.7f, 3);
+  EXPECT_EQ(EmittingBoxes(activity, table, identity, t1).size(), 1u);
+  EXPECT_TRUE(EmittingBoxes(Volume(FmriGrid(16)), table, identity, t1).empty());
 }
 
 TEST(AmbientOcclusionVolume, SeparateClustersUpdateOnTheirOwnAndMatchARecomputation)
