@@ -5,7 +5,9 @@
 //    in the emission, so the update adds AE of (new - old emission), swept per cluster of the
 //    changed emission (EmissionClusters.h): each connected emitting region with its own box,
 //    on the lines through it and within reach R of it, so two separate activations cost their
-//    own neighbourhoods and not the box around both. When the opacity changes, AE is
+//    own neighbourhoods and not the box around both; the emission itself is evaluated in a
+//    box per group of emitting fMRI cells (EmittingBoxes), its transfer function tabulated
+//    once for as long as it does not change. When the opacity changes, AE is
 //    recomputed from the current emission. With an emission grid factor above 1
 //    (LaoSettings) the emission and AE live on that coarser grid (extinction averaged over its
 //    blocks); AE on the T1 grid is interpolated from it only when asked for.
