@@ -54,22 +54,6 @@ bool SameEmission(const TransferFunction& a, const TransferFunction& b)
   return a.GetUnitDistanceMm() == b.GetUnitDistanceMm();
 }
 
-IndexBox GrownBox(const IndexBox& box, const Geometry& grid, double radiusMm)
-{
-  if (box.Empty())
-  {
-    return box;
-  }
-  IndexBox grown;
-  for (int a = 0; a < 3; ++a)
-  {
-    const int reach = static_cast<int>(std::ceil(radiusMm / grid.spacing[a])) + 1;
-    grown.lo[a] = box.lo[a] - reach;
-    grown.hi[a] = box.hi[a] + reach;
-  }
-  return grown.Clipped(grid.dims);
-}
-
 Geometry SubGrid(const Geometry& grid, const IndexBox& box)
 {
   Geometry sub = grid;
@@ -232,9 +216,9 @@ void GlowLighting::UpdateGlow()
       // AE follows the emission field by its difference to the last one AE was given (any
       // change of map, matrix or emission TF); an opacity change makes it start afresh.
       this->Occlusion->SetActivity(*this->Map, this->MapToT1, w.emission);
+      // Uploaded over the box outside which AE is exactly zero (the emitting clusters' reach).
       const Volume& ae = this->Occlusion->EmissionGridAmbientEmission();
-      const IndexBox reach =
-        GrownBox(EmittingBox(*this->Map, w.emission, this->MapToT1, ae.GetGeometry()), ae.GetGeometry(), w.lao.radiusMm);
+      const IndexBox reach = this->Occlusion->AmbientEmissionBox();
       if (!reach.Empty())
       {
         this->Current.ambientEmission = std::make_shared<const Volume>(Crop(ae, reach));

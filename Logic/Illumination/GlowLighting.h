@@ -80,9 +80,6 @@ private:
 /// colour x opacity, sampled over both ranges).
 bool SameEmission(const TransferFunction& a, const TransferFunction& b);
 
-/// The box of `grid` within `radiusMm` (plus one voxel) of `box`, clipped to the grid.
-IndexBox GrownBox(const IndexBox& box, const Geometry& grid, double radiusMm);
-
 /// The box of `grid` as a grid of its own (same spacing and axes, origin at its first voxel).
 Geometry SubGrid(const Geometry& grid, const IndexBox& box);
 

@@ -1,5 +1,5 @@
 #pragma once
-// Brute-force local ambient occlusion, exactly as ../shared/notes/method.md discretises it:
+// Brute-force local ambient occlusion, exactly as docs/method.md discretises it:
 // for each direction d_k and step i = 0..S-1 at s_i = a + i D (D = (R - a) / S, mm), the
 // extinction is sampled trilinearly at x + s_i d_k and
 //   AL_k(x) = (1/S) sum_i exp(-D sum_{j<i} tau(x + s_j d_k))

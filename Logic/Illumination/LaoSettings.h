@@ -1,5 +1,5 @@
 #pragma once
-// Parameters of local ambient occlusion (../shared/notes/method.md): K rays per voxel,
+// Parameters of local ambient occlusion (docs/method.md): K rays per voxel,
 // each sampled in S steps from offset a to radius R (millimetres, world space).
 
 #include "RayDirections.h"
