@@ -951,6 +951,10 @@ void InterpolateWrittenCells(std::vector<float>& result, const ShearedLines& lin
       for (int y0 = lines.lo1; y0 <= lines.hi1; ++y0)
       {
         const auto r = written.Row(lines, m, y0);
+        if (r.first > r.second)
+        {
+          continue; // nothing written in this row (its range is the empty sentinel)
+        }
         const int c0 = std::max(0, r.first + lines.sliceWhole[0][m] + 1);
         const int c1 = std::min(lines.cells0 - 1, r.second + lines.sliceWhole[0][m] + 1);
         if (c0 > c1)
