@@ -27,8 +27,10 @@ class TimingsLog
 {
 public:
   using Clock = std::chrono::steady_clock;
-  /// A mapped volume's line waits at most this long for a view to show it (s).
-  static constexpr double HoldSeconds = 5.0;
+  /// A mapped volume's line waits at most this long for a view to show it (s): a software
+  /// OpenGL frame of the whole brain takes up to 7 s here, and a map may wait for the frame in
+  /// progress and the pause after it before its own frame starts and ends.
+  static constexpr double HoldSeconds = 20.0;
 
   /// Appends to `file` (owned by the caller, open while this lives).
   TimingsLog(std::FILE* file, Clock::time_point started);
