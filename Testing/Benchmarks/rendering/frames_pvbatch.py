@@ -29,8 +29,10 @@ matrix = [float(v) for v in open(matrix_path).read().split()]
 rep = Show(t1, view)
 rep.SetRepresentationType("Volume")
 ColorBy(rep, ("POINTS", "intensity"))
-ImportPresets(os.path.join(presets, "T1Brain.json"))
-ImportPresets(os.path.join(presets, "EmissionRamp.json"))
+from paraview import servermanager  # noqa: E402
+for file_name, preset in (("T1Brain.json", "NeuroGlow T1 Brain"), ("EmissionRamp.json", "NeuroGlow Emission")):
+    if not servermanager.vtkSMTransferFunctionPresets.GetInstance().HasPreset(preset):
+        ImportPresets(os.path.join(presets, file_name))
 GetColorTransferFunction("intensity").ApplyPreset("NeuroGlow T1 Brain", False)
 GetOpacityTransferFunction("intensity").ApplyPreset("NeuroGlow T1 Brain", False)
 emission = GetColorTransferFunction("NeuroGlowEmission")
@@ -84,8 +86,12 @@ for r in range(rounds):
         set_mode(name)
         reset_camera()
         start = time.perf_counter()
-        Render(view)  # first frame: shader build, uploads, and for NeuroGlow AL (+ AE)
+        Render(view)  # first frame: shader build, uploads; NeuroGlow's lighting starts in the background
         first = time.perf_counter() - start
+        lit = None
+        if MODES[name][0] == "NeuroGlow Volume":
+            rep.SMProxy.InvokeCommand("WaitForLighting")  # AL (+ AE) done; the frames below draw it
+            lit = time.perf_counter() - start
         n = shadow_frames if MODES[name][4] > 0 else frames
         times = []
         for f in range(n):
@@ -96,7 +102,8 @@ for r in range(rounds):
         if r == 0:
             reset_camera()
             SaveScreenshot(os.path.join(out, name + ".png"), view, ImageResolution=[800, 600])
-        print(json.dumps({"round": r, "mode": name, "first_frame_s": first, "frame_s": times}), flush=True)
+        print(json.dumps({"round": r, "mode": name, "first_frame_s": first, "lit_s": lit, "frame_s": times}),
+              flush=True)
 
 Delete(view)  # pvbatch 5.11 aborts if it exits with a render view alive
 del view
