@@ -69,6 +69,10 @@ GetColorTransferFunction("intensity").ApplyPreset("NeuroGlow T1 Brain", False)
 t1_opacity = GetOpacityTransferFunction("intensity")
 t1_opacity.ApplyPreset("NeuroGlow T1 Brain", False)
 rep.ScalarOpacityUnitDistance = 1.0
+# AL with 256 rays takes about 17 s here, several times a first frame (3-7 s with llvmpipe
+# under load, possibly two render passes): the checks that a frame is drawn without waiting
+# for AL must not depend on which finishes first. At 32 rays (2 s) AL sometimes won.
+rep.LaoRays = 256
 rep.Shade = 1
 rep.Diffuse = 0.5  # beside the LAO ambient term ParaView's default 1 saturates the cortex
 rep.Specular = 0.1
