@@ -6,6 +6,8 @@ Debian's python3 and from pvbatch/pvpython alike).
   typical canonical correlation of 0.6 (the full 1.0 saturates to white), and its fMRI->T1
   matrix.
 - black_background: a ParaView render view on black, whatever the colour palette.
+- import_preset, apply_neuroglow_presets (ParaView only): NeuroGlow's T1 and emission
+  presets, imported once, on the "intensity" and "NeuroGlowEmission" transfer functions.
 """
 import os
 import subprocess
@@ -32,3 +34,31 @@ def black_background(view):
         view.UseColorPaletteForBackground = 0  # ParaView 5.11 otherwise paints the palette's
     except AttributeError:
         pass
+
+
+def import_preset(presets, file_name, name):
+    """Imports a NeuroGlow preset from the folder `presets` unless ParaView has it already
+    (from this run or the user's settings): importing it again makes ParaView warn that it
+    cannot find a unique name."""
+    from paraview import servermanager
+    from paraview.simple import ImportPresets
+    if not servermanager.vtkSMTransferFunctionPresets.GetInstance().HasPreset(name):
+        ImportPresets(os.path.join(presets, file_name))
+
+
+def apply_neuroglow_presets(presets, emission=True):
+    """The T1 preset on the "intensity" colour and opacity functions and, with `emission`, the
+    emission preset on "NeuroGlowEmission"; returns that emission colour function (or None).
+    False in ApplyPreset: the presets' own scalar positions (absolute T1 intensities and
+    activity values), as the CLI reads them."""
+    from paraview.simple import GetColorTransferFunction, GetOpacityTransferFunction
+    import_preset(presets, "T1Brain.json", "NeuroGlow T1 Brain")
+    GetColorTransferFunction("intensity").ApplyPreset("NeuroGlow T1 Brain", False)
+    GetOpacityTransferFunction("intensity").ApplyPreset("NeuroGlow T1 Brain", False)
+    if not emission:
+        return None
+    import_preset(presets, "EmissionRamp.json", "NeuroGlow Emission")
+    lut = GetColorTransferFunction("NeuroGlowEmission")
+    lut.ApplyPreset("NeuroGlow Emission", False)
+    GetOpacityTransferFunction("NeuroGlowEmission").ApplyPreset("NeuroGlow Emission", False)
+    return lut

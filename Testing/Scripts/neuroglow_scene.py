@@ -26,7 +26,7 @@ else:
     SOURCE = os.environ.get("NEUROGLOW_SOURCE_DIR", os.getcwd())
 PRESETS = os.path.join(SOURCE, "Resources", "Presets")
 sys.path.insert(0, os.path.join(SOURCE, "Testing", "Scripts"))
-from neuroglow_fixtures import black_background, simulated_motor_activity  # noqa: E402
+from neuroglow_fixtures import apply_neuroglow_presets, black_background, simulated_motor_activity  # noqa: E402
 
 
 def load_plugin():
@@ -71,26 +71,13 @@ def live_session(data, t1):
         os.path.join(work, "session"))
 
 
-def import_preset(file_name, name):
-    """Imports a NeuroGlow preset unless ParaView has it already (from this run or the user's
-    settings): importing it again makes ParaView warn that it cannot find a unique name."""
-    from paraview import servermanager
-    if not servermanager.vtkSMTransferFunctionPresets.GetInstance().HasPreset(name):
-        ImportPresets(os.path.join(PRESETS, file_name))
-
-
 def show_t1(path, view, activation=None):
     reader = NeuroGlowReader(registrationName=os.path.basename(path), FileNames=[path])
     reader.UpdatePipeline()
     display = Show(reader, view)
     display.SetRepresentationType("NeuroGlow Volume")
     ColorBy(display, ("POINTS", "intensity"))
-    import_preset("T1Brain.json", "NeuroGlow T1 Brain")
-    lut = GetColorTransferFunction("intensity")
-    pwf = GetOpacityTransferFunction("intensity")
-    # False: the preset's own scalar positions (absolute T1 intensities), as the CLI reads them
-    lut.ApplyPreset("NeuroGlow T1 Brain", False)
-    pwf.ApplyPreset("NeuroGlow T1 Brain", False)
+    emission = apply_neuroglow_presets(PRESETS, emission=bool(activation))
     display.ScalarOpacityUnitDistance = 1.0
     display.Shade = 1
     display.Diffuse = 0.5  # beside the LAO ambient term ParaView's default 1 saturates
@@ -100,10 +87,6 @@ def show_t1(path, view, activation=None):
         activity, matrix = activation
         if isinstance(activity, str):
             activity = NeuroGlowReader(registrationName="activity", FileNames=[activity])
-        import_preset("EmissionRamp.json", "NeuroGlow Emission")
-        emission = GetColorTransferFunction("NeuroGlowEmission")
-        emission.ApplyPreset("NeuroGlow Emission", False)
-        GetOpacityTransferFunction("NeuroGlowEmission").ApplyPreset("NeuroGlow Emission", False)
         display.Activity = activity
         if matrix:
             display.FmriToT1Matrix = matrix  # a live session's comes from its co-registration

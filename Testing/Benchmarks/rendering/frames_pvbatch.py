@@ -17,7 +17,7 @@ frames, shadow_frames, rounds = (int(v) for v in sys.argv[7:10])
 LoadPlugin(plugin, remote=False, ns=globals())
 os.makedirs(out, exist_ok=True)
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "Scripts"))
-from neuroglow_fixtures import black_background  # noqa: E402
+from neuroglow_fixtures import apply_neuroglow_presets, black_background  # noqa: E402
 
 view = CreateRenderView()
 view.ViewSize = [800, 600]
@@ -29,15 +29,7 @@ matrix = [float(v) for v in open(matrix_path).read().split()]
 rep = Show(t1, view)
 rep.SetRepresentationType("Volume")
 ColorBy(rep, ("POINTS", "intensity"))
-from paraview import servermanager  # noqa: E402
-for file_name, preset in (("T1Brain.json", "NeuroGlow T1 Brain"), ("EmissionRamp.json", "NeuroGlow Emission")):
-    if not servermanager.vtkSMTransferFunctionPresets.GetInstance().HasPreset(preset):
-        ImportPresets(os.path.join(presets, file_name))
-GetColorTransferFunction("intensity").ApplyPreset("NeuroGlow T1 Brain", False)
-GetOpacityTransferFunction("intensity").ApplyPreset("NeuroGlow T1 Brain", False)
-emission = GetColorTransferFunction("NeuroGlowEmission")
-emission.ApplyPreset("NeuroGlow Emission", False)
-GetOpacityTransferFunction("NeuroGlowEmission").ApplyPreset("NeuroGlow Emission", False)
+emission = apply_neuroglow_presets(presets)
 rep.ScalarOpacityUnitDistance = 1.0
 rep.Diffuse = 0.5
 rep.Specular = 0.1

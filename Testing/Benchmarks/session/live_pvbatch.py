@@ -17,6 +17,8 @@ from paraview.simple import *  # noqa: F401,F403
 plugin, presets, t1_path, run, out, size = sys.argv[1:7]
 width, height = (int(v) for v in size.split("x"))
 LoadPlugin(plugin, remote=False, ns=globals())
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "Scripts"))
+from neuroglow_fixtures import apply_neuroglow_presets  # noqa: E402
 
 
 def status_of(session):
@@ -32,15 +34,7 @@ t1 = NeuroGlowReader(FileNames=[t1_path])
 rep = Show(t1, view)
 rep.SetRepresentationType("NeuroGlow Volume")
 ColorBy(rep, ("POINTS", "intensity"))
-presets_api = servermanager.vtkSMTransferFunctionPresets.GetInstance()
-for file_name, name in (("T1Brain.json", "NeuroGlow T1 Brain"), ("EmissionRamp.json", "NeuroGlow Emission")):
-    if not presets_api.HasPreset(name):
-        ImportPresets(os.path.join(presets, file_name))
-GetColorTransferFunction("intensity").ApplyPreset("NeuroGlow T1 Brain", False)
-GetOpacityTransferFunction("intensity").ApplyPreset("NeuroGlow T1 Brain", False)
-emission = GetColorTransferFunction("NeuroGlowEmission")
-emission.ApplyPreset("NeuroGlow Emission", False)
-GetOpacityTransferFunction("NeuroGlowEmission").ApplyPreset("NeuroGlow Emission", False)
+emission = apply_neuroglow_presets(presets)
 rep.ScalarOpacityUnitDistance = 1.0
 rep.Shade = 1
 rep.Diffuse = 0.5
