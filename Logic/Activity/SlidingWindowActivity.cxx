@@ -7,6 +7,7 @@
 #include "Significance.h"
 #include "SpatialFilterBank.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/QR>
 #include <vtkSMPTools.h>
@@ -15,6 +16,8 @@
 #include <atomic>
 #include <bitset>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 
 namespace neuroglow
 {
@@ -34,31 +37,87 @@ SlidingWindowActivity::SlidingWindowActivity(const Geometry& grid, const Activit
   : Grid(grid)
   , Settings(settings)
 {
-  if (!(settings.trS > 0.0) || !(settings.windowS > 0.0) || !(settings.paradigm.periodS > 0.0))
+  if (!(settings.trS > 0.0) || (!settings.wholeRun && !(settings.windowS > 0.0)))
   {
-    throw InputError("activity: TR, window and period must be positive");
+    throw InputError("activity: TR and window must be positive");
   }
-  this->Capacity = std::max(1, static_cast<int>(std::lround(settings.windowS / settings.trS)));
+  this->Weights = settings.design.Weights(settings.contrast);
+  this->Capacity = settings.wholeRun ? std::numeric_limits<int>::max()
+                                     : std::max(1, static_cast<int>(std::lround(settings.windowS / settings.trS)));
   const bool cca = settings.method == ActivityMethod::Cca;
+  const int perCondition = settings.temporalDerivatives ? 2 : 1;
   this->P = cca && settings.spatialFilters ? SpatialFilterBank::Count : 1;
-  this->Q = cca ? TemporalBasis + 1 : 1; // CCA: basis + expected response (for the sign)
+  if (cca)
+  {
+    // The basis, zero columns up to four when the design gives fewer (a zero column changes
+    // no canonical correlation), then the contrast's response (for the sign).
+    this->Q = TemporalBasis + 1;
+    const auto weighted = std::count_if(this->Weights.begin(), this->Weights.end(), [](double w) { return w != 0.0; });
+    this->Temporal = settings.design.IsPeriodic() ? TemporalBasis : static_cast<int>(weighted) * perCondition;
+    if (this->Temporal > TemporalBasis)
+    {
+      throw InputError("activity: CCA takes at most " + std::to_string(TemporalBasis) +
+        " temporal regressors, and this contrast has " + std::to_string(this->Temporal) + " (" +
+        std::to_string(weighted) + " conditions" + (settings.temporalDerivatives ? " with derivatives" : "") +
+        "): use the GLM, or fewer conditions");
+    }
+  }
+  else
+  {
+    this->Q = settings.design.ConditionCount() * perCondition;
+    this->Temporal = this->Q;
+    if (this->Q > SlidingWindowMoments::MaxSize)
+    {
+      throw InputError("activity: the GLM takes at most " + std::to_string(SlidingWindowMoments::MaxSize) +
+        " regressors, and this design has " + std::to_string(this->Q));
+    }
+    this->GlmContrast = Eigen::VectorXd::Zero(this->Q);
+    for (int c = 0; c < settings.design.ConditionCount(); ++c)
+    {
+      this->GlmContrast[c * perCondition] = this->Weights[c];
+    }
+  }
 }
 
 SlidingWindowActivity::~SlidingWindowActivity() = default;
 
 Eigen::VectorXd SlidingWindowActivity::Regressors(double t) const
 {
-  const double response = this->Settings.paradigm.Response(t);
-  Eigen::VectorXd z(this->Q);
-  if (this->Settings.method == ActivityMethod::Cca)
+  const TaskDesign& design = this->Settings.design;
+  const bool derivatives = this->Settings.temporalDerivatives;
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(this->Q);
+  int column = 0;
+  auto addCondition = [&](int c) {
+    z[column++] = design.Response(c, t);
+    if (derivatives)
+    {
+      z[column++] = design.ResponseDerivative(c, t);
+    }
+  };
+  if (this->Settings.method == ActivityMethod::Glm)
   {
-    const double w = 2.0 * Pi / this->Settings.paradigm.periodS;
-    z << std::sin(w * t), std::sin(2 * w * t), std::cos(w * t), std::cos(2 * w * t), response;
+    for (int c = 0; c < design.ConditionCount(); ++c)
+    {
+      addCondition(c);
+    }
+    return z;
+  }
+  if (design.IsPeriodic())
+  {
+    const double w = 2.0 * Pi / design.Paradigm()->periodS;
+    z.head(TemporalBasis) << std::sin(w * t), std::sin(2 * w * t), std::cos(w * t), std::cos(2 * w * t);
   }
   else
   {
-    z << response;
+    for (int c = 0; c < design.ConditionCount(); ++c)
+    {
+      if (this->Weights[c] != 0.0)
+      {
+        addCondition(c);
+      }
+    }
   }
+  z[TemporalBasis] = design.ContrastResponse(this->Weights, t);
   return z;
 }
 
@@ -146,7 +205,7 @@ void SlidingWindowActivity::AddVolume(const Volume& volume, double t)
   {
     this->StartMask(volume);
   }
-  Sample sample{ t, volume, this->Regressors(t), {} };
+  Sample sample{ t, this->Settings.wholeRun ? Volume() : volume, this->Regressors(t), {} };
   for (std::size_t v : this->NoiseVoxels)
   {
     sample.noiseSample.push_back(volume.Data()[v]);
@@ -165,7 +224,8 @@ void SlidingWindowActivity::AddVolume(const Volume& volume, double t)
     this->Moments->Accumulate(t, this->SignalsIn, sample.z, +1.0);
   }
   this->Window.push_back(std::move(sample));
-  if (++this->UpdatesSinceRefresh >= this->Settings.refreshEvery)
+  // Adding only (whole run) accumulates no cancellation: nothing to refresh.
+  if (!this->Settings.wholeRun && ++this->UpdatesSinceRefresh >= this->Settings.refreshEvery)
   {
     // Adding and removing for ever accumulates rounding; rebuild from the window now and then.
     this->Moments->Clear();
@@ -182,7 +242,7 @@ std::vector<std::pair<double, float>> SlidingWindowActivity::TimeCourse(int i, i
 {
   std::vector<std::pair<double, float>> course;
   const auto& d = this->Grid.dims;
-  if (i < 0 || j < 0 || k < 0 || i >= d[0] || j >= d[1] || k >= d[2])
+  if (this->Settings.wholeRun || i < 0 || j < 0 || k < 0 || i >= d[0] || j >= d[1] || k >= d[2])
   {
     return course;
   }
@@ -195,8 +255,7 @@ std::vector<std::pair<double, float>> SlidingWindowActivity::TimeCourse(int i, i
 
 bool SlidingWindowActivity::Ready() const
 {
-  const int q = this->Settings.method == ActivityMethod::Cca ? TemporalBasis : 1;
-  return this->Samples() >= this->P + q + 2;
+  return this->Samples() >= this->P + this->Temporal + 2;
 }
 
 double SlidingWindowActivity::EstimateNoiseAr1() const
@@ -255,6 +314,23 @@ double SlidingWindowActivity::EstimateNoiseAr1() const
   return std::clamp(r1[r1.size() / 2], 0.0, 0.95);
 }
 
+double SlidingWindowActivity::ResponseLag1() const
+{
+  const int n = this->Samples();
+  Eigen::VectorXd r(n), t(n);
+  for (int s = 0; s < n; ++s)
+  {
+    const Eigen::VectorXd& z = this->Window[s].z;
+    r[s] = this->Settings.method == ActivityMethod::Cca ? z[TemporalBasis] : this->GlmContrast.dot(z);
+    t[s] = this->Window[s].t - this->Window.front().t;
+  }
+  Eigen::MatrixXd drift(n, 2);
+  drift << Eigen::VectorXd::Ones(n), t;
+  const Eigen::VectorXd e = r - drift * drift.colPivHouseholderQr().solve(r);
+  const double squares = e.squaredNorm();
+  return squares > 0.0 ? std::clamp(e.head(n - 1).dot(e.tail(n - 1)) / squares, -0.99, 0.99) : 0.0;
+}
+
 ActivityMap SlidingWindowActivity::StartMap() const
 {
   ActivityMap map;
@@ -265,7 +341,9 @@ ActivityMap SlidingWindowActivity::StartMap() const
   if (this->Ready())
   {
     map.noiseAr1 = this->EstimateNoiseAr1();
-    const double lag1 = std::cos(2.0 * Pi * this->Settings.trS / this->Settings.paradigm.periodS);
+    const TaskDesign& design = this->Settings.design;
+    const double lag1 = design.IsPeriodic() ? std::cos(2.0 * Pi * this->Settings.trS / design.Paradigm()->periodS)
+                                            : this->ResponseLag1();
     map.effectiveSamples = EffectiveSamples(map.samples, map.noiseAr1, lag1);
   }
   return map;
@@ -332,17 +410,36 @@ void SlidingWindowActivity::ComputeCca(const MapRequest& request, ActivityMap& m
 {
   map.exactFrom = request.exactFrom;
   const Eigen::MatrixXd czz = this->Moments->RegressorCovariance();
-  const RestrictedCca solver(czz.topLeftCorner(TemporalBasis, TemporalBasis));
+  // The temporal columns that vary in the window: a condition with no event in it (or none
+  // whose response reaches it) is left out, not allowed to make the basis singular.
+  std::vector<int> columns;
+  for (int c = 0; c < this->Temporal; ++c)
+  {
+    if (czz(c, c) > RestrictedCca::RelativeVarianceFloor * czz.diagonal().head(this->Temporal).maxCoeff())
+    {
+      columns.push_back(c);
+    }
+  }
+  if (columns.empty())
+  {
+    return;
+  }
+  const Eigen::MatrixXd cxx = czz(columns, columns);
+  const RestrictedCca solver(cxx);
   if (!solver.Valid())
   {
     return;
   }
-  CcaBlockTask task{ request, this->Moments->PrepareDetrend(), {}, map };
-  for (int r = 0; r < 4; ++r)
+  CcaBlockTask task{ request, this->Moments->PrepareDetrend(), {}, static_cast<int>(columns.size()), map };
+  for (auto& row : task.whitening) // rows and columns of the columns left out stay 0
   {
-    for (int c = 0; c < 4; ++c)
+    std::fill(std::begin(row), std::end(row), 0.0);
+  }
+  for (std::size_t r = 0; r < columns.size(); ++r)
+  {
+    for (std::size_t c = 0; c < columns.size(); ++c)
     {
-      task.whitening[r][c] = solver.Whitening()(r, c);
+      task.whitening[columns[r]][columns[c]] = solver.Whitening()(r, c);
     }
   }
   std::atomic<long> bounded{ 0 };
@@ -431,37 +528,77 @@ void SlidingWindowActivity::Store(const CcaBlockTask& task, const CcaSolution& s
   if (task.request.pvalues)
   {
     task.map.pvalue.Data()[voxel] =
-      static_cast<float>(CcaPValue(s.rho, FiltersUsed(s), TemporalBasis, task.map.effectiveSamples));
+      static_cast<float>(CcaPValue(s.rho, FiltersUsed(s), task.temporalColumns, task.map.effectiveSamples));
   }
 }
 
+namespace
+{
+// Moore-Penrose inverse of a symmetric positive semi-definite matrix (regressors that do not
+// vary in the window, or repeat others, get no weight), and its rank.
+Eigen::MatrixXd PseudoInverse(const Eigen::MatrixXd& m, int& rank)
+{
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(m);
+  const Eigen::VectorXd& values = eigen.eigenvalues();
+  const double floor = RestrictedCca::RelativeVarianceFloor * std::max(0.0, values.maxCoeff());
+  Eigen::VectorXd inverse = Eigen::VectorXd::Zero(values.size());
+  rank = 0;
+  for (int i = 0; i < values.size(); ++i)
+  {
+    if (values[i] > floor && values[i] > 0.0)
+    {
+      inverse[i] = 1.0 / values[i];
+      ++rank;
+    }
+  }
+  return eigen.eigenvectors() * inverse.asDiagonal() * eigen.eigenvectors().transpose();
+}
+} // namespace
+
 void SlidingWindowActivity::ComputeGlm(bool pvalues, ActivityMap& map) const
 {
-  const double crr = this->Moments->RegressorCovariance()(0, 0);
-  const double n = map.samples, neff = map.effectiveSamples;
+  // With the detrended covariances (divided by N): beta = Czz^+ Czy, the contrast's effect
+  // c' beta, its variance sigma^2 c' Czz^+ c / N, sigma^2 the residual variance over
+  // N - 2 - rank degrees of freedom (constant, drift and the regressors).
+  int rank = 0;
+  const Eigen::MatrixXd czzInverse = PseudoInverse(this->Moments->RegressorCovariance(), rank);
+  const Eigen::VectorXd g = czzInverse * this->GlmContrast;
+  const double cvc = this->GlmContrast.dot(g);
+  const double n = map.samples, neff = map.effectiveSamples, residualDof = n - 2.0 - rank;
+  if (!(cvc > 0.0) || !(residualDof > 0.0))
+  {
+    return; // the contrast is not estimable in this window (no event of its conditions)
+  }
+  const int q = this->Q;
   const SlidingWindowMoments::Detrend detrend = this->Moments->PrepareDetrend();
   constexpr int L = SlidingWindowMoments::Lanes;
   vtkSMPTools::For(0, static_cast<vtkIdType>(this->Moments->Blocks()), [&](vtkIdType begin, vtkIdType end) {
-    double cyy[L], cyr[L];
+    double cyy[L], cyz[SlidingWindowMoments::MaxSize * L];
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, SlidingWindowMoments::MaxSize, 1> covariance(q);
     for (vtkIdType b = begin; b < end; ++b)
     {
-      this->Moments->BlockCovariance(b, detrend, cyy, cyr);
+      this->Moments->BlockCovariance(b, detrend, cyy, cyz);
       for (int lane = 0; lane < L; ++lane)
       {
         const std::size_t c = static_cast<std::size_t>(b) * L + lane;
-        const double var = cyy[lane], cov = cyr[lane];
-        if (c >= this->MaskVoxels.size() || !(crr > 0.0) || !(var > 0.0))
+        const double var = cyy[lane];
+        if (c >= this->MaskVoxels.size() || !(var > 0.0))
         {
           continue;
         }
-        const double beta = cov / crr;
-        const double residual = std::max(var - cov * cov / crr, 1e-300 * var) * n / (n - 3.0);
-        const double t = beta / std::sqrt(residual / (crr * n)) * std::sqrt(neff / n);
+        for (int r = 0; r < q; ++r)
+        {
+          covariance[r] = cyz[r * L + lane];
+        }
+        const double effect = g.dot(covariance);
+        const double explained = covariance.dot(czzInverse * covariance);
+        const double residual = std::max(var - explained, 1e-300 * var) * n / residualDof;
+        const double t = effect / std::sqrt(residual * cvc / n) * std::sqrt(neff / n);
         const std::size_t voxel = this->MaskVoxels[c];
         map.value.Data()[voxel] = static_cast<float>(t);
         if (pvalues)
         {
-          map.pvalue.Data()[voxel] = static_cast<float>(TPValue(t, neff - 3.0));
+          map.pvalue.Data()[voxel] = static_cast<float>(TPValue(t, neff - 2.0 - rank));
         }
       }
     }
@@ -470,6 +607,10 @@ void SlidingWindowActivity::ComputeGlm(bool pvalues, ActivityMap& map) const
 
 ActivityMap SlidingWindowActivity::ComputeReference() const
 {
+  if (this->Settings.wholeRun)
+  {
+    throw std::logic_error("SlidingWindowActivity::ComputeReference: a whole-run window keeps no volumes");
+  }
   ActivityMap map = this->StartMap();
   if (!this->Ready())
   {
@@ -488,6 +629,17 @@ ActivityMap SlidingWindowActivity::ComputeReference() const
   const auto qr = drift.colPivHouseholderQr();
   auto residualise = [&](const Eigen::MatrixXd& m) -> Eigen::MatrixXd { return m - drift * qr.solve(m); };
   const Eigen::MatrixXd zr = residualise(z);
+  // CCA: the temporal columns that vary in the window.
+  std::vector<int> columns;
+  const double largest = zr.leftCols(this->Temporal).colwise().squaredNorm().maxCoeff();
+  for (int c = 0; c < this->Temporal; ++c)
+  {
+    if (zr.col(c).squaredNorm() > RestrictedCca::RelativeVarianceFloor * largest)
+    {
+      columns.push_back(c);
+    }
+  }
+  const Eigen::MatrixXd x = zr(Eigen::all, columns);
   std::vector<std::vector<float>> signals(this->Window.size());
   for (std::size_t s = 0; s < this->Window.size(); ++s)
   {
@@ -507,34 +659,41 @@ ActivityMap SlidingWindowActivity::ComputeReference() const
     const Eigen::MatrixXd yr = residualise(y);
     if (cca)
     {
-      const Eigen::MatrixXd cxx = zr.leftCols(TemporalBasis).transpose() * zr.leftCols(TemporalBasis) / n;
-      const Eigen::MatrixXd cyy = yr.transpose() * yr / n;
-      const Eigen::MatrixXd cyx = yr.transpose() * zr.leftCols(TemporalBasis) / n;
-      const CcaSolution s = RestrictedCca::Reference(cxx, cyy, cyx, this->Settings.restricted);
+      if (columns.empty())
+      {
+        continue;
+      }
+      const CcaSolution s = RestrictedCca::Reference(x.transpose() * x / n, yr.transpose() * yr / n,
+        yr.transpose() * x / n, this->Settings.restricted);
       if (s.rho <= 0.0)
       {
         continue;
       }
       const double towardTask = (yr * s.wy.head(p)).dot(zr.col(TemporalBasis));
       map.value.Data()[v] = static_cast<float>(towardTask >= 0.0 ? s.rho : -s.rho);
-      map.pvalue.Data()[v] = static_cast<float>(CcaPValue(s.rho, FiltersUsed(s), TemporalBasis, map.effectiveSamples));
+      map.pvalue.Data()[v] = static_cast<float>(
+        CcaPValue(s.rho, FiltersUsed(s), static_cast<int>(columns.size()), map.effectiveSamples));
     }
     else
     {
-      // Least squares on [1, t, r]; t of the r coefficient.
-      Eigen::MatrixXd design(n, 3);
-      design << drift, z.col(0);
-      const Eigen::VectorXd coefficients = design.colPivHouseholderQr().solve(y.col(0));
+      // Least squares on [1, t, z] (minimum-norm where z is rank deficient); t of the contrast.
+      Eigen::MatrixXd design(n, 2 + q);
+      design << drift, z;
+      const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> fit(design);
+      const Eigen::VectorXd coefficients = fit.solve(y.col(0));
       const Eigen::VectorXd residual = y.col(0) - design * coefficients;
-      const double sigma2 = residual.squaredNorm() / (n - 3.0);
-      const double varBeta = sigma2 * (design.transpose() * design).inverse()(2, 2);
-      if (!(varBeta > 0.0))
+      const double dof = n - fit.rank();
+      Eigen::VectorXd contrast = Eigen::VectorXd::Zero(2 + q);
+      contrast.tail(q) = this->GlmContrast;
+      const Eigen::MatrixXd gram = (design.transpose() * design).completeOrthogonalDecomposition().pseudoInverse();
+      const double varEffect = residual.squaredNorm() / dof * contrast.dot(gram * contrast);
+      if (!(varEffect > 0.0) || !(dof > 0.0))
       {
         continue;
       }
-      const double t = coefficients[2] / std::sqrt(varBeta) * std::sqrt(map.effectiveSamples / n);
+      const double t = contrast.dot(coefficients) / std::sqrt(varEffect) * std::sqrt(map.effectiveSamples / n);
       map.value.Data()[v] = static_cast<float>(t);
-      map.pvalue.Data()[v] = static_cast<float>(TPValue(t, map.effectiveSamples - 3.0));
+      map.pvalue.Data()[v] = static_cast<float>(TPValue(t, map.effectiveSamples - fit.rank()));
     }
   }
   return map;

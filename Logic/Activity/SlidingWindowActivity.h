@@ -1,16 +1,20 @@
 #pragma once
-// Task-locked activity over the last W seconds of an fMRI run, updated one volume at a time.
+// Task-locked activity over the last W seconds of an fMRI run (or over the whole run so far),
+// updated one volume at a time.
 //
-// CCA (default): per voxel, the five in-plane filtered time series y against the temporal
-// basis x(t) = [sin wt, sin 2wt, cos wt, cos 2wt], w = 2 pi / period, mean and linear drift
-// removed inside the window, Friman's restricted CCA (RestrictedCca). The map is signed:
-// +rho where the voxel's canonical signal (a non-negative sum of low-pass filters of the
-// data) rises with the expected task response (paradigm convolved with the canonical HRF),
-// -rho where it rises in the rest blocks. GLM: the raw voxel against the expected response
-// with constant and drift, t statistic corrected for AR(1) noise.
+// The temporal side comes from the task design (TaskDesign): for the periodic block shortcut,
+// CCA uses the paper's basis x(t) = [sin wt, sin 2wt, cos wt, cos 2wt], w = 2 pi / period;
+// for any other design (events files) it uses the HRF-convolved responses of the contrast's
+// conditions (and their temporal derivatives when asked), at most four columns.
+// CCA (default): per voxel, the five in-plane filtered time series y against that basis,
+// mean and linear drift removed inside the window, Friman's restricted CCA (RestrictedCca).
+// The map is signed: +rho where the voxel's canonical signal (a non-negative sum of low-pass
+// filters of the data) rises with the contrast's expected response, -rho where it falls.
+// GLM: the raw voxel against every condition's response (and derivatives), constant and
+// drift, the t statistic of the contrast corrected for AR(1) noise.
 // Updates are incremental (SlidingWindowMoments): O(voxels) per volume. Voxels outside the
 // brain mask (from the first volume) or with no variance are 0 with p = 1.
-// Time t of a volume: its acquisition time in seconds from the run start (index * TR).
+// Time t of a volume: its acquisition time in seconds on the run's clock (index * TR).
 //
 // Exact where it can be shown, a bound elsewhere (MapRequest::exactFrom): the live display
 // shows a voxel only where |rho| reaches its threshold, and rho (restricted or not) is at
@@ -18,10 +22,15 @@
 // exactFrom are left at 0 (p = 1); the others are solved exactly, the voxels of a block
 // together in SIMD lanes (CcaBlockSolver.h). On a 40-volume window of noise about 0.5% of
 // the brain voxels reach a bound of 0.9.
+//
+// Whole run (ActivitySettings::wholeRun): the window grows from the first volume and no volume
+// leaves, so only the running sums are kept (not the volumes): a 600-volume whole-brain run
+// costs the sums, not 1.3 GB of volumes. There is then no time course and no reference
+// recomputation; a sliding window at least as long as the run gives the same map.
 
-#include "Paradigm.h"
 #include "RestrictedCca.h"
 #include "SlidingWindowMoments.h"
+#include "TaskDesign.h"
 #include "Volume.h"
 
 #include <deque>
@@ -43,7 +52,10 @@ struct ActivitySettings
   ActivityMethod method = ActivityMethod::Cca;
   double trS = 2.0;
   double windowS = 80.0;
-  BlockParadigm paradigm;        // period 40 s, task first
+  bool wholeRun = false;         // the window is the whole run so far (windowS unused)
+  TaskDesign design;             // default: blocks of period 40 s, task first
+  std::vector<double> contrast;  // weights per condition of the design; empty: all +1
+  bool temporalDerivatives = false; // also each condition's d/dt response (non-periodic designs)
   bool spatialFilters = true;    // CCA: the five filters; false: the voxel alone
   bool restricted = true;        // CCA: non-negative spatial weights
   int refreshEvery = 256;        // rebuild the running sums from the window every N updates
@@ -89,6 +101,8 @@ public:
 
   /// Adds the volume acquired at time t (s); the oldest leaves once the window is full.
   /// Throws InputError when the volume is not on the grid.
+  /// (The constructor throws InputError for a design the method cannot take: CCA with more
+  /// than four temporal columns, a contrast that does not fit the design.)
   void AddVolume(const Volume& volume, double t);
 
   /// True once the window holds enough volumes for the method (p + q + 2).
@@ -96,7 +110,8 @@ public:
   int Samples() const { return static_cast<int>(this->Window.size()); }
   int WindowVolumes() const { return this->Capacity; }
   const std::vector<unsigned char>& Mask() const { return this->BrainMask; }
-  /// Voxel (i, j, k) through the window, oldest first: acquisition times (s) and values.
+  /// Voxel (i, j, k) through the window, oldest first: acquisition times (s) and values
+  /// (empty for a whole-run window, which keeps no volumes).
   std::vector<std::pair<double, float>> TimeCourse(int i, int j, int k) const;
 
   /// The map from the running sums (the fast path), exact where the request needs it. CCA:
@@ -107,6 +122,7 @@ public:
   /// Exact everywhere (exports, the CLI): Compute({ pvalues, 0.0 }).
   ActivityMap Compute(bool pvalues = true) const { return this->Compute(MapRequest{ pvalues, 0.0 }); }
   /// The same map recomputed directly from the window's volumes: the slow reference.
+  /// Throws std::logic_error for a whole-run window (no volumes kept).
   ActivityMap ComputeReference() const;
 
 private:
@@ -122,6 +138,9 @@ private:
   ActivitySettings Settings;
   int Capacity;
   int P, Q;
+  int Temporal;                  // CCA: temporal columns (z's first ones, <= 4); GLM: Q
+  std::vector<double> Weights;   // the contrast over the design's conditions
+  Eigen::VectorXd GlmContrast;   // GLM: the contrast over z (0 on derivatives)
   std::deque<Sample> Window;
   std::vector<unsigned char> BrainMask;
   std::vector<std::size_t> MaskVoxels; // grid offsets of the brain voxels, in grid order
@@ -143,13 +162,16 @@ private:
   /// Filtered minus ReferenceSignals, into y (resized to the moments' signal layout).
   void Signals(const Volume& v, std::vector<float>& y) const;
   double EstimateNoiseAr1() const;
+  /// Lag-1 autocorrelation of the contrast's response in the window (for Neff).
+  double ResponseLag1() const;
   /// Zeros with p = 1, and the noise AR(1) and Neff once the window is Ready().
   ActivityMap StartMap() const;
   struct CcaBlockTask
   {
     const MapRequest& request;
     SlidingWindowMoments::Detrend detrend;
-    double whitening[4][4]; // Cxx^-1/2
+    double whitening[4][4]; // Cxx^-1/2 of the columns in use, 0 elsewhere
+    int temporalColumns;    // in use: the CCA's q (degrees of freedom)
     ActivityMap& map;
   };
   void ComputeCca(const MapRequest& request, ActivityMap& map) const;

@@ -2,6 +2,7 @@
 // would compute it volume by volume.
 #include "Commands.h"
 
+#include "DesignFiles.h"
 #include "InputError.h"
 #include "NiftiIO.h"
 #include "Resample.h"
@@ -24,11 +25,40 @@ namespace
 {
 struct ActivityOptions
 {
-  std::string run, out, pvalue, everyVolume, motion, timings;
+  std::string run, out, pvalue, everyVolume, motion, timings, events, contrast;
   std::string method = "cca";
   double periodS = 0.0, trS = 0.0, windowS = 80.0, q = 0.0, exactFrom = 0.0;
-  bool restFirst = false, unrestricted = false, noFilters = false;
+  bool restFirst = false, unrestricted = false, noFilters = false, derivatives = false, wholeRun = false;
 };
+
+// The analysis the options ask for; `fileTrS` is the run's own TR (0: unknown).
+ActivitySettings SettingsFrom(const ActivityOptions& o, double fileTrS)
+{
+  ActivitySettings s;
+  s.method = o.method == "glm" ? ActivityMethod::Glm : ActivityMethod::Cca;
+  s.trS = o.trS > 0.0 ? o.trS : fileTrS;
+  if (!(s.trS > 0.0))
+  {
+    throw InputError(o.run + ": has no TR in its header; give --tr");
+  }
+  if ((o.periodS > 0.0) == !o.events.empty())
+  {
+    throw InputError("activity: give the design as --period (blocks) or --events (a file), one of them");
+  }
+  if (!o.wholeRun && !(o.windowS > 0.0))
+  {
+    throw InputError("activity: --window must be positive seconds");
+  }
+  s.windowS = o.windowS;
+  s.wholeRun = o.wholeRun;
+  s.design = o.events.empty() ? TaskDesign::Periodic({ o.periodS, 0.5 * o.periodS, !o.restFirst })
+                              : ReadDesign(o.events, s.trS);
+  s.contrast = s.design.Contrast(o.contrast);
+  s.temporalDerivatives = o.derivatives;
+  s.restricted = !o.unrestricted;
+  s.spatialFilters = !o.noFilters;
+  return s;
+}
 } // namespace
 
 void AddActivityCommand(CLI::App& app)
@@ -37,7 +67,11 @@ void AddActivityCommand(CLI::App& app)
     "Task-locked activity map of a run: sliding-window restricted CCA (or GLM), updated per volume");
   auto o = std::make_shared<ActivityOptions>();
   cmd->add_option("RUN", o->run, "4D NIfTI run")->required();
-  cmd->add_option("--period", o->periodS, "task + rest period, s")->required();
+  cmd->add_option("--period", o->periodS, "task + rest period, s: blocks of half each (or --events)");
+  cmd->add_option("--events", o->events, "task design: BIDS events.tsv or BrainVoyager .prt (or --period)");
+  cmd->add_option("--contrast", o->contrast, "conditions weighed, e.g. finger-foot (default: every condition +1)");
+  cmd->add_flag("--derivatives", o->derivatives, "also each condition's temporal derivative (absorbs HRF delays)");
+  cmd->add_flag("--whole-run", o->wholeRun, "the window is the whole run so far (growing; --window unused)");
   cmd->add_option("--tr", o->trS, "repetition time, s (default: the file's)");
   cmd->add_option("--window", o->windowS, "window, s")->capture_default_str();
   cmd->add_option("--method", o->method, "cca or glm")->check(CLI::IsMember({ "cca", "glm" }))->capture_default_str();
@@ -64,23 +98,7 @@ void AddActivityCommand(CLI::App& app)
     {
       throw InputError(o->run + ": has one volume; a 4D run is needed");
     }
-    ActivitySettings s;
-    s.method = o->method == "glm" ? ActivityMethod::Glm : ActivityMethod::Cca;
-    s.trS = o->trS > 0.0 ? o->trS : run.trSeconds;
-    if (!(s.trS > 0.0))
-    {
-      throw InputError(o->run + ": has no TR in its header; give --tr");
-    }
-    if (!(o->periodS > 0.0) || !(o->windowS > 0.0))
-    {
-      throw InputError("activity: --period and --window must be positive seconds");
-    }
-    s.windowS = o->windowS;
-    s.paradigm.periodS = o->periodS;
-    s.paradigm.taskS = 0.5 * o->periodS;
-    s.paradigm.taskFirst = !o->restFirst;
-    s.restricted = !o->unrestricted;
-    s.spatialFilters = !o->noFilters;
+    const ActivitySettings s = SettingsFrom(*o, run.trSeconds);
     std::vector<Eigen::Matrix4d> motion;
     if (!o->motion.empty())
     {

@@ -1,6 +1,7 @@
 // neuroglow session: the live pipeline without the GUI.
 #include "Commands.h"
 
+#include "DesignFiles.h"
 #include "InputError.h"
 #include "JsonText.h"
 #include "Percentile.h"
@@ -24,13 +25,13 @@ namespace
 // so that `--resume OUT` continues with exactly them.
 struct SessionOptions
 {
-  std::string source, t1, out, method = "cca", frames, resume;
+  std::string source, t1, out, method = "cca", frames, resume, events, contrast;
   std::string t1Tf = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json";
   std::string emissionTf = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
   double periodS = 0.0, windowS = 80.0, trS = 0.0, timeoutS = 0.0, fdrQ = 0.0, showAbove = 0.0;
   double triggerOffsetS = 0.0;
   long count = 0, runStart = -1;
-  bool headless = false, restFirst = false, noIllumination = false, eachMap = false;
+  bool headless = false, restFirst = false, noIllumination = false, eachMap = false, derivatives = false;
 };
 
 constexpr const char* SettingsFileName = "session_command.json";
@@ -41,7 +42,8 @@ nlohmann::json SettingsJson(const SessionOptions& o)
     { "method", o.method }, { "tr_s", o.trS }, { "show_above", o.showAbove }, { "fdr_q", o.fdrQ },
     { "rest_first", o.restFirst }, { "frames", o.frames }, { "each_map", o.eachMap },
     { "no_illumination", o.noIllumination }, { "tf", o.t1Tf }, { "emission_tf", o.emissionTf },
-    { "run_start", o.runStart }, { "trigger_offset_s", o.triggerOffsetS } };
+    { "run_start", o.runStart }, { "trigger_offset_s", o.triggerOffsetS }, { "events", o.events },
+    { "contrast", o.contrast }, { "derivatives", o.derivatives } };
 }
 
 // The options a session folder was started with (its session_command.json), for --resume.
@@ -74,6 +76,9 @@ SessionOptions SettingsOf(const std::string& folder)
     o.emissionTf = j.at("emission_tf").get<std::string>();
     o.runStart = j.value("run_start", -1L); // absent in folders recorded before the run's clock was anchored
     o.triggerOffsetS = j.value("trigger_offset_s", 0.0);
+    o.events = j.value("events", std::string()); // absent before designs came from files
+    o.contrast = j.value("contrast", std::string());
+    o.derivatives = j.value("derivatives", false);
   }
   catch (const nlohmann::json::exception& e)
   {
@@ -100,11 +105,15 @@ void RunSession(SessionOptions o)
   }
   else if (o.source.empty() || o.t1.empty() || o.out.empty())
   {
-    throw InputError("session: --source, --t1, --period and --out are needed (or --resume DIR)");
+    throw InputError("session: --source, --t1, --period (or --events) and --out are needed (or --resume DIR)");
   }
-  if (!(o.periodS > 0.0) || !(o.windowS > 0.0) || o.trS < 0.0)
+  if ((o.periodS > 0.0) == !o.events.empty())
   {
-    throw InputError("session: --period and --window must be positive seconds, --tr not negative");
+    throw InputError("session: give the design as --period (blocks) or --events (a file), one of them");
+  }
+  if (!(o.windowS > 0.0) || o.trS < 0.0)
+  {
+    throw InputError("session: --window must be positive seconds, --tr not negative");
   }
   SessionSettings s;
   s.t1Path = o.t1;
@@ -119,9 +128,10 @@ void RunSession(SessionOptions o)
   s.activity.method = o.method == "glm" ? ActivityMethod::Glm : ActivityMethod::Cca;
   s.activity.windowS = o.windowS;
   s.activity.trS = o.trS;
-  s.activity.paradigm.periodS = o.periodS;
-  s.activity.paradigm.taskS = 0.5 * o.periodS;
-  s.activity.paradigm.taskFirst = !o.restFirst;
+  s.activity.design = o.events.empty() ? TaskDesign::Periodic({ o.periodS, 0.5 * o.periodS, !o.restFirst })
+                                       : ReadDesign(o.events, o.trS);
+  s.activity.contrast = s.activity.design.Contrast(o.contrast);
+  s.activity.temporalDerivatives = o.derivatives;
   s.runStartIndex = o.runStart;
   s.triggerOffsetS = o.triggerOffsetS;
   LiveSession session(s, o.source, o.out, resume ? RecordingStart::Resume : RecordingStart::New);

@@ -2,6 +2,7 @@
 #include "Commands.h"
 
 #include "AtlasLabels.h"
+#include "DesignFiles.h"
 #include "InputError.h"
 #include "NiftiIO.h"
 #include "RunSimulator.h"
@@ -21,6 +22,8 @@ struct SimulateOptions
   std::vector<double> voxel{ 3.75 };
   std::vector<double> offset{ 0, 0, 0, 0, 0, 0 };
   bool restFirst = false;
+  double periodS = 40.0;
+  std::string events;
   bool quiet = false;
   SimulationSettings settings;
 };
@@ -40,14 +43,16 @@ void AddSimulateCommand(CLI::App& app)
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_option("--volumes", s.volumes, "acquisitions (dropped ones included)")->capture_default_str();
   cmd->add_option("--tr", s.trS, "repetition time, s")->capture_default_str();
-  cmd->add_option("--period", s.paradigm.periodS, "task + rest period, s (blocks of half each)")
+  cmd->add_option("--period", o->periodS, "task + rest period, s (blocks of half each)")
     ->capture_default_str();
+  cmd->add_option("--events", o->events,
+    "task design instead of the blocks: BIDS events.tsv or BrainVoyager .prt; every condition activates the labels");
   cmd->add_flag("--rest-first", o->restFirst, "start with a rest block (default: task first)");
   cmd->add_option("--matrix", o->matrix, "EPI matrix nx,ny,nz")->delimiter(',')->expected(3)
     ->capture_default_str();
   cmd->add_option("--voxel", o->voxel, "EPI voxel size, mm (one value, or three: x,y,z)")
     ->delimiter(',')->expected(1, 3)->capture_default_str();
-  cmd->add_option("--cnr", s.cnr, "BOLD plateau over noise sigma")->capture_default_str();
+  cmd->add_option("--cnr", s.cnr, "BOLD amplitude over noise sigma (blocks: the plateau; events: the response's peak)")->capture_default_str();
   cmd->add_option("--snr", s.snr, "mean brain signal over noise sigma")->capture_default_str();
   cmd->add_option("--motion-mm", s.motionMm, "peak head translation, mm")->capture_default_str();
   cmd->add_option("--motion-deg", s.motionDeg, "peak head rotation per axis, degrees")->capture_default_str();
@@ -62,8 +67,11 @@ void AddSimulateCommand(CLI::App& app)
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
   cmd->callback([o]() {
     SimulationSettings& s = o->settings;
-    s.paradigm.taskFirst = !o->restFirst;
-    s.paradigm.taskS = 0.5 * s.paradigm.periodS;
+    BlockParadigm blocks;
+    blocks.periodS = o->periodS;
+    blocks.taskS = 0.5 * o->periodS;
+    blocks.taskFirst = !o->restFirst;
+    s.design = o->events.empty() ? TaskDesign::Periodic(blocks) : ReadDesign(o->events, s.trS);
     for (int a = 0; a < 3; ++a)
     {
       s.matrix[a] = o->matrix[a];

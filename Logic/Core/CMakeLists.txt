@@ -7,6 +7,8 @@ add_library(NeuroGlowCore STATIC
   VolumeImageData.cxx
   ParallelBackend.cxx
   Paradigm.cxx
+  TaskDesign.cxx
+  DesignFiles.cxx
   RigidTransform.cxx
   TransformFiles.cxx
   Resample.cxx

@@ -55,7 +55,7 @@ Cue ParadigmCue(const SessionStatus& status, SteadyTime now)
   }
   const double t = static_cast<double>(status.lastIndex - status.firstIndex) * status.trS + status.clockOffsetS +
     std::max(0.0, sinceArrival);
-  return status.paradigm.IsTask(t) ? Cue::Task : Cue::Rest;
+  return status.design.IsTask(status.contrast, t) ? Cue::Task : Cue::Rest;
 }
 
 const char* PhaseName(SessionStatus::Phase phase)
@@ -110,7 +110,8 @@ LiveSession::LiveSession(const SessionSettings& settings, const std::string& sou
     throw InputError(outFolder + "/maps: cannot make the folder (" + error.message() + ")");
   }
   auto first = std::make_shared<SessionStatus>();
-  first->paradigm = settings.activity.paradigm;
+  first->design = settings.activity.design;
+  first->contrast = settings.activity.contrast;
   first->clockOffsetS = settings.triggerOffsetS;
   first->fdThresholdMm = settings.motion.fdThresholdMm;
   if (settings.sliceMosaic || !settings.framesFolder.empty())
@@ -270,7 +271,7 @@ void LiveSession::Stop()
   const auto& motion = this->MotionByAcquisition;
   const double runS = motion.empty() ? 0.0 : this->Pipeline.AcquisitionS(motion.back().first) + this->Pipeline.TrS();
   auto written = WriteSessionExports(this->OutFolder, this->Pipeline, motion,
-    this->Settings.activity.paradigm, runS, problems);
+    this->Settings.activity.design, runS, problems);
   if (this->Mosaic) // the last map as the conventional display shows it
   {
     try

@@ -88,8 +88,9 @@ struct SessionStatus
   std::shared_ptr<const SliceMosaic> mosaicLayout;     // the slice mosaic's layout (for picking)
   std::shared_ptr<const MosaicImage> mosaic;           // the latest shown map in it (the T1 alone before)
   VoxelTimeCourse probe;                               // the picked voxel, or the map's peak
-  // The acquisition clock, for the subject's paradigm cue:
-  BlockParadigm paradigm;
+  // The acquisition clock and the design, for the subject's cue and the time course's plot:
+  TaskDesign design;
+  std::vector<double> contrast;     // its weights (empty: every condition +1)
   double trS = 0.0;                 // of the run (0 before the first volume)
   long firstIndex = -1;             // acquisition index of the run's first volume (a copy: the session keeps its own)
   double clockOffsetS = 0.0;        // the run's first acquisition's time on the paradigm's clock (s)

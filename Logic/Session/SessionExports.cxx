@@ -13,7 +13,7 @@ namespace neuroglow
 {
 
 std::vector<std::string> WriteSessionExports(const std::string& folder, const SessionPipeline& pipeline,
-  const std::vector<std::pair<long, MotionEstimate>>& motion, const BlockParadigm& paradigm,
+  const std::vector<std::pair<long, MotionEstimate>>& motion, const TaskDesign& design,
   double runSeconds, std::vector<std::string>& problems)
 {
   namespace fs = std::filesystem;
@@ -70,11 +70,7 @@ std::vector<std::string> WriteSessionExports(const std::string& folder, const Se
   }
   attempt("events.tsv", [&] {
     std::ofstream out(path("events.tsv"));
-    out << "onset\tduration\ttrial_type\n";
-    for (const ParadigmBlock& b : paradigm.Blocks(0.0, runSeconds))
-    {
-      out << b.onsetS << "\t" << b.durationS << "\t" << (b.task ? "task" : "rest") << "\n";
-    }
+    design.WriteEventsTsv(out, 0.0, runSeconds);
     if (!out)
     {
       throw std::runtime_error("write failed");

@@ -4,7 +4,7 @@
 //   activity.nii.gz, pvalue.nii.gz  the final map (signed rho or t) and its p-values, fMRI grid
 //   motion.tsv, motion.par, fd.tsv  per processed volume (docs/conventions.md, FSL order)
 //   volumes.tsv                     acquisition index, time, FD, flags of each processed volume
-//   events.tsv                      the paradigm's blocks, BIDS style (onset, duration, trial_type)
+//   events.tsv                      the task design's events, BIDS style (onset, duration, trial_type)
 //   fmri_to_t1.txt                  the co-registration, fMRI world -> T1 world
 //   qa.tsv, qa.json, tsnr.nii.gz    the run's quality per volume (FD, DVARS, global signal,
 //                                   spikes, censoring) and in summary; tSNR on the fMRI grid
@@ -21,7 +21,7 @@ namespace neuroglow
 
 /// Returns the names written; a part that cannot be written is reported in `problems`.
 std::vector<std::string> WriteSessionExports(const std::string& folder, const SessionPipeline& pipeline,
-  const std::vector<std::pair<long, MotionEstimate>>& motion, const BlockParadigm& paradigm,
+  const std::vector<std::pair<long, MotionEstimate>>& motion, const TaskDesign& design,
   double runSeconds, std::vector<std::string>& problems);
 
 } // namespace neuroglow

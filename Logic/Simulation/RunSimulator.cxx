@@ -35,8 +35,6 @@ void Validate(const SimulationSettings& s)
 {
   Require(s.volumes >= 1 && s.volumes <= 100000, "--volumes must be between 1 and 100000");
   Require(s.trS > 0.0 && std::isfinite(s.trS), "--tr must be a positive number of seconds");
-  Require(s.paradigm.periodS > 0.0 && std::isfinite(s.paradigm.periodS),
-    "--period must be a positive number of seconds");
   for (int a = 0; a < 3; ++a)
   {
     Require(s.matrix[a] >= 1 && s.matrix[a] <= 512, "--matrix values must be between 1 and 512");
@@ -295,6 +293,17 @@ SimulatedRun RunSimulator::Run(const std::function<void(int, int)>& progress) co
   const Eigen::Matrix4d epiIndexToWorld = g.IndexToWorld();
   const Eigen::Matrix4d contrastFromWorld = this->EpiContrast.GetGeometry().WorldToIndex();
   const Eigen::Matrix4d maskFromWorld = this->ActiveMask.GetGeometry().WorldToIndex();
+  // The BOLD amplitude's unit (see the header): the plateau for blocks, else the peak.
+  double responsePeak = 1.0;
+  if (!s.design.IsPeriodic())
+  {
+    responsePeak = 0.0;
+    for (int a = 0; a < s.volumes; ++a)
+    {
+      responsePeak = std::max(responsePeak, std::abs(s.design.ContrastResponse({}, a * s.trS)));
+    }
+    responsePeak = responsePeak > 0.0 ? responsePeak : 1.0; // no event in the run: no BOLD
+  }
 
   for (int a = 0; a < s.volumes; ++a)
   {
@@ -345,7 +354,7 @@ SimulatedRun RunSimulator::Run(const std::function<void(int, int)>& progress) co
     }
 
     const double driftGain = 1.0 + s.driftPerMinute * t / 60.0;
-    const double bold = s.cnr * out.noiseSigma * s.paradigm.Response(t);
+    const double bold = s.cnr * out.noiseSigma * s.design.ContrastResponse({}, t) / responsePeak;
     Volume v(g, 1);
     auto& voxels = v.Data();
     for (std::size_t i = 0; i < n; ++i)

@@ -5,13 +5,15 @@
 // over the head with its slab centred on the active labels) is mapped into T1 world through
 // the head pose of that volume and the fMRI->T1 offset; each EPI voxel averages
 // `subsamples`^3 points of the high-resolution EPI-contrast image across its footprint (so
-// motion changes partial volume as it does in a scanner). BOLD = block paradigm convolved
-// with the canonical HRF, amplitude CNR * sigma, in the fraction of the voxel covered by the
-// labels. Noise: AR(1) with coefficient `ar` and marginal sigma = mean brain signal / SNR
+// motion changes partial volume as it does in a scanner). BOLD = the design's response
+// (every condition +1, HRF-convolved), amplitude CNR * sigma, in the fraction of the voxel
+// covered by the labels; the amplitude is the sustained plateau (1) for the block shortcut,
+// and the response's peak over the run for other designs (short events never reach the
+// plateau: CNR is then the largest signal change over the noise). Noise: AR(1) with coefficient `ar` and marginal sigma = mean brain signal / SNR
 // (white thermal noise when ar = 0); a linear drift of `driftPerMinute` of the signal;
 // optional spikes (one slice brightened) and dropped volumes (not in the output).
 
-#include "Paradigm.h"
+#include "TaskDesign.h"
 #include "RigidTransform.h"
 #include "TissueContrast.h"
 #include "Volume.h"
@@ -30,10 +32,10 @@ struct SimulationSettings
 {
   int volumes = 120;                          // acquisitions, dropped ones included
   double trS = 2.0;
-  BlockParadigm paradigm;                     // period 40 s, 20 s task first
+  TaskDesign design;                          // default blocks: period 40 s, 20 s task first
   std::array<int, 3> matrix{ 64, 64, 22 };
   std::array<double, 3> voxelMm{ 3.75, 3.75, 3.75 };
-  double cnr = 1.0;                           // BOLD plateau / noise sigma
+  double cnr = 1.0;                           // BOLD amplitude / noise sigma (see below)
   double snr = 100.0;                         // mean brain signal / noise sigma
   double motionMm = 1.5;                      // peak translation magnitude, mm
   double motionDeg = 1.5;                     // peak rotation per axis, degrees

@@ -51,13 +51,18 @@ void WriteSimulatedRun(const std::string& directory, const SimulatedRun& run,
 
   nlohmann::json sidecar;
   sidecar["RepetitionTime"] = s.trS;
-  sidecar["TaskName"] = "blocks";
-  sidecar["TaskDescription"] = "block paradigm simulated by neuroglow simulate";
+  const BlockParadigm* blocks = s.design.Paradigm();
+  sidecar["TaskName"] = blocks ? "blocks" : "events";
+  sidecar["TaskDescription"] = blocks ? "block paradigm simulated by neuroglow simulate"
+                                      : "task design (events.tsv) simulated by neuroglow simulate";
   nlohmann::json& sim = sidecar["NeuroGlowSimulation"];
   sim["Acquisitions"] = s.volumes;
-  sim["PeriodSeconds"] = s.paradigm.periodS;
-  sim["TaskSeconds"] = s.paradigm.taskS;
-  sim["TaskFirst"] = s.paradigm.taskFirst;
+  if (blocks)
+  {
+    sim["PeriodSeconds"] = blocks->periodS;
+    sim["TaskSeconds"] = blocks->taskS;
+    sim["TaskFirst"] = blocks->taskFirst;
+  }
   sim["CNR"] = s.cnr;
   sim["SNR"] = s.snr;
   sim["NoiseSigma"] = run.noiseSigma;
@@ -76,13 +81,8 @@ void WriteSimulatedRun(const std::string& directory, const SimulatedRun& run,
   {
     // BIDS events: the task blocks within the acquired time.
     std::ofstream out = Open(dir / "events.tsv");
-    out << "onset\tduration\ttrial_type\n" << std::setprecision(10);
-    const double runS = s.volumes * s.trS;
-    const double firstTask = s.paradigm.taskFirst ? 0.0 : s.paradigm.periodS - s.paradigm.taskS;
-    for (double onset = firstTask; onset < runS; onset += s.paradigm.periodS)
-    {
-      out << onset << '\t' << std::min(s.paradigm.taskS, runS - onset) << "\ttask\n";
-    }
+    out << std::setprecision(10);
+    s.design.WriteEventsTsv(out, 0.0, s.volumes * s.trS);
   }
   {
     std::ofstream out = Open(truth / "dropped.txt");

@@ -18,6 +18,14 @@
       <StringVectorProperty name="OutputFolder" command="SetOutputFolder" number_of_elements="1">
         <Documentation>Session folder to create (or, with Resume, to continue): recording/, timings.jsonl, the exports.</Documentation>
       </StringVectorProperty>
+      <StringVectorProperty name="EventsFile" command="SetEventsFile" number_of_elements="1" default_values="">
+        <FileListDomain name="files"/>
+        <Documentation>The task design: a BIDS events.tsv or a BrainVoyager .prt (in msec, or in
+          volumes when the source gives the TR first). Empty: blocks of Period.</Documentation>
+      </StringVectorProperty>
+      <StringVectorProperty name="Contrast" command="SetContrast" number_of_elements="1" default_values="">
+        <Documentation>Conditions weighed, e.g. finger-foot; empty: every condition against the baseline.</Documentation>
+      </StringVectorProperty>
       <DoubleVectorProperty name="Period" command="SetPeriod" number_of_elements="1" default_values="40">
         <DoubleRangeDomain name="range" min="1"/>
         <Documentation>Task + rest period, seconds.</Documentation>

@@ -546,11 +546,12 @@ void pqNeuroGlowDockWindow::ShowMosaicAndTimeCourse(const neuroglow::SessionStat
   }
   if (!probe.timeS.empty())
   {
-    for (const neuroglow::ParadigmBlock& b : status.paradigm.Blocks(probe.timeS.front(), probe.timeS.back()))
+    const std::vector<double> weights = status.design.Weights(status.contrast);
+    for (const neuroglow::DesignEvent& e : status.design.Events(probe.timeS.front(), probe.timeS.back()))
     {
-      if (b.task)
+      if (weights[e.condition] > 0.0)
       {
-        course.task.push_back({ b.onsetS, b.onsetS + b.durationS });
+        course.task.push_back({ e.onsetS, e.onsetS + std::max(e.durationS, 1.0) });
       }
     }
   }

@@ -75,7 +75,9 @@ check("there is head motion", translation.max() > 0.1, "(max %.2f mm at the matr
 with open(os.path.join(moving, "run.json")) as f:
     check("sidecar has RepetitionTime", '"RepetitionTime": 2.0' in f.read())
 events = np.genfromtxt(os.path.join(moving, "events.tsv"), names=True, dtype=None, encoding=None)
-check("events.tsv lists the task blocks", len(events) == 6 and events["onset"][1] == 40.0)
+task = events[events["trial_type"] == "task"]  # the rest blocks are listed too (the baseline)
+check("events.tsv lists the task blocks", len(task) == 6 and task["onset"][1] == 40.0
+      and np.all(events["trial_type"][1::2] == "rest"))
 
 # 3. Same seed, same bytes.
 again = os.path.join(work, "again")

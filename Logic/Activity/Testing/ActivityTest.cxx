@@ -35,7 +35,7 @@ Geometry SmallGrid()
 
 // A run on SmallGrid: baseline 1000 + noise everywhere; voxels with i in [3, 5] carry the
 // expected response (amplitude `cnr` x sigma), voxels with i in [8, 9] its negative.
-std::vector<Volume> SyntheticRun(int volumes, double tr, const BlockParadigm& paradigm, double cnr,
+std::vector<Volume> SyntheticRun(int volumes, double tr, const TaskDesign& design, double cnr,
   double ar, unsigned seed, double sigma = 10.0)
 {
   std::mt19937 rng(seed);
@@ -45,7 +45,7 @@ std::vector<Volume> SyntheticRun(int volumes, double tr, const BlockParadigm& pa
   std::vector<Volume> run;
   for (int a = 0; a < volumes; ++a)
   {
-    const double response = paradigm.Response(a * tr);
+    const double response = design.ContrastResponse({}, a * tr);
     Volume v(g);
     for (int k = 0; k < g.dims[2]; ++k)
       for (int j = 0; j < g.dims[1]; ++j)
@@ -71,8 +71,7 @@ ActivitySettings Settings(ActivityMethod method)
   s.method = method;
   s.trS = 2.0;
   s.windowS = 60.0;
-  s.paradigm.periodS = 30.0;
-  s.paradigm.taskS = 15.0;
+  s.design = TaskDesign::Periodic({ 30.0, 15.0 });
   return s;
 }
 
@@ -383,7 +382,7 @@ TEST(RestrictedCca, AnExactSinusoidHasCorrelationOneAndSingularInputGivesZero)
 TEST(SlidingWindowActivity, FindsTaskAndRestActivationWithTheirSigns)
 {
   const ActivitySettings s = Settings(ActivityMethod::Cca);
-  const auto run = SyntheticRun(60, s.trS, s.paradigm, 1.5, 0.2, 5);
+  const auto run = SyntheticRun(60, s.trS, s.design, 1.5, 0.2, 5);
   SlidingWindowActivity activity(SmallGrid(), s);
   for (std::size_t a = 0; a < run.size(); ++a)
   {
@@ -413,7 +412,7 @@ TEST(SlidingWindowActivity, IncrementalUpdatesEqualTheFullRecomputation)
   {
     ActivitySettings s = Settings(method);
     s.refreshEvery = 1000; // no rebuild: the running sums alone over many slides
-    const auto run = SyntheticRun(90, s.trS, s.paradigm, 1.0, 0.3, 9);
+    const auto run = SyntheticRun(90, s.trS, s.design, 1.0, 0.3, 9);
     SlidingWindowActivity activity(SmallGrid(), s);
     for (std::size_t a = 0; a < run.size(); ++a)
     {
@@ -430,6 +429,169 @@ TEST(SlidingWindowActivity, IncrementalUpdatesEqualTheFullRecomputation)
   }
 }
 
+namespace
+{
+// An event-related design: 2 s events, alternating between two conditions, onsets 4-10 s apart.
+TaskDesign TwoConditionEvents(double runS, unsigned seed)
+{
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> gap(4.0, 10.0);
+  std::vector<DesignEvent> events;
+  int condition = 0;
+  for (double t = 3.0; t < runS; t += gap(rng))
+  {
+    events.push_back({ t, 2.0, condition });
+    condition = 1 - condition;
+  }
+  return TaskDesign::FromEvents({ "finger", "foot" }, events);
+}
+
+// SmallGrid, noise sigma 10: voxels with i in [3, 5] respond to "finger" only, i in [8, 9] to
+// "foot" only, each with amplitude `amplitude` x sigma.
+std::vector<Volume> TwoConditionRun(const TaskDesign& design, int volumes, double tr, double amplitude, unsigned seed)
+{
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> gauss(0.0, 10.0);
+  std::vector<Volume> run;
+  for (int a = 0; a < volumes; ++a)
+  {
+    Volume v(SmallGrid());
+    const double finger = design.Response(0, a * tr), foot = design.Response(1, a * tr);
+    for (std::size_t n = 0; n < v.Data().size(); ++n)
+    {
+      const int i = static_cast<int>(n % SmallGrid().dims[0]);
+      const double bold = i >= 3 && i <= 5 ? finger : (i >= 8 && i <= 9 ? foot : 0.0);
+      v.Data()[n] = static_cast<float>(1000.0 + 0.5 * i + gauss(rng) + amplitude * 10.0 * bold);
+    }
+    run.push_back(v);
+  }
+  return run;
+}
+} // namespace
+
+TEST(SlidingWindowActivity, EventDesignsOfBothMethodsEqualTheReference)
+{
+  const TaskDesign design = TwoConditionEvents(200.0, 3);
+  for (ActivityMethod method : { ActivityMethod::Cca, ActivityMethod::Glm })
+    for (bool derivatives : { false, true })
+      for (const char* contrast : { "", "finger-foot" })
+      {
+        ActivitySettings s = Settings(method);
+        s.design = design;
+        s.contrast = design.Contrast(contrast);
+        s.temporalDerivatives = derivatives;
+        const auto run = SyntheticRun(70, s.trS, design, 8.0, 0.3, 23); // 2 s events: a small response
+        SlidingWindowActivity activity(SmallGrid(), s);
+        for (std::size_t a = 0; a < run.size(); ++a)
+        {
+          activity.AddVolume(run[a], a * s.trS);
+          if (a == 35 || a == 69)
+          {
+            const ActivityMap fast = activity.Compute(), slow = activity.ComputeReference();
+            const std::string what = std::string(method == ActivityMethod::Cca ? "CCA" : "GLM") +
+              (derivatives ? " with derivatives" : "") + ", contrast \"" + contrast + "\", volume " + std::to_string(a);
+            EXPECT_LT(MaxDifference(fast.value, slow.value), 1e-5) << what;
+            EXPECT_LT(MaxDifference(fast.pvalue, slow.pvalue), 1e-5) << what;
+            if (*contrast == '\0')
+            {
+              EXPECT_LT(fast.pvalue.At(4, 5, 1), 1e-3) << what; // both conditions drive i in [3, 5]
+              EXPECT_GT(fast.value.At(4, 5, 1), 0.0f) << what;
+            }
+          }
+        }
+      }
+}
+
+TEST(SlidingWindowActivity, AContrastBetweenConditionsSignsTheVoxelsThatPreferEach)
+{
+  const TaskDesign design = TwoConditionEvents(240.0, 5);
+  const auto run = TwoConditionRun(design, 120, 2.0, 8.0, 41);
+  for (ActivityMethod method : { ActivityMethod::Cca, ActivityMethod::Glm })
+  {
+    ActivitySettings s = Settings(method);
+    s.design = design;
+    s.contrast = design.Contrast("finger-foot");
+    s.wholeRun = true;
+    SlidingWindowActivity activity(SmallGrid(), s);
+    for (std::size_t a = 0; a < run.size(); ++a)
+    {
+      activity.AddVolume(run[a], a * s.trS);
+    }
+    const ActivityMap map = activity.Compute();
+    for (int k = 0; k < 3; ++k)
+      for (int j = 1; j < 9; ++j)
+      {
+        EXPECT_GT(map.value.At(4, j, k), 0.0f) << "finger voxel " << j << " " << k;
+        EXPECT_LT(map.value.At(8, j, k), 0.0f) << "foot voxel " << j << " " << k;
+        EXPECT_LT(map.pvalue.At(4, j, k), 1e-3);
+        EXPECT_LT(map.pvalue.At(8, j, k), 1e-3);
+      }
+  }
+}
+
+TEST(SlidingWindowActivity, AWholeRunMapEqualsAWindowAsLongAsTheRun)
+{
+  for (ActivityMethod method : { ActivityMethod::Cca, ActivityMethod::Glm })
+  {
+    ActivitySettings whole = Settings(method), windowed = Settings(method);
+    whole.wholeRun = true;
+    windowed.windowS = 1000.0; // longer than the run
+    const auto run = SyntheticRun(80, whole.trS, whole.design, 1.0, 0.3, 29);
+    SlidingWindowActivity growing(SmallGrid(), whole), sliding(SmallGrid(), windowed);
+    for (std::size_t a = 0; a < run.size(); ++a)
+    {
+      growing.AddVolume(run[a], a * whole.trS);
+      sliding.AddVolume(run[a], a * whole.trS);
+    }
+    EXPECT_EQ(growing.Samples(), 80);
+    const ActivityMap a = growing.Compute(), b = sliding.Compute();
+    EXPECT_LT(MaxDifference(a.value, b.value), 1e-5);
+    EXPECT_LT(MaxDifference(a.pvalue, b.pvalue), 1e-5);
+    EXPECT_LT(MaxDifference(b.value, sliding.ComputeReference().value), 1e-5);
+    EXPECT_TRUE(growing.TimeCourse(4, 5, 1).empty()); // no volumes kept
+    EXPECT_THROW(growing.ComputeReference(), std::logic_error);
+  }
+}
+
+TEST(SlidingWindowActivity, AConditionWithNoEventInTheWindowLeavesTheOthersMapped)
+{
+  // "foot" happens only in the first 20 s; the window (60 s) has long left it.
+  std::vector<DesignEvent> events{ { 2.0, 2.0, 1 }, { 12.0, 2.0, 1 } };
+  for (double t = 30.0; t < 200.0; t += 12.0)
+  {
+    events.push_back({ t, 2.0, 0 });
+  }
+  const TaskDesign design = TaskDesign::FromEvents({ "finger", "foot" }, events);
+  const auto run = TwoConditionRun(design, 100, 2.0, 8.0, 43);
+  for (ActivityMethod method : { ActivityMethod::Cca, ActivityMethod::Glm })
+  {
+    ActivitySettings s = Settings(method);
+    s.design = design;
+    SlidingWindowActivity activity(SmallGrid(), s);
+    for (std::size_t a = 0; a < run.size(); ++a)
+    {
+      activity.AddVolume(run[a], a * s.trS);
+    }
+    const ActivityMap fast = activity.Compute(), slow = activity.ComputeReference();
+    EXPECT_LT(MaxDifference(fast.value, slow.value), 1e-5);
+    EXPECT_GT(fast.value.At(4, 5, 1), 0.0f);
+    EXPECT_LT(fast.pvalue.At(4, 5, 1), 1e-3);
+  }
+}
+
+TEST(SlidingWindowActivity, RefusesADesignTheMethodCannotTake)
+{
+  const TaskDesign three = TaskDesign::FromEvents({ "a", "b", "c" }, { { 1.0, 2.0, 0 } });
+  ActivitySettings s = Settings(ActivityMethod::Cca);
+  s.design = three;
+  s.temporalDerivatives = true; // 6 temporal columns: more than CCA's 4
+  EXPECT_THROW(SlidingWindowActivity(SmallGrid(), s), InputError);
+  s.method = ActivityMethod::Glm; // the GLM takes them
+  EXPECT_NO_THROW(SlidingWindowActivity(SmallGrid(), s));
+  s.contrast = { 1.0, -1.0 }; // two weights for three conditions
+  EXPECT_THROW(SlidingWindowActivity(SmallGrid(), s), InputError);
+}
+
 TEST(SlidingWindowActivity, TheExactMapOfEveryCcaVariantEqualsTheReference)
 {
   for (int variant = 0; variant < 2; ++variant)
@@ -439,7 +601,7 @@ TEST(SlidingWindowActivity, TheExactMapOfEveryCcaVariantEqualsTheReference)
     s.spatialFilters = variant == 0 ? true : false;
     if (variant == 0)
       s.restricted = false; // unrestricted, five filters; 1: the voxel alone
-    const auto run = SyntheticRun(45, s.trS, s.paradigm, 1.0, 0.3, 17);
+    const auto run = SyntheticRun(45, s.trS, s.design, 1.0, 0.3, 17);
     SlidingWindowActivity activity(SmallGrid(), s);
     for (std::size_t a = 0; a < run.size(); ++a)
       activity.AddVolume(run[a], a * s.trS);
@@ -455,7 +617,7 @@ TEST(SlidingWindowActivity, TheLiveMapIsExactWhereItCanReachTheThreshold)
   // A short window (30 volumes: noise rho is high, many voxels near 0.9) on a run with
   // activation.
   ActivitySettings s = Settings(ActivityMethod::Cca);
-  const auto run = SyntheticRun(50, s.trS, s.paradigm, 1.2, 0.3, 31);
+  const auto run = SyntheticRun(50, s.trS, s.design, 1.2, 0.3, 31);
   SlidingWindowActivity activity(SmallGrid(), s);
   for (std::size_t a = 0; a < run.size(); ++a)
     activity.AddVolume(run[a], a * s.trS);
@@ -540,7 +702,7 @@ TEST(Significance, FalsePositiveRateOnNullDataIsNearTheNominalLevel)
     int positives = 0, tested = 0;
     for (unsigned seed = 1; seed <= 6; ++seed)
     {
-      const auto run = SyntheticRun(40, s.trS, s.paradigm, 0.0, 0.3, 100 + seed);
+      const auto run = SyntheticRun(40, s.trS, s.design, 0.0, 0.3, 100 + seed);
       SlidingWindowActivity activity(SmallGrid(), s);
       for (std::size_t a = 0; a < run.size(); ++a)
         activity.AddVolume(run[a], a * s.trS);

@@ -1,3 +1,3 @@
 neuroglow_add_logic_test(NeuroGlowCoreTests
-  SOURCES VolumeTest.cxx NiftiIOTest.cxx TransferFunctionTest.cxx ParadigmTest.cxx TransformFilesTest.cxx
+  SOURCES VolumeTest.cxx NiftiIOTest.cxx TransferFunctionTest.cxx ParadigmTest.cxx TaskDesignTest.cxx TransformFilesTest.cxx
   LIBS NeuroGlowCore)

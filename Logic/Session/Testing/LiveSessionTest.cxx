@@ -35,8 +35,7 @@ SessionSettings Settings(bool illumination)
   s.emissionTransferFunction = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
   s.illumination = illumination;
   s.activity.windowS = 40.0;
-  s.activity.paradigm.periodS = 20.0;
-  s.activity.paradigm.taskS = 10.0;
+  s.activity.design = TaskDesign::Periodic({ 20.0, 10.0 });
   return s;
 }
 
@@ -220,7 +219,7 @@ TEST(LiveSession, LightsTheNewestMapOnItsOwnThreadAndLogsWhenEachWasLit)
   WriteNifti(scratch.File("run.nii.gz"), run.run);
   SessionSettings settings = Settings(true);
   settings.activity.windowS = 80.0; // full at acquisition 39
-  settings.activity.paradigm = sim.paradigm;
+  settings.activity.design = sim.design;
   // At replay speed 0 maps come faster than they are lit: the lighting takes the newest.
   LiveSession session(settings, "replay:" + scratch.File("run.nii.gz") + "?speed=0", scratch.File("s"));
   session.Start();
@@ -271,8 +270,7 @@ PhaseRun RunOnMosaics(const std::string& folder, const std::string& out, long ru
   const std::vector<std::size_t>& region)
 {
   SessionSettings settings = Settings(false);
-  settings.activity.paradigm.periodS = 36.0; // 12 volumes at the mosaic's TR of 3 s
-  settings.activity.paradigm.taskS = 18.0;
+  settings.activity.design = TaskDesign::Periodic({ 36.0, 18.0 }); // 12 volumes at the mosaic's TR of 3 s
   settings.activity.windowS = 72.0;
   settings.showAbove = 0.8;
   settings.runStartIndex = runStart;
@@ -383,7 +381,7 @@ TEST(SessionExports, WritesTheParadigmAsBidsEventsInOnsetOrder)
   restFirst.taskS = 20.0;
   restFirst.taskFirst = false;
   std::vector<std::string> problems;
-  const auto written = WriteSessionExports(scratch.Get().string(), pipeline, {}, restFirst, 90.0, problems);
+  const auto written = WriteSessionExports(scratch.Get().string(), pipeline, {}, TaskDesign::Periodic(restFirst), 90.0, problems);
   EXPECT_NE(std::find(written.begin(), written.end(), "events.tsv"), written.end());
   std::ifstream in(scratch.File("events.tsv"));
   std::string text((std::istreambuf_iterator<char>(in)), {});
@@ -403,8 +401,7 @@ TEST(LiveSession, WritesAFrameAndAMapPerMapAndFollowsTheMostActiveVoxel)
   sim.cnr = 3.0;
   sim.motionMm = 0.3;
   sim.motionDeg = 0.3;
-  sim.paradigm.periodS = 20.0;
-  sim.paradigm.taskS = 10.0;
+  sim.design = TaskDesign::Periodic({ 20.0, 10.0 });
   const SimulatedRun run =
     RunSimulator(Colin27(), LabelMask(atlas, ResolveLabels("Precentral_L,Precentral_R", atlasPath, LabelsPresent(atlas))), sim)
       .Run();
@@ -470,7 +467,7 @@ TEST(LiveSession, WritesAFrameAndAMapPerMapAndFollowsTheMostActiveVoxel)
   std::vector<double> response, signal;
   for (std::size_t n = 0; n < peak.timeS.size(); ++n)
   {
-    response.push_back(sim.paradigm.Response(peak.timeS[n]));
+    response.push_back(sim.design.Response(0, peak.timeS[n]));
     signal.push_back(peak.value[n]);
   }
   EXPECT_GT(Correlation(response, signal), 0.5);
@@ -492,8 +489,7 @@ TEST(ParadigmCue, FollowsTheAcquisitionClockAndGoesBlankWhenTheScannerStops)
   SessionStatus s;
   EXPECT_EQ(ParadigmCue(s, std::chrono::steady_clock::now()), Cue::None); // no volume yet
   s.phase = SessionStatus::Phase::Live;
-  s.paradigm.periodS = 40.0;
-  s.paradigm.taskS = 20.0;
+  s.design = TaskDesign::Periodic({ 40.0, 20.0 });
   s.trS = 2.0;
   s.firstIndex = 3;
   s.lastIndex = 12; // 18 s into the run
@@ -502,7 +498,7 @@ TEST(ParadigmCue, FollowsTheAcquisitionClockAndGoesBlankWhenTheScannerStops)
   EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(1000)), Cue::Task);  // 19 s
   EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(2500)), Cue::Rest);  // 20.5 s
   EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(7000)), Cue::None);  // 3 TR without a volume
-  s.paradigm.taskFirst = false;
+  s.design = TaskDesign::Periodic({ 40.0, 20.0, false });
   EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(1000)), Cue::Rest);
   s.phase = SessionStatus::Phase::Stopped;
   EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(1000)), Cue::None);
@@ -524,7 +520,7 @@ TEST(SessionPipeline, GlowsOnceTheWindowIsFullWhereTheActivationIs)
       .Run();
   SessionSettings settings = Settings(false);
   settings.activity.windowS = 80.0; // 40 volumes: the default show threshold's calibration
-  settings.activity.paradigm = sim.paradigm;
+  settings.activity.design = sim.design;
   SessionPipeline pipeline(settings);
   AcquiredVolume first;
   first.volume = run.run.volumes[0];

@@ -62,8 +62,7 @@ SimulationSettings SmallRun()
   SimulationSettings s;
   s.volumes = 60;
   s.trS = 2.0;
-  s.paradigm.periodS = 20.0;
-  s.paradigm.taskS = 10.0;
+  s.design = TaskDesign::Periodic({ 20.0, 10.0 });
   s.matrix = { 24, 24, 12 };
   s.voxelMm = { 4.5, 4.5, 4.5 };
   s.cnr = 3.0;
@@ -91,7 +90,7 @@ public:
       const double t = run.acquisition[v] * s.trS;
       drift(v, 0) = 1.0;
       drift(v, 1) = t;
-      x[v] = s.paradigm.Response(t);
+      x[v] = s.design.Response(0, t);
     }
     // Residual-forming matrix of the drift model: r = (I - D (D'D)^-1 D') y.
     this->Residual = Eigen::MatrixXd::Identity(n, n) -

@@ -1,5 +1,6 @@
 #include "vtkNeuroGlowSession.h"
 
+#include "DesignFiles.h"
 #include "GlowLight.h"
 #include "InputError.h"
 #include "LiveSession.h"
@@ -75,15 +76,16 @@ void vtkNeuroGlowSession::SetRunning(int running)
     s.activity.method = this->Method == 1 ? neuroglow::ActivityMethod::Glm : neuroglow::ActivityMethod::Cca;
     s.activity.windowS = this->Window;
     s.activity.trS = 0.0;
-    s.activity.paradigm.periodS = this->Period;
-    s.activity.paradigm.taskS = 0.5 * this->Period;
-    s.activity.paradigm.taskFirst = this->TaskFirst != 0;
     s.runStartIndex = this->RunStart;
     s.triggerOffsetS = this->TriggerOffset;
     if (!(this->Period > 0.0) || !(this->Window > 0.0))
     {
       throw neuroglow::InputError("Period and Window must be positive seconds");
     }
+    s.activity.design = this->EventsFile.empty()
+      ? neuroglow::TaskDesign::Periodic({ this->Period, 0.5 * this->Period, this->TaskFirst != 0 })
+      : neuroglow::ReadDesign(this->EventsFile, 0.0);
+    s.activity.contrast = s.activity.design.Contrast(this->Contrast);
     if (this->OutputFolder.empty())
     {
       throw neuroglow::InputError("no output folder for the session");

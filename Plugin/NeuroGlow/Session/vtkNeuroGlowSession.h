@@ -36,6 +36,10 @@ public:
   vtkGetCharFromStdStringMacro(T1FileName);
   vtkSetStdStringFromCharMacro(OutputFolder); // session folder (recording, exports)
   vtkGetCharFromStdStringMacro(OutputFolder);
+  vtkSetStdStringFromCharMacro(EventsFile);   // task design: events.tsv or .prt ("": the blocks of Period)
+  vtkGetCharFromStdStringMacro(EventsFile);
+  vtkSetStdStringFromCharMacro(Contrast);     // e.g. "finger-foot" ("": every condition +1)
+  vtkGetCharFromStdStringMacro(Contrast);
   vtkSetMacro(Period, double);                // task + rest, s
   vtkGetMacro(Period, double);
   vtkSetMacro(Window, double);                // s
@@ -90,7 +94,7 @@ private:
   void operator=(const vtkNeuroGlowSession&) = delete;
   int RequestData(vtkInformationVector* outputs);
 
-  std::string Source, T1FileName, OutputFolder, LastError;
+  std::string Source, T1FileName, OutputFolder, EventsFile, Contrast, LastError;
   double Period = 40.0, Window = 80.0, ShowAbove = 0.0, Fdr = 0.0, TriggerOffset = 0.0;
   int Method = 0, TaskFirst = 1, Illumination = 1, Resume = 0, Running = 0, RunStart = -1;
   std::unique_ptr<neuroglow::LiveSession> Session;
