@@ -28,6 +28,21 @@ double CcaPValue(double rho, int p, int q, double effectiveN)
   return boost::math::cdf(boost::math::complement(distribution, chi2));
 }
 
+double CcaRhoReaching(double pvalue, int p, int q, double effectiveN)
+{
+  if (CcaPValue(1.0, p, q, effectiveN) > pvalue)
+  {
+    return 1.0;
+  }
+  double below = 0.0, above = 1.0; // CcaPValue falls with rho: bisect to 1e-9
+  while (above - below > 1e-9)
+  {
+    const double mid = 0.5 * (below + above);
+    (CcaPValue(mid, p, q, effectiveN) <= pvalue ? above : below) = mid;
+  }
+  return above;
+}
+
 double TPValue(double t, double dof)
 {
   if (!(dof > 0.0) || !std::isfinite(t))

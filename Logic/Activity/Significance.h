@@ -22,6 +22,9 @@ double EffectiveSamples(double n, double noiseAr1, double regressorLag1);
 /// Two-sided p for a canonical correlation rho of p spatial and q temporal signals.
 double CcaPValue(double rho, int p, int q, double effectiveN);
 
+/// The smallest rho whose CcaPValue(rho, p, q, effectiveN) is at most `pvalue` (1 when none is).
+double CcaRhoReaching(double pvalue, int p, int q, double effectiveN);
+
 /// Two-sided p for a GLM t statistic with `dof` degrees of freedom.
 double TPValue(double t, double dof);
 

@@ -408,7 +408,6 @@ CcaSolution SingleSignal(const CcaBoundBlock& block, int lane)
 
 void SlidingWindowActivity::ComputeCca(const MapRequest& request, ActivityMap& map) const
 {
-  map.exactFrom = request.exactFrom;
   const Eigen::MatrixXd czz = this->Moments->RegressorCovariance();
   // The temporal columns that vary in the window: a condition with no event in it (or none
   // whose response reaches it) is left out, not allowed to make the basis singular.
@@ -430,7 +429,14 @@ void SlidingWindowActivity::ComputeCca(const MapRequest& request, ActivityMap& m
   {
     return;
   }
-  CcaBlockTask task{ request, this->Moments->PrepareDetrend(), {}, static_cast<int>(columns.size()), map };
+  MapRequest exact = request;
+  if (request.exactBelowP < 1.0)
+  {
+    exact.exactFrom = std::min(request.exactFrom,
+      CcaRhoReaching(request.exactBelowP, 1, static_cast<int>(columns.size()), map.effectiveSamples));
+  }
+  map.exactFrom = exact.exactFrom;
+  CcaBlockTask task{ exact, this->Moments->PrepareDetrend(), {}, static_cast<int>(columns.size()), map };
   for (auto& row : task.whitening) // rows and columns of the columns left out stay 0
   {
     std::fill(std::begin(row), std::end(row), 0.0);

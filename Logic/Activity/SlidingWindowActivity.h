@@ -89,6 +89,10 @@ struct MapRequest
   /// solved). CCA with spatial filters only: the GLM and the voxel alone are closed-form
   /// and always exact.
   double exactFrom = 0.0;
+  /// CCA: also exact wherever p can be at most this (a voxel whose bound on rho gives a p
+  /// above it even with the most lenient degrees of freedom, one filter, cannot). 1: off.
+  /// exactFrom and this together: exact where either can be reached.
+  double exactBelowP = 1.0;
 };
 
 class SlidingWindowActivity

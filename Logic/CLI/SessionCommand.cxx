@@ -28,7 +28,8 @@ struct SessionOptions
   std::string source, t1, out, method = "cca", frames, resume, events, contrast;
   std::string t1Tf = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json";
   std::string emissionTf = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
-  double periodS = 0.0, windowS = 80.0, trS = 0.0, timeoutS = 0.0, fdrQ = 0.0, showAbove = 0.0;
+  double periodS = 0.0, windowS = 80.0, trS = 0.0, timeoutS = 0.0, fdrQ = 0.05, showAbove = 0.0;
+  double pBelow = 0.0;
   double triggerOffsetS = 0.0;
   long count = 0, runStart = -1;
   bool headless = false, restFirst = false, noIllumination = false, eachMap = false, derivatives = false;
@@ -39,7 +40,7 @@ constexpr const char* SettingsFileName = "session_command.json";
 nlohmann::json SettingsJson(const SessionOptions& o)
 {
   return { { "source", o.source }, { "t1", o.t1 }, { "period_s", o.periodS }, { "window_s", o.windowS },
-    { "method", o.method }, { "tr_s", o.trS }, { "show_above", o.showAbove }, { "fdr_q", o.fdrQ },
+    { "method", o.method }, { "tr_s", o.trS }, { "show_above", o.showAbove }, { "fdr_q", o.fdrQ }, { "p_below", o.pBelow },
     { "rest_first", o.restFirst }, { "frames", o.frames }, { "each_map", o.eachMap },
     { "no_illumination", o.noIllumination }, { "tf", o.t1Tf }, { "emission_tf", o.emissionTf },
     { "run_start", o.runStart }, { "trigger_offset_s", o.triggerOffsetS }, { "events", o.events },
@@ -68,6 +69,7 @@ SessionOptions SettingsOf(const std::string& folder)
     o.trS = j.at("tr_s").get<double>();
     o.showAbove = j.at("show_above").get<double>();
     o.fdrQ = j.at("fdr_q").get<double>();
+    o.pBelow = j.value("p_below", 0.0);
     o.restFirst = j.at("rest_first").get<bool>();
     o.frames = j.at("frames").get<std::string>();
     o.eachMap = j.at("each_map").get<bool>();
@@ -120,8 +122,7 @@ void RunSession(SessionOptions o)
   s.t1TransferFunction = o.t1Tf;
   s.emissionTransferFunction = o.emissionTf;
   s.illumination = !o.noIllumination;
-  s.fdrQ = o.fdrQ;
-  s.showAbove = o.showAbove;
+  s.glowThreshold = ChooseGlowThreshold(o.showAbove, o.pBelow, o.fdrQ);
   s.framesFolder = o.frames;
   s.sliceMosaic = !o.frames.empty(); // nobody looks at it here but the frames
   s.exportEachMap = o.eachMap;
@@ -232,11 +233,14 @@ void AddSessionCommand(CLI::App& app)
     c->add_option("--window", o->windowS, "sliding window, s")->capture_default_str(),
     c->add_option("--method", o->method, "cca or glm")->check(CLI::IsMember({ "cca", "glm" }))->capture_default_str(),
     c->add_option("--tr", o->trS, "TR in s when the source does not carry it"),
-    c->add_option("--show-above", o->showAbove, "the glow shows the map from this value up (default: rho 0.9, t 5)")
-      ->check(CLI::NonNegativeNumber),
-    c->add_option("--fdr", o->fdrQ, "and only where significant at this FDR q (0: no p-value test)")
+    c->add_option("--fdr", o->fdrQ,
+       "the glow shows task activation significant at this false-discovery rate q, graded by the statistic "
+       "(0: by the statistic alone, rho 0.9 or t 5)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str(),
+    c->add_option("--p-below", o->pBelow, "instead: where the uncorrected p is at most this")->check(CLI::Range(0.0, 1.0)),
+    c->add_option("--show-above", o->showAbove, "instead: where the statistic (rho for CCA, t for GLM) reaches this")
+      ->check(CLI::NonNegativeNumber),
     c->add_flag("--rest-first", o->restFirst, "the run starts with a rest block"),
     c->add_option("--run-start", o->runStart,
       "acquisition number of the run's first volume, whether it came or not: the paradigm's clock "

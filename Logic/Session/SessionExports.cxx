@@ -30,14 +30,45 @@ std::vector<std::string> WriteSessionExports(const std::string& folder, const Se
       problems.push_back(std::string(name) + ": not written (" + e.what() + ")");
     }
   };
+  nlohmann::json maps = nlohmann::json::object();
+  const std::string statistic = pipeline.Method() == ActivityMethod::Glm ? "GLM t of the contrast (AR(1)-corrected)"
+                                                                          : "signed restricted canonical correlation rho";
+  if (const auto map = pipeline.WholeRunMap(true))
+  {
+    attempt("activity_whole_run.nii.gz", [&] { WriteNifti(path("activity_whole_run.nii.gz"), map->value); });
+    attempt("pvalue_whole_run.nii.gz", [&] { WriteNifti(path("pvalue_whole_run.nii.gz"), map->pvalue); });
+    maps["main"] = "activity_whole_run.nii.gz";
+    maps["activity_whole_run.nii.gz"] = { { "what", "the session's result: every processed volume of the run" },
+      { "statistic", statistic }, { "volumes", map->samples }, { "effective_samples", map->effectiveSamples },
+      { "pvalues", "pvalue_whole_run.nii.gz" } };
+  }
+  else
+  {
+    problems.push_back("activity_whole_run.nii.gz: not written (too few volumes for the method)");
+  }
   if (const auto map = pipeline.Map(true))
   {
     attempt("activity.nii.gz", [&] { WriteNifti(path("activity.nii.gz"), map->value); });
     attempt("pvalue.nii.gz", [&] { WriteNifti(path("pvalue.nii.gz"), map->pvalue); });
+    maps["activity.nii.gz"] = { { "what", "the live view's last sliding window (" + std::to_string(map->samples) +
+                                    " of " + std::to_string(pipeline.WindowVolumes()) + " volumes)" },
+      { "statistic", statistic }, { "volumes", map->samples }, { "effective_samples", map->effectiveSamples },
+      { "pvalues", "pvalue.nii.gz" } };
   }
   else
   {
     problems.push_back("activity.nii.gz: not written (the window never filled: too few volumes)");
+  }
+  if (!maps.empty())
+  {
+    attempt("maps.json", [&] {
+      std::ofstream out(path("maps.json"));
+      out << ToJsonText(maps, 2) << "\n";
+      if (!out)
+      {
+        throw std::runtime_error("write failed");
+      }
+    });
   }
   if (!motion.empty())
   {

@@ -1,7 +1,10 @@
 #pragma once
 // What a session leaves for conventional routines (FSL, SPM, AFNI, BIDS tools), written into
 // the session folder at its end:
-//   activity.nii.gz, pvalue.nii.gz  the final map (signed rho or t) and its p-values, fMRI grid
+//   activity_whole_run.nii.gz,      the session's result: the map over every processed volume
+//   pvalue_whole_run.nii.gz         (signed rho or t) and its p-values, fMRI grid
+//   activity.nii.gz, pvalue.nii.gz  the live view's last sliding window, the same way
+//   maps.json                       which map is which (the main one, statistic, volumes)
 //   motion.tsv, motion.par, fd.tsv  per processed volume (docs/conventions.md, FSL order)
 //   volumes.tsv                     acquisition index, time, FD, flags of each processed volume
 //   events.tsv                      the task design's events, BIDS style (onset, duration, trial_type)

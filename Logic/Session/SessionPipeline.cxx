@@ -8,7 +8,9 @@
 #include <Eigen/Geometry>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 namespace neuroglow
@@ -22,6 +24,15 @@ double MsSince(std::chrono::steady_clock::time_point start)
 const std::vector<MotionEstimate> NoMotion;
 const Eigen::Vector3d NoCentre = Eigen::Vector3d::Zero();
 } // namespace
+
+GlowThreshold ChooseGlowThreshold(double showAbove, double pBelow, double fdrQ)
+{
+  if (showAbove > 0.0 || (!(pBelow > 0.0) && !(fdrQ > 0.0)))
+  {
+    return { ThresholdKind::Statistic, std::max(0.0, showAbove) };
+  }
+  return pBelow > 0.0 ? GlowThreshold{ ThresholdKind::P, pBelow } : GlowThreshold{ ThresholdKind::Fdr, fdrQ };
+}
 
 double RunTrS(double firstVolumeTrS, const SessionSettings& settings)
 {
@@ -53,6 +64,9 @@ void SessionPipeline::Prepare(const AcquiredVolume& first, const Progress& progr
   report("co-registration", 1.0);
   this->Corrector = std::make_unique<MotionCorrector>(first.volume, this->Settings.motion);
   this->Window = std::make_unique<SlidingWindowActivity>(this->Grid, this->Settings.activity);
+  ActivitySettings wholeRun = this->Settings.activity;
+  wholeRun.wholeRun = true;
+  this->WholeRun = std::make_unique<SlidingWindowActivity>(this->Grid, wholeRun);
 }
 
 VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool computeMap)
@@ -75,6 +89,7 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
     p.realignMs = MsSince(start);
     start = std::chrono::steady_clock::now();
     this->Window->AddVolume(corrected, p.acquisitionS);
+    this->WholeRun->AddVolume(corrected, p.acquisitionS);
     p.windowMs = MsSince(start);
     p.processed = true;
   }
@@ -86,9 +101,6 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
   if (computeMap && this->Window->Ready())
   {
     start = std::chrono::steady_clock::now();
-    const bool fdr = this->Settings.fdrQ > 0.0;
-    const double above = this->Settings.showAbove > 0.0 ? this->Settings.showAbove
-      : (this->Settings.activity.method == ActivityMethod::Glm ? 5.0 : 0.9);
     // Nothing glows before the window is full. With fewer volumes a noise voxel's rho is
     // larger (at 10-20 volumes most of the brain passes 0.9); a threshold raised to the same
     // null tail probability for the volumes in the window (Bartlett, restricted CCA) was
@@ -96,40 +108,35 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
     // mostly false positives (at 18 volumes 104 wrong voxels and no right one, at 27, 521 and
     // 22) while with it full 91 right and 218 wrong ones, so an early glow would mislead.
     p.windowFull = this->Window->Samples() >= this->Window->WindowVolumes();
-    p.showThreshold = p.windowFull ? above : std::numeric_limits<double>::infinity();
-    // The live map is exact where it can be shown: a voxel whose bound on |rho| is below the
-    // threshold cannot be, so it is not solved and holds 0 (ActivityMap::exactFrom); the
-    // exports ask for the exact map everywhere (Map()). FDR needs every voxel's p-value.
+    // The live map is exact where it can be shown: a voxel whose bound on rho gives a p (or
+    // a rho) that cannot pass is not solved and holds 0, p = 1 (ActivityMap::exactFrom).
+    // Benjamini-Hochberg's threshold is never above q, and such voxels, above it, cannot
+    // change it. The exports ask for the exact map everywhere (Map()).
+    const GlowThreshold& threshold = this->Settings.glowThreshold;
     MapRequest request;
-    request.pvalues = fdr;
-    request.exactFrom = fdr ? 0.0 : p.showThreshold;
-    auto map = std::make_shared<ActivityMap>(this->Window->Compute(request));
-    auto shown = std::make_shared<Volume>(map->value);
-    if (fdr)
+    request.pvalues = threshold.kind != ThresholdKind::Statistic;
+    request.exactFrom = std::numeric_limits<double>::infinity();
+    if (!p.windowFull)
     {
-      const auto& mask = this->Window->Mask();
-      std::vector<double> tested;
-      for (std::size_t v = 0; v < mask.size(); ++v)
-      {
-        if (mask[v])
-        {
-          tested.push_back(map->pvalue.Data()[v]);
-        }
-      }
-      p.fdrThreshold = FdrThreshold(std::move(tested), this->Settings.fdrQ);
+      request.pvalues = false; // bounds only: nothing is shown yet
     }
-    auto& values = shown->Data();
-    for (std::size_t v = 0; v < values.size(); ++v)
+    else if (threshold.kind == ThresholdKind::Statistic)
     {
-      const bool significant = !fdr || (p.fdrThreshold > 0.0 && map->pvalue.Data()[v] <= p.fdrThreshold);
-      if (!(values[v] >= p.showThreshold) || !significant)
-      {
-        values[v] = 0.0f;
-      }
-      else
-      {
-        ++p.shownVoxels;
-      }
+      request.exactFrom = this->StatisticThreshold();
+    }
+    else
+    {
+      request.exactBelowP = threshold.value;
+    }
+    auto map = std::make_shared<ActivityMap>(this->Window->Compute(request));
+    auto shown = std::make_shared<Volume>(map->value.GetGeometry());
+    if (p.windowFull)
+    {
+      this->Grade(*map, p, *shown);
+    }
+    else
+    {
+      p.showThreshold = std::numeric_limits<double>::infinity();
     }
     p.mapMs = MsSince(start);
     this->Latest = std::move(map);
@@ -137,6 +144,75 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
     p.mapComputed = true;
   }
   return p;
+}
+
+double SessionPipeline::StatisticThreshold() const
+{
+  const double value = this->Settings.glowThreshold.value;
+  return value > 0.0 ? value : (this->Settings.activity.method == ActivityMethod::Glm ? 5.0 : 0.9);
+}
+
+void SessionPipeline::Grade(const ActivityMap& map, VolumeProcessing& p, Volume& shown) const
+{
+  const GlowThreshold& threshold = this->Settings.glowThreshold;
+  const auto& mask = this->Window->Mask();
+  const auto& values = map.value.Data();
+  const auto& pvalues = map.pvalue.Data();
+  // Which voxels pass: positive (task-locked) and significant, or over the statistic.
+  std::function<bool(std::size_t)> passes;
+  if (threshold.kind == ThresholdKind::Statistic)
+  {
+    const double above = this->StatisticThreshold();
+    passes = [&, above](std::size_t v) { return values[v] >= above; };
+  }
+  else
+  {
+    if (threshold.kind == ThresholdKind::Fdr)
+    {
+      std::vector<double> tested;
+      for (std::size_t v = 0; v < mask.size(); ++v)
+      {
+        if (mask[v])
+        {
+          tested.push_back(pvalues[v]);
+        }
+      }
+      p.fdrThreshold = FdrThreshold(std::move(tested), threshold.value);
+    }
+    else
+    {
+      p.fdrThreshold = threshold.value;
+    }
+    const double below = p.fdrThreshold;
+    passes = [&, below](std::size_t v) { return below > 0.0 && mask[v] && values[v] > 0.0f && pvalues[v] <= below; };
+  }
+  double from = std::numeric_limits<double>::infinity();
+  for (std::size_t v = 0; v < values.size(); ++v)
+  {
+    if (passes(v))
+    {
+      from = std::min(from, static_cast<double>(values[v]));
+    }
+  }
+  if (threshold.kind == ThresholdKind::Statistic)
+  {
+    from = this->StatisticThreshold();
+  }
+  const bool glm = this->Settings.activity.method == ActivityMethod::Glm;
+  p.showThreshold = from;
+  p.glowTop = glm ? 3.0 * from : 1.0;
+  auto& levels = shown.Data();
+  for (std::size_t v = 0; v < values.size(); ++v)
+  {
+    if (!passes(v))
+    {
+      continue;
+    }
+    const double span = p.glowTop - from;
+    const double f = span > 0.0 ? std::clamp((values[v] - from) / span, 0.0, 1.0) : 1.0;
+    levels[v] = static_cast<float>(GlowFloor + (1.0 - GlowFloor) * f);
+    ++p.shownVoxels;
+  }
 }
 
 double SessionPipeline::AcquisitionS(long index) const
@@ -151,6 +227,25 @@ std::optional<ActivityMap> SessionPipeline::Map(bool pvalues) const
     return std::nullopt;
   }
   return this->Window->Compute(pvalues);
+}
+
+std::optional<ActivityMap> SessionPipeline::WholeRunMap(bool pvalues) const
+{
+  if (!this->WholeRun || !this->WholeRun->Ready())
+  {
+    return std::nullopt;
+  }
+  return this->WholeRun->Compute(pvalues);
+}
+
+int SessionPipeline::WholeRunVolumes() const
+{
+  return this->WholeRun ? this->WholeRun->Samples() : 0;
+}
+
+int SessionPipeline::WindowVolumes() const
+{
+  return this->Window ? this->Window->WindowVolumes() : 0;
 }
 
 std::vector<std::pair<double, float>> SessionPipeline::TimeCourse(const std::array<int, 3>& voxel) const

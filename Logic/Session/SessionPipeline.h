@@ -23,6 +23,32 @@
 namespace neuroglow
 {
 
+/// What decides where the live map glows.
+enum class ThresholdKind
+{
+  Fdr,      // Benjamini-Hochberg over the brain at false-discovery rate q (value: q)
+  P,        // uncorrected p (value: p)
+  Statistic // the raw statistic (value: rho for CCA, t for GLM; <= 0: rho 0.9, t 5)
+};
+
+struct GlowThreshold
+{
+  ThresholdKind kind = ThresholdKind::Fdr;
+  double value = 0.05;
+};
+
+/// The glow is graded: a shown voxel's glow level (the shown map's value, what the emission
+/// transfer function takes) runs from GlowFloor at the threshold's statistic to 1 at the
+/// scale's top (rho 1 for CCA, three times the threshold's t for GLM). The NeuroGlow Emission
+/// preset is dark up to 0.3 and ramps from there to white at 1, so a voxel just over the
+/// threshold glows dim red and a strong activation near white. Not shown: 0.
+constexpr double GlowFloor = 0.4;
+
+/// The threshold the operator's options give (CLI and plugin alike): a statistic when
+/// showAbove > 0, else an uncorrected p when pBelow > 0, else FDR at fdrQ; fdrQ 0 too: the
+/// method's default statistic (rho 0.9, t 5).
+GlowThreshold ChooseGlowThreshold(double showAbove, double pBelow, double fdrQ);
+
 struct SessionSettings
 {
   SessionSettings() { this->lao.emissionGridFactor = 2; } // AE on 2 mm: 8x less work, little lost
@@ -34,19 +60,12 @@ struct SessionSettings
   std::string t1TransferFunction;       // ParaView preset for the T1 (AL)
   std::string emissionTransferFunction; // ParaView preset for the activity's emission (AE)
   bool illumination = true;             // light the shown map: AL, and cE and AE per map (GlowLightingWorker)
-  /// The glow shows the map once the window is full, where it reaches `showAbove` (rho for CCA, t for GLM; <= 0 takes
-  /// the method's default: rho 0.9, t 5). Noise voxels of a windowed CCA map are far from 0
-  /// (the 90th percentile of rho in the brain is about 0.7 on the simulated runs, the 99th
-  /// 0.87; active voxels' median 0.92), so without a threshold the whole brain glows
-  /// faintly and AE must be recomputed everywhere on every volume. The default is set for
-  /// the default 80 s window at TR 2 s (40 volumes): noise rho grows as the window shrinks
-  /// (at 20 volumes most of the brain passes 0.9), so a shorter window needs a higher value.
-  double showAbove = 0.0;
-  /// Also require significance: Benjamini-Hochberg FDR at this q over the brain (0: off, the
-  /// default). The window's p-values are conservative when residual motion makes the noise
-  /// look autocorrelated (its AR(1) correction shrinks the effective samples), so on real
-  /// runs with motion this can leave nothing to show.
-  double fdrQ = 0.0;
+  /// The glow shows the map once the window is full, where it passes this threshold (task
+  /// activation only: positive values), graded above it (GlowFloor). Default: FDR q 0.05
+  /// over the brain, a statement of error rate that holds for any window length. A raw
+  /// statistic does not: noise rho of a windowed CCA grows as the window shrinks (at 40
+  /// volumes the 90th percentile in the brain is about 0.7, at 20 most of it passes 0.9).
+  GlowThreshold glowThreshold;
   double defaultTrS = 2.0;              // when the source does not know the TR
   /// The run's clock: an acquisition's time is (index - runStartIndex) x TR + triggerOffsetS,
   /// whichever volume came first, so that a late start or a gap keeps the paradigm's phase.
@@ -76,9 +95,12 @@ struct VolumeProcessing
   bool processed = false;     // motion-corrected and in the window
   bool mapComputed = false;
   std::string problem;        // why it was not processed, one line
-  double fdrThreshold = 0.0;  // p at or below which the map is shown (0: none passed)
+  double fdrThreshold = 0.0;  // p at or below which the map is shown (FDR and P; 0: none passed)
   bool windowFull = false;
-  double showThreshold = 0.0; // the map is shown from this value up (infinite before the window is full)
+  /// The statistic at the threshold (the smallest shown; infinite before the window is
+  /// full or when nothing passes) and at the top of the glow's scale (GlowFloor).
+  double showThreshold = 0.0;
+  double glowTop = 0.0;
   long shownVoxels = 0;       // voxels at or above it
   double motionMs = 0, realignMs = 0, windowMs = 0, mapMs = 0;
 };
@@ -103,6 +125,13 @@ public:
   /// The map from the current window, exact everywhere (p-values when asked; the exports');
   /// empty before the window is ready. The live map (LatestMap) is exact only where it can be shown.
   std::optional<ActivityMap> Map(bool pvalues) const;
+  /// The map over the whole run so far (every processed volume; the session's main result),
+  /// exact everywhere; empty before it is ready.
+  std::optional<ActivityMap> WholeRunMap(bool pvalues) const;
+  /// Processed volumes in the whole-run map.
+  int WholeRunVolumes() const;
+  /// The sliding window's length in volumes (0 before Prepare).
+  int WindowVolumes() const;
 
   /// Voxel (i, j, k) of the fMRI grid through the window: acquisition times (s), motion-corrected values.
   std::vector<std::pair<double, float>> TimeCourse(const std::array<int, 3>& voxel) const;
@@ -124,6 +153,7 @@ public:
   const Eigen::Vector3d& MotionCentre() const;
   const Geometry& FmriGrid() const { return this->Grid; }
   double TrS() const { return this->Settings.activity.trS; }
+  ActivityMethod Method() const { return this->Settings.activity.method; }
   /// The run's clock (s) at acquisition `index` (after Prepare).
   double AcquisitionS(long index) const;
   const Volume& T1() const { return *this->Anatomy; }
@@ -137,6 +167,12 @@ private:
   long FirstIndex = 0;
   std::unique_ptr<MotionCorrector> Corrector;
   std::unique_ptr<SlidingWindowActivity> Window;
+  std::unique_ptr<SlidingWindowActivity> WholeRun;
+
+  /// Where the live map glows, and how brightly: fills p's threshold fields and `shown`.
+  void Grade(const ActivityMap& map, VolumeProcessing& p, Volume& shown) const;
+  /// The raw-statistic threshold (Statistic kind), the method's default for value <= 0.
+  double StatisticThreshold() const;
   RunQuality QualityOfRun;
   std::shared_ptr<const ActivityMap> Latest;
   std::shared_ptr<const Volume> Shown;

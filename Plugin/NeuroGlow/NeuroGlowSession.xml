@@ -4,8 +4,8 @@
       <Documentation short_help="A live real-time fMRI session: record, motion-correct, CCA, glow.">
         Runs NeuroGlow's live pipeline on a source (replay:FILE, folder:DIR or igtl://HOST:PORT):
         every volume is recorded to the output folder first, motion-corrected, windowed, and
-        the activity map computed and lit. Output 0 is the activity map as shown (where
-        at least ShowAbove), output 1 the motion table, output 2 the status. Set
+        the activity map computed and lit. Output 0 is the activity map as shown (the glow
+        level, 0 where it does not pass the threshold), output 1 the motion table, output 2 the status. Set
         Running to start; unset it to stop and write the exports.
       </Documentation>
       <StringVectorProperty name="Source" command="SetSource" number_of_elements="1" default_values="igtl://127.0.0.1:18944">
@@ -53,13 +53,19 @@
       <DoubleVectorProperty name="TriggerOffset" command="SetTriggerOffset" number_of_elements="1" default_values="0">
         <Documentation>Seconds from the paradigm's start to the run's first acquisition.</Documentation>
       </DoubleVectorProperty>
+      <DoubleVectorProperty name="Fdr" command="SetFdr" number_of_elements="1" default_values="0.05">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>The glow shows task activation significant at this false-discovery rate q,
+          graded by the statistic (0: not by FDR).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="PBelow" command="SetPBelow" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>Instead: where the uncorrected p is at most this (0: not by p).</Documentation>
+      </DoubleVectorProperty>
       <DoubleVectorProperty name="ShowAbove" command="SetShowAbove" number_of_elements="1" default_values="0">
         <DoubleRangeDomain name="range" min="0"/>
-        <Documentation>The map glows from this value up: rho for CCA, t for GLM (0: rho 0.9, t 5).</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="Fdr" command="SetFdr" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="1"/>
-        <Documentation>And only where significant at this FDR q (0: no p-value test).</Documentation>
+        <Documentation>Instead: where the statistic reaches this, rho for CCA, t for GLM (with Fdr
+          and PBelow 0 and this 0: rho 0.9, t 5).</Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="Illumination" command="SetIllumination" number_of_elements="1" default_values="1">
         <BooleanDomain name="bool"/>

@@ -7,6 +7,7 @@
 #include "NiftiIO.h"
 #include "RegistrationTestRuns.h"
 #include "SessionExports.h"
+#include "Significance.h"
 #include "TestData.h"
 #include "TransformFiles.h"
 
@@ -220,6 +221,10 @@ TEST(LiveSession, LightsTheNewestMapOnItsOwnThreadAndLogsWhenEachWasLit)
   SessionSettings settings = Settings(true);
   settings.activity.windowS = 80.0; // full at acquisition 39
   settings.activity.design = sim.design;
+  // The lighting is tested here, not the threshold: with 1.5 mm of head motion the noise's
+  // AR(1) estimate shrinks the effective samples so far that FDR q 0.05 passes nothing in
+  // these 44 volumes (Testing/Benchmarks/calibration); rho 0.9 shows the activation.
+  settings.glowThreshold = { ThresholdKind::Statistic, 0.9 };
   // At replay speed 0 maps come faster than they are lit: the lighting takes the newest.
   LiveSession session(settings, "replay:" + scratch.File("run.nii.gz") + "?speed=0", scratch.File("s"));
   session.Start();
@@ -272,7 +277,7 @@ PhaseRun RunOnMosaics(const std::string& folder, const std::string& out, long ru
   SessionSettings settings = Settings(false);
   settings.activity.design = TaskDesign::Periodic({ 36.0, 18.0 }); // 12 volumes at the mosaic's TR of 3 s
   settings.activity.windowS = 72.0;
-  settings.showAbove = 0.8;
+  settings.glowThreshold = { ThresholdKind::Statistic, 0.8 };
   settings.runStartIndex = runStart;
   LiveSession session(settings, "folder:" + folder + "?gap_wait=0.5", out);
   session.Start();
@@ -409,7 +414,7 @@ TEST(LiveSession, WritesAFrameAndAMapPerMapAndFollowsTheMostActiveVoxel)
   SessionSettings settings = Settings(false);
   settings.framesFolder = scratch.File("frames");
   settings.exportEachMap = true;
-  settings.showAbove = 0.5;
+  settings.glowThreshold = { ThresholdKind::Statistic, 0.5 };
   const std::string out = scratch.File("s");
   // At 3x (0.67 s per volume) the worker keeps up here and maps nearly every volume once the
   // window is ready; on a slower build (sanitizers, with other work on the machine) it
@@ -560,12 +565,103 @@ TEST(SessionPipeline, GlowsOnceTheWindowIsFullWhereTheActivationIs)
     {
       EXPECT_EQ(p.shownVoxels, 0) << "volume " << t << ": a glow before the window is full";
     }
-    if (activeShown > 0.1 * active && firstGlow < 0)
+    // FDR q 0.05 (the default) shows about 9% of this partly covered activation at 40
+    // volumes (88 of 1015 voxels, 7 noise voxels), the raw rho 0.9 about 15%.
+    if (activeShown > 0.05 * active && firstGlow < 0)
     {
       firstGlow = t;
     }
   }
   EXPECT_EQ(firstGlow, 39) << "the activation glows from the first full window";
+}
+
+// The live glow: thresholded by Benjamini-Hochberg at q 0.05 (the default) over the exact
+// map, though the live map solves only the voxels that could pass; graded by the statistic;
+// and the whole-run map beside it in the exports, labelled.
+TEST(SessionPipeline, GlowsWhereFdrPassesGradedByTheStatisticAndExportsTheWholeRun)
+{
+  NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
+  NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
+  const std::string atlasPath = DataFile("aal.nii.gz");
+  const Volume atlas = ReadNiftiVolume(atlasPath);
+  SimulationSettings sim;
+  sim.volumes = 56;
+  sim.cnr = 2.0;
+  sim.motionMm = 0.3;
+  sim.motionDeg = 0.3;
+  const SimulatedRun run =
+    RunSimulator(Colin27(), LabelMask(atlas, ResolveLabels("Precentral_L,Precentral_R", atlasPath, LabelsPresent(atlas))), sim)
+      .Run();
+  SessionSettings settings = Settings(false);
+  settings.activity.windowS = 80.0;
+  settings.activity.design = sim.design;
+  ASSERT_EQ(settings.glowThreshold.kind, ThresholdKind::Fdr);
+  ASSERT_EQ(settings.glowThreshold.value, 0.05);
+  SessionPipeline pipeline(settings);
+  AcquiredVolume first;
+  first.volume = run.run.volumes[0];
+  first.trSeconds = 2.0;
+  pipeline.Prepare(first);
+  VolumeProcessing last;
+  for (int t = 0; t < sim.volumes; ++t)
+  {
+    AcquiredVolume v = first;
+    v.index = t;
+    v.volume = run.run.volumes[t];
+    last = pipeline.Process(v, true);
+  }
+  ASSERT_TRUE(last.mapComputed && last.windowFull);
+  const ActivityMap exact = *pipeline.Map(true);
+  const auto& mask = pipeline.BrainMask();
+  std::vector<double> tested;
+  for (std::size_t v = 0; v < mask.size(); ++v)
+  {
+    if (mask[v])
+    {
+      tested.push_back(exact.pvalue.Data()[v]);
+    }
+  }
+  const double threshold = FdrThreshold(tested, 0.05);
+  ASSERT_GT(threshold, 0.0);
+  EXPECT_DOUBLE_EQ(last.fdrThreshold, threshold) << "the bounds leave Benjamini-Hochberg's threshold as it is";
+  EXPECT_GT(pipeline.LatestMap()->boundedVoxels, 0) << "and save solving voxels that cannot pass";
+  // Shown exactly where the exact map passes; the level grows with the statistic.
+  const auto& shown = pipeline.LatestShown()->Data();
+  std::vector<std::pair<float, float>> graded; // (statistic, level)
+  for (std::size_t v = 0; v < shown.size(); ++v)
+  {
+    const bool passes = mask[v] && exact.value.Data()[v] > 0.0f && exact.pvalue.Data()[v] <= threshold;
+    ASSERT_EQ(shown[v] > 0.0f, passes) << "voxel " << v;
+    if (passes)
+    {
+      EXPECT_GE(shown[v], GlowFloor);
+      EXPECT_LE(shown[v], 1.0f);
+      graded.emplace_back(exact.value.Data()[v], shown[v]);
+    }
+  }
+  ASSERT_EQ(static_cast<long>(graded.size()), last.shownVoxels);
+  std::sort(graded.begin(), graded.end());
+  for (std::size_t n = 1; n < graded.size(); ++n)
+  {
+    EXPECT_GE(graded[n].second, graded[n - 1].second);
+  }
+  EXPECT_FLOAT_EQ(graded.front().first, static_cast<float>(last.showThreshold));
+  EXPECT_GT(graded.back().second - graded.front().second, 0.2f) << "a stronger activation glows brighter";
+  // The whole run: every processed volume, exported as the main result.
+  ScratchDir scratch;
+  std::vector<std::string> problems;
+  const auto written = WriteSessionExports(scratch.Get().string(), pipeline, {}, sim.design, 112.0, problems);
+  EXPECT_TRUE(problems.empty()) << ::testing::PrintToString(problems);
+  for (const char* name : { "activity_whole_run.nii.gz", "pvalue_whole_run.nii.gz", "activity.nii.gz", "maps.json" })
+  {
+    EXPECT_NE(std::find(written.begin(), written.end(), name), written.end()) << name;
+  }
+  const nlohmann::json maps = nlohmann::json::parse(std::ifstream(scratch.File("maps.json")));
+  EXPECT_EQ(maps["main"], "activity_whole_run.nii.gz");
+  EXPECT_EQ(maps["activity_whole_run.nii.gz"]["volumes"], sim.volumes);
+  EXPECT_EQ(maps["activity.nii.gz"]["volumes"], 40);
+  const Volume wholeRun = ReadNiftiVolume(scratch.File("activity_whole_run.nii.gz"));
+  EXPECT_EQ(wholeRun.Data(), pipeline.WholeRunMap(false)->value.Data());
 }
 
 // A backlog beyond SessionSettings::queuedInMemory waits as its recorded files, and a

@@ -71,8 +71,7 @@ void vtkNeuroGlowSession::SetRunning(int running)
     s.t1TransferFunction = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json";
     s.emissionTransferFunction = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
     s.illumination = this->Illumination != 0;
-    s.fdrQ = this->Fdr;
-    s.showAbove = this->ShowAbove;
+    s.glowThreshold = neuroglow::ChooseGlowThreshold(this->ShowAbove, this->PBelow, this->Fdr);
     s.activity.method = this->Method == 1 ? neuroglow::ActivityMethod::Glm : neuroglow::ActivityMethod::Cca;
     s.activity.windowS = this->Window;
     s.activity.trS = 0.0;

@@ -52,10 +52,13 @@ public:
   vtkGetMacro(RunStart, int);
   vtkSetMacro(TriggerOffset, double);         // s from the paradigm's start to that acquisition
   vtkGetMacro(TriggerOffset, double);
-  vtkSetMacro(ShowAbove, double);             // shown from this value (0: the method's default)
-  vtkGetMacro(ShowAbove, double);
-  vtkSetMacro(Fdr, double);                   // and where significant at this FDR q (0: off)
+  // Where the glow shows (neuroglow::ChooseGlowThreshold): FDR q, else an uncorrected p, else a statistic.
+  vtkSetMacro(Fdr, double);                   // q (0: not by FDR)
   vtkGetMacro(Fdr, double);
+  vtkSetMacro(PBelow, double);                // uncorrected p (0: not by p)
+  vtkGetMacro(PBelow, double);
+  vtkSetMacro(ShowAbove, double);             // rho or t (0: the method's default when neither above)
+  vtkGetMacro(ShowAbove, double);
   vtkSetMacro(Illumination, int);             // AL and AE (the glow)
   vtkGetMacro(Illumination, int);
   vtkSetMacro(Resume, int);                   // 1: continue the session recorded in OutputFolder
@@ -95,7 +98,7 @@ private:
   int RequestData(vtkInformationVector* outputs);
 
   std::string Source, T1FileName, OutputFolder, EventsFile, Contrast, LastError;
-  double Period = 40.0, Window = 80.0, ShowAbove = 0.0, Fdr = 0.0, TriggerOffset = 0.0;
+  double Period = 40.0, Window = 80.0, ShowAbove = 0.0, Fdr = 0.05, PBelow = 0.0, TriggerOffset = 0.0;
   int Method = 0, TaskFirst = 1, Illumination = 1, Resume = 0, Running = 0, RunStart = -1;
   std::unique_ptr<neuroglow::LiveSession> Session;
   std::shared_ptr<const neuroglow::SessionStatus> Seen; // the snapshot the outputs show
