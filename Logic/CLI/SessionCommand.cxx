@@ -28,7 +28,7 @@ struct SessionOptions
   std::string source, t1, out, method = "cca", frames, resume, events, contrast;
   std::string t1Tf = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json";
   std::string emissionTf = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
-  double periodS = 0.0, windowS = 80.0, trS = 0.0, timeoutS = 0.0, fdrQ = 0.05, showAbove = 0.0;
+  double periodS = 0.0, windowS = 80.0, trS = 0.0, timeoutS = 0.0, fdrQ = 0.0, showAbove = 0.0;
   double pBelow = 0.0;
   double triggerOffsetS = 0.0;
   long count = 0, runStart = -1;

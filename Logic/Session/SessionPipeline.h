@@ -31,10 +31,14 @@ enum class ThresholdKind
   Statistic // the raw statistic (value: rho for CCA, t for GLM; <= 0: rho 0.9, t 5)
 };
 
+/// Default: the raw statistic (rho 0.9, t 5), graded. FDR q is the statement of error rate
+/// to default to once the p-values are calibrated; measured (Testing/Benchmarks/calibration)
+/// they are not: anti-conservative on real resting data, and under 1.5 mm of simulated head
+/// motion so conservative that q 0.05 shows 1-9% of an activation rho 0.9 shows 15-50% of.
 struct GlowThreshold
 {
-  ThresholdKind kind = ThresholdKind::Fdr;
-  double value = 0.05;
+  ThresholdKind kind = ThresholdKind::Statistic;
+  double value = 0.0;
 };
 
 /// The glow is graded: a shown voxel's glow level (the shown map's value, what the emission
@@ -61,10 +65,10 @@ struct SessionSettings
   std::string emissionTransferFunction; // ParaView preset for the activity's emission (AE)
   bool illumination = true;             // light the shown map: AL, and cE and AE per map (GlowLightingWorker)
   /// The glow shows the map once the window is full, where it passes this threshold (task
-  /// activation only: positive values), graded above it (GlowFloor). Default: FDR q 0.05
-  /// over the brain, a statement of error rate that holds for any window length. A raw
-  /// statistic does not: noise rho of a windowed CCA grows as the window shrinks (at 40
-  /// volumes the 90th percentile in the brain is about 0.7, at 20 most of it passes 0.9).
+  /// activation only: positive values), graded above it (GlowFloor). A raw statistic's
+  /// meaning depends on the window: noise rho of a windowed CCA grows as the window shrinks
+  /// (at 40 volumes the 90th percentile in the brain is about 0.7, at 20 most of it passes
+  /// 0.9); FDR q would not, once calibrated (see GlowThreshold).
   GlowThreshold glowThreshold;
   double defaultTrS = 2.0;              // when the source does not know the TR
   /// The run's clock: an acquisition's time is (index - runStartIndex) x TR + triggerOffsetS,

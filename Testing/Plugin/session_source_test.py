@@ -45,9 +45,7 @@ sim = os.path.join(work, "sim")
 volumes = 60
 subprocess.run([neuroglow, "simulate", "--t1", "%s/ch2.nii.gz" % data, "--atlas", "%s/aal.nii.gz" % data,
                 "--labels", "Precentral_L,Precentral_R", "--out", sim, "--volumes", str(volumes), "--cnr", "2",
-                # 0.5 mm of head motion: at 1.5 mm the AR(1)-corrected p-values are so conservative
-                # that the default FDR glow shows nothing (Testing/Benchmarks/calibration).
-                "--motion-mm", "0.5", "--motion-deg", "0.5", "--quiet"], check=True)
+                "--quiet"], check=True)
 out = os.path.join(work, "session")
 session = NeuroGlowSession(Source="replay:%s?speed=10" % os.path.join(sim, "run.nii.gz"),
                            T1FileName="%s/ch2.nii.gz" % data, OutputFolder=out, Period=40, Window=80)

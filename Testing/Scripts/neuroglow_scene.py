@@ -62,10 +62,7 @@ def live_session(data, t1):
     work = tempfile.mkdtemp(prefix="neuroglow-live-")
     subprocess.run([cli, "simulate", "--t1", os.path.join(data, "ch2.nii.gz"), "--atlas",
                     os.path.join(data, "aal.nii.gz"), "--labels", "Precentral_L,Precentral_R", "--volumes", "120",
-                    # 0.5 mm of head motion: at 1.5 mm the AR(1)-corrected p-values are so
-                    # conservative that the default FDR glow shows nothing (see the calibration benchmark).
-                    "--cnr", "2", "--motion-mm", "0.5", "--motion-deg", "0.5",
-                    "--out", os.path.join(work, "sim"), "--quiet"], check=True)
+                    "--cnr", "2", "--out", os.path.join(work, "sim"), "--quiet"], check=True)
     session = NeuroGlowSession(registrationName="live session",
                                Source="replay:%s?speed=4" % os.path.join(work, "sim", "run.nii.gz"),
                                T1FileName=t1, OutputFolder=os.path.join(work, "session"), Period=40, Window=80)

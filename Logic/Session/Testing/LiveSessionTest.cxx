@@ -565,9 +565,9 @@ TEST(SessionPipeline, GlowsOnceTheWindowIsFullWhereTheActivationIs)
     {
       EXPECT_EQ(p.shownVoxels, 0) << "volume " << t << ": a glow before the window is full";
     }
-    // FDR q 0.05 (the default) shows about 9% of this partly covered activation at 40
-    // volumes (88 of 1015 voxels, 7 noise voxels), the raw rho 0.9 about 15%.
-    if (activeShown > 0.05 * active && firstGlow < 0)
+    // rho 0.9 (the default) shows over 10% of this partly covered activation at 40 volumes
+    // (FDR q 0.05 about 9%: 88 of 1015 voxels, 7 noise voxels).
+    if (activeShown > 0.1 * active && firstGlow < 0)
     {
       firstGlow = t;
     }
@@ -595,8 +595,7 @@ TEST(SessionPipeline, GlowsWhereFdrPassesGradedByTheStatisticAndExportsTheWholeR
   SessionSettings settings = Settings(false);
   settings.activity.windowS = 80.0;
   settings.activity.design = sim.design;
-  ASSERT_EQ(settings.glowThreshold.kind, ThresholdKind::Fdr);
-  ASSERT_EQ(settings.glowThreshold.value, 0.05);
+  settings.glowThreshold = { ThresholdKind::Fdr, 0.05 };
   SessionPipeline pipeline(settings);
   AcquiredVolume first;
   first.volume = run.run.volumes[0];

@@ -98,7 +98,7 @@ private:
   int RequestData(vtkInformationVector* outputs);
 
   std::string Source, T1FileName, OutputFolder, EventsFile, Contrast, LastError;
-  double Period = 40.0, Window = 80.0, ShowAbove = 0.0, Fdr = 0.05, PBelow = 0.0, TriggerOffset = 0.0;
+  double Period = 40.0, Window = 80.0, ShowAbove = 0.0, Fdr = 0.0, PBelow = 0.0, TriggerOffset = 0.0;
   int Method = 0, TaskFirst = 1, Illumination = 1, Resume = 0, Running = 0, RunStart = -1;
   std::unique_ptr<neuroglow::LiveSession> Session;
   std::shared_ptr<const neuroglow::SessionStatus> Seen; // the snapshot the outputs show
