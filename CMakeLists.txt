@@ -57,6 +57,7 @@ endif()
 # folder, loaded at start through /usr/bin/paraview.conf (ParaView reads <app>.conf beside
 # its executable: one plugin-list XML per line), the presets in share/neuroglow.
 install(DIRECTORY Resources/Presets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/neuroglow/Presets)
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/neuroglow RENAME copyright)
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME neuroglow)
 set(CPACK_PACKAGE_VENDOR "NeuroGlow")
