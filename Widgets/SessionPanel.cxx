@@ -64,6 +64,7 @@ SessionPanel::SessionPanel(QWidget* parent)
   , StartButton(new QPushButton(tr("Start"), this))
   , StatusLabel(new QLabel(this))
   , CountsLabel(new QLabel(this))
+  , LegendLabel(new QLabel(this))
   , StepBar(new QProgressBar(this))
   , Plot(new MotionPlot(this))
   , Course(new TimeCoursePlot(this))
@@ -121,12 +122,15 @@ SessionPanel::SessionPanel(QWidget* parent)
   this->StatusLabel->setWordWrap(true);
   this->CountsLabel->setObjectName("CountsLabel");
   this->CountsLabel->setWordWrap(true);
+  this->LegendLabel->setObjectName("GlowLegendLabel");
+  this->LegendLabel->setWordWrap(true);
   this->StepBar->setObjectName("StepBar");
   this->StepBar->setRange(0, 100);
   this->StepBar->setVisible(false);
   layout->addWidget(this->StatusLabel);
   layout->addWidget(this->StepBar);
   layout->addWidget(this->CountsLabel);
+  layout->addWidget(this->LegendLabel);
   // The plots and the 2D display share one place: the operator looks at one at a time.
   auto* motion = new QWidget(this);
   auto* motionLayout = new QVBoxLayout(motion);
@@ -289,6 +293,7 @@ void SessionPanel::ShowStatus(const SessionView& v)
     counts += tr("; %1 NOT RECORDED").arg(v.notRecorded);
   }
   this->CountsLabel->setText(counts);
+  this->LegendLabel->setText(v.glowLegend);
   const long firstKept = v.logLines - v.log.size();
   for (long n = std::max(this->LogShown, firstKept); n < v.logLines; ++n)
   {

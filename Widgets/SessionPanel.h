@@ -52,6 +52,7 @@ struct SessionView
   double processingMs = 0.0;     // motion .. map of the last volume
   double latencyMs = 0.0;        // arrival -> displayed of the last map shown
   double lightFraction = 1.0;    // < 1 while the T1's ambient light is recomputed (the old one shown)
+  QString glowLegend;            // which voxels glow and the glow's scale (empty before the first map)
   QVector<QString> log;          // the newest lines, newest last
   long logLines = 0;             // lines ever logged (log holds the last of them)
 };
@@ -135,7 +136,7 @@ private:
   QCheckBox* TaskFirstBox;
   QCheckBox* ResumeBox;
   QPushButton* StartButton;
-  QLabel *StatusLabel, *CountsLabel;
+  QLabel *StatusLabel, *CountsLabel, *LegendLabel;
   QProgressBar* StepBar;
   MotionPlot* Plot;
   TimeCoursePlot* Course;

@@ -7,7 +7,8 @@ add_library(NeuroGlowActivity STATIC
   CcaBlockSolver.cxx
   RestrictedCca.cxx
   Significance.cxx
-  SlidingWindowActivity.cxx)
+  SlidingWindowActivity.cxx
+  OffTaskNull.cxx)
 target_include_directories(NeuroGlowActivity PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The per-block kernels: square roots without errno (so that they vectorise: vsqrtpd), and
 # no note about the ABI of the 32-byte vector type they use internally (never passed across

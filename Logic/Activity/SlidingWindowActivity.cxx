@@ -161,6 +161,18 @@ void SlidingWindowActivity::Signals(const Volume& v, std::vector<float>& y) cons
   });
 }
 
+void SlidingWindowActivity::GatherNull(const std::vector<float>& y, std::vector<float>& out) const
+{
+  out.assign(this->Null->SignalSize(), 0.0f);
+  for (std::size_t v = 0; v < this->NoiseMaskIndex.size(); ++v)
+  {
+    for (int a = 0; a < this->P; ++a)
+    {
+      out[this->Null->SignalIndex(v, a)] = y[this->Moments->SignalIndex(this->NoiseMaskIndex[v], a)];
+    }
+  }
+}
+
 void SlidingWindowActivity::StartMask(const Volume& first)
 {
   std::vector<float> sorted(first.Data());
@@ -181,8 +193,16 @@ void SlidingWindowActivity::StartMask(const Volume& first)
   for (std::size_t c = 0; c < this->MaskVoxels.size(); c += step)
   {
     this->NoiseVoxels.push_back(this->MaskVoxels[c]);
+    this->NoiseMaskIndex.push_back(c);
   }
   this->Moments = std::make_unique<SlidingWindowMoments>(this->MaskVoxels.size(), this->P, this->Q);
+  const TaskDesign& design = this->Settings.design;
+  if (design.IsPeriodic() && this->Settings.noiseModel == ActivitySettings::NoiseModel::OffTaskNull &&
+    this->NoiseVoxels.size() >= OffTaskNull::MinimumSample)
+  {
+    this->Null = std::make_unique<OffTaskNull>(this->NoiseVoxels.size(), this->P, design.Paradigm()->periodS,
+      this->Settings.method == ActivityMethod::Cca, this->Settings.restricted);
+  }
   this->ReferenceSignals.assign(this->Moments->SignalSize(), 0.0);
   double f[5];
   for (std::size_t c = 0; c < this->MaskVoxels.size(); ++c)
@@ -210,18 +230,33 @@ void SlidingWindowActivity::AddVolume(const Volume& volume, double t)
   {
     sample.noiseSample.push_back(volume.Data()[v]);
   }
+  if (this->Null)
+  {
+    sample.nullZ = this->Null->Regressors(t);
+  }
   if (static_cast<int>(this->Window.size()) == this->Capacity)
   {
     const Sample& old = this->Window.front();
     this->Signals(volume, this->SignalsIn);
     this->Signals(old.volume, this->SignalsOut);
     this->Moments->Slide(t, this->SignalsIn, sample.z, old.t, this->SignalsOut, old.z);
+    if (this->Null)
+    {
+      this->GatherNull(this->SignalsIn, this->NullIn);
+      this->GatherNull(this->SignalsOut, this->NullOut);
+      this->Null->Sums().Slide(t, this->NullIn, sample.nullZ, old.t, this->NullOut, old.nullZ);
+    }
     this->Window.pop_front();
   }
   else
   {
     this->Signals(volume, this->SignalsIn);
     this->Moments->Accumulate(t, this->SignalsIn, sample.z, +1.0);
+    if (this->Null)
+    {
+      this->GatherNull(this->SignalsIn, this->NullIn);
+      this->Null->Sums().Accumulate(t, this->NullIn, sample.nullZ, +1.0);
+    }
   }
   this->Window.push_back(std::move(sample));
   // Adding only (whole run) accumulates no cancellation: nothing to refresh.
@@ -229,10 +264,19 @@ void SlidingWindowActivity::AddVolume(const Volume& volume, double t)
   {
     // Adding and removing for ever accumulates rounding; rebuild from the window now and then.
     this->Moments->Clear();
+    if (this->Null)
+    {
+      this->Null->Sums().Clear();
+    }
     for (const Sample& s : this->Window)
     {
       this->Signals(s.volume, this->SignalsIn);
       this->Moments->Accumulate(s.t, this->SignalsIn, s.z, +1.0);
+      if (this->Null)
+      {
+        this->GatherNull(this->SignalsIn, this->NullIn);
+        this->Null->Sums().Accumulate(s.t, this->NullIn, s.nullZ, +1.0);
+      }
     }
     this->UpdatesSinceRefresh = 0;
   }
@@ -331,7 +375,7 @@ double SlidingWindowActivity::ResponseLag1() const
   return squares > 0.0 ? std::clamp(e.head(n - 1).dot(e.tail(n - 1)) / squares, -0.99, 0.99) : 0.0;
 }
 
-ActivityMap SlidingWindowActivity::StartMap() const
+ActivityMap SlidingWindowActivity::StartMap(bool pvalues) const
 {
   ActivityMap map;
   map.value = Volume(this->Grid);
@@ -342,16 +386,25 @@ ActivityMap SlidingWindowActivity::StartMap() const
   {
     map.noiseAr1 = this->EstimateNoiseAr1();
     const TaskDesign& design = this->Settings.design;
-    const double lag1 = design.IsPeriodic() ? std::cos(2.0 * Pi * this->Settings.trS / design.Paradigm()->periodS)
-                                            : this->ResponseLag1();
-    map.effectiveSamples = EffectiveSamples(map.samples, map.noiseAr1, lag1);
+    const double calibrated = this->Null && pvalues ? this->Null->EffectiveSamples() : 0.0;
+    if (calibrated > 0.0)
+    {
+      map.effectiveSamples = calibrated;
+      map.offTaskCalibrated = true;
+    }
+    else
+    {
+      const double lag1 = design.IsPeriodic() ? std::cos(2.0 * Pi * this->Settings.trS / design.Paradigm()->periodS)
+                                              : this->ResponseLag1();
+      map.effectiveSamples = EffectiveSamples(map.samples, map.noiseAr1, lag1);
+    }
   }
   return map;
 }
 
 ActivityMap SlidingWindowActivity::Compute(const MapRequest& request) const
 {
-  ActivityMap map = this->StartMap();
+  ActivityMap map = this->StartMap(request.pvalues || request.exactBelowP < 1.0);
   if (!this->Ready())
   {
     return map;
@@ -617,7 +670,7 @@ ActivityMap SlidingWindowActivity::ComputeReference() const
   {
     throw std::logic_error("SlidingWindowActivity::ComputeReference: a whole-run window keeps no volumes");
   }
-  ActivityMap map = this->StartMap();
+  ActivityMap map = this->StartMap(true);
   if (!this->Ready())
   {
     return map;

@@ -29,6 +29,7 @@
 // recomputation; a sliding window at least as long as the run gives the same map.
 
 #include "RestrictedCca.h"
+#include "OffTaskNull.h"
 #include "SlidingWindowMoments.h"
 #include "TaskDesign.h"
 #include "Volume.h"
@@ -56,6 +57,18 @@ struct ActivitySettings
   TaskDesign design;             // default: blocks of period 40 s, task first
   std::vector<double> contrast;  // weights per condition of the design; empty: all +1
   bool temporalDerivatives = false; // also each condition's d/dt response (non-periodic designs)
+  /// How the p-values' effective sample size is found for periodic designs: from the noise's
+  /// AR(1) (Bartlett's formula; the default, and always for other designs) or from the same
+  /// statistic at off-task frequencies (OffTaskNull). Measured (Testing/Benchmarks/
+  /// calibration, quick form): the off-task null is closer on the real resting runs (CCA
+  /// 1.43x nominal at p 0.05 against 2.21x, GLM 1.14x against 1.29x) but much worse on
+  /// simulated red noise (AR(2): CCA 3.0x against 1.5x; 1/f: 3.4x against 0.47x), whose power
+  /// falls across the task band, so it is not the default.
+  enum class NoiseModel
+  {
+    Ar1,
+    OffTaskNull
+  } noiseModel = NoiseModel::Ar1;
   bool spatialFilters = true;    // CCA: the five filters; false: the voxel alone
   bool restricted = true;        // CCA: non-negative spatial weights
   int refreshEvery = 256;        // rebuild the running sums from the window every N updates
@@ -69,6 +82,7 @@ struct ActivityMap
   int samples = 0;               // volumes in the window
   double effectiveSamples = 0.0; // after the AR(1) correction
   double noiseAr1 = 0.0;         // estimated AR(1) coefficient of the noise
+  bool offTaskCalibrated = false; // effectiveSamples from the off-task null (else the AR(1))
   /// CCA: the map is exact where |value| can reach this (MapRequest::exactFrom). Voxels
   /// whose upper bound on rho is below it were not computed exactly: they cannot reach
   /// exactFrom, and hold value 0 and p = 1.
@@ -136,6 +150,7 @@ private:
     Volume volume;
     Eigen::VectorXd z; // regressors at t
     std::vector<float> noiseSample; // the volume at NoiseVoxels
+    Eigen::VectorXd nullZ;          // the off-task basis at t (when calibrating)
   };
 
   Geometry Grid;
@@ -149,6 +164,9 @@ private:
   std::vector<unsigned char> BrainMask;
   std::vector<std::size_t> MaskVoxels; // grid offsets of the brain voxels, in grid order
   std::vector<std::size_t> NoiseVoxels; // an even sample of them, for the noise AR(1)
+  std::vector<std::size_t> NoiseMaskIndex; // their indices into MaskVoxels
+  std::unique_ptr<OffTaskNull> Null;    // the off-task calibration over NoiseVoxels (periodic designs)
+  std::vector<float> NullIn, NullOut;
   std::vector<unsigned char> Inside;    // per brain voxel: off the slice edge
   // Signals are stored as differences to those of the first volume, formed in double: the
   // covariances do not change, and float rounding stays far below the noise (exactly
@@ -163,13 +181,16 @@ private:
   Eigen::VectorXd Regressors(double t) const;
   /// The p filtered values of brain voxel c (MaskVoxels[c]) in `v`.
   void Filter(const Volume& v, std::size_t c, double out[5]) const;
+  /// The sampled voxels' signals out of a whole signal vector, in the null's layout.
+  void GatherNull(const std::vector<float>& y, std::vector<float>& out) const;
   /// Filtered minus ReferenceSignals, into y (resized to the moments' signal layout).
   void Signals(const Volume& v, std::vector<float>& y) const;
   double EstimateNoiseAr1() const;
   /// Lag-1 autocorrelation of the contrast's response in the window (for Neff).
   double ResponseLag1() const;
   /// Zeros with p = 1, and the noise AR(1) and Neff once the window is Ready().
-  ActivityMap StartMap() const;
+  /// `pvalues`: the map needs them (the off-task calibration, some ms, runs only then).
+  ActivityMap StartMap(bool pvalues) const;
   struct CcaBlockTask
   {
     const MapRequest& request;

@@ -26,7 +26,7 @@ namespace
 struct ActivityOptions
 {
   std::string run, out, pvalue, everyVolume, motion, timings, events, contrast;
-  std::string method = "cca";
+  std::string method = "cca", noiseModel = "ar1";
   double periodS = 0.0, trS = 0.0, windowS = 80.0, q = 0.0, exactFrom = 0.0;
   bool restFirst = false, unrestricted = false, noFilters = false, derivatives = false, wholeRun = false;
 };
@@ -55,6 +55,7 @@ ActivitySettings SettingsFrom(const ActivityOptions& o, double fileTrS)
                               : ReadDesign(o.events, s.trS);
   s.contrast = s.design.Contrast(o.contrast);
   s.temporalDerivatives = o.derivatives;
+  s.noiseModel = o.noiseModel == "off-task" ? ActivitySettings::NoiseModel::OffTaskNull : ActivitySettings::NoiseModel::Ar1;
   s.restricted = !o.unrestricted;
   s.spatialFilters = !o.noFilters;
   return s;
@@ -71,6 +72,11 @@ void AddActivityCommand(CLI::App& app)
   cmd->add_option("--events", o->events, "task design: BIDS events.tsv or BrainVoyager .prt (or --period)");
   cmd->add_option("--contrast", o->contrast, "conditions weighed, e.g. finger-foot (default: every condition +1)");
   cmd->add_flag("--derivatives", o->derivatives, "also each condition's temporal derivative (absorbs HRF delays)");
+  cmd->add_option("--noise-model", o->noiseModel,
+       "p-values' effective samples (block designs): ar1 (the noise's AR(1)) or off-task (the same statistic "
+       "at 1.5 and 2.5 x the task frequency, over a brain sample; see Testing/Benchmarks/calibration)")
+    ->check(CLI::IsMember({ "off-task", "ar1" }))
+    ->capture_default_str();
   cmd->add_flag("--whole-run", o->wholeRun, "the window is the whole run so far (growing; --window unused)");
   cmd->add_option("--tr", o->trS, "repetition time, s (default: the file's)");
   cmd->add_option("--window", o->windowS, "window, s")->capture_default_str();

@@ -652,6 +652,7 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue, bool ref
   const bool catchingUp = p.processed && !newestInQueue;
   const auto map = this->Pipeline.LatestMap();
   const auto shown = this->Pipeline.LatestShown();
+  const std::string legend = p.mapComputed ? this->Pipeline.GlowLegend(p) : std::string();
   const double totalMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
   this->Publish([&](SessionStatus& s) {
     if (p.processed)
@@ -671,6 +672,7 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue, bool ref
       ++s.maps;
       s.map = map;
       s.shown = shown;
+      s.glowLegend = legend;
       s.mosaic = mosaic ? mosaic : s.mosaic;
     }
     s.lastProcessingMs = totalMs;

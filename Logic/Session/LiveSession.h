@@ -78,6 +78,7 @@ struct SessionStatus
   long lastShownMap = -1;         // its acquisition index
   std::shared_ptr<const ActivityMap> map;               // the latest map (value, p)
   std::shared_ptr<const Volume> shown;                 // as shown: from the threshold up
+  std::string glowLegend;                              // which voxels glow, and the glow's scale
   std::shared_ptr<const GlowLight> light;              // its lighting, for the views (null: no illumination)
   Eigen::Matrix4d fmriToT1 = Eigen::Matrix4d::Identity(); // once co-registered (RAS mm)
   std::vector<std::pair<long, MotionEstimate>> motion; // acquisition index, estimate

@@ -146,6 +146,41 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
   return p;
 }
 
+std::string SessionPipeline::GlowLegend(const VolumeProcessing& p) const
+{
+  const bool glm = this->Settings.activity.method == ActivityMethod::Glm;
+  const char* statistic = glm ? "t" : "rho";
+  const GlowThreshold& threshold = this->Settings.glowThreshold;
+  char rule[96];
+  if (threshold.kind == ThresholdKind::Statistic)
+  {
+    std::snprintf(rule, sizeof(rule), "%s >= %.3g", statistic, this->StatisticThreshold());
+  }
+  else if (threshold.kind == ThresholdKind::Fdr)
+  {
+    std::snprintf(rule, sizeof(rule), "FDR q %.3g (p <= %.2g)", threshold.value, p.fdrThreshold);
+  }
+  else
+  {
+    std::snprintf(rule, sizeof(rule), "p <= %.3g (uncorrected)", threshold.value);
+  }
+  char line[256];
+  if (!p.windowFull)
+  {
+    std::snprintf(line, sizeof(line), "Glow: none until the window is full (%d volumes); then where %s", this->WindowVolumes(), rule);
+  }
+  else if (p.shownVoxels == 0)
+  {
+    std::snprintf(line, sizeof(line), "Glow: no voxel passes %s", rule);
+  }
+  else
+  {
+    std::snprintf(line, sizeof(line), "Glow: %ld voxels where %s; dim red at %s %.3g, white at %.3g", p.shownVoxels,
+      rule, statistic, p.showThreshold, p.glowTop);
+  }
+  return line;
+}
+
 double SessionPipeline::StatisticThreshold() const
 {
   const double value = this->Settings.glowThreshold.value;

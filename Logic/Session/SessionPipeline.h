@@ -158,6 +158,8 @@ public:
   const Geometry& FmriGrid() const { return this->Grid; }
   double TrS() const { return this->Settings.activity.trS; }
   ActivityMethod Method() const { return this->Settings.activity.method; }
+  /// One line for the operator: which voxels glow and the glow's scale, for a processed map.
+  std::string GlowLegend(const VolumeProcessing& p) const;
   /// The run's clock (s) at acquisition `index` (after Prepare).
   double AcquisitionS(long index) const;
   const Volume& T1() const { return *this->Anatomy; }

@@ -490,6 +490,7 @@ void pqNeuroGlowDockWindow::ShowInPanel(const neuroglow::SessionStatus& status)
   v.processingMs = status.lastProcessingMs;
   v.latencyMs = status.lastLatencyMs;
   v.lightFraction = status.lightFraction;
+  v.glowLegend = QString::fromStdString(status.glowLegend);
   for (const std::string& line : status.log)
   {
     v.log.push_back(QString::fromStdString(line));

@@ -720,6 +720,38 @@ TEST(Significance, FalsePositiveRateOnNullDataIsNearTheNominalLevel)
   }
 }
 
+TEST(Significance, TheOffTaskNullFindsTheNoisesEffectiveSamples)
+{
+  // White noise: Neff near N. AR(0.3) noise: fewer, but more than Bartlett's N (1 - a r) /
+  // (1 + a r) for the fundamental (r = cos(2 pi TR / period)): AR(1) noise has less power at
+  // 1.5 and 2.5 times the task frequency than at it, the weakness the calibration benchmark
+  // measures (why this is not the default). The map's p-values use it, as the reference's.
+  for (double ar : { 0.0, 0.3 })
+    for (ActivityMethod method : { ActivityMethod::Glm, ActivityMethod::Cca })
+    {
+      ActivitySettings s = Settings(method);
+      s.windowS = 240.0;
+      s.noiseModel = ActivitySettings::NoiseModel::OffTaskNull;
+      const auto run = SyntheticRun(120, s.trS, s.design, 0.0, ar, 7);
+      SlidingWindowActivity activity(SmallGrid(), s);
+      for (std::size_t a = 0; a < run.size(); ++a)
+        activity.AddVolume(run[a], a * s.trS);
+      const ActivityMap map = activity.Compute();
+      ASSERT_TRUE(map.offTaskCalibrated);
+      const double expected = EffectiveSamples(120, ar, std::cos(2.0 * 3.14159265358979 * 2.0 / 30.0));
+      if (ar == 0.0)
+      {
+        EXPECT_NEAR(map.effectiveSamples / 120.0, 1.0, 0.15) << "Neff " << map.effectiveSamples;
+      }
+      else
+      {
+        EXPECT_LT(map.effectiveSamples, 0.9 * 120.0) << "the noise's autocorrelation is seen";
+        EXPECT_GT(map.effectiveSamples, expected) << "and under-estimated at the task frequency";
+      }
+      EXPECT_LT(MaxDifference(map.pvalue, activity.ComputeReference().pvalue), 1e-5);
+    }
+}
+
 TEST(Significance, BenjaminiHochbergPicksTheLargestPassingPValue)
 {
   // m = 5, q = 0.05: thresholds 0.01, 0.02, 0.03, 0.04, 0.05.

@@ -646,6 +646,11 @@ TEST(SessionPipeline, GlowsWhereFdrPassesGradedByTheStatisticAndExportsTheWholeR
   }
   EXPECT_FLOAT_EQ(graded.front().first, static_cast<float>(last.showThreshold));
   EXPECT_GT(graded.back().second - graded.front().second, 0.2f) << "a stronger activation glows brighter";
+  // The panel's legend: the rule, the threshold and the scale.
+  const std::string legend = pipeline.GlowLegend(last);
+  EXPECT_NE(legend.find("Glow: " + std::to_string(last.shownVoxels) + " voxels where FDR q 0.05 (p <= "), std::string::npos)
+    << legend;
+  EXPECT_NE(legend.find("white at 1"), std::string::npos) << legend;
   // The whole run: every processed volume, exported as the main result.
   ScratchDir scratch;
   std::vector<std::string> problems;
