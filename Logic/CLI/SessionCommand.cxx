@@ -29,7 +29,7 @@ struct SessionOptions
   std::string t1Tf = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json";
   std::string emissionTf = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
   double periodS = 0.0, windowS = 80.0, trS = 0.0, timeoutS = 0.0, fdrQ = 0.0, showAbove = 0.0;
-  double pBelow = 0.0;
+  double pBelow = 0.0, censorFdMm = 0.0;
   double triggerOffsetS = 0.0;
   long count = 0, runStart = -1;
   bool headless = false, restFirst = false, noIllumination = false, eachMap = false, derivatives = false;
@@ -40,7 +40,7 @@ constexpr const char* SettingsFileName = "session_command.json";
 nlohmann::json SettingsJson(const SessionOptions& o)
 {
   return { { "source", o.source }, { "t1", o.t1 }, { "period_s", o.periodS }, { "window_s", o.windowS },
-    { "method", o.method }, { "tr_s", o.trS }, { "show_above", o.showAbove }, { "fdr_q", o.fdrQ }, { "p_below", o.pBelow },
+    { "method", o.method }, { "tr_s", o.trS }, { "show_above", o.showAbove }, { "fdr_q", o.fdrQ }, { "p_below", o.pBelow }, { "censor_fd_mm", o.censorFdMm },
     { "rest_first", o.restFirst }, { "frames", o.frames }, { "each_map", o.eachMap },
     { "no_illumination", o.noIllumination }, { "tf", o.t1Tf }, { "emission_tf", o.emissionTf },
     { "run_start", o.runStart }, { "trigger_offset_s", o.triggerOffsetS }, { "events", o.events },
@@ -70,6 +70,7 @@ SessionOptions SettingsOf(const std::string& folder)
     o.showAbove = j.at("show_above").get<double>();
     o.fdrQ = j.at("fdr_q").get<double>();
     o.pBelow = j.value("p_below", 0.0);
+    o.censorFdMm = j.value("censor_fd_mm", 0.0);
     o.restFirst = j.at("rest_first").get<bool>();
     o.frames = j.at("frames").get<std::string>();
     o.eachMap = j.at("each_map").get<bool>();
@@ -123,6 +124,11 @@ void RunSession(SessionOptions o)
   s.emissionTransferFunction = o.emissionTf;
   s.illumination = !o.noIllumination;
   s.glowThreshold = ChooseGlowThreshold(o.showAbove, o.pBelow, o.fdrQ);
+  if (o.censorFdMm > 0.0)
+  {
+    s.censorHighMotion = true;
+    s.motion.fdThresholdMm = o.censorFdMm;
+  }
   s.framesFolder = o.frames;
   s.sliceMosaic = !o.frames.empty(); // nobody looks at it here but the frames
   s.exportEachMap = o.eachMap;
@@ -238,6 +244,9 @@ void AddSessionCommand(CLI::App& app)
        "(0: by the statistic alone, rho 0.9 or t 5)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str(),
+    c->add_option("--censor-fd", o->censorFdMm,
+       "leave volumes whose framewise displacement is above this (mm) out of the window and the whole-run map")
+      ->check(CLI::NonNegativeNumber),
     c->add_option("--p-below", o->pBelow, "instead: where the uncorrected p is at most this")->check(CLI::Range(0.0, 1.0)),
     c->add_option("--show-above", o->showAbove, "instead: where the statistic (rho for CCA, t for GLM) reaches this")
       ->check(CLI::NonNegativeNumber),

@@ -535,6 +535,10 @@ void LiveSession::Describe(const VolumeProcessing& p, nlohmann::json& line)
 {
   line["ms"] = { { "motion", p.motionMs }, { "realign", p.realignMs }, { "window", p.windowMs }, { "map", p.mapMs } };
   line["map"] = p.mapComputed;
+  if (p.censored)
+  {
+    line["censored"] = true;
+  }
   if (p.mapComputed)
   {
     line["fdr_p_threshold"] = p.fdrThreshold;

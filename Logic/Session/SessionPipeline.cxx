@@ -88,8 +88,12 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
     p.quality = this->QualityOfRun.Add(volume.index, p.acquisitionS, corrected, p.motion.fdMm);
     p.realignMs = MsSince(start);
     start = std::chrono::steady_clock::now();
-    this->Window->AddVolume(corrected, p.acquisitionS);
-    this->WholeRun->AddVolume(corrected, p.acquisitionS);
+    p.censored = this->Settings.censorHighMotion && p.quality.highMotion;
+    if (!p.censored)
+    {
+      this->Window->AddVolume(corrected, p.acquisitionS);
+      this->WholeRun->AddVolume(corrected, p.acquisitionS);
+    }
     p.windowMs = MsSince(start);
     p.processed = true;
   }

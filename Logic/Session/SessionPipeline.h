@@ -70,6 +70,10 @@ struct SessionSettings
   /// (at 40 volumes the 90th percentile in the brain is about 0.7, at 20 most of it passes
   /// 0.9); FDR q would not, once calibrated (see GlowThreshold).
   GlowThreshold glowThreshold;
+  /// Censoring: a volume whose FD is above motion.fdThresholdMm is recorded, corrected and in
+  /// the QA, but left out of the window and the whole-run map (spin history and interpolation
+  /// residue of a sudden move would otherwise enter the statistic). Off by default.
+  bool censorHighMotion = false;
   double defaultTrS = 2.0;              // when the source does not know the TR
   /// The run's clock: an acquisition's time is (index - runStartIndex) x TR + triggerOffsetS,
   /// whichever volume came first, so that a late start or a gap keeps the paradigm's phase.
@@ -96,7 +100,8 @@ struct VolumeProcessing
   double acquisitionS = 0.0;  // index x TR from the first volume
   MotionEstimate motion;
   VolumeQuality quality;      // FD, DVARS, global signal, spike
-  bool processed = false;     // motion-corrected and in the window
+  bool processed = false;     // motion-corrected (and in the window unless censored)
+  bool censored = false;      // FD above the threshold with censoring on: not in the window
   bool mapComputed = false;
   std::string problem;        // why it was not processed, one line
   double fdrThreshold = 0.0;  // p at or below which the map is shown (FDR and P; 0: none passed)
@@ -132,7 +137,7 @@ public:
   /// The map over the whole run so far (every processed volume; the session's main result),
   /// exact everywhere; empty before it is ready.
   std::optional<ActivityMap> WholeRunMap(bool pvalues) const;
-  /// Processed volumes in the whole-run map.
+  /// Processed volumes in the whole-run map (censored ones are not).
   int WholeRunVolumes() const;
   /// The sliding window's length in volumes (0 before Prepare).
   int WindowVolumes() const;

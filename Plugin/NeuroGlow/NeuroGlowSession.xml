@@ -58,6 +58,11 @@
         <Documentation>The glow shows task activation significant at this false-discovery rate q,
           graded by the statistic (0: not by FDR).</Documentation>
       </DoubleVectorProperty>
+      <DoubleVectorProperty name="CensorFd" command="SetCensorFd" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>Volumes whose framewise displacement is above this (mm) are recorded and
+          corrected but left out of the window and the whole-run map (0: none).</Documentation>
+      </DoubleVectorProperty>
       <DoubleVectorProperty name="PBelow" command="SetPBelow" number_of_elements="1" default_values="0">
         <DoubleRangeDomain name="range" min="0" max="1"/>
         <Documentation>Instead: where the uncorrected p is at most this (0: not by p).</Documentation>

@@ -10,6 +10,7 @@
 #include "Significance.h"
 #include "TestData.h"
 #include "TransformFiles.h"
+#include "TransformVolume.h"
 
 #include <nlohmann/json.hpp>
 
@@ -666,6 +667,42 @@ TEST(SessionPipeline, GlowsWhereFdrPassesGradedByTheStatisticAndExportsTheWholeR
   EXPECT_EQ(maps["activity.nii.gz"]["volumes"], 40);
   const Volume wholeRun = ReadNiftiVolume(scratch.File("activity_whole_run.nii.gz"));
   EXPECT_EQ(wholeRun.Data(), pipeline.WholeRunMap(false)->value.Data());
+}
+
+// Censoring: two sudden 3 mm moves (FD far above 0.9 mm) are corrected and in the QA but left
+// out of the window and the whole-run map; without censoring they are in.
+TEST(SessionPipeline, CensoringLeavesSuddenMovesOutOfTheMaps)
+{
+  NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
+  const SimulatedRun sim = SimulatedEpiRun(20, 0.0, 0.0, 9);
+  Eigen::Matrix4d jump = Eigen::Matrix4d::Identity();
+  jump(0, 3) = 3.0; // mm
+  for (bool censor : { true, false })
+  {
+    SessionSettings settings = Settings(false);
+    settings.censorHighMotion = censor;
+    SessionPipeline pipeline(settings);
+    AcquiredVolume first;
+    first.volume = sim.run.volumes[0];
+    first.trSeconds = 2.0;
+    pipeline.Prepare(first);
+    long censored = 0, highMotion = 0;
+    for (int t = 0; t < 20; ++t)
+    {
+      AcquiredVolume v = first;
+      v.index = t;
+      v.volume = t == 8 || t == 14 ? Realign(sim.run.volumes[t], jump) : sim.run.volumes[t];
+      const VolumeProcessing p = pipeline.Process(v, false);
+      EXPECT_TRUE(p.processed);
+      censored += p.censored;
+      highMotion += p.quality.highMotion;
+    }
+    // FD is high into and out of each move: 4 volumes.
+    EXPECT_EQ(highMotion, 4);
+    EXPECT_EQ(censored, censor ? 4 : 0);
+    EXPECT_EQ(pipeline.WholeRunVolumes(), censor ? 16 : 20);
+    EXPECT_EQ(pipeline.Quality().Volumes().size(), 20u) << "every volume is in the QA";
+  }
 }
 
 // A backlog beyond SessionSettings::queuedInMemory waits as its recorded files, and a

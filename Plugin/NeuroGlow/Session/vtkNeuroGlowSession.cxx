@@ -72,6 +72,11 @@ void vtkNeuroGlowSession::SetRunning(int running)
     s.emissionTransferFunction = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
     s.illumination = this->Illumination != 0;
     s.glowThreshold = neuroglow::ChooseGlowThreshold(this->ShowAbove, this->PBelow, this->Fdr);
+    if (this->CensorFd > 0.0)
+    {
+      s.censorHighMotion = true;
+      s.motion.fdThresholdMm = this->CensorFd;
+    }
     s.activity.method = this->Method == 1 ? neuroglow::ActivityMethod::Glm : neuroglow::ActivityMethod::Cca;
     s.activity.windowS = this->Window;
     s.activity.trS = 0.0;

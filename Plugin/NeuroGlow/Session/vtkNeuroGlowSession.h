@@ -57,6 +57,8 @@ public:
   vtkGetMacro(Fdr, double);
   vtkSetMacro(PBelow, double);                // uncorrected p (0: not by p)
   vtkGetMacro(PBelow, double);
+  vtkSetMacro(CensorFd, double);              // mm: volumes moving more are left out of the maps (0: off)
+  vtkGetMacro(CensorFd, double);
   vtkSetMacro(ShowAbove, double);             // rho or t (0: the method's default when neither above)
   vtkGetMacro(ShowAbove, double);
   vtkSetMacro(Illumination, int);             // AL and AE (the glow)
@@ -98,7 +100,7 @@ private:
   int RequestData(vtkInformationVector* outputs);
 
   std::string Source, T1FileName, OutputFolder, EventsFile, Contrast, LastError;
-  double Period = 40.0, Window = 80.0, ShowAbove = 0.0, Fdr = 0.0, PBelow = 0.0, TriggerOffset = 0.0;
+  double Period = 40.0, Window = 80.0, ShowAbove = 0.0, Fdr = 0.0, PBelow = 0.0, CensorFd = 0.0, TriggerOffset = 0.0;
   int Method = 0, TaskFirst = 1, Illumination = 1, Resume = 0, Running = 0, RunStart = -1;
   std::unique_ptr<neuroglow::LiveSession> Session;
   std::shared_ptr<const neuroglow::SessionStatus> Seen; // the snapshot the outputs show
