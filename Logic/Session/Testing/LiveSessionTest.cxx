@@ -92,6 +92,18 @@ bool WaitUntilDrained(LiveSession& session, double seconds)
 }
 } // namespace
 
+namespace
+{
+// A simulated motor run (Colin27, activation in the AAL precentral gyri) with `sim`'s settings.
+SimulatedRun MotorRun(const SimulationSettings& sim)
+{
+  const std::string atlasPath = DataFile("aal.nii.gz");
+  const Volume atlas = ReadNiftiVolume(atlasPath);
+  return RunSimulator(Colin27(), LabelMask(atlas, ResolveLabels("Precentral_L,Precentral_R", atlasPath, LabelsPresent(atlas))), sim)
+    .Run();
+}
+} // namespace
+
 TEST(LiveSession, RecordsAndProcessesEveryVolumeOfAReplayAndWritesTheExports)
 {
   NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
@@ -209,14 +221,10 @@ TEST(LiveSession, LightsTheNewestMapOnItsOwnThreadAndLogsWhenEachWasLit)
 {
   NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
   NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
-  const std::string atlasPath = DataFile("aal.nii.gz");
-  const Volume atlas = ReadNiftiVolume(atlasPath);
   SimulationSettings sim; // 40 s period, TR 2 s
   sim.volumes = 44;
   sim.cnr = 2.0;
-  const SimulatedRun run =
-    RunSimulator(Colin27(), LabelMask(atlas, ResolveLabels("Precentral_L,Precentral_R", atlasPath, LabelsPresent(atlas))), sim)
-      .Run();
+  const SimulatedRun run = MotorRun(sim);
   ScratchDir scratch;
   WriteNifti(scratch.File("run.nii.gz"), run.run);
   SessionSettings settings = Settings(true);
@@ -400,17 +408,13 @@ TEST(LiveSession, WritesAFrameAndAMapPerMapAndFollowsTheMostActiveVoxel)
   NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
   NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
   ScratchDir scratch;
-  const std::string atlasPath = DataFile("aal.nii.gz");
-  const Volume atlas = ReadNiftiVolume(atlasPath);
   SimulationSettings sim;
   sim.volumes = 30;
   sim.cnr = 3.0;
   sim.motionMm = 0.3;
   sim.motionDeg = 0.3;
   sim.design = TaskDesign::Periodic({ 20.0, 10.0 });
-  const SimulatedRun run =
-    RunSimulator(Colin27(), LabelMask(atlas, ResolveLabels("Precentral_L,Precentral_R", atlasPath, LabelsPresent(atlas))), sim)
-      .Run();
+  const SimulatedRun run = MotorRun(sim);
   WriteNifti(scratch.File("run.nii.gz"), run.run);
   SessionSettings settings = Settings(false);
   settings.framesFolder = scratch.File("frames");
@@ -514,16 +518,12 @@ TEST(SessionPipeline, GlowsOnceTheWindowIsFullWhereTheActivationIs)
 {
   NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
   NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
-  const std::string atlasPath = DataFile("aal.nii.gz");
-  const Volume atlas = ReadNiftiVolume(atlasPath);
   SimulationSettings sim; // 40 s period, TR 2 s
   sim.volumes = 44;
   sim.cnr = 2.0;
   sim.motionMm = 0.3;
   sim.motionDeg = 0.3;
-  const SimulatedRun run =
-    RunSimulator(Colin27(), LabelMask(atlas, ResolveLabels("Precentral_L,Precentral_R", atlasPath, LabelsPresent(atlas))), sim)
-      .Run();
+  const SimulatedRun run = MotorRun(sim);
   SessionSettings settings = Settings(false);
   settings.activity.windowS = 80.0; // 40 volumes: the default show threshold's calibration
   settings.activity.design = sim.design;
@@ -583,16 +583,12 @@ TEST(SessionPipeline, GlowsWhereFdrPassesGradedByTheStatisticAndExportsTheWholeR
 {
   NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
   NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
-  const std::string atlasPath = DataFile("aal.nii.gz");
-  const Volume atlas = ReadNiftiVolume(atlasPath);
   SimulationSettings sim;
   sim.volumes = 56;
   sim.cnr = 2.0;
   sim.motionMm = 0.3;
   sim.motionDeg = 0.3;
-  const SimulatedRun run =
-    RunSimulator(Colin27(), LabelMask(atlas, ResolveLabels("Precentral_L,Precentral_R", atlasPath, LabelsPresent(atlas))), sim)
-      .Run();
+  const SimulatedRun run = MotorRun(sim);
   SessionSettings settings = Settings(false);
   settings.activity.windowS = 80.0;
   settings.activity.design = sim.design;
