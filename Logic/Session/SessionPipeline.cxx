@@ -7,10 +7,9 @@
 
 #include <Eigen/Geometry>
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
-#include <functional>
 #include <limits>
 
 namespace neuroglow
@@ -198,60 +197,46 @@ void SessionPipeline::Grade(const ActivityMap& map, VolumeProcessing& p, Volume&
   const auto& values = map.value.Data();
   const auto& pvalues = map.pvalue.Data();
   // Which voxels pass: positive (task-locked) and significant, or over the statistic.
-  std::function<bool(std::size_t)> passes;
-  if (threshold.kind == ThresholdKind::Statistic)
+  const bool byStatistic = threshold.kind == ThresholdKind::Statistic;
+  if (threshold.kind == ThresholdKind::Fdr)
   {
-    const double above = this->StatisticThreshold();
-    passes = [&, above](std::size_t v) { return values[v] >= above; };
-  }
-  else
-  {
-    if (threshold.kind == ThresholdKind::Fdr)
+    std::vector<double> tested;
+    for (std::size_t v = 0; v < mask.size(); ++v)
     {
-      std::vector<double> tested;
-      for (std::size_t v = 0; v < mask.size(); ++v)
+      if (mask[v])
       {
-        if (mask[v])
-        {
-          tested.push_back(pvalues[v]);
-        }
+        tested.push_back(pvalues[v]);
       }
-      p.fdrThreshold = FdrThreshold(std::move(tested), threshold.value);
     }
-    else
-    {
-      p.fdrThreshold = threshold.value;
-    }
-    const double below = p.fdrThreshold;
-    passes = [&, below](std::size_t v) { return below > 0.0 && mask[v] && values[v] > 0.0f && pvalues[v] <= below; };
+    p.fdrThreshold = FdrThreshold(std::move(tested), threshold.value);
   }
-  double from = std::numeric_limits<double>::infinity();
+  else if (threshold.kind == ThresholdKind::P)
+  {
+    p.fdrThreshold = threshold.value;
+  }
+  const double above = byStatistic ? this->StatisticThreshold() : 0.0, below = p.fdrThreshold;
+  std::vector<std::size_t> passing;
+  double from = byStatistic ? above : std::numeric_limits<double>::infinity();
   for (std::size_t v = 0; v < values.size(); ++v)
   {
-    if (passes(v))
+    const bool passes = byStatistic ? values[v] >= above
+                                    : below > 0.0 && mask[v] && values[v] > 0.0f && pvalues[v] <= below;
+    if (passes)
     {
-      from = std::min(from, static_cast<double>(values[v]));
+      passing.push_back(v);
+      from = byStatistic ? from : std::min(from, static_cast<double>(values[v]));
     }
   }
-  if (threshold.kind == ThresholdKind::Statistic)
-  {
-    from = this->StatisticThreshold();
-  }
-  const bool glm = this->Settings.activity.method == ActivityMethod::Glm;
   p.showThreshold = from;
-  p.glowTop = glm ? 3.0 * from : 1.0;
+  p.glowTop = this->Settings.activity.method == ActivityMethod::Glm ? 3.0 * from : 1.0;
+  const double span = p.glowTop - from;
   auto& levels = shown.Data();
-  for (std::size_t v = 0; v < values.size(); ++v)
+  for (std::size_t v : passing)
   {
-    if (!passes(v))
-    {
-      continue;
-    }
-    const double span = p.glowTop - from;
     const double f = span > 0.0 ? std::clamp((values[v] - from) / span, 0.0, 1.0) : 1.0;
     levels[v] = static_cast<float>(GlowFloor + (1.0 - GlowFloor) * f);
-    ++p.shownVoxels;
   }
+  p.shownVoxels = static_cast<long>(passing.size());
 }
 
 double SessionPipeline::AcquisitionS(long index) const

@@ -12,6 +12,7 @@
 
 using namespace neuroglow;
 using neuroglow::testing::DataFile;
+using neuroglow::testing::InputErrorOf;
 using neuroglow::testing::ScratchDir;
 
 namespace
@@ -34,20 +35,6 @@ Volume ObliqueVolume(int components = 1)
 void Truncate(const std::string& path, std::uintmax_t bytes)
 {
   std::filesystem::resize_file(path, bytes);
-}
-
-template <typename F>
-std::string InputErrorOf(F&& f)
-{
-  try
-  {
-    f();
-  }
-  catch (const InputError& e)
-  {
-    return e.what();
-  }
-  return "";
 }
 } // namespace
 

@@ -1,10 +1,10 @@
 #include "DesignFiles.h"
 #include "InputError.h"
 #include "TaskDesign.h"
+#include "TestData.h"
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -12,24 +12,15 @@ using namespace neuroglow;
 
 namespace
 {
-std::string WriteFile(const std::string& name, const std::string& text)
-{
-  const auto path = std::filesystem::temp_directory_path() / ("neuroglow-design-" + name);
-  std::ofstream(path, std::ios::binary) << text;
-  return path.string();
-}
+using neuroglow::testing::InputErrorOf;
+using neuroglow::testing::ScratchDir;
 
-std::string ErrorOf(const std::function<void()>& f)
+// A design file with `text` in a scratch folder.
+std::string WriteFile(ScratchDir& dir, const std::string& name, const std::string& text)
 {
-  try
-  {
-    f();
-  }
-  catch (const InputError& e)
-  {
-    return e.what();
-  }
-  return "";
+  const std::string path = dir.File(name);
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
 }
 } // namespace
 
@@ -81,14 +72,15 @@ TEST(TaskDesign, ContrastsNameConditions)
   EXPECT_EQ(d.Contrast("left + right"), (std::vector<double>{ 1, 1, 0 }));
   EXPECT_EQ(d.Contrast("go-on"), (std::vector<double>{ 0, 0, 1 })); // a whole name first
   EXPECT_EQ(d.Contrast(""), (std::vector<double>{ 1, 1, 1 }));
-  EXPECT_NE(ErrorOf([&] { d.Contrast("left-up"); }).find("no condition \"up\" in the design (it has: left, right, go-on)"),
+  EXPECT_NE(InputErrorOf([&] { d.Contrast("left-up"); }).find("no condition \"up\" in the design (it has: left, right, go-on)"),
     std::string::npos);
-  EXPECT_FALSE(ErrorOf([&] { d.Contrast("left-left"); }).empty()); // all weights 0
+  EXPECT_FALSE(InputErrorOf([&] { d.Contrast("left-left"); }).empty()); // all weights 0
 }
 
 TEST(DesignFiles, ReadsBidsEventsWithConditionsAndBaseline)
 {
-  const std::string path = WriteFile("events.tsv",
+  ScratchDir dir;
+  const std::string path = WriteFile(dir, "events.tsv",
     "onset\tduration\ttrial_type\tresponse_time\r\n"
     "0\t2\tfinger\t0.4\r\n"
     "6.5\t2\trest\tn/a\r\n"
@@ -108,12 +100,13 @@ TEST(DesignFiles, ReadsBidsEventsWithConditionsAndBaseline)
 
 TEST(DesignFiles, PrtInVolumesAndInMsecGiveTheSameDesignAsEventsTsv)
 {
-  const std::string tsv = WriteFile("same.tsv", "onset\tduration\ttrial_type\n0\t20\tTapping\n40\t20\tTapping\n20\t20\tRest\n");
-  const std::string volumes = WriteFile("same.prt",
+  ScratchDir dir;
+  const std::string tsv = WriteFile(dir, "same.tsv", "onset\tduration\ttrial_type\n0\t20\tTapping\n40\t20\tTapping\n20\t20\tRest\n");
+  const std::string volumes = WriteFile(dir, "same.prt",
     "\nFileVersion:        2\n\nResolutionOfTime:   Volumes\n\nExperiment:         Motor\n\n"
     "BackgroundColor:    0 0 0\nNrOfConditions:  2\n\n"
     "Rest\n1\n  11  20\nColor: 192 192 192\n\nTapping\n2\n   1  10\n  21  30\nColor: 255 0 0\n");
-  const std::string msec = WriteFile("same-ms.prt",
+  const std::string msec = WriteFile(dir, "same-ms.prt",
     "FileVersion: 3\nResolutionOfTime: msec\nNrOfConditions: 1\nTapping\n2\n0 20000\n40000 60000\n");
   const TaskDesign a = ReadEventsTsv(tsv), b = ReadPrt(volumes, 2.0), c = ReadDesign(msec, 0.0);
   for (const TaskDesign* d : { &b, &c })
@@ -128,38 +121,40 @@ TEST(DesignFiles, PrtInVolumesAndInMsecGiveTheSameDesignAsEventsTsv)
 
 TEST(DesignFiles, RefuseBadFilesWithFileAndLine)
 {
-  EXPECT_NE(ErrorOf([] { ReadEventsTsv("/nonexistent/events.tsv"); }).find("cannot open"), std::string::npos);
-  EXPECT_NE(ErrorOf([] { ReadEventsTsv(WriteFile("nohead.tsv", "a\tb\n1\t2\n")); }).find(":1: the header has no onset"),
+  ScratchDir dir;
+  EXPECT_NE(InputErrorOf([&] { ReadEventsTsv("/nonexistent/events.tsv"); }).find("cannot open"), std::string::npos);
+  EXPECT_NE(InputErrorOf([&] { ReadEventsTsv(WriteFile(dir, "nohead.tsv", "a\tb\n1\t2\n")); }).find(":1: the header has no onset"),
     std::string::npos);
-  EXPECT_NE(ErrorOf([] { ReadEventsTsv(WriteFile("word.tsv", "onset\tduration\n1\t2\nsoon\t2\n")); })
+  EXPECT_NE(InputErrorOf([&] { ReadEventsTsv(WriteFile(dir, "word.tsv", "onset\tduration\n1\t2\nsoon\t2\n")); })
               .find("word.tsv:3: onset \"soon\" is not a finite number"),
     std::string::npos);
-  EXPECT_NE(ErrorOf([] { ReadEventsTsv(WriteFile("neg.tsv", "onset\tduration\n1\t-2\n")); }).find(":2: negative duration"),
+  EXPECT_NE(InputErrorOf([&] { ReadEventsTsv(WriteFile(dir, "neg.tsv", "onset\tduration\n1\t-2\n")); }).find(":2: negative duration"),
     std::string::npos);
-  EXPECT_NE(ErrorOf([] { ReadEventsTsv(WriteFile("short.tsv", "onset\tduration\ttrial_type\n1\n")); }).find("fewer columns"),
+  EXPECT_NE(InputErrorOf([&] { ReadEventsTsv(WriteFile(dir, "short.tsv", "onset\tduration\ttrial_type\n1\n")); }).find("fewer columns"),
     std::string::npos);
-  EXPECT_NE(ErrorOf([] { ReadEventsTsv(WriteFile("onlyrest.tsv", "onset\tduration\ttrial_type\n1\t2\trest\n")); })
+  EXPECT_NE(InputErrorOf([&] { ReadEventsTsv(WriteFile(dir, "onlyrest.tsv", "onset\tduration\ttrial_type\n1\t2\trest\n")); })
               .find("no task condition"),
     std::string::npos);
-  EXPECT_NE(ErrorOf([] { ReadEventsTsv(WriteFile("bin.tsv", std::string("onset\0\xff", 7))); }).find("not a text line"),
+  EXPECT_NE(InputErrorOf([&] { ReadEventsTsv(WriteFile(dir, "bin.tsv", std::string("onset\0\xff", 7))); }).find("not a text line"),
     std::string::npos);
-  EXPECT_NE(ErrorOf([] { ReadPrt(WriteFile("cut.prt", "FileVersion: 2\nNrOfConditions: 2\nA\n1\n1 4\n"), 2.0); })
+  EXPECT_NE(InputErrorOf([&] { ReadPrt(WriteFile(dir, "cut.prt", "FileVersion: 2\nNrOfConditions: 2\nA\n1\n1 4\n"), 2.0); })
               .find("ends before a condition's name"),
     std::string::npos);
-  EXPECT_NE(ErrorOf([] { ReadPrt(WriteFile("zero.prt", "FileVersion: 2\nNrOfConditions: 1\nA\n1\n0 4\n"), 2.0); })
+  EXPECT_NE(InputErrorOf([&] { ReadPrt(WriteFile(dir, "zero.prt", "FileVersion: 2\nNrOfConditions: 1\nA\n1\n0 4\n"), 2.0); })
               .find("1 <= start <= end"),
     std::string::npos);
-  EXPECT_NE(ErrorOf([] { ReadPrt(WriteFile("tsv.prt", "onset\tduration\n1\t2\n"), 2.0); }).find("not a BrainVoyager .prt"),
+  EXPECT_NE(InputErrorOf([&] { ReadPrt(WriteFile(dir, "tsv.prt", "onset\tduration\n1\t2\n"), 2.0); }).find("not a BrainVoyager .prt"),
     std::string::npos);
-  EXPECT_NE(ErrorOf([] { ReadDesign("design.csv", 2.0); }).find("events .tsv or a BrainVoyager .prt"), std::string::npos);
+  EXPECT_NE(InputErrorOf([&] { ReadDesign("design.csv", 2.0); }).find("events .tsv or a BrainVoyager .prt"), std::string::npos);
 }
 
 TEST(TaskDesign, WritesEventsTsvThatReadsBackAsTheSameDesign)
 {
+  ScratchDir dir;
   const TaskDesign d = TaskDesign::FromEvents({ "a", "b" }, { { 3.0, 2.0, 1 }, { 1.0, 1.5, 0 }, { 30.0, 4.0, 0 } });
   std::ostringstream text;
   d.WriteEventsTsv(text, 0.0, 100.0);
-  const TaskDesign back = ReadEventsTsv(WriteFile("back.tsv", text.str()));
+  const TaskDesign back = ReadEventsTsv(WriteFile(dir, "back.tsv", text.str()));
   ASSERT_EQ(back.Conditions(), d.Conditions());
   for (double t = 0.0; t < 60.0; t += 0.5)
   {

@@ -2,6 +2,8 @@
 // Where tests find real data (the cache Testing/Data/fetch-data.sh fills) and scratch space.
 // A missing data file fails the test with the command that fetches it; it never skips.
 
+#include "InputError.h"
+
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -18,6 +20,21 @@ inline std::string DataFile(const std::string& name)
   const char* overridden = std::getenv("NEUROGLOW_DATA");
   const std::filesystem::path dir = overridden ? overridden : NEUROGLOW_DATA_DIR;
   return (dir / name).string();
+}
+
+/// The message of the InputError that `f` throws ("" when it throws none).
+template <typename F>
+std::string InputErrorOf(F&& f)
+{
+  try
+  {
+    f();
+  }
+  catch (const InputError& e)
+  {
+    return e.what();
+  }
+  return "";
 }
 
 /// Asserts (fatally) that a real data file is present.
