@@ -37,9 +37,9 @@ QWidget* WithBrowse(QLineEdit* edit, bool folder, QWidget* parent)
   browse->setObjectName(edit->objectName() + "Browse");
   browse->setMaximumWidth(28);
   QObject::connect(browse, &QPushButton::clicked, row, [edit, folder, row] {
-    const QString picked = folder ? QFileDialog::getExistingDirectory(row, QObject::tr("Session folder"))
-                                  : QFileDialog::getOpenFileName(row, QObject::tr("T1 image"), QString(),
-                                      QObject::tr("NIfTI (*.nii *.nii.gz)"));
+    const QString picked = folder
+      ? QFileDialog::getExistingDirectory(row, QObject::tr("Session folder"))
+      : QFileDialog::getOpenFileName(row, QObject::tr("T1 image"), QString(), QObject::tr("NIfTI (*.nii *.nii.gz)"));
     if (!picked.isEmpty())
     {
       edit->setText(picked);
@@ -145,8 +145,8 @@ SessionPanel::SessionPanel(QWidget* parent)
   save->setObjectName("SaveMosaicButton");
   slicesLayout->addWidget(save);
   connect(save, &QPushButton::clicked, this, [this] {
-    const QString path = QFileDialog::getSaveFileName(this, tr("Save the slice mosaic"), this->OutputEdit->text(),
-      tr("PNG (*.png)"));
+    const QString path =
+      QFileDialog::getSaveFileName(this, tr("Save the slice mosaic"), this->OutputEdit->text(), tr("PNG (*.png)"));
     if (!path.isEmpty())
     {
       this->SaveMosaic(path);
@@ -328,7 +328,8 @@ QWidget* SessionPanel::MakeSubjectControls()
   for (int n = 0; n < screens.size(); ++n)
   {
     const QRect g = screens[n]->geometry();
-    this->SubjectScreenBox->addItem(QString("%1: %2 (%3x%4)").arg(n + 1).arg(screens[n]->name()).arg(g.width()).arg(g.height()));
+    this->SubjectScreenBox->addItem(
+      QString("%1: %2 (%3x%4)").arg(n + 1).arg(screens[n]->name()).arg(g.width()).arg(g.height()));
   }
   this->SubjectScreenBox->setCurrentIndex(screens.size() > 1 ? 1 : 0); // the second screen when there is one
   this->SubjectCameraBox->setObjectName("SubjectCameraBox");

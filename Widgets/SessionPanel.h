@@ -39,22 +39,22 @@ struct SessionRequest
   QString outputFolder; // the session folder (recording, exports)
   double periodS = 40.0, windowS = 80.0;
   bool glm = false, taskFirst = true;
-  bool resume = false;  // continue the session recorded in outputFolder itself (after a crash)
+  bool resume = false; // continue the session recorded in outputFolder itself (after a crash)
 };
 
 /// What the session says, for the panel to show.
 struct SessionView
 {
-  QString phase;                 // "live", "preparing", ...
-  QString step;                  // pre-live step, with stepFraction 0..1
+  QString phase; // "live", "preparing", ...
+  QString step;  // pre-live step, with stepFraction 0..1
   double stepFraction = 0.0;
   long received = 0, recorded = 0, processed = 0, flagged = 0, notRecorded = 0;
-  double processingMs = 0.0;     // motion .. map of the last volume
-  double latencyMs = 0.0;        // arrival -> displayed of the last map shown
-  double lightFraction = 1.0;    // < 1 while the T1's ambient light is recomputed (the old one shown)
-  QString glowLegend;            // which voxels glow and the glow's scale (empty before the first map)
-  QVector<QString> log;          // the newest lines, newest last
-  long logLines = 0;             // lines ever logged (log holds the last of them)
+  double processingMs = 0.0;  // motion .. map of the last volume
+  double latencyMs = 0.0;     // arrival -> displayed of the last map shown
+  double lightFraction = 1.0; // < 1 while the T1's ambient light is recomputed (the old one shown)
+  QString glowLegend;         // which voxels glow and the glow's scale (empty before the first map)
+  QVector<QString> log;       // the newest lines, newest last
+  long logLines = 0;          // lines ever logged (log holds the last of them)
 };
 
 /// One row of the motion plot: translations (mm), rotations (degrees), FD (mm).
@@ -77,10 +77,10 @@ struct SubjectDisplaySettings
     Blank   // shows nothing but the cue
   };
   bool shown = false;
-  int screen = 0;       // index into the screens the panel lists
+  int screen = 0; // index into the screens the panel lists
   bool fullScreen = true;
   Camera camera = Camera::Mirror;
-  bool cue = true;      // the paradigm cue (green task, red rest)
+  bool cue = true; // the paradigm cue (green task, red rest)
 };
 
 class SessionPanel : public QWidget

@@ -58,7 +58,8 @@ void TimeCoursePlot::paintEvent(QPaintEvent*)
   painter.drawPath(path);
   painter.setPen(this->palette().text().color());
   painter.drawText(QRectF(area.left(), area.bottom() + 1, 80, 14), Qt::AlignLeft, QString("%1 s").arg(t0, 0, 'f', 0));
-  painter.drawText(QRectF(area.right() - 80, area.bottom() + 1, 80, 14), Qt::AlignRight, QString("%1 s").arg(t1, 0, 'f', 0));
+  painter.drawText(
+    QRectF(area.right() - 80, area.bottom() + 1, 80, 14), Qt::AlignRight, QString("%1 s").arg(t1, 0, 'f', 0));
 }
 
 } // namespace neuroglow

@@ -12,9 +12,9 @@ namespace neuroglow
 /// What the plot shows (the host fills it from the session).
 struct TimeCourseView
 {
-  QVector<double> timeS, value;      // the window's samples, oldest first
+  QVector<double> timeS, value;        // the window's samples, oldest first
   QVector<QPair<double, double>> task; // task blocks (start, end), s, over the same span
-  QString caption;                   // which voxel, its map value
+  QString caption;                     // which voxel, its map value
 };
 
 class TimeCoursePlot : public QWidget

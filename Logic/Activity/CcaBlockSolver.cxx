@@ -217,8 +217,8 @@ NEUROGLOW_KERNEL void SolveUnrestricted(const cca::Covariance<V4>& c, Best& best
 }
 } // namespace
 
-__attribute__((target_clones("avx2", "default")))
-void SolveCcaBlock(const CcaBoundBlock& block, bool restricted, unsigned quarters, CcaBlockSolution& out)
+__attribute__((target_clones("avx2", "default"))) void SolveCcaBlock(
+  const CcaBoundBlock& block, bool restricted, unsigned quarters, CcaBlockSolution& out)
 {
   for (int q = 0; q < CcaBlockSolution::Lanes / 4; ++q)
   {

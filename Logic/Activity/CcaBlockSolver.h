@@ -20,7 +20,7 @@ struct CcaBlockSolution
 {
   static constexpr int Lanes = CcaBoundBlock::Lanes;
   double rho[Lanes];
-  double wy[5][Lanes];        // spatial weights (non-negative where restricted)
+  double wy[5][Lanes];         // spatial weights (non-negative where restricted)
   unsigned char subset[Lanes]; // bit a set: filter a used
   /// 1: not solved here, use RestrictedCca::SolveWhitened: a subset's top eigenvalue is
   /// (nearly) multiple (the scalar path has Jacobi rotations for that), or, unrestricted,

@@ -21,8 +21,8 @@ void CcaBoundBlock::Clear()
   std::fill(this->state, this->state + L, NoVariance);
 }
 
-__attribute__((target_clones("avx2", "default")))
-void WhitenCcaBlock(const double* cyz, int q, const double w[4][4], int p, CcaBoundBlock& block)
+__attribute__((target_clones("avx2", "default"))) void WhitenCcaBlock(
+  const double* cyz, int q, const double w[4][4], int p, CcaBoundBlock& block)
 {
   for (int a = 0; a < p; ++a)
   {
@@ -152,8 +152,7 @@ NEUROGLOW_INLINE void Bound(CcaBoundBlock& b)
 }
 } // namespace
 
-__attribute__((target_clones("avx2", "default")))
-void ComputeCcaBound(CcaBoundBlock& block, int p)
+__attribute__((target_clones("avx2", "default"))) void ComputeCcaBound(CcaBoundBlock& block, int p)
 {
   switch (p)
   {

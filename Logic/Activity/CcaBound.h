@@ -33,9 +33,9 @@ struct CcaBoundBlock
     Singular = 2,   // the filters are linearly dependent: no bound, solve exactly
   };
 
-  double cyy[15][Lanes];   // Cyy, packed upper triangle (Packed)
-  double z[5][4][Lanes];   // Cyx Cxx^-1/2 (p x 4)
-  double bound[Lanes];     // upper bound of rho
+  double cyy[15][Lanes]; // Cyy, packed upper triangle (Packed)
+  double z[5][4][Lanes]; // Cyx Cxx^-1/2 (p x 4)
+  double bound[Lanes];   // upper bound of rho
   unsigned char state[Lanes];
 
   static int Packed(int a, int b, int p) { return SlidingWindowMoments::PackedIndex(a, b, p); }

@@ -240,7 +240,10 @@ NEUROGLOW_KERNEL T TopEigenvalueBound(const T a[MaxQ][MaxQ])
 template <class T>
 NEUROGLOW_KERNEL T TopEigenvalueBound(const T a[MaxQ][MaxQ], int m)
 {
-  return m == 1 ? a[0][0] : m == 2 ? TopEigenvalueBound<2>(a) : m == 3 ? TopEigenvalueBound<3>(a) : TopEigenvalueBound<4>(a);
+  return m == 1 ? a[0][0]
+    : m == 2    ? TopEigenvalueBound<2>(a)
+    : m == 3    ? TopEigenvalueBound<3>(a)
+                : TopEigenvalueBound<4>(a);
 }
 
 template <class T>
@@ -394,7 +397,7 @@ NEUROGLOW_KERNEL MaskOf<T> TopEigenpair(const T a[MaxQ][MaxQ], T& lambda, T u[Ma
   {
     const T half = 0.5 * (a[0][0] - a[1][1]), r = Sqrt(half * half + a[0][1] * a[0][1]);
     lambda = 0.5 * (a[0][0] + a[1][1]) + r;
-    const auto zero = r == 0.0, upper = half >= 0.0; // zero: a multiple of I, any vector
+    const auto zero = r == 0.0, upper = half >= 0.0;            // zero: a multiple of I, any vector
     u[0] = zero ? Splat<T>(1.0) : (upper ? half + r : a[0][1]); // lambda - a11: no cancellation
     u[1] = zero ? Splat<T>(0.0) : (upper ? a[0][1] : r - half); // lambda - a00
     return MaskOf<T>{};

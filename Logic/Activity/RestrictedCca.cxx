@@ -98,7 +98,6 @@ void JacobiTopEigenpair(double a[5][5], int m, double& lambda, double vector[5])
   }
 }
 
-
 // The factors of subsets of p filters, built as needed: the prefix chain of the full set
 // first (all the unrestricted CCA needs), the others when the restricted search needs them.
 struct SubsetLattice
@@ -296,8 +295,8 @@ RestrictedCca::RestrictedCca(const Eigen::MatrixXd& cxx)
   }
 }
 
-WhitenedCovariance RestrictedCca::Whiten(const Eigen::Ref<const Eigen::MatrixXd>& cyy,
-  const Eigen::Ref<const Eigen::MatrixXd>& cyx) const
+WhitenedCovariance RestrictedCca::Whiten(
+  const Eigen::Ref<const Eigen::MatrixXd>& cyy, const Eigen::Ref<const Eigen::MatrixXd>& cyx) const
 {
   WhitenedCovariance c;
   c.p = static_cast<int>(std::min<Eigen::Index>(cyy.rows(), MaxSignals));
@@ -359,7 +358,8 @@ CcaSolution RestrictedCca::SolveWhitened(const WhitenedCovariance& c, bool restr
   return admissible ? full : SearchSubsets(lattice, p, full, firstSubset);
 }
 
-double RestrictedCca::Bound(const Eigen::Ref<const Eigen::MatrixXd>& cyy, const Eigen::Ref<const Eigen::MatrixXd>& cyx) const
+double RestrictedCca::Bound(
+  const Eigen::Ref<const Eigen::MatrixXd>& cyy, const Eigen::Ref<const Eigen::MatrixXd>& cyx) const
 {
   if (!this->IsValid || cyy.rows() == 0 || cyy.rows() > MaxSignals)
   {
@@ -381,12 +381,12 @@ double RestrictedCca::Bound(const Eigen::Ref<const Eigen::MatrixXd>& cyy, const 
   }
   ComputeCcaBound(block, c.p);
   return block.state[0] == CcaBoundBlock::NoVariance ? 0.0
-    : block.state[0] == CcaBoundBlock::Singular    ? std::numeric_limits<double>::infinity()
-                                                   : block.bound[0];
+    : block.state[0] == CcaBoundBlock::Singular      ? std::numeric_limits<double>::infinity()
+                                                     : block.bound[0];
 }
 
-CcaSolution RestrictedCca::Reference(const Eigen::MatrixXd& cxx, const Eigen::MatrixXd& cyy,
-  const Eigen::MatrixXd& cyx, bool restricted)
+CcaSolution RestrictedCca::Reference(
+  const Eigen::MatrixXd& cxx, const Eigen::MatrixXd& cyy, const Eigen::MatrixXd& cyx, bool restricted)
 {
   CcaSolution best;
   const int p = static_cast<int>(cyy.rows());

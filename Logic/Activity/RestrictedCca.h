@@ -31,17 +31,17 @@ namespace neuroglow
 
 struct CcaSolution
 {
-  double rho = 0.0;                              // canonical correlation, 0..1
+  double rho = 0.0;                                                     // canonical correlation, 0..1
   Eigen::Matrix<double, 5, 1> wy = Eigen::Matrix<double, 5, 1>::Zero(); // spatial weights
-  unsigned subset = 0;                           // bit a set: filter a used
+  unsigned subset = 0;                                                  // bit a set: filter a used
 };
 
 /// One voxel's covariances with the temporal side whitened: what the fast solver works on.
 struct WhitenedCovariance
 {
-  int p = 0;               // spatial signals, 1..5
-  double cyy[5][5] = {};   // Cyy (p x p, both triangles)
-  double z[5][4] = {};     // Cyx Cxx^-1/2 (p x q); columns past q are 0
+  int p = 0;             // spatial signals, 1..5
+  double cyy[5][5] = {}; // Cyy (p x p, both triangles)
+  double z[5][4] = {};   // Cyx Cxx^-1/2 (p x q); columns past q are 0
 };
 
 class RestrictedCca
@@ -64,15 +64,15 @@ public:
   /// answer does not depend on it. (Measured on the benchmark slab with the previous
   /// window's subsets: no gain, 9.06 against 9.11 us per voxel; the per-subset bounds find
   /// a near-optimal lower bound as early. The map does not use it.)
-  CcaSolution Solve(const Eigen::Ref<const Eigen::MatrixXd>& cyy,
-    const Eigen::Ref<const Eigen::MatrixXd>& cyx, bool restricted, unsigned firstSubset = 0) const;
+  CcaSolution Solve(const Eigen::Ref<const Eigen::MatrixXd>& cyy, const Eigen::Ref<const Eigen::MatrixXd>& cyx,
+    bool restricted, unsigned firstSubset = 0) const;
 
   /// The same from whitened covariances (the map's inner loop).
   static CcaSolution SolveWhitened(const WhitenedCovariance& c, bool restricted, unsigned firstSubset = 0);
 
   /// The whitened covariances of (cyy, cyx).
-  WhitenedCovariance Whiten(const Eigen::Ref<const Eigen::MatrixXd>& cyy,
-    const Eigen::Ref<const Eigen::MatrixXd>& cyx) const;
+  WhitenedCovariance Whiten(
+    const Eigen::Ref<const Eigen::MatrixXd>& cyy, const Eigen::Ref<const Eigen::MatrixXd>& cyx) const;
 
   /// An upper bound on rho, restricted or not, without an eigen-solve (the map's bound,
   /// through the same kernel); +infinity where the full filter set is singular (no bound:
@@ -83,8 +83,8 @@ public:
   /// generalized eigenproblem Cyx Cxx^-1 Cxy w = rho^2 Cyy w with Eigen's general solvers;
   /// the best (admissible, if restricted) one wins. Unrestricted, that is the full set when
   /// it is non-singular (rho only grows with more filters), else a basis of its span.
-  static CcaSolution Reference(const Eigen::MatrixXd& cxx, const Eigen::MatrixXd& cyy,
-    const Eigen::MatrixXd& cyx, bool restricted);
+  static CcaSolution Reference(
+    const Eigen::MatrixXd& cxx, const Eigen::MatrixXd& cyy, const Eigen::MatrixXd& cyx, bool restricted);
 
   /// Shared thresholds of the fast path, the bound and the reference.
   static constexpr double RelativeVarianceFloor = 1e-10; // below this a signal has no variance

@@ -184,7 +184,8 @@ void SlidingWindowActivity::StartMask(const Volume& first)
     this->BrainMask[i] = std::isfinite(first.Data()[i]) && first.Data()[i] > threshold;
     if (this->BrainMask[i])
     {
-      const int x = static_cast<int>(i % this->Grid.dims[0]), y = static_cast<int>(i / this->Grid.dims[0] % this->Grid.dims[1]);
+      const int x = static_cast<int>(i % this->Grid.dims[0]),
+                y = static_cast<int>(i / this->Grid.dims[0] % this->Grid.dims[1]);
       this->MaskVoxels.push_back(i);
       this->Inside.push_back(x > 0 && y > 0 && x + 1 < this->Grid.dims[0] && y + 1 < this->Grid.dims[1]);
     }
@@ -530,7 +531,8 @@ long SlidingWindowActivity::ComputeCcaBlock(const CcaBlockTask& task, std::size_
   for (int lane = 0; lane < L; ++lane)
   {
     const bool brain = b * L + lane < this->MaskVoxels.size() && block.state[lane] != CcaBoundBlock::NoVariance;
-    const bool below = p > 1 && (boundsOnly || (block.state[lane] == CcaBoundBlock::Bounded && block.bound[lane] < task.request.exactFrom));
+    const bool below = p > 1 &&
+      (boundsOnly || (block.state[lane] == CcaBoundBlock::Bounded && block.bound[lane] < task.request.exactFrom));
     exact[lane] = brain && !below; // below: cannot reach exactFrom, left at 0 (p = 1: the bound is exact)
     bounded += brain && below;
     quarters |= exact[lane] ? 1u << (lane / 4) : 0u;
@@ -569,7 +571,8 @@ long SlidingWindowActivity::ComputeCcaBlock(const CcaBlockTask& task, std::size_
   return bounded;
 }
 
-void SlidingWindowActivity::Store(const CcaBlockTask& task, const CcaSolution& s, const double* cyz, std::size_t c) const
+void SlidingWindowActivity::Store(
+  const CcaBlockTask& task, const CcaSolution& s, const double* cyz, std::size_t c) const
 {
   constexpr int L = SlidingWindowMoments::Lanes;
   if (s.rho <= 0.0)
@@ -722,16 +725,16 @@ ActivityMap SlidingWindowActivity::ComputeReference() const
       {
         continue;
       }
-      const CcaSolution s = RestrictedCca::Reference(x.transpose() * x / n, yr.transpose() * yr / n,
-        yr.transpose() * x / n, this->Settings.restricted);
+      const CcaSolution s = RestrictedCca::Reference(
+        x.transpose() * x / n, yr.transpose() * yr / n, yr.transpose() * x / n, this->Settings.restricted);
       if (s.rho <= 0.0)
       {
         continue;
       }
       const double towardTask = (yr * s.wy.head(p)).dot(zr.col(TemporalBasis));
       map.value.Data()[v] = static_cast<float>(towardTask >= 0.0 ? s.rho : -s.rho);
-      map.pvalue.Data()[v] = static_cast<float>(
-        CcaPValue(s.rho, FiltersUsed(s), static_cast<int>(columns.size()), map.effectiveSamples));
+      map.pvalue.Data()[v] =
+        static_cast<float>(CcaPValue(s.rho, FiltersUsed(s), static_cast<int>(columns.size()), map.effectiveSamples));
     }
     else
     {

@@ -53,9 +53,9 @@ struct ActivitySettings
   ActivityMethod method = ActivityMethod::Cca;
   double trS = 2.0;
   double windowS = 80.0;
-  bool wholeRun = false;         // the window is the whole run so far (windowS unused)
-  TaskDesign design;             // default: blocks of period 40 s, task first
-  std::vector<double> contrast;  // weights per condition of the design; empty: all +1
+  bool wholeRun = false;            // the window is the whole run so far (windowS unused)
+  TaskDesign design;                // default: blocks of period 40 s, task first
+  std::vector<double> contrast;     // weights per condition of the design; empty: all +1
   bool temporalDerivatives = false; // also each condition's d/dt response (non-periodic designs)
   /// How the p-values' effective sample size is found for periodic designs: from the noise's
   /// AR(1) (Bartlett's formula; the default, and always for other designs) or from the same
@@ -69,19 +69,19 @@ struct ActivitySettings
     Ar1,
     OffTaskNull
   } noiseModel = NoiseModel::Ar1;
-  bool spatialFilters = true;    // CCA: the five filters; false: the voxel alone
-  bool restricted = true;        // CCA: non-negative spatial weights
-  int refreshEvery = 256;        // rebuild the running sums from the window every N updates
-  double maskFraction = 0.15;    // brain mask: first volume above this x its 98th percentile
+  bool spatialFilters = true; // CCA: the five filters; false: the voxel alone
+  bool restricted = true;     // CCA: non-negative spatial weights
+  int refreshEvery = 256;     // rebuild the running sums from the window every N updates
+  double maskFraction = 0.15; // brain mask: first volume above this x its 98th percentile
 };
 
 struct ActivityMap
 {
-  Volume value;                  // signed rho (CCA) or corrected t (GLM)
-  Volume pvalue;                 // two-sided, 1 outside the mask
-  int samples = 0;               // volumes in the window
-  double effectiveSamples = 0.0; // after the AR(1) correction
-  double noiseAr1 = 0.0;         // estimated AR(1) coefficient of the noise
+  Volume value;                   // signed rho (CCA) or corrected t (GLM)
+  Volume pvalue;                  // two-sided, 1 outside the mask
+  int samples = 0;                // volumes in the window
+  double effectiveSamples = 0.0;  // after the AR(1) correction
+  double noiseAr1 = 0.0;          // estimated AR(1) coefficient of the noise
   bool offTaskCalibrated = false; // effectiveSamples from the off-task null (else the AR(1))
   /// CCA: the map is exact where |value| can reach this (MapRequest::exactFrom). Voxels
   /// whose upper bound on rho is below it were not computed exactly: they cannot reach
@@ -148,7 +148,7 @@ private:
   {
     double t;
     Volume volume;
-    Eigen::VectorXd z; // regressors at t
+    Eigen::VectorXd z;              // regressors at t
     std::vector<float> noiseSample; // the volume at NoiseVoxels
     Eigen::VectorXd nullZ;          // the off-task basis at t (when calibrating)
   };
@@ -157,17 +157,17 @@ private:
   ActivitySettings Settings;
   int Capacity;
   int P, Q;
-  int Temporal;                  // CCA: temporal columns (z's first ones, <= 4); GLM: Q
-  std::vector<double> Weights;   // the contrast over the design's conditions
-  Eigen::VectorXd GlmContrast;   // GLM: the contrast over z (0 on derivatives)
+  int Temporal;                // CCA: temporal columns (z's first ones, <= 4); GLM: Q
+  std::vector<double> Weights; // the contrast over the design's conditions
+  Eigen::VectorXd GlmContrast; // GLM: the contrast over z (0 on derivatives)
   std::deque<Sample> Window;
   std::vector<unsigned char> BrainMask;
-  std::vector<std::size_t> MaskVoxels; // grid offsets of the brain voxels, in grid order
-  std::vector<std::size_t> NoiseVoxels; // an even sample of them, for the noise AR(1)
+  std::vector<std::size_t> MaskVoxels;     // grid offsets of the brain voxels, in grid order
+  std::vector<std::size_t> NoiseVoxels;    // an even sample of them, for the noise AR(1)
   std::vector<std::size_t> NoiseMaskIndex; // their indices into MaskVoxels
-  std::unique_ptr<OffTaskNull> Null;    // the off-task calibration over NoiseVoxels (periodic designs)
+  std::unique_ptr<OffTaskNull> Null;       // the off-task calibration over NoiseVoxels (periodic designs)
   std::vector<float> NullIn, NullOut;
-  std::vector<unsigned char> Inside;    // per brain voxel: off the slice edge
+  std::vector<unsigned char> Inside; // per brain voxel: off the slice edge
   // Signals are stored as differences to those of the first volume, formed in double: the
   // covariances do not change, and float rounding stays far below the noise (exactly
   // coinciding filters at the slice edge must stay exactly singular). Both in the moments'

@@ -124,8 +124,8 @@ void SlidingWindowMoments::Accumulate(double t, const std::vector<float>& y, con
   });
 }
 
-void SlidingWindowMoments::Slide(double tIn, const std::vector<float>& yIn, const Eigen::VectorXd& zIn,
-  double tOut, const std::vector<float>& yOut, const Eigen::VectorXd& zOut)
+void SlidingWindowMoments::Slide(double tIn, const std::vector<float>& yIn, const Eigen::VectorXd& zIn, double tOut,
+  const std::vector<float>& yOut, const Eigen::VectorXd& zOut)
 {
   this->AddShared(tIn, zIn, +1.0);
   this->AddShared(tOut, zOut, -1.0);

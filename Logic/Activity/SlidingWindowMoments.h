@@ -49,10 +49,7 @@ public:
   double Count() const { return this->N; }
 
   /// Where signal a of voxel v goes in a signal vector (of SignalSize() floats).
-  std::size_t SignalIndex(std::size_t v, int a) const
-  {
-    return ((v / Lanes) * this->P + a) * Lanes + v % Lanes;
-  }
+  std::size_t SignalIndex(std::size_t v, int a) const { return ((v / Lanes) * this->P + a) * Lanes + v % Lanes; }
   std::size_t SignalSize() const { return this->BlockCount * this->P * Lanes; }
 
   /// Adds (weight +1) or removes (weight -1) one sample at time t (s): `y` the signals

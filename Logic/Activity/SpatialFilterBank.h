@@ -28,16 +28,16 @@ public:
 
 private:
   /// The five filters from the centre and its eight in-plane neighbours.
-  static std::array<double, Count> Combine(double centre, double e, double w, double n, double s, double ne,
-    double nw, double se, double sw)
+  static std::array<double, Count> Combine(
+    double centre, double e, double w, double n, double s, double ne, double nw, double se, double sw)
   {
     constexpr double third = 1.0 / 3.0;
     return {
       (4.0 * centre + 2.0 * (e + w + n + s) + (ne + nw + se + sw)) / 16.0, // isotropic
-      (w + centre + e) * third,                                             // 0 degrees
-      (sw + centre + ne) * third,                                           // 45 degrees
-      (s + centre + n) * third,                                             // 90 degrees
-      (se + centre + nw) * third,                                           // 135 degrees
+      (w + centre + e) * third,                                            // 0 degrees
+      (sw + centre + ne) * third,                                          // 45 degrees
+      (s + centre + n) * third,                                            // 90 degrees
+      (se + centre + nw) * third,                                          // 135 degrees
     };
   }
 };

@@ -51,11 +51,12 @@ ActivitySettings SettingsFrom(const ActivityOptions& o, double fileTrS)
   }
   s.windowS = o.windowS;
   s.wholeRun = o.wholeRun;
-  s.design = o.events.empty() ? TaskDesign::Periodic({ o.periodS, 0.5 * o.periodS, !o.restFirst })
-                              : ReadDesign(o.events, s.trS);
+  s.design =
+    o.events.empty() ? TaskDesign::Periodic({ o.periodS, 0.5 * o.periodS, !o.restFirst }) : ReadDesign(o.events, s.trS);
   s.contrast = s.design.Contrast(o.contrast);
   s.temporalDerivatives = o.derivatives;
-  s.noiseModel = o.noiseModel == "off-task" ? ActivitySettings::NoiseModel::OffTaskNull : ActivitySettings::NoiseModel::Ar1;
+  s.noiseModel =
+    o.noiseModel == "off-task" ? ActivitySettings::NoiseModel::OffTaskNull : ActivitySettings::NoiseModel::Ar1;
   s.restricted = !o.unrestricted;
   s.spatialFilters = !o.noFilters;
   return s;
@@ -64,17 +65,18 @@ ActivitySettings SettingsFrom(const ActivityOptions& o, double fileTrS)
 
 void AddActivityCommand(CLI::App& app)
 {
-  auto* cmd = app.add_subcommand("activity",
-    "Task-locked activity map of a run: sliding-window restricted CCA (or GLM), updated per volume");
+  auto* cmd = app.add_subcommand(
+    "activity", "Task-locked activity map of a run: sliding-window restricted CCA (or GLM), updated per volume");
   auto o = std::make_shared<ActivityOptions>();
   cmd->add_option("RUN", o->run, "4D NIfTI run")->required();
   cmd->add_option("--period", o->periodS, "task + rest period, s: blocks of half each (or --events)");
   cmd->add_option("--events", o->events, "task design: BIDS events.tsv or BrainVoyager .prt (or --period)");
   cmd->add_option("--contrast", o->contrast, "conditions weighed, e.g. finger-foot (default: every condition +1)");
   cmd->add_flag("--derivatives", o->derivatives, "also each condition's temporal derivative (absorbs HRF delays)");
-  cmd->add_option("--noise-model", o->noiseModel,
-       "p-values' effective samples (block designs): ar1 (the noise's AR(1)) or off-task (the same statistic "
-       "at 1.5 and 2.5 x the task frequency, over a brain sample; see Testing/Benchmarks/calibration)")
+  cmd
+    ->add_option("--noise-model", o->noiseModel,
+      "p-values' effective samples (block designs): ar1 (the noise's AR(1)) or off-task (the same statistic "
+      "at 1.5 and 2.5 x the task frequency, over a brain sample; see Testing/Benchmarks/calibration)")
     ->check(CLI::IsMember({ "off-task", "ar1" }))
     ->capture_default_str();
   cmd->add_flag("--whole-run", o->wholeRun, "the window is the whole run so far (growing; --window unused)");
@@ -84,19 +86,19 @@ void AddActivityCommand(CLI::App& app)
   cmd->add_flag("--rest-first", o->restFirst, "the run starts with a rest block");
   cmd->add_flag("--unrestricted", o->unrestricted, "CCA without the non-negative weight restriction");
   cmd->add_flag("--no-spatial-filters", o->noFilters, "CCA on the voxel alone (no 3x3 filters)");
-  cmd->add_option("--exact-from", o->exactFrom,
-    "CCA: exact only where |rho| can reach this (as the live display, whose threshold is 0.9); "
-    "elsewhere a cheap upper bound is below it and the map holds 0 (p = 1). 0: exact everywhere")
+  cmd
+    ->add_option("--exact-from", o->exactFrom,
+      "CCA: exact only where |rho| can reach this (as the live display, whose threshold is 0.9); "
+      "elsewhere a cheap upper bound is below it and the map holds 0 (p = 1). 0: exact everywhere")
     ->check(CLI::NonNegativeNumber)
     ->capture_default_str();
   cmd->add_option("--motion", o->motion, "motion.tsv: realign each volume to volume 0 first");
   cmd->add_option("--out", o->out, "map NIfTI: signed rho (CCA) or t (GLM)")->required();
   cmd->add_option("--pvalue", o->pvalue, "p-value NIfTI");
   cmd->add_option("--every-volume", o->everyVolume, "folder: the map after each volume");
-  cmd->add_option("--fdr", o->q,
-    "also report the Benjamini-Hochberg p threshold at this q (e.g. 0.05) and the voxels passing");
-  cmd->add_option("--timings", o->timings,
-    "JSON file: ms per update (new volume in, map out) for each volume");
+  cmd->add_option(
+    "--fdr", o->q, "also report the Benjamini-Hochberg p threshold at this q (e.g. 0.05) and the voxels passing");
+  cmd->add_option("--timings", o->timings, "JSON file: ms per update (new volume in, map out) for each volume");
   cmd->callback([o]() {
     NiftiFile file = ReadNifti(o->run);
     VolumeSeries& run = file.series;
@@ -130,8 +132,8 @@ void AddActivityCommand(CLI::App& app)
     ActivityMap map;
     for (std::size_t a = 0; a < run.volumes.size(); ++a)
     {
-      const Volume volume = motion.empty() ? std::move(run.volumes[a])
-                                           : ResampleToGrid(run.volumes[a], run.geometry, motion[a]);
+      const Volume volume =
+        motion.empty() ? std::move(run.volumes[a]) : ResampleToGrid(run.volumes[a], run.geometry, motion[a]);
       const auto start = std::chrono::steady_clock::now();
       activity.AddVolume(volume, a * s.trS);
       // p-values only where they are written: the final map.
@@ -159,7 +161,7 @@ void AddActivityCommand(CLI::App& app)
       std::ofstream out(o->timings);
       out << nlohmann::json({ { "ms_per_update", ms }, { "window_volumes", activity.WindowVolumes() },
                               { "median_ms_full_window", median }, { "max_ms_full_window", worst } })
-                .dump()
+               .dump()
           << "\n";
       if (!out)
       {
@@ -177,13 +179,14 @@ void AddActivityCommand(CLI::App& app)
         }
       }
       const double threshold = FdrThreshold(tested, o->q);
-      const auto passing = std::count_if(tested.begin(), tested.end(), [&](double p) { return p <= threshold && threshold > 0.0; });
-      std::cout << "activity: FDR q = " << o->q << ": p <= " << threshold << ", " << passing << " of "
-                << tested.size() << " brain voxels\n";
+      const auto passing =
+        std::count_if(tested.begin(), tested.end(), [&](double p) { return p <= threshold && threshold > 0.0; });
+      std::cout << "activity: FDR q = " << o->q << ": p <= " << threshold << ", " << passing << " of " << tested.size()
+                << " brain voxels\n";
     }
     std::cout << "activity: " << run.volumes.size() << " volumes, window " << activity.WindowVolumes()
-              << " volumes, Neff " << map.effectiveSamples << " (noise AR1 " << map.noiseAr1
-              << "), update " << median << " ms median, " << worst << " ms max";
+              << " volumes, Neff " << map.effectiveSamples << " (noise AR1 " << map.noiseAr1 << "), update " << median
+              << " ms median, " << worst << " ms max";
     if (o->exactFrom > 0.0 && s.method == ActivityMethod::Cca)
     {
       std::cout << "; exact from " << o->exactFrom << ": " << map.boundedVoxels << " of "

@@ -49,8 +49,7 @@ public:
     // Monotonic clock readings (CLOCK_MONOTONIC on Linux, as Python's time.monotonic()), so
     // that a benchmark can compare them with the moment it finished writing a file.
     this->Volumes.push_back({ { "index", volume.index }, { "missing_before", volume.missingBefore },
-      { "late", volume.late }, { "dims", volume.volume.GetGeometry().dims },
-      { "stored_type", volume.storedType },
+      { "late", volume.late }, { "dims", volume.volume.GetGeometry().dims }, { "stored_type", volume.storedType },
       { "arrival_monotonic_s", std::chrono::duration<double>(volume.arrival.time_since_epoch()).count() },
       { "delivered_monotonic_s", std::chrono::duration<double>(now.time_since_epoch()).count() },
       { "recorded_after_ms", std::chrono::duration<double, std::milli>(now - volume.arrival).count() } });
@@ -111,10 +110,9 @@ void RunReceive(const ReceiveOptions& o)
   }
   source->Stop(); // delivers whatever it still held: it is recorded too
   std::lock_guard<std::mutex> lock(tally.Mutex);
-  const nlohmann::json summary = { { "source", source->Describe() }, { "record", o.record },
-    { "stopped", stopped }, { "received", tally.Volumes.size() }, { "recorded", recorder.Recorded() },
-    { "not_recorded", recorder.Failed() }, { "gaps", tally.Gaps }, { "warnings", tally.Warnings },
-    { "errors", tally.Errors }, { "volumes", tally.Volumes } };
+  const nlohmann::json summary = { { "source", source->Describe() }, { "record", o.record }, { "stopped", stopped },
+    { "received", tally.Volumes.size() }, { "recorded", recorder.Recorded() }, { "not_recorded", recorder.Failed() },
+    { "gaps", tally.Gaps }, { "warnings", tally.Warnings }, { "errors", tally.Errors }, { "volumes", tally.Volumes } };
   std::cout << ToJsonText(summary, 2) << "\n";
 }
 
@@ -140,8 +138,8 @@ void RunSendIgtl(const SendOptions& o)
     }
     if (sent > 0 && tr > 0)
     {
-      std::this_thread::sleep_until(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-        std::chrono::duration<double>(tr * sent)));
+      std::this_thread::sleep_until(start +
+        std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(tr * sent)));
     }
     const std::string type = FitsStoredType(v, file.storedType) ? file.storedType : "float32";
     sender.Send(v, IsStorableType(type) ? type : "float32", device);
@@ -149,8 +147,7 @@ void RunSendIgtl(const SendOptions& o)
     ++sent;
   }
   const nlohmann::json summary = { { "file", o.file }, { "to", o.host + ":" + std::to_string(o.port) },
-    { "device", device }, { "sent", sent }, { "tr_s", tr },
-    { "sent_monotonic_s", sentAt } };
+    { "device", device }, { "sent", sent }, { "tr_s", tr }, { "sent_monotonic_s", sentAt } };
   std::cout << ToJsonText(summary, 2) << "\n";
 }
 } // namespace
@@ -158,8 +155,8 @@ void RunSendIgtl(const SendOptions& o)
 void AddReceiveCommand(CLI::App& app)
 {
   auto o = std::make_shared<ReceiveOptions>();
-  CLI::App* c = app.add_subcommand("receive",
-    "Receive live volumes from a source and record each to a session folder before anything else");
+  CLI::App* c = app.add_subcommand(
+    "receive", "Receive live volumes from a source and record each to a session folder before anything else");
   c->add_option("--source", o->source,
      "replay:FILE|DIR[?speed=N&tr=S], folder:DIR[?poll=1&gap_wait=S&settle=S&slices=N], "
      "igtl://HOST:PORT[?max_mb=M&allow=IP,IP]")

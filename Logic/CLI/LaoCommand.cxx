@@ -100,8 +100,8 @@ void RunUpdates(AmbientOcclusionVolume& lao, const Volume& first, const Volume& 
 
 void AddLaoCommand(CLI::App& app)
 {
-  auto* cmd = app.add_subcommand("lao",
-    "Local ambient occlusion of a T1 (AL) and of an activity map's emission (AE), on the T1 grid");
+  auto* cmd = app.add_subcommand(
+    "lao", "Local ambient occlusion of a T1 (AL) and of an activity map's emission (AE), on the T1 grid");
   auto o = std::make_shared<LaoOptions>();
   cmd->add_option("--volume", o->volume, "T1 NIfTI")->required();
   cmd->add_option("--tf", o->tf, "T1 transfer function (ParaView preset JSON)")->capture_default_str();
@@ -109,16 +109,23 @@ void AddLaoCommand(CLI::App& app)
   cmd->add_option("--rays", o->settings.rays, "ray directions K")->capture_default_str();
   cmd->add_option("--radius-mm", o->settings.radiusMm, "radius R, mm")->capture_default_str();
   cmd->add_option("--offset-mm", o->settings.offsetMm, "offset a, mm")->capture_default_str();
-  cmd->add_option("--steps", o->settings.steps, "steps S from a to R (the reference's D = (R-a)/S)")->capture_default_str();
-  cmd->add_option("--sweep-step-mm", o->settings.sweepStepMm,
-    "fast method: step along its rays, mm (0: one slice per step)")->capture_default_str();
-  cmd->add_option("--emission-grid", o->settings.emissionGridFactor,
-    "fast method: AE on a grid this many times coarser than the T1 (1-4), interpolated back")
+  cmd->add_option("--steps", o->settings.steps, "steps S from a to R (the reference's D = (R-a)/S)")
+    ->capture_default_str();
+  cmd
+    ->add_option(
+      "--sweep-step-mm", o->settings.sweepStepMm, "fast method: step along its rays, mm (0: one slice per step)")
+    ->capture_default_str();
+  cmd
+    ->add_option("--emission-grid", o->settings.emissionGridFactor,
+      "fast method: AE on a grid this many times coarser than the T1 (1-4), interpolated back")
     ->capture_default_str();
   cmd->add_option("--method", o->method, "fast or reference (brute force)")
-    ->check(CLI::IsMember({ "fast", "reference" }))->capture_default_str();
-  cmd->add_option("--slice-step", o->sliceStep,
-    "reference only: compute every Nth slice along k (the others are written as NaN)")->capture_default_str();
+    ->check(CLI::IsMember({ "fast", "reference" }))
+    ->capture_default_str();
+  cmd
+    ->add_option(
+      "--slice-step", o->sliceStep, "reference only: compute every Nth slice along k (the others are written as NaN)")
+    ->capture_default_str();
   cmd->add_option("--out", o->out, "AL NIfTI (float32, T1 grid); without it AL is not computed (AE only)");
   cmd->add_option("--activity", o->activity, "activity map NIfTI (fMRI grid)");
   cmd->add_option("--emission-tf", o->emissionTf, "emission transfer function (preset JSON)")->capture_default_str();
@@ -126,10 +133,12 @@ void AddLaoCommand(CLI::App& app)
   cmd->add_option("--out-ae", o->outAe, "AE NIfTI (3 x float32 RGB, T1 grid)");
   cmd->add_option("--update-activity", o->update,
     "a second activity map: AE is updated to it incrementally (timed as ae_update_s) and written");
-  cmd->add_option("--repeat", o->repeat,
-    "with --update-activity: that many more updates, back and forth between the two maps (timed as "
-    "ae_update_repeats_s, median ae_update_median_s); the last map shown is written")
-    ->check(CLI::Range(0, 1000))->capture_default_str();
+  cmd
+    ->add_option("--repeat", o->repeat,
+      "with --update-activity: that many more updates, back and forth between the two maps (timed as "
+      "ae_update_repeats_s, median ae_update_median_s); the last map shown is written")
+    ->check(CLI::Range(0, 1000))
+    ->capture_default_str();
   cmd->add_flag("--ae-full", o->aeFull,
     "fast method: also recompute AE sweeping the whole grid (timed as ae_full_s; its largest difference from the "
     "incremental AE on the emission grid: ae_incremental_vs_full_max) and write that");

@@ -55,8 +55,7 @@ std::pair<std::string, int> FileAndIndex(const std::string& spec)
     return { spec, 0 };
   }
   const std::string suffix = spec.substr(comma + 1);
-  if (!std::all_of(suffix.begin(), suffix.end(), [](unsigned char c) { return std::isdigit(c); }) ||
-    suffix.size() > 6)
+  if (!std::all_of(suffix.begin(), suffix.end(), [](unsigned char c) { return std::isdigit(c); }) || suffix.size() > 6)
   {
     throw InputError("--moving '" + spec + "': expected FILE or FILE,INDEX with a volume number");
   }
@@ -74,8 +73,8 @@ void RunMotionCorrection(const MotionOptions& o)
   }
   if (o.reference < 0 || o.reference >= n)
   {
-    throw InputError("--reference " + std::to_string(o.reference) + ": the run has volumes 0.." +
-      std::to_string(n - 1));
+    throw InputError(
+      "--reference " + std::to_string(o.reference) + ": the run has volumes 0.." + std::to_string(n - 1));
   }
   const Interpolation interpolation = ParseInterpolation(o.interpolation);
   MotionCorrectionSettings s = o.settings;
@@ -128,8 +127,8 @@ void RunMotionCorrection(const MotionOptions& o)
       throw InputError((dir / "quality.tsv").string() + ": write failed");
     }
   }
-  nlohmann::json outputs = { (dir / "motion.tsv").string(), (dir / "motion.par").string(),
-    (dir / "fd.tsv").string(), (dir / "quality.tsv").string() };
+  nlohmann::json outputs = { (dir / "motion.tsv").string(), (dir / "motion.par").string(), (dir / "fd.tsv").string(),
+    (dir / "quality.tsv").string() };
   if (o.writeCorrected)
   {
     VolumeSeries corrected;
@@ -144,10 +143,9 @@ void RunMotionCorrection(const MotionOptions& o)
   }
   nlohmann::json report = { { "volumes", n }, { "reference", o.reference },
     { "centre_mm", { corrector.Centre().x(), corrector.Centre().y(), corrector.Centre().z() } },
-    { "mask_voxels", corrector.Mask().count }, { "method", o.method },
-    { "points_per_level", corrector.PointCounts() },
-    { "ms_per_volume", { { "median", Percentile(ms, 0.5) }, { "p95", Percentile(ms, 0.95) },
-                           { "max", Percentile(ms, 1.0) } } },
+    { "mask_voxels", corrector.Mask().count }, { "method", o.method }, { "points_per_level", corrector.PointCounts() },
+    { "ms_per_volume",
+      { { "median", Percentile(ms, 0.5) }, { "p95", Percentile(ms, 0.95) }, { "max", Percentile(ms, 1.0) } } },
     { "max_fd_mm", Percentile(fd, 1.0) }, { "flagged", flagged }, { "outputs", outputs }, { "ms", ms } };
   std::cout << ToJsonText(report, 2) << "\n";
 }
@@ -175,42 +173,44 @@ void RunCoregistration(const CoregisterOptions& o)
 
 void AddMotionCorrectCommand(CLI::App& app)
 {
-  auto* cmd = app.add_subcommand("motion-correct",
-    "Register every volume of a run rigidly to a reference volume (as the live pipeline does)");
+  auto* cmd = app.add_subcommand(
+    "motion-correct", "Register every volume of a run rigidly to a reference volume (as the live pipeline does)");
   auto o = std::make_shared<MotionOptions>();
   MotionCorrectionSettings& s = o->settings;
   cmd->add_option("RUN", o->run, "4D NIfTI run")->required();
   cmd->add_option("--out", o->out, "output folder: motion.tsv, motion.par, fd.tsv, quality.tsv")->required();
   cmd->add_option("--reference", o->reference, "reference volume")->capture_default_str();
   cmd->add_flag("--write-corrected", o->writeCorrected, "also write corrected.nii.gz (the realigned run)");
-  cmd->add_option("--interpolation", o->interpolation, "for corrected.nii.gz: linear or sinc")
-    ->capture_default_str();
+  cmd->add_option("--interpolation", o->interpolation, "for corrected.nii.gz: linear or sinc")->capture_default_str();
   cmd->add_option("--metric", o->metric, "ms (mean squares) or cc (correlation)")
-    ->check(CLI::IsMember({ "ms", "cc" }))->capture_default_str();
-  cmd->add_option("--method", o->method,
-       "fast (Gauss-Newton on a fixed set of sample points) or itk (ITK v4, the slower reference)")
-    ->check(CLI::IsMember({ "fast", "itk" }))->capture_default_str();
+    ->check(CLI::IsMember({ "ms", "cc" }))
+    ->capture_default_str();
+  cmd
+    ->add_option("--method", o->method,
+      "fast (Gauss-Newton on a fixed set of sample points) or itk (ITK v4, the slower reference)")
+    ->check(CLI::IsMember({ "fast", "itk" }))
+    ->capture_default_str();
   cmd->add_option("--levels", s.levels, "pyramid levels (1-4)")->capture_default_str();
   cmd->add_option("--iterations", s.iterations, "optimizer iterations per level, at most")->capture_default_str();
   cmd->add_option("--points", s.points, "fast: sample points per level, chosen once per run (>= 64)")
     ->capture_default_str();
-  cmd->add_option("--smoothing", s.smoothingVoxels,
-       "fast: Gaussian sigma applied to both volumes at the finest level, voxels (0: none)")
+  cmd
+    ->add_option("--smoothing", s.smoothingVoxels,
+      "fast: Gaussian sigma applied to both volumes at the finest level, voxels (0: none)")
     ->capture_default_str();
   cmd->add_option("--sampling", s.samplingFraction, "itk: fraction of the mask's voxels sampled (0-1]")
     ->capture_default_str();
   cmd->add_option("--max-step", s.maxStepMm, "itk: first optimizer step, mm")->capture_default_str();
   cmd->add_option("--min-step", s.minStepMm, "converged below this step (RMS over the tissue), mm")
     ->capture_default_str();
-  cmd->add_option("--fd-threshold", s.fdThresholdMm, "flag volumes whose FD exceeds this, mm")
-    ->capture_default_str();
+  cmd->add_option("--fd-threshold", s.fdThresholdMm, "flag volumes whose FD exceeds this, mm")->capture_default_str();
   cmd->callback([o]() { RunMotionCorrection(*o); });
 }
 
 void AddCoregisterCommand(CLI::App& app)
 {
-  auto* cmd = app.add_subcommand("coregister",
-    "Mutual-information registration of an fMRI volume to the T1: writes the fMRI->T1 world matrix");
+  auto* cmd = app.add_subcommand(
+    "coregister", "Mutual-information registration of an fMRI volume to the T1: writes the fMRI->T1 world matrix");
   auto o = std::make_shared<CoregisterOptions>();
   CoregistrationSettings& s = o->settings;
   cmd->add_option("--moving", o->moving, "EPI NIfTI, optionally FILE,INDEX for a volume of a 4D run")->required();
@@ -223,8 +223,7 @@ void AddCoregisterCommand(CLI::App& app)
     ->capture_default_str();
   cmd->add_option("--bins", s.histogramBins, "histogram bins of the MI metric")->capture_default_str();
   cmd->add_option("--t1-mm", s.t1WorkingMm, "T1 resampled to this spacing first, mm")->capture_default_str();
-  cmd->add_option("--init", o->start, "start: header (as the files are), geometry or moments")
-    ->capture_default_str();
+  cmd->add_option("--init", o->start, "start: header (as the files are), geometry or moments")->capture_default_str();
   cmd->add_option("--seed", s.seed, "random sampling seed")->capture_default_str();
   cmd->callback([o]() { RunCoregistration(*o); });
 }

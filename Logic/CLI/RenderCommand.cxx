@@ -118,8 +118,10 @@ void AddRenderCommand(CLI::App& app)
   cmd->add_flag("--no-shade", o->noShade, "no diffuse/specular term from the T1 gradient");
   cmd->add_flag("--visibility", o->visibility, "visibility enhancement inside the fMRI field of view");
   cmd->add_option("--alpha-min", o->alphaMin, "visibility enhancement: alpha_min")->capture_default_str();
-  cmd->add_option("--emission-threshold", o->emissionThreshold,
-    "visibility enhancement: e_thr, emission per mm (brightest channel)")->capture_default_str();
+  cmd
+    ->add_option("--emission-threshold", o->emissionThreshold,
+      "visibility enhancement: e_thr, emission per mm (brightest channel)")
+    ->capture_default_str();
   cmd->add_option("--clip", o->clips, "clip plane nx,ny,nz,d in RAS mm: keeps n.x >= d (repeatable, up to 6)");
   cmd->add_flag("--clip-signal", o->clipSignal, "clip planes cut the glow too (default: the anatomy only)");
   cmd->add_option("--rays", o->rays, "LAO rays K")->capture_default_str();
@@ -134,11 +136,16 @@ void AddRenderCommand(CLI::App& app)
   cmd->add_option("--sample-mm", o->sampleMm, "ray step, mm (default: the smallest voxel spacing)");
   cmd->add_option("--frames", o->frames, "orbit this many frames (azimuth 360/N each) and time them");
   cmd->add_option("--mapper", o->mapper, "glow (NeuroGlow) or vtk (VTK's GPU ray caster, as ParaView uses it)")
-    ->check(CLI::IsMember({ "glow", "vtk" }))->capture_default_str();
-  cmd->add_option("--shadow-reach", o->shadowReach,
-    "vtk mapper only: volumetric shadows, GlobalIlluminationReach 0..1 (0: off)")->capture_default_str();
-  cmd->add_option("--scattering-blending", o->scatteringBlending,
-    "vtk mapper only: VolumetricScatteringBlending 0..2 with shadows")->capture_default_str();
+    ->check(CLI::IsMember({ "glow", "vtk" }))
+    ->capture_default_str();
+  cmd
+    ->add_option(
+      "--shadow-reach", o->shadowReach, "vtk mapper only: volumetric shadows, GlobalIlluminationReach 0..1 (0: off)")
+    ->capture_default_str();
+  cmd
+    ->add_option(
+      "--scattering-blending", o->scatteringBlending, "vtk mapper only: VolumetricScatteringBlending 0..2 with shadows")
+    ->capture_default_str();
   cmd->callback([o]() {
     const auto size = ParseSize(o->size);
     const bool glow = o->mapper == "glow";

@@ -40,11 +40,11 @@ constexpr const char* SettingsFileName = "session_command.json";
 nlohmann::json SettingsJson(const SessionOptions& o)
 {
   return { { "source", o.source }, { "t1", o.t1 }, { "period_s", o.periodS }, { "window_s", o.windowS },
-    { "method", o.method }, { "tr_s", o.trS }, { "show_above", o.showAbove }, { "fdr_q", o.fdrQ }, { "p_below", o.pBelow }, { "censor_fd_mm", o.censorFdMm },
-    { "rest_first", o.restFirst }, { "frames", o.frames }, { "each_map", o.eachMap },
-    { "no_illumination", o.noIllumination }, { "tf", o.t1Tf }, { "emission_tf", o.emissionTf },
-    { "run_start", o.runStart }, { "trigger_offset_s", o.triggerOffsetS }, { "events", o.events },
-    { "contrast", o.contrast }, { "derivatives", o.derivatives } };
+    { "method", o.method }, { "tr_s", o.trS }, { "show_above", o.showAbove }, { "fdr_q", o.fdrQ },
+    { "p_below", o.pBelow }, { "censor_fd_mm", o.censorFdMm }, { "rest_first", o.restFirst }, { "frames", o.frames },
+    { "each_map", o.eachMap }, { "no_illumination", o.noIllumination }, { "tf", o.t1Tf },
+    { "emission_tf", o.emissionTf }, { "run_start", o.runStart }, { "trigger_offset_s", o.triggerOffsetS },
+    { "events", o.events }, { "contrast", o.contrast }, { "derivatives", o.derivatives } };
 }
 
 // The options a session folder was started with (its session_command.json), for --resume.
@@ -135,8 +135,8 @@ void RunSession(SessionOptions o)
   s.activity.method = o.method == "glm" ? ActivityMethod::Glm : ActivityMethod::Cca;
   s.activity.windowS = o.windowS;
   s.activity.trS = o.trS;
-  s.activity.design = o.events.empty() ? TaskDesign::Periodic({ o.periodS, 0.5 * o.periodS, !o.restFirst })
-                                       : ReadDesign(o.events, o.trS);
+  s.activity.design =
+    o.events.empty() ? TaskDesign::Periodic({ o.periodS, 0.5 * o.periodS, !o.restFirst }) : ReadDesign(o.events, o.trS);
   s.activity.contrast = s.activity.design.Contrast(o.contrast);
   s.activity.temporalDerivatives = o.derivatives;
   s.runStartIndex = o.runStart;
@@ -214,9 +214,9 @@ void RunSession(SessionOptions o)
     }
   }
   const nlohmann::json summary = { { "source", o.source }, { "out", o.out }, { "stopped", stopped },
-    { "resumed", resume }, { "refilled", status->refilled },
-    { "received", status->received }, { "recorded", status->recorded }, { "not_recorded", status->notRecorded },
-    { "processed", status->processed }, { "skipped", status->skipped }, { "flagged", status->flagged }, { "maps", status->maps },
+    { "resumed", resume }, { "refilled", status->refilled }, { "received", status->received },
+    { "recorded", status->recorded }, { "not_recorded", status->notRecorded }, { "processed", status->processed },
+    { "skipped", status->skipped }, { "flagged", status->flagged }, { "maps", status->maps },
     { "maps_skipped_catching_up", status->mapsSkipped },
     { "arrival_to_display_ms", { { "median", Percentile(latency, 0.5) }, { "p99", Percentile(latency, 0.99) } } },
     { "processing_ms", { { "median", Percentile(processing, 0.5) }, { "p99", Percentile(processing, 0.99) } } } };
@@ -227,8 +227,8 @@ void RunSession(SessionOptions o)
 void AddSessionCommand(CLI::App& app)
 {
   auto o = std::make_shared<SessionOptions>();
-  CLI::App* c = app.add_subcommand("session",
-    "Run the live pipeline (record, motion-correct, CCA, glow) on a source, without the GUI");
+  CLI::App* c = app.add_subcommand(
+    "session", "Run the live pipeline (record, motion-correct, CCA, glow) on a source, without the GUI");
   // The session's settings: needed unless --resume (checked in RunSession, with one line),
   // which takes them from the folder and so refuses them on the command line.
   std::vector<CLI::Option*> settings = {
@@ -247,7 +247,8 @@ void AddSessionCommand(CLI::App& app)
     c->add_option("--censor-fd", o->censorFdMm,
        "leave volumes whose framewise displacement is above this (mm) out of the window and the whole-run map")
       ->check(CLI::NonNegativeNumber),
-    c->add_option("--p-below", o->pBelow, "instead: where the uncorrected p is at most this")->check(CLI::Range(0.0, 1.0)),
+    c->add_option("--p-below", o->pBelow, "instead: where the uncorrected p is at most this")
+      ->check(CLI::Range(0.0, 1.0)),
     c->add_option("--show-above", o->showAbove, "instead: where the statistic (rho for CCA, t for GLM) reaches this")
       ->check(CLI::NonNegativeNumber),
     c->add_flag("--rest-first", o->restFirst, "the run starts with a rest block"),
@@ -255,7 +256,7 @@ void AddSessionCommand(CLI::App& app)
       "acquisition number of the run's first volume, whether it came or not: the paradigm's clock "
       "starts there (default: the source's numbering, DICOM 1, otherwise 0)"),
     c->add_option("--trigger-offset", o->triggerOffsetS,
-      "s from the paradigm's start to the run's first acquisition (e.g. dummy scans not sent)")
+       "s from the paradigm's start to the run's first acquisition (e.g. dummy scans not sent)")
       ->capture_default_str(),
     c->add_option("--frames", o->frames, "write each map as a slice mosaic PNG here (frame_NNNNNN.png)"),
     c->add_flag("--each-map", o->eachMap, "also export each map: OUT/maps/activity_NNNNNN.nii.gz"),

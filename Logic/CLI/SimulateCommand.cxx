@@ -31,8 +31,8 @@ struct SimulateOptions
 
 void AddSimulateCommand(CLI::App& app)
 {
-  auto* cmd = app.add_subcommand("simulate",
-    "Make a realistic EPI run from a real T1 with activation in atlas labels, plus ground truth");
+  auto* cmd = app.add_subcommand(
+    "simulate", "Make a realistic EPI run from a real T1 with activation in atlas labels, plus ground truth");
   auto o = std::make_shared<SimulateOptions>();
   SimulationSettings& s = o->settings;
   cmd->add_option("--t1", o->t1, "T1 NIfTI (3D)")->required();
@@ -43,25 +43,28 @@ void AddSimulateCommand(CLI::App& app)
   cmd->add_option("--out", o->out, "output folder")->required();
   cmd->add_option("--volumes", s.volumes, "acquisitions (dropped ones included)")->capture_default_str();
   cmd->add_option("--tr", s.trS, "repetition time, s")->capture_default_str();
-  cmd->add_option("--period", o->periodS, "task + rest period, s (blocks of half each)")
-    ->capture_default_str();
+  cmd->add_option("--period", o->periodS, "task + rest period, s (blocks of half each)")->capture_default_str();
   cmd->add_option("--events", o->events,
     "task design instead of the blocks: BIDS events.tsv or BrainVoyager .prt; every condition activates the labels");
   cmd->add_flag("--rest-first", o->restFirst, "start with a rest block (default: task first)");
-  cmd->add_option("--matrix", o->matrix, "EPI matrix nx,ny,nz")->delimiter(',')->expected(3)
-    ->capture_default_str();
+  cmd->add_option("--matrix", o->matrix, "EPI matrix nx,ny,nz")->delimiter(',')->expected(3)->capture_default_str();
   cmd->add_option("--voxel", o->voxel, "EPI voxel size, mm (one value, or three: x,y,z)")
-    ->delimiter(',')->expected(1, 3)->capture_default_str();
-  cmd->add_option("--cnr", s.cnr, "BOLD amplitude over noise sigma (blocks: the plateau; events: the response's peak)")->capture_default_str();
+    ->delimiter(',')
+    ->expected(1, 3)
+    ->capture_default_str();
+  cmd->add_option("--cnr", s.cnr, "BOLD amplitude over noise sigma (blocks: the plateau; events: the response's peak)")
+    ->capture_default_str();
   cmd->add_option("--snr", s.snr, "mean brain signal over noise sigma")->capture_default_str();
   cmd->add_option("--motion-mm", s.motionMm, "peak head translation, mm")->capture_default_str();
   cmd->add_option("--motion-deg", s.motionDeg, "peak head rotation per axis, degrees")->capture_default_str();
   cmd->add_option("--drift", s.driftPerMinute, "linear signal drift, fraction per minute")->capture_default_str();
   cmd->add_option("--ar", s.ar, "AR(1) coefficient of the noise")->capture_default_str();
   cmd->add_option("--seed", s.seed, "random seed (same seed, same output)")->capture_default_str();
-  cmd->add_option("--fmri-offset", o->offset,
-       "fMRI->T1 offset tx,ty,tz (mm), rx,ry,rz (degrees) about the EPI grid centre")
-    ->delimiter(',')->expected(6);
+  cmd
+    ->add_option(
+      "--fmri-offset", o->offset, "fMRI->T1 offset tx,ty,tz (mm), rx,ry,rz (degrees) about the EPI grid centre")
+    ->delimiter(',')
+    ->expected(6);
   cmd->add_option("--spikes", s.spikes, "volumes with a spike (one slice brightened)")->capture_default_str();
   cmd->add_option("--drop", s.dropped, "acquisitions dropped from the output")->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
@@ -92,9 +95,8 @@ void AddSimulateCommand(CLI::App& app)
     if (!o->quiet)
     {
       const TissueClasses& c = simulator.GetTissueClasses();
-      std::cerr << "simulate: T1 tissue classes: background < " << c.backgroundThreshold
-                << ", CSF " << c.centres[0] << ", grey " << c.centres[1] << ", white "
-                << c.centres[2] << "\n";
+      std::cerr << "simulate: T1 tissue classes: background < " << c.backgroundThreshold << ", CSF " << c.centres[0]
+                << ", grey " << c.centres[1] << ", white " << c.centres[2] << "\n";
     }
     const SimulatedRun run = simulator.Run([o](int done, int total) {
       if (!o->quiet && (done % 10 == 0 || done == total))
@@ -107,9 +109,8 @@ void AddSimulateCommand(CLI::App& app)
       std::cerr << "\n";
     }
     WriteSimulatedRun(o->out, run, s);
-    std::cout << "simulate: wrote " << run.run.volumes.size() << " volumes to " << o->out
-              << "/run.nii.gz (noise sigma " << run.noiseSigma << ", " << labels.size()
-              << " labels)\n";
+    std::cout << "simulate: wrote " << run.run.volumes.size() << " volumes to " << o->out << "/run.nii.gz (noise sigma "
+              << run.noiseSigma << ", " << labels.size() << " labels)\n";
   });
 }
 

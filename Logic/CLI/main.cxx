@@ -25,8 +25,7 @@ int main(int argc, char** argv)
   neuroglow::cli::AddSessionCommand(app);
   const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
   const bool known = argc > 1 &&
-    std::any_of(commands.begin(), commands.end(),
-      [&](const CLI::App* c) { return c->get_name() == argv[1]; });
+    std::any_of(commands.begin(), commands.end(), [&](const CLI::App* c) { return c->get_name() == argv[1]; });
   if (argc > 1 && argv[1][0] != '-' && !known)
   {
     std::cerr << "neuroglow: unknown command '" << argv[1] << "' (see neuroglow --help)\n";

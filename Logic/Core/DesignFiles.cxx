@@ -60,7 +60,8 @@ public:
     ++this->Line;
     if (line.size() > MaxLineBytes || line.find('\0') != std::string::npos)
     {
-      this->Fail("not a text line (binary data or longer than 64 KiB): is this a " + std::string(this->Kind) + " file?");
+      this->Fail(
+        "not a text line (binary data or longer than 64 KiB): is this a " + std::string(this->Kind) + " file?");
     }
     if (!line.empty() && line.back() == '\r')
     {

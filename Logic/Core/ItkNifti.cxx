@@ -132,8 +132,8 @@ void WriteAs(const std::string& path, const RawImage& raw)
   image->SetDirection(direction);
   image->Allocate();
   using Pixel = typename ImageType::InternalPixelType;
-  std::transform(raw.voxels.begin(), raw.voxels.end(), image->GetBufferPointer(),
-    [](float v) { return static_cast<Pixel>(v); });
+  std::transform(
+    raw.voxels.begin(), raw.voxels.end(), image->GetBufferPointer(), [](float v) { return static_cast<Pixel>(v); });
   try
   {
     auto writer = itk::ImageFileWriter<ImageType>::New();
@@ -177,8 +177,7 @@ void WriteNifti(const std::string& path, const RawImage& raw)
   }
   else
   {
-    series ? WriteAs<itk::VectorImage<float, 4>>(path, raw)
-           : WriteAs<itk::VectorImage<float, 3>>(path, raw);
+    series ? WriteAs<itk::VectorImage<float, 4>>(path, raw) : WriteAs<itk::VectorImage<float, 3>>(path, raw);
   }
 }
 

@@ -18,10 +18,10 @@ namespace neuroglow
 namespace
 {
 constexpr int HeaderBytes = 348;
-constexpr std::int64_t MaxDim = 1 << 16;            // per axis
+constexpr std::int64_t MaxDim = 1 << 16;           // per axis
 constexpr std::uint64_t MaxDataBytes = 1ull << 36; // 64 GiB: anything larger is hostile
-constexpr double MaxMm = 1e5;                        // voxel sizes and positions: 100 m
-constexpr double MinMm = 1e-4;                       // a voxel axis shorter is degenerate
+constexpr double MaxMm = 1e5;                      // voxel sizes and positions: 100 m
+constexpr double MinMm = 1e-4;                     // a voxel axis shorter is degenerate
 
 struct GzCloser
 {
@@ -50,13 +50,19 @@ int BitsPerVoxel(int datatype)
 {
   switch (datatype)
   {
-    case 2: case 256: return 8;                 // uint8, int8
-    case 4: case 512: return 16;                // int16, uint16
-    case 8: case 768: case 16: return 32;       // int32, uint32, float32
-    case 64: case 1024: case 1280: return 64;   // float64, int64, uint64
-    case 32: return 64;                         // complex64
-    case 128: return 24;                        // rgb24
-    case 2304: return 32;                       // rgba32
+    case 2:
+    case 256: return 8; // uint8, int8
+    case 4:
+    case 512: return 16; // int16, uint16
+    case 8:
+    case 768:
+    case 16: return 32; // int32, uint32, float32
+    case 64:
+    case 1024:
+    case 1280: return 64; // float64, int64, uint64
+    case 32: return 64;   // complex64
+    case 128: return 24;  // rgb24
+    case 2304: return 32; // rgba32
     default: return 0;
   }
 }
@@ -165,8 +171,8 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
   {
     if (hdr.dim[d] < 1 || hdr.dim[d] > MaxDim)
     {
-      throw InputError(path + ": NIfTI dim[" + std::to_string(d) + "] = " +
-        std::to_string(hdr.dim[d]) + " is not a plausible size");
+      throw InputError(
+        path + ": NIfTI dim[" + std::to_string(d) + "] = " + std::to_string(hdr.dim[d]) + " is not a plausible size");
     }
   }
   if (BitsPerVoxel(hdr.datatype) == 0)
@@ -193,8 +199,8 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
   {
     if (!std::isfinite(Field<float>(h, offset, swap)))
     {
-      throw InputError(path + ": NIfTI " + (offset < 280 ? "qform" : "sform") +
-        " orientation holds a value that is not a number");
+      throw InputError(
+        path + ": NIfTI " + (offset < 280 ? "qform" : "sform") + " orientation holds a value that is not a number");
     }
   }
   // ITK's SVD of the orientation also ran for longer than a fuzz input is given (> 10 s) on
@@ -246,8 +252,7 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
   const std::uint64_t dataBytes = hdr.DataBytes();
   if (dataBytes > MaxDataBytes)
   {
-    throw InputError(path + ": header claims " + std::to_string(dataBytes >> 20) +
-      " MiB of voxels; refusing");
+    throw InputError(path + ": header claims " + std::to_string(dataBytes >> 20) + " MiB of voxels; refusing");
   }
 
   // The voxels must all be there: skip to vox_offset and read to the promised end.
@@ -266,8 +271,8 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
     }
     if (n == 0)
     {
-      throw InputError(path + ": truncated: " + std::to_string(position) + " of " +
-        std::to_string(end) + " bytes (voxel data incomplete)");
+      throw InputError(path + ": truncated: " + std::to_string(position) + " of " + std::to_string(end) +
+        " bytes (voxel data incomplete)");
     }
     position += static_cast<std::uint64_t>(n);
   }

@@ -14,15 +14,15 @@ namespace neuroglow
 
 struct NiftiHeader
 {
-  std::array<std::int64_t, 8> dim{};   // dim[0] = rank, dim[1..7] sizes
+  std::array<std::int64_t, 8> dim{}; // dim[0] = rank, dim[1..7] sizes
   std::array<float, 8> pixdim{};
-  int datatype = 0;                    // NIfTI code (2 uint8, 4 int16, 16 float32, ...)
+  int datatype = 0; // NIfTI code (2 uint8, 4 int16, 16 float32, ...)
   int bitpix = 0;
-  double voxOffset = 0.0;              // bytes before the voxels (single-file .nii)
-  int timeUnits = 0;                   // xyzt_units & 0x38: 8 s, 16 ms, 24 us
+  double voxOffset = 0.0; // bytes before the voxels (single-file .nii)
+  int timeUnits = 0;      // xyzt_units & 0x38: 8 s, 16 ms, 24 us
   int qformCode = 0, sformCode = 0;
   float sclSlope = 0.0f, sclInter = 0.0f;
-  bool swapped = false;                // header in the other byte order
+  bool swapped = false; // header in the other byte order
 
   /// "uint8", "int16", "float32", ... for the datatype code.
   std::string TypeName() const;

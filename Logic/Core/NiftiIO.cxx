@@ -56,8 +56,7 @@ NiftiFile ReadNifti(const std::string& path)
     }
   }
   g.direction = LpsToRas * dirLps;
-  const Eigen::Vector3d origin =
-    LpsToRas * Eigen::Vector3d(raw.originLps[0], raw.originLps[1], raw.originLps[2]);
+  const Eigen::Vector3d origin = LpsToRas * Eigen::Vector3d(raw.originLps[0], raw.originLps[1], raw.originLps[2]);
   g.origin = { origin[0], origin[1], origin[2] };
   if (g.VoxelCount() == 0 || raw.size[3] < 1)
   {
@@ -79,8 +78,7 @@ NiftiFile ReadNifti(const std::string& path)
     {
       // A known converter quirk: pixdim[4] written in ms while xyzt_units say seconds.
       std::ostringstream note;
-      note << path << ": pixdim[4] = " << tr << " s is implausible for a TR; read as " << tr
-           << " ms";
+      note << path << ": pixdim[4] = " << tr << " s is implausible for a TR; read as " << tr << " ms";
       file.notes.push_back(note.str());
       tr /= 1000.0;
     }
@@ -97,8 +95,7 @@ NiftiFile ReadNifti(const std::string& path)
   for (int t = 0; t < raw.size[3]; ++t)
   {
     Volume v(g, raw.components);
-    std::copy(raw.voxels.begin() + perVolume * t, raw.voxels.begin() + perVolume * (t + 1),
-      v.Data().begin());
+    std::copy(raw.voxels.begin() + perVolume * t, raw.voxels.begin() + perVolume * (t + 1), v.Data().begin());
     file.series.volumes.push_back(std::move(v));
   }
   return file;
@@ -126,8 +123,7 @@ void WriteNifti(const std::string& path, const Volume& volume, const std::string
 {
   if (!IsStorableType(storedType))
   {
-    throw InputError(path + ": cannot write voxels as '" + storedType +
-      "' (float32, uint8, int16 or uint16)");
+    throw InputError(path + ": cannot write voxels as '" + storedType + "' (float32, uint8, int16 or uint16)");
   }
   if (storedType != "float32" && volume.GetComponents() != 1)
   {
@@ -150,8 +146,8 @@ void WriteNifti(const std::string& path, const VolumeSeries& series)
     throw InputError(path + ": refusing to write a series with no volumes");
   }
   const int components = series.volumes.front().GetComponents();
-  itkbridge::RawImage raw = ToRaw(series.geometry, components,
-    static_cast<int>(series.volumes.size()), series.trSeconds);
+  itkbridge::RawImage raw =
+    ToRaw(series.geometry, components, static_cast<int>(series.volumes.size()), series.trSeconds);
   for (std::size_t t = 0; t < series.volumes.size(); ++t)
   {
     const Volume& v = series.volumes[t];

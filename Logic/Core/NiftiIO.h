@@ -14,8 +14,8 @@ namespace neuroglow
 
 struct NiftiFile
 {
-  VolumeSeries series;         // one volume for a 3D file
-  std::string storedType;      // voxel type in the file: "uint8", "int16", "float32", ...
+  VolumeSeries series;            // one volume for a 3D file
+  std::string storedType;         // voxel type in the file: "uint8", "int16", "float32", ...
   std::vector<std::string> notes; // header quirks that were corrected, one line each
 };
 

@@ -20,9 +20,9 @@ struct ParadigmBlock
 
 struct BlockParadigm
 {
-  double periodS = 40.0;  // one task block plus one rest block
-  double taskS = 20.0;    // task block length (the rest block fills the period)
-  bool taskFirst = true;  // the run starts with a task block
+  double periodS = 40.0; // one task block plus one rest block
+  double taskS = 20.0;   // task block length (the rest block fills the period)
+  bool taskFirst = true; // the run starts with a task block
 
   /// True during a task block.
   bool IsTask(double tSeconds) const;

@@ -5,8 +5,8 @@
 namespace neuroglow
 {
 
-Volume ResampleToGrid(const Volume& source, const Geometry& target,
-  const Eigen::Matrix4d& targetToSource, float outside)
+Volume ResampleToGrid(
+  const Volume& source, const Geometry& target, const Eigen::Matrix4d& targetToSource, float outside)
 {
   const int components = source.GetComponents();
   Volume out(target, components);

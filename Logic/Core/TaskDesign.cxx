@@ -12,7 +12,7 @@ namespace
 {
 constexpr double HrfLengthS = 32.0; // the canonical HRF is below 1e-6 of its peak after this
 constexpr double TableStepS = 0.01;
-constexpr double ImpulseS = 1.0;    // an event of duration 0 counts as this long
+constexpr double ImpulseS = 1.0; // an event of duration 0 counts as this long
 
 // The HRF's running integral H(x) = int_0^x h(s) ds, tabulated, divided by its total area:
 // a boxcar's response is then H(t - onset) - H(t - end), exact up to the table's step.
@@ -26,8 +26,8 @@ public:
     for (int i = 1; i <= n; ++i) // Simpson on each step: the table is exact to ~1e-9
     {
       const double a = (i - 1) * TableStepS, b = i * TableStepS;
-      this->Table[i] = this->Table[i - 1] +
-        TableStepS / 6.0 * (CanonicalHrf(a) + 4.0 * CanonicalHrf(0.5 * (a + b)) + CanonicalHrf(b));
+      this->Table[i] =
+        this->Table[i - 1] + TableStepS / 6.0 * (CanonicalHrf(a) + 4.0 * CanonicalHrf(0.5 * (a + b)) + CanonicalHrf(b));
     }
     this->Area = this->Table.back();
   }
@@ -76,8 +76,8 @@ TaskDesign TaskDesign::Periodic(const BlockParadigm& blocks)
     !(blocks.taskS < blocks.periodS))
   {
     throw InputError("task design: the block period must be positive and finite, with a task block "
-                     "shorter than it (period " + std::to_string(blocks.periodS) + " s, task " +
-      std::to_string(blocks.taskS) + " s)");
+                     "shorter than it (period " +
+      std::to_string(blocks.periodS) + " s, task " + std::to_string(blocks.taskS) + " s)");
   }
   TaskDesign d(FromEvents({ "task" }, {}));
   d.Blocks = blocks;
@@ -97,8 +97,8 @@ TaskDesign TaskDesign::FromEvents(std::vector<std::string> conditions, std::vect
   {
     if (e.condition < 0 || e.condition >= d.ConditionCount())
     {
-      throw InputError("task design: an event names condition " + std::to_string(e.condition) +
-        " of " + std::to_string(d.ConditionCount()));
+      throw InputError("task design: an event names condition " + std::to_string(e.condition) + " of " +
+        std::to_string(d.ConditionCount()));
     }
     if (!std::isfinite(e.onsetS) || !std::isfinite(e.durationS) || e.durationS < 0.0)
     {
@@ -107,8 +107,8 @@ TaskDesign TaskDesign::FromEvents(std::vector<std::string> conditions, std::vect
     }
     d.LongestS = std::max(d.LongestS, Length(e));
   }
-  std::stable_sort(events.begin(), events.end(),
-    [](const DesignEvent& a, const DesignEvent& b) { return a.onsetS < b.onsetS; });
+  std::stable_sort(
+    events.begin(), events.end(), [](const DesignEvent& a, const DesignEvent& b) { return a.onsetS < b.onsetS; });
   d.Sorted = std::move(events);
   return d;
 }
@@ -154,8 +154,8 @@ void TaskDesign::ForEventsNear(int condition, double t, Visit&& visit) const
     }
     return;
   }
-  auto first = std::lower_bound(this->Sorted.begin(), this->Sorted.end(), earliest,
-    [](const DesignEvent& e, double s) { return e.onsetS < s; });
+  auto first = std::lower_bound(
+    this->Sorted.begin(), this->Sorted.end(), earliest, [](const DesignEvent& e, double s) { return e.onsetS < s; });
   for (auto e = first; e != this->Sorted.end() && e->onsetS <= t; ++e)
   {
     if (e->condition == condition)
@@ -172,9 +172,8 @@ bool TaskDesign::Active(int condition, double t) const
     return condition == 0 && this->Blocks->IsTask(t);
   }
   bool active = false;
-  this->ForEventsNear(condition, t, [&](const DesignEvent& e) {
-    active = active || (t >= e.onsetS && t < e.onsetS + e.durationS);
-  });
+  this->ForEventsNear(
+    condition, t, [&](const DesignEvent& e) { active = active || (t >= e.onsetS && t < e.onsetS + e.durationS); });
   return active;
 }
 
@@ -186,9 +185,7 @@ double TaskDesign::Response(int condition, double t) const
   }
   const CumulativeHrf& h = Hrf();
   double r = 0.0;
-  this->ForEventsNear(condition, t, [&](const DesignEvent& e) {
-    r += h(t - e.onsetS) - h(t - e.onsetS - Length(e));
-  });
+  this->ForEventsNear(condition, t, [&](const DesignEvent& e) { r += h(t - e.onsetS) - h(t - e.onsetS - Length(e)); });
   return r;
 }
 
@@ -200,9 +197,8 @@ double TaskDesign::ResponseDerivative(int condition, double t) const
   }
   const CumulativeHrf& h = Hrf();
   double d = 0.0;
-  this->ForEventsNear(condition, t, [&](const DesignEvent& e) {
-    d += h.Density(t - e.onsetS) - h.Density(t - e.onsetS - Length(e));
-  });
+  this->ForEventsNear(
+    condition, t, [&](const DesignEvent& e) { d += h.Density(t - e.onsetS) - h.Density(t - e.onsetS - Length(e)); });
   return d;
 }
 
@@ -221,7 +217,8 @@ std::vector<double> TaskDesign::Contrast(const std::string& spec) const
     const auto at = std::find(this->Names.begin(), this->Names.end(), name);
     if (at == this->Names.end())
     {
-      throw InputError("contrast \"" + spec + "\": no condition \"" + name + "\" in the design (it has: " + known() + ")");
+      throw InputError(
+        "contrast \"" + spec + "\": no condition \"" + name + "\" in the design (it has: " + known() + ")");
     }
     w[at - this->Names.begin()] += sign;
   };

@@ -34,8 +34,8 @@ TransferFunction TransferFunction::ReadPreset(const std::string& path)
 
 namespace
 {
-std::vector<double> Numbers(const nlohmann::json& preset, const char* key, std::size_t stride,
-  const std::string& origin)
+std::vector<double> Numbers(
+  const nlohmann::json& preset, const char* key, std::size_t stride, const std::string& origin)
 {
   std::vector<double> values;
   if (!preset.contains(key))
@@ -168,8 +168,8 @@ TransferFunction TransferFunction::ParsePreset(const std::string& json, const st
   return tf;
 }
 
-TransferFunction TransferFunction::FromFunctions(vtkColorTransferFunction* color, vtkPiecewiseFunction* opacity,
-  double unitMm, const std::string& name)
+TransferFunction TransferFunction::FromFunctions(
+  vtkColorTransferFunction* color, vtkPiecewiseFunction* opacity, double unitMm, const std::string& name)
 {
   if (!color)
   {

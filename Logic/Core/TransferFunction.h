@@ -29,8 +29,8 @@ public:
   static TransferFunction ParsePreset(const std::string& json, const std::string& origin);
   /// Copies of VTK's functions (e.g. a volume property's, as ParaView's editor set them);
   /// `opacity` may be null (then everything is opaque). `unitMm` > 0: opacity per that many mm.
-  static TransferFunction FromFunctions(vtkColorTransferFunction* color, vtkPiecewiseFunction* opacity,
-    double unitMm, const std::string& name = {});
+  static TransferFunction FromFunctions(
+    vtkColorTransferFunction* color, vtkPiecewiseFunction* opacity, double unitMm, const std::string& name = {});
 
   const std::string& GetName() const { return this->Name; }
   /// Opacity unit distance in mm (ParaView's ScalarOpacityUnitDistance).

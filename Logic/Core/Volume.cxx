@@ -12,8 +12,7 @@ namespace neuroglow
 
 std::size_t Geometry::VoxelCount() const
 {
-  return static_cast<std::size_t>(std::max(this->dims[0], 0)) *
-    static_cast<std::size_t>(std::max(this->dims[1], 0)) *
+  return static_cast<std::size_t>(std::max(this->dims[0], 0)) * static_cast<std::size_t>(std::max(this->dims[1], 0)) *
     static_cast<std::size_t>(std::max(this->dims[2], 0));
 }
 
@@ -39,13 +38,13 @@ Eigen::Vector3d Geometry::IndexToWorld(const Eigen::Vector3d& ijk) const
 std::array<double, 6> Geometry::WorldBounds() const
 {
   std::array<double, 6> b{ std::numeric_limits<double>::max(), -std::numeric_limits<double>::max(),
-    std::numeric_limits<double>::max(), -std::numeric_limits<double>::max(),
-    std::numeric_limits<double>::max(), -std::numeric_limits<double>::max() };
+    std::numeric_limits<double>::max(), -std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
+    -std::numeric_limits<double>::max() };
   const Eigen::Matrix4d m = this->IndexToWorld();
   for (int corner = 0; corner < 8; ++corner)
   {
-    const Eigen::Vector4d ijk((corner & 1) ? this->dims[0] - 1 : 0,
-      (corner & 2) ? this->dims[1] - 1 : 0, (corner & 4) ? this->dims[2] - 1 : 0, 1.0);
+    const Eigen::Vector4d ijk((corner & 1) ? this->dims[0] - 1 : 0, (corner & 2) ? this->dims[1] - 1 : 0,
+      (corner & 4) ? this->dims[2] - 1 : 0, 1.0);
     const Eigen::Vector4d w = m * ijk;
     for (int a = 0; a < 3; ++a)
     {
@@ -84,8 +83,8 @@ float Volume::SampleIndex(const Eigen::Vector3d& ijk, int c, float outside) cons
 {
   const auto& d = this->Geom.dims;
   // Voxel centres span [0, d-1]; allow exactly the edge, nothing beyond.
-  if (!(ijk[0] >= 0.0 && ijk[1] >= 0.0 && ijk[2] >= 0.0 && ijk[0] <= d[0] - 1 &&
-        ijk[1] <= d[1] - 1 && ijk[2] <= d[2] - 1))
+  if (!(ijk[0] >= 0.0 && ijk[1] >= 0.0 && ijk[2] >= 0.0 && ijk[0] <= d[0] - 1 && ijk[1] <= d[1] - 1 &&
+        ijk[2] <= d[2] - 1))
   {
     return outside;
   }

@@ -53,8 +53,7 @@ public:
     return static_cast<std::size_t>(c) +
       static_cast<std::size_t>(this->Components) *
       (static_cast<std::size_t>(i) +
-        static_cast<std::size_t>(d[0]) *
-          (static_cast<std::size_t>(j) + static_cast<std::size_t>(d[1]) * k));
+        static_cast<std::size_t>(d[0]) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(d[1]) * k));
   }
   float& At(int i, int j, int k, int c = 0) { return this->Voxels[this->Offset(i, j, k, c)]; }
   float At(int i, int j, int k, int c = 0) const { return this->Voxels[this->Offset(i, j, k, c)]; }

@@ -1,7 +1,7 @@
 #pragma once
-// Conversion between Volume and vtkImageData (and between Eigen and VTK 4x4 matrices). VTK's image data carries the same geometry
-// (origin, spacing and a direction matrix), so a converted volume sits at the same RAS
-// world position in a VTK/ParaView scene as `neuroglow info` reports.
+// Conversion between Volume and vtkImageData (and between Eigen and VTK 4x4 matrices). VTK's image data carries the
+// same geometry (origin, spacing and a direction matrix), so a converted volume sits at the same RAS world position in
+// a VTK/ParaView scene as `neuroglow info` reports.
 
 #include "Volume.h"
 

@@ -38,12 +38,12 @@ public:
   /// What the last AE update did.
   struct EmissionUpdate
   {
-    bool incremental = false; // by the difference (true) or from scratch
-    IndexBox changed;         // the box around the emission grid's voxels whose emission may have changed
+    bool incremental = false;    // by the difference (true) or from scratch
+    IndexBox changed;            // the box around the emission grid's voxels whose emission may have changed
     long long changedVoxels = 0; // those voxels (in a box per emitting region of the old or new map)
-    int clusters = 0;         // the emitting clusters swept, each in its own box
-    long long sweptVoxels = 0; // voxels of those clusters' reach boxes (emission grid)
-    double seconds = 0.0;     // emission evaluation + AE (on the emission grid)
+    int clusters = 0;            // the emitting clusters swept, each in its own box
+    long long sweptVoxels = 0;   // voxels of those clusters' reach boxes (emission grid)
+    double seconds = 0.0;        // emission evaluation + AE (on the emission grid)
   };
 
   explicit AmbientOcclusionVolume(const LaoSettings& settings = {});
@@ -69,7 +69,10 @@ public:
   const Volume& Emission() const { return this->CurrentEmission; }
   /// Extinction (per mm) on the T1 grid, and on the emission grid (the same when the factor is 1).
   const Volume& Extinction() const { return this->Tau; }
-  const Volume& EmissionExtinction() const { return this->Settings.emissionGridFactor > 1 ? this->CoarseTau : this->Tau; }
+  const Volume& EmissionExtinction() const
+  {
+    return this->Settings.emissionGridFactor > 1 ? this->CoarseTau : this->Tau;
+  }
   /// AE on the emission grid (the same as AmbientEmission() when the factor is 1): what the
   /// renderer uploads, over AmbientEmissionBox() only.
   const Volume& EmissionGridAmbientEmission();
@@ -97,14 +100,14 @@ private:
   Volume CoarseTau, CurrentEmission, Scratch, CoarseGlow; // on EmissionGrid; Scratch is zero between updates
   RayDirections Rays;
   EmissionReach Reach;
-  AmbientEmissionSweeper Sweeper; // prepared for EmissionExtinction()
+  AmbientEmissionSweeper Sweeper;                // prepared for EmissionExtinction()
   std::optional<EmissionTransfer> EmissionTable; // the last emission transfer function, tabulated
   std::vector<double> OpacityTable;
   std::vector<IndexBox> EmissionBoxes; // where the current emission may be non-zero (disjoint)
-  std::vector<IndexBox> Clusters;    // the current emission's clusters
-  std::vector<IndexBox> GlowReach;   // their reach: AE is zero outside these boxes
-  IndexBox GlowBox;                  // the box around GlowReach
-  IndexBox FineGlowBox;              // where Glow was last interpolated (factor above 1)
+  std::vector<IndexBox> Clusters;      // the current emission's clusters
+  std::vector<IndexBox> GlowReach;     // their reach: AE is zero outside these boxes
+  IndexBox GlowBox;                    // the box around GlowReach
+  IndexBox FineGlowBox;                // where Glow was last interpolated (factor above 1)
   bool LightValid = false, GlowValid = false, FineGlowValid = false, HaveTf = false;
   int LightComputations = 0;
   EmissionUpdate LastUpdate;

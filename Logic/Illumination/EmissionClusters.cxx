@@ -174,7 +174,8 @@ std::vector<IndexBox> EmittingClusters(const Volume& rgb, const IndexBox& within
   return EmittingClusters(rgb, std::vector<IndexBox>{ within }, reach);
 }
 
-std::vector<IndexBox> EmittingClusters(const Volume& rgb, const std::vector<IndexBox>& within, const EmissionReach& reach)
+std::vector<IndexBox> EmittingClusters(
+  const Volume& rgb, const std::vector<IndexBox>& within, const EmissionReach& reach)
 {
   if (rgb.GetComponents() != 3)
   {

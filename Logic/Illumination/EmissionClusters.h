@@ -21,7 +21,8 @@ namespace neuroglow
 /// grid) together holds no more voxels than apart. Empty when nothing emits.
 std::vector<IndexBox> EmittingClusters(const Volume& rgb, const IndexBox& within, const EmissionReach& reach);
 /// The same within several boxes (where the emission may be non-zero).
-std::vector<IndexBox> EmittingClusters(const Volume& rgb, const std::vector<IndexBox>& within, const EmissionReach& reach);
+std::vector<IndexBox> EmittingClusters(
+  const Volume& rgb, const std::vector<IndexBox>& within, const EmissionReach& reach);
 
 /// The smallest box holding all of `boxes` (empty for none).
 IndexBox BoundingBox(const std::vector<IndexBox>& boxes);

@@ -22,12 +22,12 @@ namespace neuroglow
 /// transfer function (cE, AE) and the LAO settings decide the lighting; the T1's colours do not.
 struct GlowRequest
 {
-  TransferFunction t1;          // the T1's, as its volume property has it (opacity per its unit distance)
-  TransferFunction emission;    // the activity's emission: cE = colour x opacity per mm
-  bool haveEmission = false;    // false: nothing glows
+  TransferFunction t1;       // the T1's, as its volume property has it (opacity per its unit distance)
+  TransferFunction emission; // the activity's emission: cE = colour x opacity per mm
+  bool haveEmission = false; // false: nothing glows
   LaoSettings lao;
-  bool ambientLight = true;     // LAO on: AL (and AE) wanted
-  bool ambientEmission = true;  // the glow lights the tissue: AE wanted
+  bool ambientLight = true;    // LAO on: AL (and AE) wanted
+  bool ambientEmission = true; // the glow lights the tissue: AE wanted
 };
 
 /// Whether two LAO settings give the same lighting.
@@ -51,7 +51,7 @@ struct GlowLight
 {
   /// AL in [0, 1] on the T1 grid; null until computed (or when LAO is off): draw without LAO.
   std::shared_ptr<const Volume> ambientLight;
-  long lightVersion = 0; // changes with ambientLight
+  long lightVersion = 0;            // changes with ambientLight
   int ambientLightComputations = 0; // by its owner so far (a colour edit must not recompute AL)
   /// cE (RGB per mm) on a box of the T1 grid (same spacing and axes; its origin says where);
   /// null: nothing glows.

@@ -20,7 +20,9 @@
 namespace neuroglow
 {
 
-class GlowLightingWorker final : public GlowFeedback, public std::enable_shared_from_this<GlowLightingWorker>
+class GlowLightingWorker final
+  : public GlowFeedback
+  , public std::enable_shared_from_this<GlowLightingWorker>
 {
 public:
   /// What the owner is told (on the worker's thread, or the view's for Displayed).

@@ -20,14 +20,14 @@ struct IndexBox
   bool Empty() const { return this->lo[0] > this->hi[0] || this->lo[1] > this->hi[1] || this->lo[2] > this->hi[2]; }
   long long VoxelCount() const
   {
-    return this->Empty() ? 0
-                         : 1LL * (this->hi[0] - this->lo[0] + 1) * (this->hi[1] - this->lo[1] + 1) *
-        (this->hi[2] - this->lo[2] + 1);
+    return this->Empty()
+      ? 0
+      : 1LL * (this->hi[0] - this->lo[0] + 1) * (this->hi[1] - this->lo[1] + 1) * (this->hi[2] - this->lo[2] + 1);
   }
   bool Contains(int i, int j, int k) const
   {
-    return i >= this->lo[0] && i <= this->hi[0] && j >= this->lo[1] && j <= this->hi[1] &&
-      k >= this->lo[2] && k <= this->hi[2];
+    return i >= this->lo[0] && i <= this->hi[0] && j >= this->lo[1] && j <= this->hi[1] && k >= this->lo[2] &&
+      k <= this->hi[2];
   }
   /// Smallest box holding both (an empty box adds nothing).
   IndexBox United(const IndexBox& other) const

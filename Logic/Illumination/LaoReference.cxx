@@ -58,8 +58,8 @@ void ForSlices(const Geometry& g, int sliceStep, PerVoxel&& perVoxel)
 
 } // namespace
 
-double AmbientLightAt(const Volume& tau, const LaoSettings& settings, const RayDirections& directions,
-  const Eigen::Vector3i& voxel)
+double AmbientLightAt(
+  const Volume& tau, const LaoSettings& settings, const RayDirections& directions, const Eigen::Vector3i& voxel)
 {
   const Eigen::Vector3d origin = voxel.cast<double>();
   const Eigen::Matrix3d toIndex = LinearWorldToIndex(tau.GetGeometry());
@@ -84,20 +84,19 @@ Eigen::Vector3d AmbientEmissionAt(const Volume& tau, const Volume& emission, con
   for (int k = 0; k < directions.Count(); ++k)
   {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    MarchRays(tau, settings, origin, toIndex, directions.world[k],
-      [&](const Eigen::Vector3d& p, double transmittance) {
-        for (int c = 0; c < 3; ++c)
-        {
-          sum[c] += step * emission.SampleIndex(p, c) * transmittance;
-        }
-      });
+    MarchRays(tau, settings, origin, toIndex, directions.world[k], [&](const Eigen::Vector3d& p, double transmittance) {
+      for (int c = 0; c < 3; ++c)
+      {
+        sum[c] += step * emission.SampleIndex(p, c) * transmittance;
+      }
+    });
     glow += directions.weights[k] * sum;
   }
   return glow;
 }
 
-Volume AmbientLightReference(const Volume& tau, const LaoSettings& settings,
-  const RayDirections& directions, int sliceStep)
+Volume AmbientLightReference(
+  const Volume& tau, const LaoSettings& settings, const RayDirections& directions, int sliceStep)
 {
   ValidateLaoInputs(tau, settings, directions);
   Volume light(tau.GetGeometry());

@@ -18,8 +18,8 @@ namespace neuroglow
 {
 
 /// AL at voxel (i, j, k) of tau's grid.
-double AmbientLightAt(const Volume& tau, const LaoSettings& settings, const RayDirections& directions,
-  const Eigen::Vector3i& voxel);
+double AmbientLightAt(
+  const Volume& tau, const LaoSettings& settings, const RayDirections& directions, const Eigen::Vector3i& voxel);
 
 /// AE (RGB) at voxel (i, j, k); `emission` is cE, 3 components on tau's grid.
 Eigen::Vector3d AmbientEmissionAt(const Volume& tau, const Volume& emission, const LaoSettings& settings,
@@ -27,8 +27,8 @@ Eigen::Vector3d AmbientEmissionAt(const Volume& tau, const Volume& emission, con
 
 /// AL for the whole grid, or only every `sliceStep`-th slice along k (the others are NaN:
 /// not computed), multi-threaded over slices.
-Volume AmbientLightReference(const Volume& tau, const LaoSettings& settings,
-  const RayDirections& directions, int sliceStep = 1);
+Volume AmbientLightReference(
+  const Volume& tau, const LaoSettings& settings, const RayDirections& directions, int sliceStep = 1);
 
 /// AE (3 components) likewise.
 Volume AmbientEmissionReference(const Volume& tau, const Volume& emission, const LaoSettings& settings,

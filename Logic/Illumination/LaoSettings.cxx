@@ -23,13 +23,14 @@ void LaoSettings::Validate() const
   }
   if (this->emissionGridFactor < 1 || this->emissionGridFactor > 4)
   {
-    throw InputError("LAO: the emission grid factor must be 1 to 4 (got " + std::to_string(this->emissionGridFactor) + ")");
+    throw InputError(
+      "LAO: the emission grid factor must be 1 to 4 (got " + std::to_string(this->emissionGridFactor) + ")");
   }
   if (!std::isfinite(this->radiusMm) || !std::isfinite(this->offsetMm) || this->offsetMm < 0.0 ||
     this->radiusMm <= this->offsetMm || this->radiusMm > 1000.0)
   {
-    throw InputError("LAO: need 0 <= offset < radius <= 1000 mm (got offset " +
-      std::to_string(this->offsetMm) + " mm, radius " + std::to_string(this->radiusMm) + " mm)");
+    throw InputError("LAO: need 0 <= offset < radius <= 1000 mm (got offset " + std::to_string(this->offsetMm) +
+      " mm, radius " + std::to_string(this->radiusMm) + " mm)");
   }
 }
 

@@ -257,8 +257,8 @@ bool EmissionTransfer::Tabulates(const TransferFunction& tf) const
     (!this->Opacity || this->Opacity->GetMTime() == this->OpacityTime);
 }
 
-IndexBox EmittingBox(const Volume& activity, const TransferFunction& emissionTf,
-  const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid)
+IndexBox EmittingBox(
+  const Volume& activity, const TransferFunction& emissionTf, const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid)
 {
   CheckActivity(activity);
   return EmittingBox(activity, EmissionTransfer(emissionTf), fmriToT1, t1Grid);
@@ -273,8 +273,8 @@ IndexBox CellsToT1(const IndexBox& cells, const Eigen::Matrix4d& toT1, const Geo
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (int c = 0; c < 8; ++c) // the cells' corners, in T1 index space
   {
-    const Eigen::Vector4d corner((c & 1) ? cells.hi[0] + 1 : cells.lo[0], ((c >> 1) & 1) ? cells.hi[1] + 1 : cells.lo[1],
-      ((c >> 2) & 1) ? cells.hi[2] + 1 : cells.lo[2], 1.0);
+    const Eigen::Vector4d corner((c & 1) ? cells.hi[0] + 1 : cells.lo[0],
+      ((c >> 1) & 1) ? cells.hi[1] + 1 : cells.lo[1], ((c >> 2) & 1) ? cells.hi[2] + 1 : cells.lo[2], 1.0);
     const Eigen::Vector3d p = (toT1 * corner).head<3>();
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
@@ -334,8 +334,8 @@ std::vector<IndexBox> CellGroups(const EmittingCells& cells)
 
 } // namespace
 
-IndexBox EmittingBox(const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1,
-  const Geometry& t1Grid)
+IndexBox EmittingBox(
+  const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid)
 {
   CheckActivity(activity);
   const IndexBox cells = EmittingCells(activity, emission.Tabulated()).box;
@@ -347,8 +347,8 @@ IndexBox EmittingBox(const Volume& activity, const EmissionTransfer& emission, c
   return CellsToT1(cells, toT1, t1Grid);
 }
 
-std::vector<IndexBox> EmittingBoxes(const Volume& activity, const EmissionTransfer& emission,
-  const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid)
+std::vector<IndexBox> EmittingBoxes(
+  const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid)
 {
   CheckActivity(activity);
   const Eigen::Matrix4d toT1 = T1IndexToFmriIndex(activity.GetGeometry(), fmriToT1, t1Grid).inverse();
@@ -360,8 +360,8 @@ std::vector<IndexBox> EmittingBoxes(const Volume& activity, const EmissionTransf
   return DisjointBoxes(boxes);
 }
 
-void EvaluateEmission(const Volume& activity, const TransferFunction& emissionTf,
-  const Eigen::Matrix4d& fmriToT1, const IndexBox& box, Volume& rgb)
+void EvaluateEmission(const Volume& activity, const TransferFunction& emissionTf, const Eigen::Matrix4d& fmriToT1,
+  const IndexBox& box, Volume& rgb)
 {
   if (box.Empty())
   {
@@ -400,8 +400,8 @@ void EvaluateEmission(const Volume& activity, const EmissionTransfer& emission, 
         {
           const Eigen::Vector3d p = (toFmri * Eigen::Vector4d(i, j, k, 1.0)).head<3>();
           // Outside the fMRI grid (SampleIndex's test) or in a cell that cannot emit: dark.
-          const bool inside = p[0] >= 0.0 && p[1] >= 0.0 && p[2] >= 0.0 && p[0] <= d[0] - 1 && p[1] <= d[1] - 1 &&
-            p[2] <= d[2] - 1;
+          const bool inside =
+            p[0] >= 0.0 && p[1] >= 0.0 && p[2] >= 0.0 && p[0] <= d[0] - 1 && p[1] <= d[1] - 1 && p[2] <= d[2] - 1;
           const float e = inside && cells.At(p) ? activity.SampleIndex(p, 0, outside) : outside;
           const bool glows = std::isfinite(e);
           rgb.At(i, j, k, 0) = glows ? static_cast<float>(table.r(e)) : 0.0f;
@@ -413,8 +413,8 @@ void EvaluateEmission(const Volume& activity, const EmissionTransfer& emission, 
   });
 }
 
-Volume ComputeEmission(const Volume& activity, const TransferFunction& emissionTf,
-  const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid)
+Volume ComputeEmission(
+  const Volume& activity, const TransferFunction& emissionTf, const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid)
 {
   Volume rgb(t1Grid, 3);
   EvaluateEmission(activity, emissionTf, fmriToT1, EmittingBox(activity, emissionTf, fmriToT1, t1Grid), rgb);

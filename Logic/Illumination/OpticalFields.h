@@ -53,26 +53,26 @@ private:
 /// The T1 voxels that may emit: the bounding box of the emitting fMRI voxels (opacity > 0,
 /// widened by one fMRI voxel for interpolation) mapped to the T1 grid; empty if nothing glows.
 /// `fmriToT1` maps fMRI world to T1 world (RAS mm).
-IndexBox EmittingBox(const Volume& activity, const TransferFunction& emissionTf,
-  const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid);
-IndexBox EmittingBox(const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1,
-  const Geometry& t1Grid);
+IndexBox EmittingBox(
+  const Volume& activity, const TransferFunction& emissionTf, const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid);
+IndexBox EmittingBox(
+  const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid);
 /// The same per connected group of emitting fMRI cells (neighbours by a face, an edge or a
 /// corner): each group's box, those that overlap merged, so the boxes are disjoint and hold
 /// all the emission; two activations far apart are two boxes, not the box around both.
-std::vector<IndexBox> EmittingBoxes(const Volume& activity, const EmissionTransfer& emission,
-  const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid);
+std::vector<IndexBox> EmittingBoxes(
+  const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid);
 
 /// Writes cE of `activity` into the 3-component `rgb` (T1 grid) for the voxels of `box`;
 /// voxels outside the box are left as they are. A voxel inside an fMRI cell that cannot emit
 /// (no value between its 8 corners has opacity) is zero without being sampled.
-void EvaluateEmission(const Volume& activity, const TransferFunction& emissionTf,
-  const Eigen::Matrix4d& fmriToT1, const IndexBox& box, Volume& rgb);
+void EvaluateEmission(const Volume& activity, const TransferFunction& emissionTf, const Eigen::Matrix4d& fmriToT1,
+  const IndexBox& box, Volume& rgb);
 void EvaluateEmission(const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1,
   const IndexBox& box, Volume& rgb);
 
 /// cE on the whole T1 grid (zero outside the emitting box).
-Volume ComputeEmission(const Volume& activity, const TransferFunction& emissionTf,
-  const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid);
+Volume ComputeEmission(
+  const Volume& activity, const TransferFunction& emissionTf, const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid);
 
 } // namespace neuroglow

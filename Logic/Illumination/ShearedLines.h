@@ -209,13 +209,13 @@ struct SweptBox
 struct ShearedLines
 {
   int slices = 0, q = 1, steps = 0, sign = 1;
-  std::vector<int> whole[2];       // per step
-  std::vector<double> frac[2];     // per step
-  std::vector<int> sliceWhole[2];  // per slice
-  std::vector<int> stepSlice;      // slice m of step t
-  std::vector<double> stepBetween; // fraction of the way to slice m + 1
+  std::vector<int> whole[2];                                        // per step
+  std::vector<double> frac[2];                                      // per step
+  std::vector<int> sliceWhole[2];                                   // per slice
+  std::vector<int> stepSlice;                                       // slice m of step t
+  std::vector<double> stepBetween;                                  // fraction of the way to slice m + 1
   int lo0 = 0, hi0 = -1, lo1 = 0, hi1 = -1, lines0 = 0, lines1 = 0; // line starts
-  int cells0 = 0, cells1 = 0;                                      // result grid per slice
+  int cells0 = 0, cells1 = 0;                                       // result grid per slice
 
   ShearedLines(const Sweep& w, const SweptBox& b, const IndexBox& box, const Geometry& g)
     : slices(b.slices)

@@ -50,11 +50,11 @@ template <int L>
 struct LineGroup
 {
   int x0 = 0, y0 = 0;
-  int mFirst[L], mLast[L];   // each line's slices with result cells (none: first > last)
-  int mAllFirst = 0, mAllLast = -1; // the slices where every line has cells
+  int mFirst[L], mLast[L];            // each line's slices with result cells (none: first > last)
+  int mAllFirst = 0, mAllLast = -1;   // the slices where every line has cells
   int tEmitFirst = 0, tEmitLast = -1; // the steps where some line samples emission
-  int tFirst = 0, count = 0; // the group's steps
-  std::size_t offset = 0;    // where its extinction samples start in the tile
+  int tFirst = 0, count = 0;          // the group's steps
+  std::size_t offset = 0;             // where its extinction samples start in the tile
 };
 
 /// The samples of a tile of neighbouring lines: per group, a run of margin + count + margin
@@ -77,14 +77,12 @@ struct PassBuffers
   std::vector<R> interval, source, decay, weight, restWeight, prefix, suffix;
 };
 
-
 /// Bilinear value of component c in slice k at lateral position (i + fi, j + fj); zero off
 /// the box (beyond its last voxel centre, as the reference's trilinear sampling).
 template <int Components>
 double SampleSlice(const float* data, const SweptBox& b, int k, int i, double fi, int j, double fj, int c)
 {
-  if (i < 0 || j < 0 || i > b.n0 - 1 || j > b.n1 - 1 || (i == b.n0 - 1 && fi > 0.0) ||
-    (j == b.n1 - 1 && fj > 0.0))
+  if (i < 0 || j < 0 || i > b.n0 - 1 || j > b.n1 - 1 || (i == b.n0 - 1 && fi > 0.0) || (j == b.n1 - 1 && fj > 0.0))
   {
     return 0.0;
   }
@@ -132,8 +130,8 @@ struct EmittingSteps
   }
 };
 
-EmittingSteps MarkEmittingLines(const std::vector<Eigen::Vector3i>& emitters, const IndexBox& box, const Sweep& w,
-  const ShearedLines& lines)
+EmittingSteps MarkEmittingLines(
+  const std::vector<Eigen::Vector3i>& emitters, const IndexBox& box, const Sweep& w, const ShearedLines& lines)
 {
   EmittingSteps e;
   e.steps.assign(static_cast<std::size_t>(lines.lines0) * lines.lines1, { INT_MAX, INT_MIN });
@@ -212,8 +210,8 @@ bool DescribeGroup(LineGroup<L>& g, const ShearedLines& lines, const EmittingSte
 /// The groups of tile `index` that have something to do (DescribeGroup), laid out in the
 /// tile's samples; returns the tile's steps [first, last].
 template <int L, typename R>
-std::pair<int, int> CollectGroups(int index, const ShearedLines& lines, const EmittingSteps& emitting, int margin,
-  TileSamples<L, R>& tile)
+std::pair<int, int> CollectGroups(
+  int index, const ShearedLines& lines, const EmittingSteps& emitting, int margin, TileSamples<L, R>& tile)
 {
   tile.groups.clear();
   std::size_t size = 0;
@@ -424,8 +422,8 @@ struct Walk
 /// Each interval's representative value per line (linear between the line's points), in walk
 /// order, into values[u * L + l] for u in [u0, u1); zero beyond the line.
 template <int L, typename R>
-NEUROGLOW_INLINE void IntervalValues(const Sweep& w, const Walk& walk, const R* __restrict run, R* __restrict values,
-  int u0, int u1)
+NEUROGLOW_INLINE void IntervalValues(
+  const Sweep& w, const Walk& walk, const R* __restrict run, R* __restrict values, int u0, int u1)
 {
   const R f = static_cast<R>(w.offsetFrac), g = static_cast<R>(1.0 - w.offsetFrac);
   for (int u = u0; u < u1; ++u)
@@ -580,8 +578,8 @@ struct Keeping
 /// The suffix products of the block (from `lo`, of `span`) holding `top`, from its end: those
 /// below `top` the backward loop makes, one step behind their use.
 template <int L, typename R>
-NEUROGLOW_INLINE void TopBlockSuffix(const R* __restrict decay, R* __restrict suffix, int lo, int top, int span,
-  int total)
+NEUROGLOW_INLINE void TopBlockSuffix(
+  const R* __restrict decay, R* __restrict suffix, int lo, int top, int span, int total)
 {
   const int topBlockEnd = span > 0 ? std::min(total, lo + ((top - lo) / span + 1) * span) : top;
   for (int u = topBlockEnd; span > 0 && u-- > top;)
@@ -689,13 +687,14 @@ NEUROGLOW_INLINE std::pair<int, int> EmissionIntervals(const LineGroup<L>& g, co
 
 /// Zeroes the emission's interval values in [bottom, hi) outside `computed`.
 template <int L, typename R>
-NEUROGLOW_INLINE void ZeroOtherIntervals(PassBuffers<R>& buf, std::size_t plane, int bottom, int hi,
-  std::pair<int, int> computed)
+NEUROGLOW_INLINE void ZeroOtherIntervals(
+  PassBuffers<R>& buf, std::size_t plane, int bottom, int hi, std::pair<int, int> computed)
 {
   for (int c = 0; c < 3; ++c)
   {
     R* source = buf.source.data() + c * plane;
-    std::fill(source + static_cast<std::size_t>(bottom) * L, source + static_cast<std::size_t>(std::max(bottom, computed.first)) * L, R(0));
+    std::fill(source + static_cast<std::size_t>(bottom) * L,
+      source + static_cast<std::size_t>(std::max(bottom, computed.first)) * L, R(0));
     std::fill(source + static_cast<std::size_t>(std::min(hi, std::max(computed.second, bottom))) * L,
       source + static_cast<std::size_t>(hi) * L, R(0));
   }
@@ -764,8 +763,8 @@ std::pair<int, int> IntegrateGroup(const LineGroup<L>& g, const TileSamples<L, R
   std::vector<float>& result)
 {
   const bool pair = weightBackward >= 0.0;
-  auto written = WalkGroup<Channels, L, R>(g, tile, w, lines, pad, window, pair ? weightForward : 1.0, false, false,
-    buf, result);
+  auto written =
+    WalkGroup<Channels, L, R>(g, tile, w, lines, pad, window, pair ? weightForward : 1.0, false, false, buf, result);
   if (pair)
   {
     const auto back =
@@ -975,8 +974,8 @@ void InterpolateWrittenCells(std::vector<float>& result, const ShearedLines& lin
 /// `oppositeWeight` >= 0 the opposite direction is swept along the same lines too, with that
 /// weight. Emission only along the lines through `emitters` if given.
 template <int Channels, int L>
-void SweepDirection(const Volume& tau, const Volume* emission, const IndexBox& box,
-  const Sweep& w, const LaoSettings& s, double weight, Volume& out, SweepWorkspace<L, Real<Channels>>& workspace,
+void SweepDirection(const Volume& tau, const Volume* emission, const IndexBox& box, const Sweep& w,
+  const LaoSettings& s, double weight, Volume& out, SweepWorkspace<L, Real<Channels>>& workspace,
   const std::vector<Eigen::Vector3i>* emitters = nullptr, double oppositeWeight = -1.0)
 {
   const SweptBox b(tau.GetGeometry(), box, w);
@@ -1021,8 +1020,8 @@ void SweepDirection(const Volume& tau, const Volume* emission, const IndexBox& b
   }
   else
   {
-    InterpolateToVoxels<1>(workspace.result, lines, b, LineBounds{ lines.lo0, lines.hi0, lines.lo1, lines.hi1 }, scale,
-      out);
+    InterpolateToVoxels<1>(
+      workspace.result, lines, b, LineBounds{ lines.lo0, lines.hi0, lines.lo1, lines.hi1 }, scale, out);
   }
 }
 
@@ -1044,8 +1043,8 @@ std::vector<int> OppositePartners(const RayDirections& directions)
 }
 
 template <int L>
-Volume SweepLight(const Volume& tau, const LaoSettings& settings, const RayDirections& directions,
-  const LaoProgress& progress)
+Volume SweepLight(
+  const Volume& tau, const LaoSettings& settings, const RayDirections& directions, const LaoProgress& progress)
 {
   Volume light(tau.GetGeometry());
   const double maxTau = *std::max_element(tau.Data().begin(), tau.Data().end());
@@ -1063,8 +1062,7 @@ Volume SweepLight(const Volume& tau, const LaoSettings& settings, const RayDirec
     Sweep w = MakeSweep(directions.world[i], tau.GetGeometry(), settings);
     w.Tabulate(maxTau);
     const double opposite = partner[i] >= 0 ? directions.weights[partner[i]] : -1.0;
-    SweepDirection<1, L>(tau, nullptr, whole, w, settings, directions.weights[i], light, workspace, nullptr,
-      opposite);
+    SweepDirection<1, L>(tau, nullptr, whole, w, settings, directions.weights[i], light, workspace, nullptr, opposite);
     done += partner[i] >= 0 ? 2 : 1;
     if (progress)
     {
@@ -1109,8 +1107,8 @@ EmissionReach AmbientEmissionReach(const Geometry& grid, const LaoSettings& sett
   return reach;
 }
 
-Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const RayDirections& directions,
-  const LaoProgress& progress)
+Volume AmbientLightFast(
+  const Volume& tau, const LaoSettings& settings, const RayDirections& directions, const LaoProgress& progress)
 {
   return AmbientLightFast(tau, settings, directions, progress, LinePasses::Vectorised);
 }
@@ -1268,8 +1266,8 @@ void AmbientEmissionSweeper::State::Run(SweepWorkspace<L, double>& workspace, co
 
 AmbientEmissionSweeper::AmbientEmissionSweeper() = default;
 
-AmbientEmissionSweeper::AmbientEmissionSweeper(const Volume& tau, const LaoSettings& settings,
-  const RayDirections& directions)
+AmbientEmissionSweeper::AmbientEmissionSweeper(
+  const Volume& tau, const LaoSettings& settings, const RayDirections& directions)
 {
   ValidateLaoInputs(tau, settings, directions);
   const double maxTau = *std::max_element(tau.Data().begin(), tau.Data().end());

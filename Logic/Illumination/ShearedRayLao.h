@@ -84,8 +84,8 @@ EmissionReach AmbientEmissionReach(const Geometry& grid, const LaoSettings& sett
 
 /// AL on tau's grid for any ray directions. Multi-threaded over the lines of each direction
 /// (vtkSMPTools).
-Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const RayDirections& directions,
-  const LaoProgress& progress = {});
+Volume AmbientLightFast(
+  const Volume& tau, const LaoSettings& settings, const RayDirections& directions, const LaoProgress& progress = {});
 Volume AmbientLightFast(const Volume& tau, const LaoSettings& settings, const RayDirections& directions,
   const LaoProgress& progress, LinePasses passes);
 
@@ -127,13 +127,13 @@ public:
   const EmissionReach& Reach() const;
 
 private:
-  void Run(const Volume& tau, const Volume& emission, const std::vector<IndexBox>& clusters, float scale,
-    Volume& glow, LinePasses passes, bool onlyEmittingLines);
+  void Run(const Volume& tau, const Volume& emission, const std::vector<IndexBox>& clusters, float scale, Volume& glow,
+    LinePasses passes, bool onlyEmittingLines);
   struct State;
   std::unique_ptr<State> S;
 
-  friend void AccumulateAmbientEmission(const Volume&, const Volume&, const std::vector<IndexBox>&,
-    const LaoSettings&, const RayDirections&, float, Volume&, LinePasses);
+  friend void AccumulateAmbientEmission(const Volume&, const Volume&, const std::vector<IndexBox>&, const LaoSettings&,
+    const RayDirections&, float, Volume&, LinePasses);
   friend Volume AmbientEmissionFast(const Volume&, const Volume&, const LaoSettings&, const RayDirections&, LinePasses);
 };
 

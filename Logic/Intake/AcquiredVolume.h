@@ -27,10 +27,10 @@ struct AcquiredVolume
   /// Arrived after later acquisitions had been delivered (it waited longer than the gap
   /// wait); delivered anyway so that it is recorded, flagged so processing can skip it.
   bool late = false;
-  double trSeconds = 0.0;       // 0 when the source does not know it
-  SteadyTime arrival{};         // when the complete volume was in hand
-  std::string series;           // SeriesInstanceUID, IGTL device name, or the file's name
-  std::string origin;           // where it came from: a file path, a peer address
+  double trSeconds = 0.0;             // 0 when the source does not know it
+  SteadyTime arrival{};               // when the complete volume was in hand
+  std::string series;                 // SeriesInstanceUID, IGTL device name, or the file's name
+  std::string origin;                 // where it came from: a file path, a peer address
   std::string storedType = "float32"; // the voxels' type at the source: float32, int16, ...
   /// Set by the Recorder once the volume is safely on disk: its file and the SHA-256 of its
   /// voxels (VoxelSha256); empty when it could not be recorded. A queue can then keep the

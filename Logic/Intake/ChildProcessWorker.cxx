@@ -62,8 +62,8 @@ Io Transfer(int fd, char* data, std::size_t size, bool sending, Clock::time_poin
       }
       continue;
     }
-    const ssize_t moved = sending ? send(fd, data, size, MSG_NOSIGNAL | MSG_DONTWAIT)
-                                  : recv(fd, data, size, MSG_DONTWAIT);
+    const ssize_t moved =
+      sending ? send(fd, data, size, MSG_NOSIGNAL | MSG_DONTWAIT) : recv(fd, data, size, MSG_DONTWAIT);
     if (moved < 0 && (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK))
     {
       continue;
@@ -125,8 +125,7 @@ Io Receive(int fd, void* data, std::size_t size, Clock::time_point deadline)
     header[0] = static_cast<char>(threw);
     const std::uint64_t length = reply.size();
     std::memcpy(header + 1, &length, sizeof length);
-    if (Send(fd, header, sizeof header, never) != Io::Done ||
-      Send(fd, reply.data(), reply.size(), never) != Io::Done)
+    if (Send(fd, header, sizeof header, never) != Io::Done || Send(fd, reply.data(), reply.size(), never) != Io::Done)
     {
       _exit(0);
     }
@@ -234,8 +233,8 @@ ChildProcessWorker::Reply ChildProcessWorker::Run(const std::vector<char>& reque
 {
   const std::lock_guard<std::mutex> hold(this->Lock);
   Reply reply;
-  const auto deadline = Clock::now() +
-    std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeoutS));
+  const auto deadline =
+    Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeoutS));
   for (int attempt = 0;; ++attempt)
   {
     if (this->Child < 0 && !this->Start())

@@ -34,10 +34,10 @@ public:
   {
     enum class Outcome
     {
-      Completed, // the work returned `bytes`
-      Threw,     // the work threw; `message` is its what()
-      Died,      // the child ended while on this request (killed by `signal`, or exited)
-      TimedOut,  // the child ran past the time limit on this request (it is killed)
+      Completed,  // the work returned `bytes`
+      Threw,      // the work threw; `message` is its what()
+      Died,       // the child ended while on this request (killed by `signal`, or exited)
+      TimedOut,   // the child ran past the time limit on this request (it is killed)
       Unavailable // no child could be started, or none would take the request
     };
     Outcome outcome = Outcome::Unavailable;

@@ -150,14 +150,16 @@ void CheckJpeg2000Sizes(const gdcm::DataSet& ds, const std::string& path)
     {
       continue;
     }
-    auto u32 = [&](int at) { return std::uint32_t(b[at]) << 24 | std::uint32_t(b[at + 1]) << 16 | std::uint32_t(b[at + 2]) << 8 | b[at + 3]; };
+    auto u32 = [&](int at) {
+      return std::uint32_t(b[at]) << 24 | std::uint32_t(b[at + 1]) << 16 | std::uint32_t(b[at + 2]) << 8 | b[at + 3];
+    };
     const std::uint32_t width = u32(8) - std::min(u32(8), u32(16)), height = u32(12) - std::min(u32(12), u32(20));
     const unsigned components = unsigned(b[40]) << 8 | b[41];
     if (long(width) != columns || long(height) != rows || components != 1)
     {
-      throw InputError(path + ": its JPEG 2000 stream claims " + std::to_string(width) + " x " + std::to_string(height) +
-        " pixels of " + std::to_string(components) + " component(s), the image " + std::to_string(columns) + " x " +
-        std::to_string(rows) + " of 1");
+      throw InputError(path + ": its JPEG 2000 stream claims " + std::to_string(width) + " x " +
+        std::to_string(height) + " pixels of " + std::to_string(components) + " component(s), the image " +
+        std::to_string(columns) + " x " + std::to_string(rows) + " of 1");
     }
   }
 }
@@ -207,8 +209,8 @@ void CheckWhatGdcmAssertsOn(const gdcm::DataSet& ds, const std::string& path)
 }
 
 // A value looked up in a functional group: the frame's own item first, then the shared one.
-std::vector<double> GroupNumbers(const gdcm::DataSet* frame, const gdcm::DataSet* shared,
-  const gdcm::Tag& sequence, const gdcm::Tag& tag)
+std::vector<double> GroupNumbers(
+  const gdcm::DataSet* frame, const gdcm::DataSet* shared, const gdcm::Tag& sequence, const gdcm::Tag& tag)
 {
   for (const gdcm::DataSet* group : { frame, shared })
   {
@@ -279,8 +281,8 @@ Pixels Decode(const gdcm::Image& image, const std::string& path)
   const std::uint64_t count = std::uint64_t(p.columns) * p.rows * p.frames;
   if (count == 0 || count > MaxVoxels)
   {
-    throw InputError(path + ": implausible image size " + std::to_string(p.columns) + "x" +
-      std::to_string(p.rows) + "x" + std::to_string(p.frames));
+    throw InputError(path + ": implausible image size " + std::to_string(p.columns) + "x" + std::to_string(p.rows) +
+      "x" + std::to_string(p.frames));
   }
   const gdcm::PixelFormat& format = image.GetPixelFormat();
   if (format.GetSamplesPerPixel() != 1)
@@ -329,8 +331,7 @@ Pixels Decode(const gdcm::Image& image, const std::string& path)
     case gdcm::PixelFormat::FLOAT32:
       need(4), Convert<float>(bytes, count, slope, intercept, p.values), p.storedType = "float32";
       break;
-    default:
-      throw InputError(path + ": unsupported pixel type " + std::string(format.GetScalarTypeAsString()));
+    default: throw InputError(path + ": unsupported pixel type " + std::string(format.GetScalarTypeAsString()));
   }
   if (scaled)
   {
@@ -360,9 +361,8 @@ std::vector<double> CsaNumbers(const CsaElements& csa, const char* name)
   return values;
 }
 
-Geometry SliceGeometry(const Orientation& o, const Eigen::Vector3d& firstLps,
-  const Eigen::Vector3d& normalLps, const std::vector<double>& pixelSpacing, double sliceSpacing,
-  int columns, int rows, int slices)
+Geometry SliceGeometry(const Orientation& o, const Eigen::Vector3d& firstLps, const Eigen::Vector3d& normalLps,
+  const std::vector<double>& pixelSpacing, double sliceSpacing, int columns, int rows, int slices)
 {
   Geometry g;
   g.dims = { columns, rows, slices };
@@ -385,8 +385,8 @@ std::vector<double> RequiredSpacing(std::vector<double> spacing, const std::stri
   return spacing;
 }
 
-void ReadMosaic(const gdcm::DataSet& ds, const Pixels& px, long tiles, const CsaElements& csa,
-  const std::string& path, DicomImage& out)
+void ReadMosaic(const gdcm::DataSet& ds, const Pixels& px, long tiles, const CsaElements& csa, const std::string& path,
+  DicomImage& out)
 {
   const Orientation o = ParseOrientation(Numbers(ds, gdcm::Tag(0x0020, 0x0037)), path);
   const auto ipp = Numbers(ds, gdcm::Tag(0x0020, 0x0032));
@@ -398,8 +398,8 @@ void ReadMosaic(const gdcm::DataSet& ds, const Pixels& px, long tiles, const Csa
   const int perRow = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(tiles))));
   if (tiles < 1 || px.frames != 1 || px.columns % perRow != 0 || px.rows % perRow != 0)
   {
-    throw InputError(path + ": mosaic of " + std::to_string(px.columns) + "x" +
-      std::to_string(px.rows) + " cannot hold " + std::to_string(tiles) + " equal tiles");
+    throw InputError(path + ": mosaic of " + std::to_string(px.columns) + "x" + std::to_string(px.rows) +
+      " cannot hold " + std::to_string(tiles) + " equal tiles");
   }
   const int tileColumns = static_cast<int>(px.columns) / perRow;
   const int tileRows = static_cast<int>(px.rows) / perRow;
@@ -432,19 +432,16 @@ void ReadMosaic(const gdcm::DataSet& ds, const Pixels& px, long tiles, const Csa
   // Image Position is the corner of the whole mosaic as if it were one big image; the first
   // tile's first voxel sits half the difference between mosaic and tile size further in.
   const Eigen::Vector3d ippLps(ipp[0], ipp[1], ipp[2]);
-  const Eigen::Vector3d firstLps = ippLps +
-    o.rowLps * spacing[1] * 0.5 * (px.columns - tileColumns) +
+  const Eigen::Vector3d firstLps = ippLps + o.rowLps * spacing[1] * 0.5 * (px.columns - tileColumns) +
     o.columnLps * spacing[0] * 0.5 * (px.rows - tileRows);
 
-  Volume v(SliceGeometry(o, firstLps, n, spacing, sliceSpacing, tileColumns, tileRows,
-    static_cast<int>(tiles)));
+  Volume v(SliceGeometry(o, firstLps, n, spacing, sliceSpacing, tileColumns, tileRows, static_cast<int>(tiles)));
   for (int k = 0; k < tiles; ++k)
   {
     const int tileRow = k / perRow, tileColumn = k % perRow;
     for (int j = 0; j < tileRows; ++j)
     {
-      const float* row = px.values.data() +
-        (static_cast<std::size_t>(tileRow) * tileRows + j) * px.columns +
+      const float* row = px.values.data() + (static_cast<std::size_t>(tileRow) * tileRows + j) * px.columns +
         static_cast<std::size_t>(tileColumn) * tileColumns;
       std::copy(row, row + tileColumns, &v.At(0, j, k));
     }
@@ -459,12 +456,11 @@ void ReadMultiFrame(const gdcm::DataSet& ds, const Pixels& px, const std::string
   const gdcm::DataSet* shared = FirstItem(ds, gdcm::Tag(0x5200, 0x9229));
   if (!perFrame || perFrame->GetNumberOfItems() != px.frames)
   {
-    throw InputError(path + ": multi-frame image with " + std::to_string(px.frames) +
-      " frames but " + std::to_string(perFrame ? perFrame->GetNumberOfItems() : 0) +
-      " per-frame functional groups");
+    throw InputError(path + ": multi-frame image with " + std::to_string(px.frames) + " frames but " +
+      std::to_string(perFrame ? perFrame->GetNumberOfItems() : 0) + " per-frame functional groups");
   }
-  const gdcm::Tag planePosition(0x0020, 0x9113), planeOrientation(0x0020, 0x9116),
-    pixelMeasures(0x0028, 0x9110), frameContent(0x0020, 0x9111);
+  const gdcm::Tag planePosition(0x0020, 0x9113), planeOrientation(0x0020, 0x9116), pixelMeasures(0x0028, 0x9110),
+    frameContent(0x0020, 0x9111);
   struct Frame
   {
     Eigen::Vector3d positionLps;
@@ -489,8 +485,7 @@ void ReadMultiFrame(const gdcm::DataSet& ds, const Pixels& px, const std::string
       spacing = frameSpacing;
     }
     else if (frameIop.size() != iop.size() || frameSpacing != spacing ||
-      !std::equal(iop.begin(), iop.end(), frameIop.begin(),
-        [](double a, double b) { return std::abs(a - b) < 1e-4; }))
+      !std::equal(iop.begin(), iop.end(), frameIop.begin(), [](double a, double b) { return std::abs(a - b) < 1e-4; }))
     {
       throw InputError(path + ": frames differ in orientation or pixel spacing (not one grid)");
     }
@@ -511,8 +506,7 @@ void ReadMultiFrame(const gdcm::DataSet& ds, const Pixels& px, const std::string
     temporalPositions.push_back(f.temporal);
   }
   std::sort(temporalPositions.begin(), temporalPositions.end());
-  temporalPositions.erase(std::unique(temporalPositions.begin(), temporalPositions.end()),
-    temporalPositions.end());
+  temporalPositions.erase(std::unique(temporalPositions.begin(), temporalPositions.end()), temporalPositions.end());
 
   const std::size_t frameVoxels = std::size_t(px.columns) * px.rows;
   for (const long t : temporalPositions)
@@ -522,8 +516,8 @@ void ReadMultiFrame(const gdcm::DataSet& ds, const Pixels& px, const std::string
     {
       if (f.temporal == t)
       {
-        Volume slice(SliceGeometry(o, f.positionLps, n, spacing, sliceThickness,
-          static_cast<int>(px.columns), static_cast<int>(px.rows), 1));
+        Volume slice(SliceGeometry(
+          o, f.positionLps, n, spacing, sliceThickness, static_cast<int>(px.columns), static_cast<int>(px.rows), 1));
         const float* frame = px.values.data() + frameVoxels * f.index;
         std::copy(frame, frame + frameVoxels, slice.Data().begin());
         slices.push_back(std::move(slice));
@@ -550,9 +544,9 @@ void ReadSlice(const gdcm::DataSet& ds, const Pixels& px, const std::string& pat
   }
   const auto spacing = RequiredSpacing(Numbers(ds, gdcm::Tag(0x0028, 0x0030)), path);
   const auto thickness = Numbers(ds, gdcm::Tag(0x0018, 0x0050));
-  Volume v(SliceGeometry(o, Eigen::Vector3d(ipp[0], ipp[1], ipp[2]), o.rowLps.cross(o.columnLps),
-    spacing, thickness.size() == 1 && thickness[0] > 0.0 ? thickness[0] : 1.0,
-    static_cast<int>(px.columns), static_cast<int>(px.rows), 1));
+  Volume v(SliceGeometry(o, Eigen::Vector3d(ipp[0], ipp[1], ipp[2]), o.rowLps.cross(o.columnLps), spacing,
+    thickness.size() == 1 && thickness[0] > 0.0 ? thickness[0] : 1.0, static_cast<int>(px.columns),
+    static_cast<int>(px.rows), 1));
   std::copy(px.values.begin(), px.values.begin() + v.Data().size(), v.Data().begin());
   out.layout = DicomImage::Layout::Slice;
   out.volumes.push_back(std::move(v));
@@ -607,9 +601,8 @@ public:
 private:
   [[noreturn]] void Truncated(std::size_t at) const
   {
-    throw InputError(this->What + ": truncated (an element at byte " + std::to_string(at) +
-      " runs past the end of " + (this->End < this->Size ? "its sequence" : "the " + std::to_string(this->Size) + "-byte file") +
-      ")");
+    throw InputError(this->What + ": truncated (an element at byte " + std::to_string(at) + " runs past the end of " +
+      (this->End < this->Size ? "its sequence" : "the " + std::to_string(this->Size) + "-byte file") + ")");
   }
   std::uint16_t U16(std::size_t at, bool big) const
   {
@@ -678,7 +671,8 @@ private:
           " has no valid VR in an explicit-VR file)");
       }
       static const char* longForms[] = { "OB", "OD", "OF", "OL", "OV", "OW", "SQ", "UC", "UN", "UR", "UT", "SV", "UV" };
-      const bool longForm = std::any_of(std::begin(longForms), std::end(longForms), [&](const char* v) { return vr == v; });
+      const bool longForm =
+        std::any_of(std::begin(longForms), std::end(longForms), [&](const char* v) { return vr == v; });
       if (longForm)
       {
         length = this->U32(at + 8, big);
@@ -725,7 +719,8 @@ private:
     }
     if (!sequence)
     {
-      throw InputError(this->What + ": malformed (undefined length on a non-sequence at byte " + std::to_string(start) + ")");
+      throw InputError(
+        this->What + ": malformed (undefined length on a non-sequence at byte " + std::to_string(start) + ")");
     }
     // Encapsulated Pixel Data has the shape of a sequence, but its items are fragments of
     // compressed bytes, not data sets.
@@ -825,9 +820,8 @@ Volume StackSlices(std::vector<Volume> slices, const std::string& what)
       throw InputError(what + ": slices differ in size, pixel spacing or orientation (not one grid)");
     }
   }
-  std::sort(slices.begin(), slices.end(), [&](const Volume& a, const Volume& b) {
-    return position(a).dot(n) < position(b).dot(n);
-  });
+  std::sort(slices.begin(), slices.end(),
+    [&](const Volume& a, const Volume& b) { return position(a).dot(n) < position(b).dot(n); });
   Geometry g = g0;
   g.dims[2] = static_cast<int>(slices.size());
   const Eigen::Vector3d first = position(slices.front());
@@ -841,8 +835,9 @@ Volume StackSlices(std::vector<Volume> slices, const std::string& what)
       const double along = d.dot(n);
       if (!(step > 1e-3) || std::abs(along - step) > 0.01 * step || (d - along * n).norm() > 0.01)
       {
-        throw InputError(what + ": slices are not evenly spaced along the slice normal "
-                                "(two at one position, a missing slice, or a tilted stack)");
+        throw InputError(what +
+          ": slices are not evenly spaced along the slice normal "
+          "(two at one position, a missing slice, or a tilted stack)");
       }
     }
     g.spacing[2] = step;
@@ -946,8 +941,8 @@ std::vector<char> ImageToBytes(const DicomImage& image)
   w.Bytes.reserve(voxels * sizeof(float) + image.volumes.size() * 128 + 256); // one allocation
   w.Put(static_cast<std::int32_t>(image.layout));
   w.PutText(image.seriesUid);
-  for (const long n : { image.acquisitionNumber, image.instanceNumber, image.temporalPosition,
-         image.imagesInAcquisition })
+  for (const long n :
+    { image.acquisitionNumber, image.instanceNumber, image.temporalPosition, image.imagesInAcquisition })
   {
     w.Put<std::int64_t>(n);
   }
@@ -979,8 +974,8 @@ DicomImage ImageFromBytes(const std::vector<char>& bytes)
   DicomImage image;
   image.layout = static_cast<DicomImage::Layout>(r.Get<std::int32_t>());
   image.seriesUid = r.GetText();
-  for (long* n : { &image.acquisitionNumber, &image.instanceNumber, &image.temporalPosition,
-         &image.imagesInAcquisition })
+  for (long* n :
+    { &image.acquisitionNumber, &image.instanceNumber, &image.temporalPosition, &image.imagesInAcquisition })
   {
     *n = static_cast<long>(r.Get<std::int64_t>());
   }
@@ -1058,10 +1053,8 @@ DicomImage ReadDicom(const std::string& path, double decodeLimitS)
   const ChildProcessWorker::Reply reply = decoder.Run(DecodeRequest(bytes, path), limitS);
   switch (reply.outcome)
   {
-    case ChildProcessWorker::Reply::Outcome::Completed:
-      return ImageFromBytes(reply.bytes);
-    case ChildProcessWorker::Reply::Outcome::Threw:
-      throw InputError(reply.message);
+    case ChildProcessWorker::Reply::Outcome::Completed: return ImageFromBytes(reply.bytes);
+    case ChildProcessWorker::Reply::Outcome::Threw: throw InputError(reply.message);
     case ChildProcessWorker::Reply::Outcome::Died:
       throw InputError(path + ": the DICOM decoder (GDCM) crashes on this file" +
         (reply.signal ? " (signal " + std::to_string(reply.signal) + ")" : std::string()));
@@ -1070,11 +1063,9 @@ DicomImage ReadDicom(const std::string& path, double decodeLimitS)
       // Not decoded here instead: a decode that never ends would stop the whole intake.
       std::ostringstream limit;
       limit << std::setprecision(3) << limitS;
-      throw InputError(path + ": the DICOM decoder (GDCM) ran for more than " + limit.str() +
-        " s on this file");
+      throw InputError(path + ": the DICOM decoder (GDCM) ran for more than " + limit.str() + " s on this file");
     }
-    case ChildProcessWorker::Reply::Outcome::Unavailable:
-      break;
+    case ChildProcessWorker::Reply::Outcome::Unavailable: break;
   }
   // No worker could be had (fork refused): decode here, as a program without one would.
   return DecodeDicom(bytes.data(), bytes.size(), path);
@@ -1134,8 +1125,8 @@ DicomImage DecodeDicom(const char* bytes, std::size_t size, const std::string& p
   if (tr.empty())
   {
     // Enhanced MR keeps it in the shared MR Timing and Related Parameters group.
-    tr = GroupNumbers(nullptr, FirstItem(ds, gdcm::Tag(0x5200, 0x9229)), gdcm::Tag(0x0018, 0x9112),
-      gdcm::Tag(0x0018, 0x0080));
+    tr = GroupNumbers(
+      nullptr, FirstItem(ds, gdcm::Tag(0x5200, 0x9229)), gdcm::Tag(0x0018, 0x9112), gdcm::Tag(0x0018, 0x0080));
   }
   out.trSeconds = tr.size() == 1 && tr[0] > 0.0 ? tr[0] / 1000.0 : 0.0;
 
@@ -1147,8 +1138,8 @@ DicomImage DecodeDicom(const char* bytes, std::size_t size, const std::string& p
     const gdcm::ByteValue* bv = ds.GetDataElement(csaTag).GetByteValue();
     if (bv && bv->GetLength() > 0)
     {
-      csa = ReadSiemensCsaHeader(reinterpret_cast<const unsigned char*>(bv->GetPointer()), bv->GetLength(),
-        path + ": (0029,xx10)");
+      csa = ReadSiemensCsaHeader(
+        reinterpret_cast<const unsigned char*>(bv->GetPointer()), bv->GetLength(), path + ": (0029,xx10)");
     }
   }
   const std::vector<double> tiles = CsaNumbers(csa, "NumberOfImagesInMosaic");

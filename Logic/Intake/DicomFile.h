@@ -29,11 +29,11 @@ struct DicomImage
   std::string seriesUid;
   long acquisitionNumber = -1; // -1: absent
   long instanceNumber = -1;
-  long temporalPosition = -1;  // TemporalPositionIdentifier (classic slices)
+  long temporalPosition = -1;   // TemporalPositionIdentifier (classic slices)
   long imagesInAcquisition = 0; // slices per volume if the file says (classic slices); 0 unknown
   double trSeconds = 0.0;
-  std::string storedType;      // "int16", "uint16", "uint8" or "float32" (after rescaling)
-  std::vector<Volume> volumes; // a mosaic: 1; multi-frame: one per temporal position; a slice: 1 (dims[2] = 1)
+  std::string storedType;            // "int16", "uint16", "uint8" or "float32" (after rescaling)
+  std::vector<Volume> volumes;       // a mosaic: 1; multi-frame: one per temporal position; a slice: 1 (dims[2] = 1)
   std::vector<long> temporalIndices; // multi-frame: each volume's temporal position index
 
   /// The acquisition this file (or its first volume) belongs to: AcquisitionNumber, else

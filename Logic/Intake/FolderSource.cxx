@@ -26,8 +26,8 @@ bool EndsWith(const std::string& s, const std::string& suffix)
 // Names a writer uses before renaming the finished file into place.
 bool IsTemporaryName(const std::string& name)
 {
-  return name.empty() || name[0] == '.' || EndsWith(name, ".tmp") || EndsWith(name, ".part") ||
-    EndsWith(name, "~") || EndsWith(name, ".partial");
+  return name.empty() || name[0] == '.' || EndsWith(name, ".tmp") || EndsWith(name, ".part") || EndsWith(name, "~") ||
+    EndsWith(name, ".partial");
 }
 
 // What the folder knows about one file name.
@@ -189,8 +189,8 @@ void FolderSource::Run(VolumeSink& sink)
           }
           else if (!slices.Add(std::move(v), image.imagesInAcquisition))
           {
-            refuse(path, "a second slice at the same position of acquisition " +
-                std::to_string(image.Index()) + "; ignored");
+            refuse(path,
+              "a second slice at the same position of acquisition " + std::to_string(image.Index()) + "; ignored");
           }
         }
         else
@@ -229,7 +229,8 @@ void FolderSource::Run(VolumeSink& sink)
       }
       else if (lastScan != SteadyTime{})
       {
-        sink.Report(LogLevel::Error, "folder:" + this->Folder +
+        sink.Report(LogLevel::Error,
+          "folder:" + this->Folder +
             ": the folder was removed or moved; waiting for it to come back (nothing received is lost)");
         lastScan = {};
       }
@@ -300,8 +301,7 @@ void FolderSource::Run(VolumeSink& sink)
       }
     }
     std::sort(ready.begin(), ready.end(), [](const auto* a, const auto* b) {
-      return a->second.modified != b->second.modified ? a->second.modified < b->second.modified
-                                                      : a->first < b->first;
+      return a->second.modified != b->second.modified ? a->second.modified < b->second.modified : a->first < b->first;
     });
     for (auto* entry : ready)
     {
@@ -323,8 +323,9 @@ void FolderSource::Run(VolumeSink& sink)
       }
       else if (std::chrono::steady_clock::now() - state.lastChange >= settle)
       {
-        refuse(path, state.lastError.substr(state.lastError.find(": ") == std::string::npos
-                 ? 0 : state.lastError.find(": ") + 2) + "; refused");
+        refuse(path,
+          state.lastError.substr(state.lastError.find(": ") == std::string::npos ? 0 : state.lastError.find(": ") + 2) +
+            "; refused");
         state.done = true;
       }
       else
@@ -346,12 +347,14 @@ void FolderSource::Run(VolumeSink& sink)
     {
       if (v.missingBefore > 0)
       {
-        sink.Report(LogLevel::Warning, "folder:" + this->Folder + ": " + std::to_string(v.missingBefore) +
-            " acquisition(s) missing before " + std::to_string(v.index) + " (dropped volume); going on");
+        sink.Report(LogLevel::Warning,
+          "folder:" + this->Folder + ": " + std::to_string(v.missingBefore) + " acquisition(s) missing before " +
+            std::to_string(v.index) + " (dropped volume); going on");
       }
       if (v.late)
       {
-        sink.Report(LogLevel::Warning, v.origin + ": acquisition " + std::to_string(v.index) +
+        sink.Report(LogLevel::Warning,
+          v.origin + ": acquisition " + std::to_string(v.index) +
             " arrived after later ones were delivered; delivered late");
       }
       sink.Deliver(std::move(v));

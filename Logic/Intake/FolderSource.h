@@ -14,7 +14,6 @@
 
 #include "Source.h"
 
-
 namespace neuroglow
 {
 

@@ -36,8 +36,8 @@ bool FolderWatcher::Rewatch()
   {
     return false;
   }
-  this->Watch = inotify_add_watch(this->Fd, this->Folder.c_str(),
-    IN_CLOSE_WRITE | IN_MOVED_TO | IN_DELETE_SELF | IN_MOVE_SELF | IN_ONLYDIR);
+  this->Watch = inotify_add_watch(
+    this->Fd, this->Folder.c_str(), IN_CLOSE_WRITE | IN_MOVED_TO | IN_DELETE_SELF | IN_MOVE_SELF | IN_ONLYDIR);
   return this->Watch >= 0;
 }
 

@@ -168,8 +168,8 @@ IgtlImage DecodeIgtlImage(const std::vector<unsigned char>& message)
   const std::uint64_t count = std::uint64_t(dims[0]) * dims[1] * dims[2];
   if (count * bytes != h.bodyBytes - IGTL_IMAGE_HEADER_SIZE)
   {
-    throw InputError("IGTL IMAGE from '" + h.device + "': " + std::to_string(dims[0]) + "x" +
-      std::to_string(dims[1]) + "x" + std::to_string(dims[2]) + " voxels do not match the body size");
+    throw InputError("IGTL IMAGE from '" + h.device + "': " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) +
+      "x" + std::to_string(dims[2]) + " voxels do not match the body size");
   }
   float spacing[3], t[3], s[3], n[3], centre[3];
   image->GetSpacing(spacing);
@@ -201,8 +201,8 @@ IgtlImage DecodeIgtlImage(const std::vector<unsigned char>& message)
     }
   }
   g.direction = direction;
-  const Eigen::Vector3d half(0.5 * (dims[0] - 1) * g.spacing[0], 0.5 * (dims[1] - 1) * g.spacing[1],
-    0.5 * (dims[2] - 1) * g.spacing[2]);
+  const Eigen::Vector3d half(
+    0.5 * (dims[0] - 1) * g.spacing[0], 0.5 * (dims[1] - 1) * g.spacing[1], 0.5 * (dims[2] - 1) * g.spacing[2]);
   const Eigen::Vector3d origin = c - direction * half;
   g.origin = { origin[0], origin[1], origin[2] };
 
@@ -220,8 +220,8 @@ IgtlImage DecodeIgtlImage(const std::vector<unsigned char>& message)
   return out;
 }
 
-std::vector<unsigned char> EncodeIgtlImage(const Volume& volume, const std::string& storedType,
-  const std::string& device)
+std::vector<unsigned char> EncodeIgtlImage(
+  const Volume& volume, const std::string& storedType, const std::string& device)
 {
   const int type = ScalarTypeOf(storedType);
   if (volume.GetComponents() != 1)
@@ -236,8 +236,8 @@ std::vector<unsigned char> EncodeIgtlImage(const Volume& volume, const std::stri
   auto image = igtl::ImageMessage::New();
   image->SetDimensions(g.dims[0], g.dims[1], g.dims[2]);
   image->SetSubVolume(g.dims[0], g.dims[1], g.dims[2], 0, 0, 0);
-  image->SetSpacing(static_cast<float>(g.spacing[0]), static_cast<float>(g.spacing[1]),
-    static_cast<float>(g.spacing[2]));
+  image->SetSpacing(
+    static_cast<float>(g.spacing[0]), static_cast<float>(g.spacing[1]), static_cast<float>(g.spacing[2]));
   float t[3], s[3], n[3];
   for (int a = 0; a < 3; ++a)
   {

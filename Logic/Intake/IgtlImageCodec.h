@@ -19,8 +19,8 @@ constexpr std::size_t IgtlHeaderBytes = 58;
 struct IgtlHeader
 {
   std::uint16_t version = 0;
-  std::string type;       // "IMAGE", "STATUS", ...
-  std::string device;     // the sender's device name (the series, for images)
+  std::string type;   // "IMAGE", "STATUS", ...
+  std::string device; // the sender's device name (the series, for images)
   std::uint64_t bodyBytes = 0;
 };
 
@@ -40,7 +40,7 @@ struct IgtlImage
 IgtlImage DecodeIgtlImage(const std::vector<unsigned char>& message);
 
 /// Encodes one scalar volume as an IMAGE message of `storedType` (the values must fit it).
-std::vector<unsigned char> EncodeIgtlImage(const Volume& volume, const std::string& storedType,
-  const std::string& device);
+std::vector<unsigned char> EncodeIgtlImage(
+  const Volume& volume, const std::string& storedType, const std::string& device);
 
 } // namespace neuroglow

@@ -26,15 +26,14 @@ constexpr int StallSeconds = 10;
 enum class ReadResult
 {
   Complete,
-  Closed,  // the peer closed (0 bytes read)
+  Closed, // the peer closed (0 bytes read)
   Stalled,
   Stopped, // the server is stopping
   Failed
 };
 
 // Reads exactly `size` bytes; `started` says whether a partial read counts as mid-message.
-ReadResult ReadFully(int fd, unsigned char* data, std::size_t size, const std::atomic<bool>& running,
-  bool idleAllowed)
+ReadResult ReadFully(int fd, unsigned char* data, std::size_t size, const std::atomic<bool>& running, bool idleAllowed)
 {
   std::size_t got = 0;
   int idleMs = 0;
@@ -195,14 +194,16 @@ void IgtlServerSource::Run(VolumeSink& sink)
     const std::string peer = std::string(ip) + ":" + std::to_string(ntohs(peerAddress.sin_port));
     if (!this->Allowed.empty() && !this->Allowed.count(ip))
     {
-      sink.Report(LogLevel::Warning, this->Describe() + ": connection from " + peer + " refused (not in the allow list)");
+      sink.Report(
+        LogLevel::Warning, this->Describe() + ": connection from " + peer + " refused (not in the allow list)");
       close(client);
       continue;
     }
     if (active >= MaxClients)
     {
-      sink.Report(LogLevel::Warning, this->Describe() + ": connection from " + peer + " refused (" +
-          std::to_string(MaxClients) + " clients already)");
+      sink.Report(LogLevel::Warning,
+        this->Describe() + ": connection from " + peer + " refused (" + std::to_string(MaxClients) +
+          " clients already)");
       close(client);
       continue;
     }
@@ -259,8 +260,9 @@ void IgtlServerSource::Serve(int fd, std::string peer, VolumeSink& sink)
     }
     if (header.bodyBytes > this->MaxBodyBytes)
     {
-      sink.Report(LogLevel::Warning, who + ": message claims a body of " + std::to_string(header.bodyBytes) +
-          " bytes, over the limit of " + std::to_string(this->MaxBodyBytes) + "; connection dropped");
+      sink.Report(LogLevel::Warning,
+        who + ": message claims a body of " + std::to_string(header.bodyBytes) + " bytes, over the limit of " +
+          std::to_string(this->MaxBodyBytes) + "; connection dropped");
       break;
     }
     message.resize(IgtlHeaderBytes + header.bodyBytes);
@@ -271,8 +273,9 @@ void IgtlServerSource::Serve(int fd, std::string peer, VolumeSink& sink)
     }
     if (r != ReadResult::Complete)
     {
-      sink.Report(LogLevel::Warning, who + " disconnected in the middle of a " + header.type + " message (" +
-          std::to_string(header.bodyBytes) + "-byte body); message dropped");
+      sink.Report(LogLevel::Warning,
+        who + " disconnected in the middle of a " + header.type + " message (" + std::to_string(header.bodyBytes) +
+          "-byte body); message dropped");
       break;
     }
     if (header.type != "IMAGE")

@@ -44,8 +44,8 @@ double Seconds(std::chrono::steady_clock::duration d)
 }
 } // namespace
 
-Recorder::Recorder(const std::string& folder, const std::string& sourceDescription, VolumeSink& next,
-  RecordingStart start)
+Recorder::Recorder(
+  const std::string& folder, const std::string& sourceDescription, VolumeSink& next, RecordingStart start)
   : Folder(folder)
   , SourceDescription(sourceDescription)
   , Next(next)
@@ -138,8 +138,7 @@ void Recorder::OpenForResume()
     throw InputError(log + ": cannot write (" + std::strerror(errno) + ")");
   }
   nlohmann::json resume = { { "event", "resume" }, { "source", this->SourceDescription },
-    { "wall_clock_unix_s",
-      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() },
+    { "wall_clock_unix_s", std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() },
     { "volumes_before", this->Before.size() }, { "incomplete_files_removed", removed },
     { "unlogged_files_recovered", unlogged.size() } };
   if (!tornTail.empty())
@@ -164,9 +163,8 @@ void Recorder::OpenForResume()
     v.runFirstIndex = this->Before.empty() ? 0 : this->Before.back().runFirstIndex;
     v.recovered = true;
     const nlohmann::json line = { { "event", "volume" }, { "index", v.index }, { "run_first_index", v.runFirstIndex },
-      { "file", v.file },
-      { "sha256", v.sha256 }, { "series", v.series }, { "tr_s", v.trSeconds }, { "stored_type", v.storedType },
-      { "missing_before", 0 }, { "late", false }, { "recovered", true },
+      { "file", v.file }, { "sha256", v.sha256 }, { "series", v.series }, { "tr_s", v.trSeconds },
+      { "stored_type", v.storedType }, { "missing_before", 0 }, { "late", false }, { "recovered", true },
       { "dims", file.series.volumes.front().GetGeometry().dims } };
     this->AppendLine(ToJsonText(line));
     this->Before.push_back(std::move(v));
@@ -192,7 +190,8 @@ bool Recorder::TakeAfterResume(AcquiredVolume& volume, const std::string& sha256
     if (!this->SaidTakenBefore)
     {
       this->SaidTakenBefore = true;
-      this->Next.Report(LogLevel::Info, "acquisition " + std::to_string(volume.index) +
+      this->Next.Report(LogLevel::Info,
+        "acquisition " + std::to_string(volume.index) +
           " is in the recording from before the resume: not taken again (nor any other such)");
     }
     return false;
@@ -203,8 +202,10 @@ bool Recorder::TakeAfterResume(AcquiredVolume& volume, const std::string& sha256
   if (!this->SaidRenumbered)
   {
     this->SaidRenumbered = true;
-    this->Next.Report(LogLevel::Warning, "the source numbers its volumes from the start again (it counts arrivals): "
-      "recorded on from acquisition " + std::to_string(volume.index) +
+    this->Next.Report(LogLevel::Warning,
+      "the source numbers its volumes from the start again (it counts arrivals): "
+      "recorded on from acquisition " +
+        std::to_string(volume.index) +
         "; the paradigm's clock takes no account of volumes missed while the session was stopped");
   }
   return true;
@@ -220,12 +221,11 @@ Recorder::~Recorder()
 
 void Recorder::AppendLine(const std::string& json)
 {
-  if (std::fputs((json + "\n").c_str(), this->Log) < 0 || std::fflush(this->Log) != 0 ||
-    fsync(fileno(this->Log)) != 0)
+  if (std::fputs((json + "\n").c_str(), this->Log) < 0 || std::fflush(this->Log) != 0 || fsync(fileno(this->Log)) != 0)
   {
     ++this->Failures;
-    this->Next.Report(LogLevel::Error, this->Folder + "/" + SessionLogName + ": write failed (" +
-        std::strerror(errno) + ")");
+    this->Next.Report(
+      LogLevel::Error, this->Folder + "/" + SessionLogName + ": write failed (" + std::strerror(errno) + ")");
   }
 }
 
@@ -247,8 +247,8 @@ void Recorder::Deliver(AcquiredVolume volume)
       { "run_first_index", volume.runFirstIndex }, { "file", name },
       { "arrival_s", Seconds(volume.arrival - this->Started) }, { "source", this->SourceDescription },
       { "origin", volume.origin }, { "series", volume.series }, { "tr_s", volume.trSeconds },
-      { "stored_type", volume.storedType }, { "missing_before", volume.missingBefore },
-      { "late", volume.late }, { "dims", volume.volume.GetGeometry().dims } };
+      { "stored_type", volume.storedType }, { "missing_before", volume.missingBefore }, { "late", volume.late },
+      { "dims", volume.volume.GetGeometry().dims } };
     try
     {
       std::error_code error;
@@ -258,8 +258,7 @@ void Recorder::Deliver(AcquiredVolume volume)
       }
       line["sha256"] = sha256;
       // Kept in the type it arrived in when every value fits (bit for bit either way).
-      const std::string type =
-        FitsStoredType(volume.volume, volume.storedType) ? volume.storedType : "float32";
+      const std::string type = FitsStoredType(volume.volume, volume.storedType) ? volume.storedType : "float32";
       WriteNifti(temp.string(), volume.volume, type);
       if (!SyncPath(temp.string(), false))
       {
@@ -282,8 +281,8 @@ void Recorder::Deliver(AcquiredVolume volume)
       ++this->Failures;
       std::error_code ignored;
       fs::remove(temp, ignored);
-      this->Next.Report(LogLevel::Error, "acquisition " + std::to_string(volume.index) +
-          " NOT RECORDED: " + e.what() + "; processing goes on");
+      this->Next.Report(LogLevel::Error,
+        "acquisition " + std::to_string(volume.index) + " NOT RECORDED: " + e.what() + "; processing goes on");
     }
   }
   this->Next.Deliver(std::move(volume));
@@ -369,8 +368,8 @@ std::vector<RecordedVolume> ReadSessionLog(const std::string& folder, std::vecto
       {
         reason.erase(0, reason.find("] ") + 2);
       }
-      notes.push_back(path + ": line " + std::to_string(lineNumber) + " is not a complete volume entry (" +
-        reason + "); the log is read up to there");
+      notes.push_back(path + ": line " + std::to_string(lineNumber) + " is not a complete volume entry (" + reason +
+        "); the log is read up to there");
       break;
     }
   }

@@ -22,7 +22,7 @@ struct RecordedVolume
 {
   long index = 0;
   long runFirstIndex = 0; // as AcquiredVolume::runFirstIndex
-  std::string file; // name inside the session folder
+  std::string file;       // name inside the session folder
   std::string sha256;
   std::string series;
   std::string storedType;
@@ -84,7 +84,7 @@ private:
   std::vector<RecordedVolume> Before;
   std::map<long, std::string> ShaBefore; // index -> voxel digest, of Before
   long LastIndexBefore = 0;
-  long IndexShift = 0;                   // added to the source's indices once they restart
+  long IndexShift = 0; // added to the source's indices once they restart
   bool SaidTakenBefore = false, SaidRenumbered = false;
 };
 

@@ -31,8 +31,8 @@ ReplaySource::ReplaySource(const SourceUri& uri)
     {
       for (const RecordedVolume& r : ReadSessionLog(this->Path, this->Notes))
       {
-        this->Items.push_back({ r.index, r.runFirstIndex, (fs::path(this->Path) / r.file).string(), r.sha256,
-          r.series, r.trSeconds, r.missingBefore, r.late });
+        this->Items.push_back({ r.index, r.runFirstIndex, (fs::path(this->Path) / r.file).string(), r.sha256, r.series,
+          r.trSeconds, r.missingBefore, r.late });
       }
     }
     else
@@ -42,13 +42,12 @@ ReplaySource::ReplaySource(const SourceUri& uri)
         const std::string name = entry.path().filename().string();
         if (entry.is_regular_file() && name[0] != '.' && IsNiftiFileName(name))
         {
-          this->Items.push_back({ IndexFromFileName(name), 0, entry.path().string(), "", "replay:" + this->Path,
-            0.0, 0, false });
+          this->Items.push_back(
+            { IndexFromFileName(name), 0, entry.path().string(), "", "replay:" + this->Path, 0.0, 0, false });
         }
       }
-      std::sort(this->Items.begin(), this->Items.end(), [](const Item& a, const Item& b) {
-        return a.index != b.index ? a.index < b.index : a.file < b.file;
-      });
+      std::sort(this->Items.begin(), this->Items.end(),
+        [](const Item& a, const Item& b) { return a.index != b.index ? a.index < b.index : a.file < b.file; });
       for (std::size_t n = 0; n < this->Items.size(); ++n)
       {
         if (this->Items[n].index < 0)
@@ -69,7 +68,8 @@ ReplaySource::ReplaySource(const SourceUri& uri)
     this->SeriesType = file.storedType;
     for (std::size_t t = 0; t < this->Series.volumes.size(); ++t)
     {
-      this->Items.push_back({ static_cast<long>(t), 0, "", "", "replay:" + this->Path, this->Series.trSeconds, 0, false });
+      this->Items.push_back(
+        { static_cast<long>(t), 0, "", "", "replay:" + this->Path, this->Series.trSeconds, 0, false });
     }
   }
 }
@@ -134,8 +134,8 @@ void ReplaySource::Run(VolumeSink& sink)
     if (this->Speed > 0 && n > 0)
     {
       due += (v.trSeconds > 0 ? v.trSeconds : 2.0) / this->Speed;
-      const SteadyTime at = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-        std::chrono::duration<double>(due));
+      const SteadyTime at =
+        start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(due));
       while (this->KeepRunning() && std::chrono::steady_clock::now() < at)
       {
         std::this_thread::sleep_until(std::min(at, std::chrono::steady_clock::now() + std::chrono::milliseconds(50)));

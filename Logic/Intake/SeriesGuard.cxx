@@ -9,8 +9,8 @@ namespace
 std::string Size(const Geometry& g)
 {
   char text[128];
-  std::snprintf(text, sizeof(text), "%dx%dx%d of %.3gx%.3gx%.3g mm", g.dims[0], g.dims[1], g.dims[2],
-    g.spacing[0], g.spacing[1], g.spacing[2]);
+  std::snprintf(text, sizeof(text), "%dx%dx%d of %.3gx%.3gx%.3g mm", g.dims[0], g.dims[1], g.dims[2], g.spacing[0],
+    g.spacing[1], g.spacing[2]);
   return text;
 }
 } // namespace
@@ -36,8 +36,7 @@ std::string SeriesGuard::Refusal(const AcquiredVolume& volume)
   }
   if (!same)
   {
-    return "grid " + Size(g) + " differs from the run's " + Size(this->First) +
-      " (sequence changed mid-run); refused";
+    return "grid " + Size(g) + " differs from the run's " + Size(this->First) + " (sequence changed mid-run); refused";
   }
   return {};
 }

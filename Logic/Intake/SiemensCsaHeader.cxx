@@ -11,8 +11,8 @@ namespace neuroglow
 namespace
 {
 constexpr std::size_t ElementHeaderBytes = 64 + 4 + 4 + 4 + 4 + 4; // name, VM, VR, SyngoDT, items, 77
-constexpr std::size_t ItemHeaderBytes = 16;                         // four uint32, the 2nd the length
-constexpr std::uint32_t MaxElements = 4096;                         // real headers hold about 100
+constexpr std::size_t ItemHeaderBytes = 16;                        // four uint32, the 2nd the length
+constexpr std::uint32_t MaxElements = 4096;                        // real headers hold about 100
 
 class CsaCursor
 {
@@ -90,8 +90,8 @@ CsaElements ReadSiemensCsaHeader(const unsigned char* bytes, std::size_t size, c
     in.Skip(4); // 77 or 205
     if (items > in.Left() / ItemHeaderBytes)
     {
-      throw InputError(what + ": malformed Siemens CSA header (element '" + name + "' claims " +
-        std::to_string(items) + " items)");
+      throw InputError(
+        what + ": malformed Siemens CSA header (element '" + name + "' claims " + std::to_string(items) + " items)");
     }
     std::vector<std::string>& values = elements[name];
     for (std::uint32_t i = 0; i < items; ++i)

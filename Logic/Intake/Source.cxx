@@ -15,12 +15,9 @@ const char* LogLevelName(LogLevel level)
 {
   switch (level)
   {
-    case LogLevel::Info:
-      return "info";
-    case LogLevel::Warning:
-      return "warning";
-    case LogLevel::Error:
-      return "error";
+    case LogLevel::Info: return "info";
+    case LogLevel::Warning: return "warning";
+    case LogLevel::Error: return "error";
   }
   return "?";
 }
@@ -66,8 +63,7 @@ SourceUri SourceUri::Parse(const std::string& uri)
   }
   else if (parsed.scheme != "replay" && parsed.scheme != "folder")
   {
-    throw InputError("source '" + uri + "': unknown kind '" + parsed.scheme +
-      "' (replay:, folder: or igtl://)");
+    throw InputError("source '" + uri + "': unknown kind '" + parsed.scheme + "' (replay:, folder: or igtl://)");
   }
   const auto question = rest.find('?');
   parsed.target = rest.substr(0, question);
@@ -103,8 +99,7 @@ double SourceUri::Number(const std::string& key, double fallback) const
   const double v = std::strtod(it->second.c_str(), &end);
   if (it->second.empty() || *end != '\0' || !std::isfinite(v))
   {
-    throw InputError(this->scheme + ":" + this->target + ": option " + key + "='" + it->second +
-      "' is not a number");
+    throw InputError(this->scheme + ":" + this->target + ": option " + key + "='" + it->second + "' is not a number");
   }
   return v;
 }

@@ -64,8 +64,8 @@ CoregistrationStart ParseCoregistrationStart(const std::string& name)
   throw InputError("co-registration start '" + name + "': expected header, geometry or moments");
 }
 
-CoregistrationResult Coregister(const Volume& epi, const Volume& t1, const CoregistrationSettings& s,
-  const std::function<void(double)>& progress)
+CoregistrationResult Coregister(
+  const Volume& epi, const Volume& t1, const CoregistrationSettings& s, const std::function<void(double)>& progress)
 {
   if (s.levels < 1 || s.levels > 5 || s.iterations < 1 || !(s.samplingFraction > 0.0 && s.samplingFraction <= 1.0) ||
     !(s.t1WorkingMm > 0.0) || s.histogramBins < 8)
@@ -119,11 +119,10 @@ CoregistrationResult Coregister(const Volume& epi, const Volume& t1, const Coreg
   CoregistrationResult out;
   try
   {
-    const double working = std::max(s.t1WorkingMm, *std::min_element(t1.GetGeometry().spacing.begin(),
-                                                       t1.GetGeometry().spacing.end()));
+    const double working =
+      std::max(s.t1WorkingMm, *std::min_element(t1.GetGeometry().spacing.begin(), t1.GetGeometry().spacing.end()));
     const itkbridge::OwnedImage t1Working = itkbridge::SmoothAndResample(ViewOf(t1), working);
-    const itkbridge::RegistrationResult result =
-      itkbridge::Register(ViewOf(epi), mask.inside, t1Working.view, r);
+    const itkbridge::RegistrationResult result = itkbridge::Register(ViewOf(epi), mask.inside, t1Working.view, r);
     out.fmriToT1 = ToMatrix(result.transform);
     out.metric = result.metric;
     out.iterations = result.iterations;

@@ -30,7 +30,7 @@ struct CoregistrationSettings
   int iterations = 100;           // per level, at most
   double samplingFraction = 0.25; // of the EPI mask's voxels, random (seeded)
   int histogramBins = 32;
-  double t1WorkingMm = 2.0;       // T1 resampled to this isotropic spacing first
+  double t1WorkingMm = 2.0; // T1 resampled to this isotropic spacing first
   double maxStepMm = 2.0;
   double minStepMm = 0.01;
   CoregistrationStart start = CoregistrationStart::Header;
@@ -40,11 +40,11 @@ struct CoregistrationSettings
 struct CoregistrationResult
 {
   Eigen::Matrix4d fmriToT1 = Eigen::Matrix4d::Identity(); // fMRI world -> T1 world (RAS mm)
-  double metric = 0.0;      // final Mattes MI value (negative; lower is better)
+  double metric = 0.0;                                    // final Mattes MI value (negative; lower is better)
   int iterations = 0;
   bool converged = false;
   std::string stopReason;
-  double ms = 0.0;          // wall time including the T1's resampling
+  double ms = 0.0; // wall time including the T1's resampling
 };
 
 /// `progress` gets a fraction 0..1 as the pyramid levels and iterations go by.

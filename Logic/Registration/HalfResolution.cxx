@@ -69,8 +69,8 @@ void SmoothRow(const float* row, int n, float* target, int outN, const std::vect
 // k each output row is a weighted sum of whole input rows (contiguous, so the compiler
 // vectorises it); weights are renormalised where the kernel leaves the grid. Output slices
 // are shared among the cores (vtkSMPTools).
-std::vector<float> SmoothAxis(const std::vector<float>& in, std::array<int, 3>& d, const std::vector<float>& weight,
-  int axis, int step)
+std::vector<float> SmoothAxis(
+  const std::vector<float>& in, std::array<int, 3>& d, const std::vector<float>& weight, int axis, int step)
 {
   const int radius = static_cast<int>(weight.size()) - 1;
   const int n = d[axis];

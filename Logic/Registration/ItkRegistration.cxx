@@ -172,10 +172,8 @@ itk::ImageToImageMetricv4<Image, Image>::Pointer MakeMetric(const RegistrationRe
 {
   switch (request.metric)
   {
-    case MetricKind::MeanSquares:
-      return itk::MeanSquaresImageToImageMetricv4<Image, Image>::New().GetPointer();
-    case MetricKind::Correlation:
-      return itk::CorrelationImageToImageMetricv4<Image, Image>::New().GetPointer();
+    case MetricKind::MeanSquares: return itk::MeanSquaresImageToImageMetricv4<Image, Image>::New().GetPointer();
+    case MetricKind::Correlation: return itk::CorrelationImageToImageMetricv4<Image, Image>::New().GetPointer();
     case MetricKind::MattesMutualInformation:
     {
       auto mi = itk::MattesMutualInformationImageToImageMetricv4<Image, Image>::New();
@@ -206,8 +204,8 @@ RegistrationResult RunRegistration(const ImageView& fixedView, const std::vector
     }
     maskImage = MaskImage::New();
     SetGeometry(maskImage.GetPointer(), fixedView);
-    maskImage->GetPixelContainer()->SetImportPointer(const_cast<unsigned char*>(maskVoxels.data()),
-      static_cast<itk::SizeValueType>(maskVoxels.size()), false);
+    maskImage->GetPixelContainer()->SetImportPointer(
+      const_cast<unsigned char*>(maskVoxels.data()), static_cast<itk::SizeValueType>(maskVoxels.size()), false);
     auto mask = itk::ImageMaskSpatialObject<3>::New();
     mask->SetImage(maskImage);
     mask->Update();
@@ -223,8 +221,7 @@ RegistrationResult RunRegistration(const ImageView& fixedView, const std::vector
   optimizer->SetMinimumStepLength(request.minStepMm);
   optimizer->SetRelaxationFactor(request.relaxation);
   optimizer->SetGradientMagnitudeTolerance(1e-10);
-  optimizer->SetNumberOfIterations(
-    static_cast<itk::SizeValueType>(std::max(1, request.levels.front().iterations)));
+  optimizer->SetNumberOfIterations(static_cast<itk::SizeValueType>(std::max(1, request.levels.front().iterations)));
 
   auto method = Method::New();
   method->SetFixedImage(fixed);
@@ -261,16 +258,14 @@ RegistrationResult RunRegistration(const ImageView& fixedView, const std::vector
     {
       iterations += static_cast<int>(optimizer->GetCurrentIteration());
     }
-    optimizer->SetNumberOfIterations(
-      static_cast<itk::SizeValueType>(std::max(1, request.levels[level].iterations)));
+    optimizer->SetNumberOfIterations(static_cast<itk::SizeValueType>(std::max(1, request.levels[level].iterations)));
     // Finer levels start from where the coarser one ended: a shorter first step.
     optimizer->SetLearningRate(request.maxStepMm * request.levels[level].shrink / request.levels.front().shrink);
   };
   auto levelCommand = itk::CStyleCommand::New();
   levelCommand->SetClientData(&levelStart);
-  levelCommand->SetCallback([](itk::Object*, const itk::EventObject&, void* data) {
-    (*static_cast<std::function<void()>*>(data))();
-  });
+  levelCommand->SetCallback(
+    [](itk::Object*, const itk::EventObject&, void* data) { (*static_cast<std::function<void()>*>(data))(); });
   method->AddObserver(itk::MultiResolutionIterationEvent(), levelCommand);
 
   std::function<void()> iterationDone = [&]() {
@@ -282,9 +277,8 @@ RegistrationResult RunRegistration(const ImageView& fixedView, const std::vector
   };
   auto iterationCommand = itk::CStyleCommand::New();
   iterationCommand->SetClientData(&iterationDone);
-  iterationCommand->SetCallback([](itk::Object*, const itk::EventObject&, void* data) {
-    (*static_cast<std::function<void()>*>(data))();
-  });
+  iterationCommand->SetCallback(
+    [](itk::Object*, const itk::EventObject&, void* data) { (*static_cast<std::function<void()>*>(data))(); });
   optimizer->AddObserver(itk::IterationEvent(), iterationCommand);
 
   try
@@ -372,8 +366,8 @@ OwnedImage SmoothAndResample(const ImageView& view, double spacingMm)
   return out;
 }
 
-std::vector<float> ResampleWindowedSinc(const ImageView& source, const ImageView& targetGrid,
-  const Affine3x4& targetToSource, float outside)
+std::vector<float> ResampleWindowedSinc(
+  const ImageView& source, const ImageView& targetGrid, const Affine3x4& targetToSource, float outside)
 {
   using Sinc = itk::WindowedSincInterpolateImageFunction<Image, 3, itk::Function::LanczosWindowFunction<3>>;
   const Image::Pointer image = Wrap(source);

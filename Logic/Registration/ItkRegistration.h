@@ -19,10 +19,10 @@ namespace neuroglow::itkbridge
 struct ImageView
 {
   std::array<int, 3> dims{ 0, 0, 0 };
-  std::array<double, 3> spacing{ 1.0, 1.0, 1.0 };   // mm
-  std::array<double, 3> origin{ 0.0, 0.0, 0.0 };    // world mm of voxel (0,0,0)'s centre
+  std::array<double, 3> spacing{ 1.0, 1.0, 1.0 };               // mm
+  std::array<double, 3> origin{ 0.0, 0.0, 0.0 };                // world mm of voxel (0,0,0)'s centre
   std::array<double, 9> direction{ 1, 0, 0, 0, 1, 0, 0, 0, 1 }; // row-major; columns = axes
-  const float* voxels = nullptr;                    // i fastest, then j, k
+  const float* voxels = nullptr;                                // i fastest, then j, k
 };
 
 /// 3x4 row-major affine: fixed-image world point -> moving-image world point (mm).
@@ -45,9 +45,9 @@ enum class TransformKind
 /// One level of the resolution pyramid, coarsest first.
 struct PyramidLevel
 {
-  int shrink = 1;            // both images shrunk by this factor per axis
-  double sigmaVoxels = 0.0;  // Gaussian smoothing before shrinking, in voxels of that image
-  int iterations = 100;      // optimizer iterations at most
+  int shrink = 1;           // both images shrunk by this factor per axis
+  double sigmaVoxels = 0.0; // Gaussian smoothing before shrinking, in voxels of that image
+  int iterations = 100;     // optimizer iterations at most
 };
 
 struct RegistrationRequest
@@ -55,13 +55,13 @@ struct RegistrationRequest
   MetricKind metric = MetricKind::MeanSquares;
   TransformKind transform = TransformKind::Rigid;
   std::vector<PyramidLevel> levels{ { 2, 1.0, 30 }, { 1, 0.0, 30 } };
-  double samplingFraction = 1.0;   // of the fixed voxels (inside the mask); < 1: random
-  unsigned randomSeed = 1;         // for random sampling: the same inputs give the same result
-  int histogramBins = 32;          // Mattes MI
-  double maxStepMm = 1.0;          // first step length of the optimizer (regular-step GD)
-  double minStepMm = 0.005;        // converged when the step falls below this
-  double relaxation = 0.5;         // step shrink on a direction change
-  double radiusMm = 50.0;          // rotation (rad) and matrix entries are scaled by this to mm
+  double samplingFraction = 1.0;                 // of the fixed voxels (inside the mask); < 1: random
+  unsigned randomSeed = 1;                       // for random sampling: the same inputs give the same result
+  int histogramBins = 32;                        // Mattes MI
+  double maxStepMm = 1.0;                        // first step length of the optimizer (regular-step GD)
+  double minStepMm = 0.005;                      // converged when the step falls below this
+  double relaxation = 0.5;                       // step shrink on a direction change
+  double radiusMm = 50.0;                        // rotation (rad) and matrix entries are scaled by this to mm
   std::array<double, 3> centre{ 0.0, 0.0, 0.0 }; // rotation centre, fixed world mm
   Affine3x4 initial = IdentityAffine;
   /// Called after every optimizer iteration: level (0 = coarsest), iteration, metric value.
@@ -87,14 +87,14 @@ RegistrationResult Register(const ImageView& fixed, const std::vector<unsigned c
 /// resampled to isotropic `spacingMm` voxels over the same world box.
 struct OwnedImage
 {
-  ImageView view;       // points into voxels
+  ImageView view; // points into voxels
   std::vector<float> voxels;
 };
 OwnedImage SmoothAndResample(const ImageView& image, double spacingMm);
 
 /// Windowed-sinc (Lanczos, radius 3 voxels) resampling: each target voxel at world p takes
 /// source(targetToSource p); `outside` where the kernel's centre falls off the source.
-std::vector<float> ResampleWindowedSinc(const ImageView& source, const ImageView& targetGrid,
-  const Affine3x4& targetToSource, float outside);
+std::vector<float> ResampleWindowedSinc(
+  const ImageView& source, const ImageView& targetGrid, const Affine3x4& targetToSource, float outside);
 
 } // namespace neuroglow::itkbridge

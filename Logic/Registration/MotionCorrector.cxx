@@ -89,8 +89,8 @@ MotionCorrector::MotionCorrector(const Volume& reference, const MotionCorrection
   }
   this->ReferenceMean = MaskedMean(reference, this->ReferenceMask);
   const auto& d = reference.GetGeometry().dims;
-  this->CentreMm = reference.GetGeometry().IndexToWorld(
-    Eigen::Vector3d(0.5 * (d[0] - 1), 0.5 * (d[1] - 1), 0.5 * (d[2] - 1)));
+  this->CentreMm =
+    reference.GetGeometry().IndexToWorld(Eigen::Vector3d(0.5 * (d[0] - 1), 0.5 * (d[1] - 1), 0.5 * (d[2] - 1)));
   // The RMS distance of the masked voxels from the centre: how far a rotation of one
   // radian moves the tissue the metric sees, which scales rotation steps against mm.
   double sum = 0.0;
@@ -118,8 +118,8 @@ MotionCorrector::MotionCorrector(const Volume& reference, const MotionCorrection
     s.radiusMm = this->LeverArmMm;
     s.correlation = settings.correlation;
     s.smoothingVoxels = settings.smoothingVoxels;
-    this->Sampled = std::make_shared<const SampledRigidRegistration>(reference, this->ReferenceMask.inside,
-      this->CentreMm, s);
+    this->Sampled =
+      std::make_shared<const SampledRigidRegistration>(reference, this->ReferenceMask.inside, this->CentreMm, s);
   }
 }
 
@@ -152,8 +152,8 @@ void MotionCorrector::RegisterWithItk(const Volume& volume, MotionEstimate& e) c
     r.levels.push_back({ 1 << l, l > 0 ? 1.0 : 0.0, this->Settings.iterations });
   }
   // Random sampling needs enough points to be stable on a small field of view.
-  r.samplingFraction = std::min(1.0,
-    std::max(this->Settings.samplingFraction, MinimumSamples / static_cast<double>(this->ReferenceMask.count)));
+  r.samplingFraction = std::min(
+    1.0, std::max(this->Settings.samplingFraction, MinimumSamples / static_cast<double>(this->ReferenceMask.count)));
   r.radiusMm = this->LeverArmMm;
   r.randomSeed = static_cast<unsigned>(this->Done.size() + 1);
   r.maxStepMm = this->Settings.maxStepMm;
@@ -199,8 +199,7 @@ const MotionEstimate& MotionCorrector::Correct(const Volume& volume)
     const auto& b = this->Reference.GetGeometry().dims;
     std::ostringstream why;
     why << "volume " << this->Done.size() << " is " << a[0] << "x" << a[1] << "x" << a[2]
-        << " (or placed differently); the reference is " << b[0] << "x" << b[1] << "x" << b[2]
-        << ": not registered";
+        << " (or placed differently); the reference is " << b[0] << "x" << b[1] << "x" << b[2] << ": not registered";
     throw InputError(why.str());
   }
   const auto start = std::chrono::steady_clock::now();

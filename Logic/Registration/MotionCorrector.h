@@ -40,26 +40,26 @@ MotionMethod ParseMotionMethod(const std::string& name);
 struct MotionCorrectionSettings
 {
   MotionMethod method = MotionMethod::Sampled;
-  int levels = 2;                 // pyramid levels: shrink 2^(levels-1) .. 1
-  int iterations = 25;            // optimizer iterations per level, at most
-  int points = 6000;              // Sampled: points per level, fixed for the run (>= 64)
-  double smoothingVoxels = 0.7;   // Sampled: Gaussian sigma on both volumes at the finest level
-  double samplingFraction = 0.1;  // Itk: of the mask's voxels (< 1: random, seeded; 4000 at least)
-  bool correlation = false;       // normalised correlation instead of mean squares
-  double maxStepMm = 1.0;         // Itk: first optimizer step
-  double minStepMm = 0.003;       // converged below this step
-  double fdThresholdMm = 0.9;     // flag a volume whose FD exceeds this (mm)
-  double metricJumpFactor = 3.0;  // flag a final metric this many times the recent median
+  int levels = 2;                // pyramid levels: shrink 2^(levels-1) .. 1
+  int iterations = 25;           // optimizer iterations per level, at most
+  int points = 6000;             // Sampled: points per level, fixed for the run (>= 64)
+  double smoothingVoxels = 0.7;  // Sampled: Gaussian sigma on both volumes at the finest level
+  double samplingFraction = 0.1; // Itk: of the mask's voxels (< 1: random, seeded; 4000 at least)
+  bool correlation = false;      // normalised correlation instead of mean squares
+  double maxStepMm = 1.0;        // Itk: first optimizer step
+  double minStepMm = 0.003;      // converged below this step
+  double fdThresholdMm = 0.9;    // flag a volume whose FD exceeds this (mm)
+  double metricJumpFactor = 3.0; // flag a final metric this many times the recent median
 };
 
 /// Quality flags of one estimate (bits).
 enum MotionFlag : unsigned
 {
   MotionOk = 0,
-  MotionNotRegistered = 1u << 0, // NaN/infinite voxels or a flat volume: estimate carried over
-  MotionLargeDisplacement = 1u << 1, // FD above the threshold
-  MotionMetricJump = 1u << 2,    // final metric far above the run's recent ones
-  MotionNotConverged = 1u << 3,  // the finest level ran out of iterations
+  MotionNotRegistered = 1u << 0,      // NaN/infinite voxels or a flat volume: estimate carried over
+  MotionLargeDisplacement = 1u << 1,  // FD above the threshold
+  MotionMetricJump = 1u << 2,         // final metric far above the run's recent ones
+  MotionNotConverged = 1u << 3,       // the finest level ran out of iterations
   MotionRegistrationFailed = 1u << 4, // refused (e.g. too little overlap): carried over
 };
 
@@ -69,13 +69,13 @@ std::string MotionFlagNames(unsigned flags);
 struct MotionEstimate
 {
   Eigen::Matrix4d motion = Eigen::Matrix4d::Identity(); // reference world -> this volume's world
-  RigidParameters parameters;  // of `motion`, about the reference grid's centre (FSL .par order)
-  double fdMm = 0.0;           // Power's FD from the previous volume's estimate
-  double metric = 0.0;         // final metric value (lower is better)
+  RigidParameters parameters; // of `motion`, about the reference grid's centre (FSL .par order)
+  double fdMm = 0.0;          // Power's FD from the previous volume's estimate
+  double metric = 0.0;        // final metric value (lower is better)
   int iterations = 0;
-  double ms = 0.0;             // wall time of this volume's registration
+  double ms = 0.0; // wall time of this volume's registration
   unsigned flags = MotionOk;
-  std::string note;            // why it was flagged, one line; empty when ok
+  std::string note; // why it was flagged, one line; empty when ok
 };
 
 class MotionCorrector
@@ -105,8 +105,8 @@ private:
   MotionCorrectionSettings Settings;
   BrainMask ReferenceMask;
   Eigen::Vector3d CentreMm;
-  double LeverArmMm = 50.0;   // RMS distance of the mask from the centre
-  double ReferenceMean = 0.0; // mean inside the mask, for levelling each volume's gain
+  double LeverArmMm = 50.0;                                // RMS distance of the mask from the centre
+  double ReferenceMean = 0.0;                              // mean inside the mask, for levelling each volume's gain
   std::shared_ptr<const SampledRigidRegistration> Sampled; // null for Itk; immutable
   Eigen::Matrix4d WarmStart = Eigen::Matrix4d::Identity();
   std::vector<double> RecentMetrics; // of unflagged volumes, newest last

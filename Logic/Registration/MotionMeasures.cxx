@@ -51,8 +51,8 @@ void WriteParFile(const std::string& path, const std::vector<RigidParameters>& p
   char line[256];
   for (const auto& p : parameters)
   {
-    std::snprintf(line, sizeof line, "%.6f  %.6f  %.6f  %.6f  %.6f  %.6f\n", p.rotationRad.x(),
-      p.rotationRad.y(), p.rotationRad.z(), p.translationMm.x(), p.translationMm.y(), p.translationMm.z());
+    std::snprintf(line, sizeof line, "%.6f  %.6f  %.6f  %.6f  %.6f  %.6f\n", p.rotationRad.x(), p.rotationRad.y(),
+      p.rotationRad.z(), p.translationMm.x(), p.translationMm.y(), p.translationMm.z());
     out << line;
   }
   if (!out.flush())

@@ -19,14 +19,13 @@ RigidParameters ParametersFromMatrix(const Eigen::Matrix4d& m, const Eigen::Vect
 
 /// Power's FD between consecutive parameter sets: sum of |d translation| (mm) plus
 /// `radiusMm` times the sum of |d rotation| (radians): the arc on a sphere of 50 mm.
-double FramewiseDisplacement(const RigidParameters& previous, const RigidParameters& current,
-  double radiusMm = 50.0);
+double FramewiseDisplacement(const RigidParameters& previous, const RigidParameters& current, double radiusMm = 50.0);
 
 /// RMS displacement (mm) of M = a * b^-1 - I over a solid sphere of `radiusMm` about
 /// `centreMm`: sqrt(R^2/5 tr(A^T A) + |A c + t|^2), A and t the blocks of M (Jenkinson 1999,
 /// FSL rmsdiff). Zero when a == b.
-double RmsDeviation(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b, const Eigen::Vector3d& centreMm,
-  double radiusMm = 50.0);
+double RmsDeviation(
+  const Eigen::Matrix4d& a, const Eigen::Matrix4d& b, const Eigen::Vector3d& centreMm, double radiusMm = 50.0);
 
 /// FSL .par: one line per volume, "rx ry rz tx ty tz" (radians, mm), two spaces apart.
 void WriteParFile(const std::string& path, const std::vector<RigidParameters>& parameters);

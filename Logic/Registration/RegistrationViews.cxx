@@ -9,8 +9,8 @@ itkbridge::ImageView ViewOf(const Volume& volume)
 {
   if (volume.GetComponents() != 1)
   {
-    throw InputError("registration needs a scalar volume, got " +
-      std::to_string(volume.GetComponents()) + " components per voxel");
+    throw InputError(
+      "registration needs a scalar volume, got " + std::to_string(volume.GetComponents()) + " components per voxel");
   }
   const Geometry& g = volume.GetGeometry();
   itkbridge::ImageView v;

@@ -59,8 +59,8 @@ bool Trilinear(const Volume& v, const Eigen::Vector3d& ijk, double& value)
 
 // Offsets of the voxels inside the level's mask (the full-resolution mask at the level
 // voxel's position) and away from the grid's edge, where a central difference exists.
-std::vector<std::size_t> Candidates(const Volume& image, const std::vector<unsigned char>& mask,
-  const std::array<int, 3>& fineDims, int shrink)
+std::vector<std::size_t> Candidates(
+  const Volume& image, const std::vector<unsigned char>& mask, const std::array<int, 3>& fineDims, int shrink)
 {
   const auto& d = image.GetGeometry().dims;
   std::vector<std::size_t> out;
@@ -227,8 +227,8 @@ SampledRigidRegistration::Evaluation SampledRigidRegistration::Evaluate(const Le
   }
   if (e.valid < std::max(MinimumPoints, n / 10))
   {
-    throw std::runtime_error("only " + std::to_string(e.valid) + " of " + std::to_string(n) +
-      " sample points fall inside the volume");
+    throw std::runtime_error(
+      "only " + std::to_string(e.valid) + " of " + std::to_string(n) + " sample points fall inside the volume");
   }
   // The intensity model moving' = scale * moving + offset: the gain (mean squares) or the
   // least-squares fit (correlation; then the mean residual^2 over the variance is 1 - r^2).
@@ -272,8 +272,8 @@ Eigen::Matrix4d SampledRigidRegistration::Update(const Jacobian& step) const
   return update;
 }
 
-int SampledRigidRegistration::RunLevel(const Level& level, const Volume& image, double gain,
-  Eigen::Matrix4d& motion, SampledRegistrationResult& result) const
+int SampledRigidRegistration::RunLevel(const Level& level, const Volume& image, double gain, Eigen::Matrix4d& motion,
+  SampledRegistrationResult& result) const
 {
   std::vector<double> sampled;
   Evaluation current = this->Evaluate(level, level.value, image, gain, motion, sampled);
@@ -323,8 +323,8 @@ double SampledRigidRegistration::Metric(const Volume& volume, double gain, const
   return this->Evaluate(finest, finest.rawValue, volume, gain, motion, sampled).metric;
 }
 
-SampledRegistrationResult SampledRigidRegistration::Register(const Volume& volume, double gain,
-  const Eigen::Matrix4d& initial) const
+SampledRegistrationResult SampledRigidRegistration::Register(
+  const Volume& volume, double gain, const Eigen::Matrix4d& initial) const
 {
   // The moving volume's pyramid, finest first: halves[h] is shrink 2^(h+1).
   const Volume fine = Smoothed(volume, this->Settings.smoothingVoxels);

@@ -36,23 +36,23 @@ namespace neuroglow
 
 struct SampledRegistrationSettings
 {
-  int levels = 2;            // pyramid levels: shrink 2^(levels-1) .. 1
-  int points = 6000;         // sample points per level (all the level's mask when it has fewer)
-  int iterations = 25;       // Gauss-Newton steps per level, at most
+  int levels = 2;               // pyramid levels: shrink 2^(levels-1) .. 1
+  int points = 6000;            // sample points per level (all the level's mask when it has fewer)
+  int iterations = 25;          // Gauss-Newton steps per level, at most
   double smoothingVoxels = 0.7; // Gaussian sigma applied to both volumes before the finest level
-  double minStepMm = 0.003;  // converged when a step moves the tissue (RMS) by less
-  double radiusMm = 50.0;    // RMS radius of the tissue about the centre, for the step size
-  bool correlation = false;  // fit gain and offset per iteration (1 - r^2) instead of mean squares
-  unsigned seed = 1;         // placement of the points inside their strata
+  double minStepMm = 0.003;     // converged when a step moves the tissue (RMS) by less
+  double radiusMm = 50.0;       // RMS radius of the tissue about the centre, for the step size
+  bool correlation = false;     // fit gain and offset per iteration (1 - r^2) instead of mean squares
+  unsigned seed = 1;            // placement of the points inside their strata
 };
 
 struct SampledRegistrationResult
 {
   Eigen::Matrix4d motion = Eigen::Matrix4d::Identity(); // reference world -> volume world
-  double metric = 0.0;     // finest level, at `motion`: mean squares, or 1 - r^2
-  int iterations = 0;      // summed over the levels
-  bool converged = false;  // the finest level stopped on step size, not on its budget
-  std::size_t validPoints = 0; // finest-level points that fell inside the volume
+  double metric = 0.0;                                  // finest level, at `motion`: mean squares, or 1 - r^2
+  int iterations = 0;                                   // summed over the levels
+  bool converged = false;                               // the finest level stopped on step size, not on its budget
+  std::size_t validPoints = 0;                          // finest-level points that fell inside the volume
 };
 
 class SampledRigidRegistration
@@ -99,8 +99,8 @@ private:
   };
 
   static Level BuildLevel(const Volume& image, const Volume& raw, const std::vector<unsigned char>& mask,
-    const std::array<int, 3>& fineDims, int shrink,
-    const Eigen::Vector3d& centreMm, const SampledRegistrationSettings& settings);
+    const std::array<int, 3>& fineDims, int shrink, const Eigen::Vector3d& centreMm,
+    const SampledRegistrationSettings& settings);
   Evaluation Evaluate(const Level& level, const std::vector<double>& values, const Volume& image, double gain,
     const Eigen::Matrix4d& motion, std::vector<double>& sampled) const;
   int RunLevel(const Level& level, const Volume& image, double gain, Eigen::Matrix4d& motion,

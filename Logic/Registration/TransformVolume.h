@@ -26,6 +26,7 @@ Volume TransformVolume(const Volume& source, const Geometry& target, const Eigen
 
 /// Volume t realigned onto the reference: on its own grid, at reference world point p it
 /// takes its value at motion * p (motion: reference world -> volume t world).
-Volume Realign(const Volume& volume, const Eigen::Matrix4d& motion, Interpolation interpolation = Interpolation::Linear);
+Volume Realign(
+  const Volume& volume, const Eigen::Matrix4d& motion, Interpolation interpolation = Interpolation::Linear);
 
 } // namespace neuroglow

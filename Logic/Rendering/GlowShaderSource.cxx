@@ -25,7 +25,8 @@ std::string IntDeclaration(const char* name)
 std::string GlowVariant::Defines() const
 {
   return Define("NG_ACTIVITY", this->activity) + Define("NG_LAO", this->lao) + Define("NG_SHADE", this->shade) +
-    Define("NG_VISIBILITY", this->visibility) + Define("NG_CLIP", this->clip) + Define("NG_CLIP_SIGNAL", this->clipSignal);
+    Define("NG_VISIBILITY", this->visibility) + Define("NG_CLIP", this->clip) +
+    Define("NG_CLIP_SIGNAL", this->clipSignal);
 }
 
 void GlowShaderSource::Install(vtkOpenGLShaderProperty* property, const GlowVariant& variant)

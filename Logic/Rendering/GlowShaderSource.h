@@ -26,8 +26,8 @@ struct GlowVariant
 
   bool operator==(const GlowVariant& o) const
   {
-    return activity == o.activity && lao == o.lao && shade == o.shade && visibility == o.visibility &&
-      clip == o.clip && clipSignal == o.clipSignal;
+    return activity == o.activity && lao == o.lao && shade == o.shade && visibility == o.visibility && clip == o.clip &&
+      clipSignal == o.clipSignal;
   }
   bool operator!=(const GlowVariant& o) const { return !(*this == o); }
   /// The NG_* preprocessor lines of this variant.

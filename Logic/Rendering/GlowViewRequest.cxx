@@ -23,8 +23,9 @@ std::optional<GlowRequest> GlowViewRequest::Changed(const Inputs& in)
     ? std::max(in.emissionColor->GetMTime(), in.emissionOpacity ? in.emissionOpacity->GetMTime() : vtkMTimeType(0))
     : vtkMTimeType(0);
   const bool same = this->Sent && opacity->GetMTime() == this->OpacityTime && color->GetMTime() == this->ColorTime &&
-    unit == this->UnitDistance && emissionTime == this->EmissionTime && (in.emissionColor != nullptr) == this->HaveEmission &&
-    SameLaoSettings(in.lao, this->Lao) && in.ambientLight == this->AmbientLight && in.ambientEmission == this->AmbientEmission;
+    unit == this->UnitDistance && emissionTime == this->EmissionTime &&
+    (in.emissionColor != nullptr) == this->HaveEmission && SameLaoSettings(in.lao, this->Lao) &&
+    in.ambientLight == this->AmbientLight && in.ambientEmission == this->AmbientEmission;
   if (same)
   {
     return std::nullopt;

@@ -23,7 +23,7 @@ class GlowViewRequest
 public:
   struct Inputs
   {
-    vtkVolumeProperty* property = nullptr;            // the T1's (component 0)
+    vtkVolumeProperty* property = nullptr;             // the T1's (component 0)
     vtkColorTransferFunction* emissionColor = nullptr; // none: nothing glows
     vtkPiecewiseFunction* emissionOpacity = nullptr;   // none: the emission is opaque
     LaoSettings lao;

@@ -58,8 +58,8 @@ void ImageGlowLighting::Update(
   if (components != 1)
   {
     this->Worker->SetActivity(nullptr, fmriToT1, -1);
-    throw InputError("the activity map must have one component (it has " + std::to_string(components) +
-      "); no glow shown");
+    throw InputError(
+      "the activity map must have one component (it has " + std::to_string(components) + "); no glow shown");
   }
   this->Worker->SetActivity(std::make_shared<const Volume>(FromImageData(activity)), fmriToT1, ++this->Maps);
 }

@@ -178,9 +178,8 @@ void vtkNeuroGlowVolumeMapper::ObserveFrames(vtkRenderWindow* window)
     this->ObservedWindow->RemoveObserver(this->FrameObserverTag);
   }
   this->FrameObserver->SetClientData(this);
-  this->FrameObserver->SetCallback([](vtkObject*, unsigned long, void* self, void*) {
-    static_cast<vtkNeuroGlowVolumeMapper*>(self)->FrameDone();
-  });
+  this->FrameObserver->SetCallback(
+    [](vtkObject*, unsigned long, void* self, void*) { static_cast<vtkNeuroGlowVolumeMapper*>(self)->FrameDone(); });
   this->FrameObserverTag = window->AddObserver(vtkCommand::EndEvent, this->FrameObserver);
   this->ObservedWindow = window;
 }
@@ -371,5 +370,6 @@ void vtkNeuroGlowVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
      << ", threshold " << this->EmissionThreshold << " per mm)\n"
      << indent << "LAO: K " << this->LaoRays << ", R " << this->LaoRadiusMm << " mm, a " << this->LaoOffsetMm
      << " mm, S " << this->LaoSteps << ", AE grid x" << this->LaoEmissionGrid << "\n"
-     << indent << "Clip planes: " << this->ClipPlanes.size() << (this->ClipSignal ? " (anatomy and glow)\n" : " (anatomy only)\n");
+     << indent << "Clip planes: " << this->ClipPlanes.size()
+     << (this->ClipSignal ? " (anatomy and glow)\n" : " (anatomy only)\n");
 }

@@ -168,7 +168,7 @@ private:
   std::shared_ptr<const neuroglow::Volume> Uploaded[neuroglow::GlowTextures::Kinds]; // what the textures hold
   bool UploadAll = false;
   bool HasLight = false, HasGlow = false; // AL / cE uploaded and drawable
-  std::string LastProblem; // the last input problem reported (each is reported once)
+  std::string LastProblem;                // the last input problem reported (each is reported once)
   // The map first drawn in this frame, told to its owner when the frame is done.
   long ShownMap = -1, PendingMap = -1;
   neuroglow::GlowFeedback::Clock::time_point PendingUploaded;

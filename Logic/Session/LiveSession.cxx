@@ -62,20 +62,16 @@ const char* PhaseName(SessionStatus::Phase phase)
 {
   switch (phase)
   {
-    case SessionStatus::Phase::Waiting:
-      return "waiting for the first volume";
-    case SessionStatus::Phase::Preparing:
-      return "preparing";
-    case SessionStatus::Phase::Live:
-      return "live";
-    case SessionStatus::Phase::Stopped:
-      return "stopped";
+    case SessionStatus::Phase::Waiting: return "waiting for the first volume";
+    case SessionStatus::Phase::Preparing: return "preparing";
+    case SessionStatus::Phase::Live: return "live";
+    case SessionStatus::Phase::Stopped: return "stopped";
   }
   return "?";
 }
 
-LiveSession::LiveSession(const SessionSettings& settings, const std::string& sourceUri, const std::string& outFolder,
-  RecordingStart start)
+LiveSession::LiveSession(
+  const SessionSettings& settings, const std::string& sourceUri, const std::string& outFolder, RecordingStart start)
   : Settings(settings)
   , OutFolder(outFolder)
   , Input(OpenSource(sourceUri))
@@ -83,8 +79,8 @@ LiveSession::LiveSession(const SessionSettings& settings, const std::string& sou
   , Started(std::chrono::steady_clock::now())
   , Current(std::make_shared<SessionStatus>())
 {
-  this->Recording = std::make_unique<Recorder>((std::filesystem::path(outFolder) / "recording").string(),
-    this->Input->Describe(), *this, start);
+  this->Recording = std::make_unique<Recorder>(
+    (std::filesystem::path(outFolder) / "recording").string(), this->Input->Describe(), *this, start);
   this->Resuming = start == RecordingStart::Resume;
   const std::string timings = (std::filesystem::path(outFolder) / "timings.jsonl").string();
   this->Timings = std::fopen(timings.c_str(), this->Resuming ? "a" : "w");
@@ -104,8 +100,8 @@ LiveSession::LiveSession(const SessionSettings& settings, const std::string& sou
   {
     throw InputError(settings.framesFolder + ": cannot make the frames folder (" + error.message() + ")");
   }
-  if (settings.exportEachMap && !std::filesystem::create_directories(std::filesystem::path(outFolder) / "maps", error) &&
-    error)
+  if (settings.exportEachMap &&
+    !std::filesystem::create_directories(std::filesystem::path(outFolder) / "maps", error) && error)
   {
     throw InputError(outFolder + "/maps: cannot make the folder (" + error.message() + ")");
   }
@@ -245,7 +241,8 @@ void LiveSession::Start()
         s.trS = RunTrS(before.front().trSeconds, this->Settings);
       }
     });
-    this->Report(LogLevel::Info, "resumed: the " + std::to_string(before.size()) +
+    this->Report(LogLevel::Info,
+      "resumed: the " + std::to_string(before.size()) +
         " recorded volume(s) refill the window first (motion-corrected again, mapped at the newest)");
   }
   this->Input->Start(*this->Recording); // may refuse (a missing folder, a port in use)
@@ -270,8 +267,8 @@ void LiveSession::Stop()
   std::vector<std::string> problems;
   const auto& motion = this->MotionByAcquisition;
   const double runS = motion.empty() ? 0.0 : this->Pipeline.AcquisitionS(motion.back().first) + this->Pipeline.TrS();
-  auto written = WriteSessionExports(this->OutFolder, this->Pipeline, motion,
-    this->Settings.activity.design, runS, problems);
+  auto written =
+    WriteSessionExports(this->OutFolder, this->Pipeline, motion, this->Settings.activity.design, runS, problems);
   if (this->Mosaic) // the last map as the conventional display shows it
   {
     try
@@ -327,7 +324,6 @@ bool LiveSession::Drained() const
     }
   }
   return !this->Lighting || this->Lighting->Idle(); // the last map lit too
-
 }
 
 bool LiveSession::WaitForProcessed(long processed, double seconds)
@@ -354,8 +350,8 @@ void LiveSession::Deliver(AcquiredVolume volume)
     std::lock_guard<std::mutex> lock(this->QueueMutex);
     if (this->RunFirstIndex < 0) // the run's clock, as the pipeline will have it (SessionPipeline::Prepare)
     {
-      this->RunFirstIndex = std::min(index,
-        this->Settings.runStartIndex >= 0 ? this->Settings.runStartIndex : volume.runFirstIndex);
+      this->RunFirstIndex =
+        std::min(index, this->Settings.runStartIndex >= 0 ? this->Settings.runStartIndex : volume.runFirstIndex);
     }
     firstIndex = this->RunFirstIndex;
     Queued q;
@@ -457,8 +453,9 @@ void LiveSession::Work()
     }
     catch (const std::exception& e)
     {
-      this->Report(LogLevel::Error, "acquisition " + std::to_string(next.volume.index) + " cannot be read back (" +
-          e.what() + "): not processed; the session goes on");
+      this->Report(LogLevel::Error,
+        "acquisition " + std::to_string(next.volume.index) + " cannot be read back (" + e.what() +
+          "): not processed; the session goes on");
       this->Publish([](SessionStatus& s) { ++s.skipped; });
       continue;
     }
@@ -516,8 +513,9 @@ bool LiveSession::PrepareOn(const AcquiredVolume& volume)
   catch (const InputError& e)
   {
     this->Publish([](SessionStatus& s) { s.phase = SessionStatus::Phase::Waiting; });
-    this->Report(LogLevel::Error, std::string("acquisition ") + std::to_string(volume.index) +
-        " cannot start the session (" + e.what() + "); trying the next volume");
+    this->Report(LogLevel::Error,
+      std::string("acquisition ") + std::to_string(volume.index) + " cannot start the session (" + e.what() +
+        "); trying the next volume");
     return false;
   }
   const Eigen::Matrix4d fmriToT1 = this->Pipeline.FmriToT1();
@@ -525,8 +523,8 @@ bool LiveSession::PrepareOn(const AcquiredVolume& volume)
     s.phase = SessionStatus::Phase::Live;
     s.fmriToT1 = fmriToT1;
   });
-  this->Report(LogLevel::Info, "live: acquisition " + std::to_string(volume.index) +
-      " is the motion reference; co-registered to the T1 (MI " +
+  this->Report(LogLevel::Info,
+    "live: acquisition " + std::to_string(volume.index) + " is the motion reference; co-registered to the T1 (MI " +
       std::to_string(this->Pipeline.Coregistration().metric) + ")");
   return true;
 }
@@ -549,8 +547,9 @@ void LiveSession::Describe(const VolumeProcessing& p, nlohmann::json& line)
       this->SaidGlowing = true;
       char threshold[32];
       std::snprintf(threshold, sizeof(threshold), "%.3g", p.showThreshold);
-      this->Report(LogLevel::Info, "the map glows from acquisition " + std::to_string(p.index) + " (" +
-          std::to_string(p.shownVoxels) + " voxels from " + threshold + " up)");
+      this->Report(LogLevel::Info,
+        "the map glows from acquisition " + std::to_string(p.index) + " (" + std::to_string(p.shownVoxels) +
+          " voxels from " + threshold + " up)");
     }
     if (p.windowFull && !this->SaidWindowFull)
     {
@@ -578,8 +577,9 @@ void LiveSession::Describe(const VolumeProcessing& p, nlohmann::json& line)
   }
   if (p.motion.flags != MotionOk)
   {
-    this->Report(LogLevel::Warning, "acquisition " + std::to_string(p.index) + ": motion " +
-        MotionFlagNames(p.motion.flags) + (p.motion.note.empty() ? "" : " (" + p.motion.note + ")"));
+    this->Report(LogLevel::Warning,
+      "acquisition " + std::to_string(p.index) + ": motion " + MotionFlagNames(p.motion.flags) +
+        (p.motion.note.empty() ? "" : " (" + p.motion.note + ")"));
   }
 }
 
@@ -637,7 +637,8 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue, bool ref
   {
     if (volume.late)
     {
-      this->Report(LogLevel::Warning, "acquisition " + std::to_string(volume.index) +
+      this->Report(LogLevel::Warning,
+        "acquisition " + std::to_string(volume.index) +
           " came late: recorded, not processed (the window has moved on)");
     }
     line["skipped"] = volume.late ? "late" : "not a usable reference";
@@ -694,7 +695,8 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue, bool ref
   if (p.mapComputed && !this->Lighting)
   {
     line["displayed_s"] = line["processed_s"];
-    this->PublishLatency(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - volume.arrival).count(),
+    this->PublishLatency(
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - volume.arrival).count(),
       volume.index);
   }
   this->PublishLatency(
@@ -712,7 +714,8 @@ std::shared_ptr<const MosaicImage> LiveSession::ShowMap(long index)
     this->Mosaic->Compose(this->Pipeline.LatestShown().get(), this->Pipeline.FmriToT1()));
   if (!this->Settings.framesFolder.empty())
   {
-    const std::string path = (std::filesystem::path(this->Settings.framesFolder) / Numbered("frame_", index, ".png")).string();
+    const std::string path =
+      (std::filesystem::path(this->Settings.framesFolder) / Numbered("frame_", index, ".png")).string();
     try
     {
       WritePng(path, *image);
@@ -722,7 +725,8 @@ std::shared_ptr<const MosaicImage> LiveSession::ShowMap(long index)
     {
       if (!this->FrameFailed) // once per run of failures, not once per volume
       {
-        this->Report(LogLevel::Error, std::string(e.what()) + "; the session goes on without frames until one can be written");
+        this->Report(
+          LogLevel::Error, std::string(e.what()) + "; the session goes on without frames until one can be written");
       }
       this->FrameFailed = true;
     }
@@ -732,7 +736,8 @@ std::shared_ptr<const MosaicImage> LiveSession::ShowMap(long index)
 
 void LiveSession::ExportMap(long index)
 {
-  const std::string path = (std::filesystem::path(this->OutFolder) / "maps" / Numbered("activity_", index, ".nii.gz")).string();
+  const std::string path =
+    (std::filesystem::path(this->OutFolder) / "maps" / Numbered("activity_", index, ".nii.gz")).string();
   try
   {
     // The export is exact everywhere (the live map only where it can be shown).

@@ -40,14 +40,14 @@ namespace neuroglow
 /// One voxel through the sliding window: what the map at that voxel was computed from.
 struct VoxelTimeCourse
 {
-  bool picked = false;                    // false: the latest map's peak
-  std::array<int, 3> voxel{ -1, -1, -1 }; // fMRI grid index; -1 before the first map
+  bool picked = false;                                 // false: the latest map's peak
+  std::array<int, 3> voxel{ -1, -1, -1 };              // fMRI grid index; -1 before the first map
   Eigen::Vector3d t1WorldMm = Eigen::Vector3d::Zero(); // the voxel's centre in T1 world (RAS)
-  float mapValue = 0.0f;                  // the latest map there (rho or t)
+  float mapValue = 0.0f;                               // the latest map there (rho or t)
   /// The live map is exact only where it can be shown: 0 there can mean "below this" (rho).
   double mapExactFrom = 0.0;
-  std::vector<double> timeS;              // acquisition times, s from the run's start
-  std::vector<float> value;               // the motion-corrected signal
+  std::vector<double> timeS; // acquisition times, s from the run's start
+  std::vector<float> value;  // the motion-corrected signal
 };
 
 /// What the session looks like now; the GUI's only view of it.
@@ -61,42 +61,42 @@ struct SessionStatus
     Stopped
   };
   Phase phase = Phase::Waiting;
-  std::string step;       // pre-live step being done ("co-registration")
+  std::string step; // pre-live step being done ("co-registration")
   double stepFraction = 0.0;
   double lightFraction = 1.0; // < 1 while AL is being computed (the previous AL, if any, still shown)
   long received = 0, recorded = 0, notRecorded = 0;
-  long processed = 0;     // motion-corrected and in the window
-  long skipped = 0;       // recorded but not processed (late, unusable)
-  long flagged = 0;       // processed with a motion quality flag
+  long processed = 0; // motion-corrected and in the window
+  long skipped = 0;   // recorded but not processed (late, unusable)
+  long flagged = 0;   // processed with a motion quality flag
   long maps = 0;
-  long queued = 0;        // waiting for processing
-  long queuedOnDisk = 0;  // of those, waiting as their recorded files (not held in memory)
-  long refilled = 0;      // resumed: volumes of the recording processed again to refill the window
-  long mapsSkipped = 0;   // volumes processed without a map while catching up
-  double lastProcessingMs = 0.0;  // motion .. map of the last volume
-  double lastLatencyMs = 0.0;     // arrival -> displayed (TimingsLog), the last map shown
-  long lastShownMap = -1;         // its acquisition index
-  std::shared_ptr<const ActivityMap> map;               // the latest map (value, p)
-  std::shared_ptr<const Volume> shown;                 // as shown: from the threshold up
-  std::string glowLegend;                              // which voxels glow, and the glow's scale
-  std::shared_ptr<const GlowLight> light;              // its lighting, for the views (null: no illumination)
+  long queued = 0;                        // waiting for processing
+  long queuedOnDisk = 0;                  // of those, waiting as their recorded files (not held in memory)
+  long refilled = 0;                      // resumed: volumes of the recording processed again to refill the window
+  long mapsSkipped = 0;                   // volumes processed without a map while catching up
+  double lastProcessingMs = 0.0;          // motion .. map of the last volume
+  double lastLatencyMs = 0.0;             // arrival -> displayed (TimingsLog), the last map shown
+  long lastShownMap = -1;                 // its acquisition index
+  std::shared_ptr<const ActivityMap> map; // the latest map (value, p)
+  std::shared_ptr<const Volume> shown;    // as shown: from the threshold up
+  std::string glowLegend;                 // which voxels glow, and the glow's scale
+  std::shared_ptr<const GlowLight> light; // its lighting, for the views (null: no illumination)
   Eigen::Matrix4d fmriToT1 = Eigen::Matrix4d::Identity(); // once co-registered (RAS mm)
-  std::vector<std::pair<long, MotionEstimate>> motion; // acquisition index, estimate
-  std::vector<VolumeQuality> quality;                  // per processed volume, as `motion`
-  double fdThresholdMm = 0.9;                          // FD above it: a volume to censor
-  std::vector<std::string> log;                        // the last lines, newest last
-  long logLines = 0;                                   // lines ever logged (log holds the newest)
-  std::shared_ptr<const SliceMosaic> mosaicLayout;     // the slice mosaic's layout (for picking)
-  std::shared_ptr<const MosaicImage> mosaic;           // the latest shown map in it (the T1 alone before)
-  VoxelTimeCourse probe;                               // the picked voxel, or the map's peak
+  std::vector<std::pair<long, MotionEstimate>> motion;    // acquisition index, estimate
+  std::vector<VolumeQuality> quality;                     // per processed volume, as `motion`
+  double fdThresholdMm = 0.9;                             // FD above it: a volume to censor
+  std::vector<std::string> log;                           // the last lines, newest last
+  long logLines = 0;                                      // lines ever logged (log holds the newest)
+  std::shared_ptr<const SliceMosaic> mosaicLayout;        // the slice mosaic's layout (for picking)
+  std::shared_ptr<const MosaicImage> mosaic;              // the latest shown map in it (the T1 alone before)
+  VoxelTimeCourse probe;                                  // the picked voxel, or the map's peak
   // The acquisition clock and the design, for the subject's cue and the time course's plot:
   TaskDesign design;
-  std::vector<double> contrast;     // its weights (empty: every condition +1)
-  double trS = 0.0;                 // of the run (0 before the first volume)
-  long firstIndex = -1;             // acquisition index of the run's first volume (a copy: the session keeps its own)
-  double clockOffsetS = 0.0;        // the run's first acquisition's time on the paradigm's clock (s)
-  long lastIndex = -1;              // and of the newest one received
-  SteadyTime lastArrival{};         // when the newest one arrived
+  std::vector<double> contrast; // its weights (empty: every condition +1)
+  double trS = 0.0;             // of the run (0 before the first volume)
+  long firstIndex = -1;         // acquisition index of the run's first volume (a copy: the session keeps its own)
+  double clockOffsetS = 0.0;    // the run's first acquisition's time on the paradigm's clock (s)
+  long lastIndex = -1;          // and of the newest one received
+  SteadyTime lastArrival{};     // when the newest one arrived
 };
 
 const char* PhaseName(SessionStatus::Phase phase);
@@ -157,7 +157,7 @@ private:
   void StartLighting();
   void PublishLatency(std::optional<double> latencyMs, long mapId);
   void Publish(const std::function<void(SessionStatus&)>& change);
-  void UpdateProbe();       // the probe's time course from the window (worker, or no worker running)
+  void UpdateProbe(); // the probe's time course from the window (worker, or no worker running)
   /// The new map in the slice mosaic, and as a frame when asked for.
   std::shared_ptr<const MosaicImage> ShowMap(long index);
   void ExportMap(long index); // OUT/maps/activity_NNNNNN.nii.gz
@@ -171,18 +171,18 @@ private:
   SteadyTime Started;
   std::FILE* Timings = nullptr;
   std::unique_ptr<TimingsLog> TimingLines; // writes into Timings
-  std::FILE* LogFile = nullptr; // OUT/session.log: every line the session reports
+  std::FILE* LogFile = nullptr;            // OUT/session.log: every line the session reports
   std::mutex LogMutex;
 
   mutable std::mutex QueueMutex;
   std::condition_variable QueueChanged;
   struct Queued
   {
-    AcquiredVolume volume;          // no voxels while parked
+    AcquiredVolume volume; // no voxels while parked
     SteadyTime recorded;
-    bool parked = false;            // waiting as its recorded file (volume.recordedFile)
-    std::optional<Geometry> grid;   // parked from memory: the grid as it came (the file's is float32)
-    bool refill = false;            // from the recording before a resume
+    bool parked = false;          // waiting as its recorded file (volume.recordedFile)
+    std::optional<Geometry> grid; // parked from memory: the grid as it came (the file's is float32)
+    bool refill = false;          // from the recording before a resume
   };
   /// A parked volume's voxels, read back from its recorded file and checked against its digest.
   static Volume ReadBack(const Queued& queued);
@@ -196,9 +196,9 @@ private:
   bool SaidWindowFull = false, SaidGlowing = false;
   long RunFirstIndex = -1; // the run's first acquisition (guarded by QueueMutex)
   std::vector<std::pair<long, MotionEstimate>> MotionByAcquisition; // the worker's
-  std::shared_ptr<GlowLightingWorker> Lighting; // null without illumination
+  std::shared_ptr<GlowLightingWorker> Lighting;                     // null without illumination
   std::thread Worker;
-  std::shared_ptr<const SliceMosaic> Mosaic; // when sliceMosaic or framesFolder is set
+  std::shared_ptr<const SliceMosaic> Mosaic;         // when sliceMosaic or framesFolder is set
   bool FrameFailed = false, MapExportFailed = false; // said once each
 
   mutable std::mutex StatusMutex;

@@ -25,12 +25,12 @@ namespace neuroglow
 struct VolumeQuality
 {
   long index = 0;
-  double timeS = 0.0;          // on the run's clock
+  double timeS = 0.0; // on the run's clock
   double fdMm = 0.0;
-  double dvarsPercent = 0.0;   // 0 for the first volume
+  double dvarsPercent = 0.0; // 0 for the first volume
   double globalPercent = 100.0;
-  bool spike = false;          // DVARS far above the run's median
-  bool highMotion = false;     // FD above the threshold: a volume to censor
+  bool spike = false;      // DVARS far above the run's median
+  bool highMotion = false; // FD above the threshold: a volume to censor
 };
 
 class RunQuality
@@ -62,7 +62,7 @@ private:
   std::size_t BrainVoxels = 0;
   double FirstMean = 0.0;
   std::vector<float> Previous, BeforeSpike; // the last volume, and the last before a spike
-  std::vector<double> Mean, M2; // Welford per voxel
+  std::vector<double> Mean, M2;             // Welford per voxel
   long Count = 0;
   std::vector<VolumeQuality> Done;
 };

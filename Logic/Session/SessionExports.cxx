@@ -13,8 +13,8 @@ namespace neuroglow
 {
 
 std::vector<std::string> WriteSessionExports(const std::string& folder, const SessionPipeline& pipeline,
-  const std::vector<std::pair<long, MotionEstimate>>& motion, const TaskDesign& design,
-  double runSeconds, std::vector<std::string>& problems)
+  const std::vector<std::pair<long, MotionEstimate>>& motion, const TaskDesign& design, double runSeconds,
+  std::vector<std::string>& problems)
 {
   namespace fs = std::filesystem;
   std::vector<std::string> written;
@@ -31,8 +31,9 @@ std::vector<std::string> WriteSessionExports(const std::string& folder, const Se
     }
   };
   nlohmann::json maps = nlohmann::json::object();
-  const std::string statistic = pipeline.Method() == ActivityMethod::Glm ? "GLM t of the contrast (AR(1)-corrected)"
-                                                                          : "signed restricted canonical correlation rho";
+  const std::string statistic = pipeline.Method() == ActivityMethod::Glm
+    ? "GLM t of the contrast (AR(1)-corrected)"
+    : "signed restricted canonical correlation rho";
   if (const auto map = pipeline.WholeRunMap(true))
   {
     attempt("activity_whole_run.nii.gz", [&] { WriteNifti(path("activity_whole_run.nii.gz"), map->value); });
@@ -50,8 +51,9 @@ std::vector<std::string> WriteSessionExports(const std::string& folder, const Se
   {
     attempt("activity.nii.gz", [&] { WriteNifti(path("activity.nii.gz"), map->value); });
     attempt("pvalue.nii.gz", [&] { WriteNifti(path("pvalue.nii.gz"), map->pvalue); });
-    maps["activity.nii.gz"] = { { "what", "the live view's last sliding window (" + std::to_string(map->samples) +
-                                    " of " + std::to_string(pipeline.WindowVolumes()) + " volumes)" },
+    maps["activity.nii.gz"] = { { "what",
+                                  "the live view's last sliding window (" + std::to_string(map->samples) + " of " +
+                                    std::to_string(pipeline.WindowVolumes()) + " volumes)" },
       { "statistic", statistic }, { "volumes", map->samples }, { "effective_samples", map->effectiveSamples },
       { "pvalues", "pvalue.nii.gz" } };
   }
@@ -90,8 +92,8 @@ std::vector<std::string> WriteSessionExports(const std::string& folder, const Se
       for (std::size_t r = 0; r < motion.size(); ++r)
       {
         const long index = motion[r].first;
-        out << r << "\t" << index << "\t" << pipeline.AcquisitionS(index) << "\t"
-            << motion[r].second.fdMm << "\t" << MotionFlagNames(motion[r].second.flags) << "\n";
+        out << r << "\t" << index << "\t" << pipeline.AcquisitionS(index) << "\t" << motion[r].second.fdMm << "\t"
+            << MotionFlagNames(motion[r].second.flags) << "\n";
       }
       if (!out)
       {

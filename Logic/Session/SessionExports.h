@@ -24,7 +24,7 @@ namespace neuroglow
 
 /// Returns the names written; a part that cannot be written is reported in `problems`.
 std::vector<std::string> WriteSessionExports(const std::string& folder, const SessionPipeline& pipeline,
-  const std::vector<std::pair<long, MotionEstimate>>& motion, const TaskDesign& design,
-  double runSeconds, std::vector<std::string>& problems);
+  const std::vector<std::pair<long, MotionEstimate>>& motion, const TaskDesign& design, double runSeconds,
+  std::vector<std::string>& problems);
 
 } // namespace neuroglow

@@ -36,7 +36,7 @@ GlowThreshold ChooseGlowThreshold(double showAbove, double pBelow, double fdrQ)
 double RunTrS(double firstVolumeTrS, const SessionSettings& settings)
 {
   return firstVolumeTrS > 0.0 ? firstVolumeTrS
-    : (settings.activity.trS > 0.0 ? settings.activity.trS : settings.defaultTrS);
+                              : (settings.activity.trS > 0.0 ? settings.activity.trS : settings.defaultTrS);
 }
 
 SessionPipeline::SessionPipeline(const SessionSettings& settings)
@@ -58,8 +58,8 @@ void SessionPipeline::Prepare(const AcquiredVolume& first, const Progress& progr
   this->FirstIndex = runStartIndex >= 0 ? std::min(runStartIndex, first.index) : first.index;
   this->Settings.activity.trS = RunTrS(first.trSeconds, this->Settings);
   report("co-registration", 0.0);
-  this->Coregistered = Coregister(first.volume, *this->Anatomy, this->Settings.coregistration,
-    [&](double f) { report("co-registration", f); });
+  this->Coregistered = Coregister(
+    first.volume, *this->Anatomy, this->Settings.coregistration, [&](double f) { report("co-registration", f); });
   report("co-registration", 1.0);
   this->Corrector = std::make_unique<MotionCorrector>(first.volume, this->Settings.motion);
   this->Window = std::make_unique<SlidingWindowActivity>(this->Grid, this->Settings.activity);
@@ -170,7 +170,8 @@ std::string SessionPipeline::GlowLegend(const VolumeProcessing& p) const
   char line[256];
   if (!p.windowFull)
   {
-    std::snprintf(line, sizeof(line), "Glow: none until the window is full (%d volumes); then where %s", this->WindowVolumes(), rule);
+    std::snprintf(line, sizeof(line), "Glow: none until the window is full (%d volumes); then where %s",
+      this->WindowVolumes(), rule);
   }
   else if (p.shownVoxels == 0)
   {
@@ -219,8 +220,8 @@ void SessionPipeline::Grade(const ActivityMap& map, VolumeProcessing& p, Volume&
   double from = byStatistic ? above : std::numeric_limits<double>::infinity();
   for (std::size_t v = 0; v < values.size(); ++v)
   {
-    const bool passes = byStatistic ? values[v] >= above
-                                    : below > 0.0 && mask[v] && values[v] > 0.0f && pvalues[v] <= below;
+    const bool passes =
+      byStatistic ? values[v] >= above : below > 0.0 && mask[v] && values[v] > 0.0f && pvalues[v] <= below;
     if (passes)
     {
       passing.push_back(v);
@@ -284,7 +285,8 @@ std::optional<std::array<int, 3>> SessionPipeline::FmriVoxelAt(const Eigen::Vect
   {
     return std::nullopt;
   }
-  const Eigen::Vector4d ijk = this->Grid.WorldToIndex() * this->Coregistered.fmriToT1.inverse() * t1WorldMm.homogeneous();
+  const Eigen::Vector4d ijk =
+    this->Grid.WorldToIndex() * this->Coregistered.fmriToT1.inverse() * t1WorldMm.homogeneous();
   std::array<int, 3> voxel;
   for (int a = 0; a < 3; ++a)
   {

@@ -56,7 +56,7 @@ GlowThreshold ChooseGlowThreshold(double showAbove, double pBelow, double fdrQ);
 struct SessionSettings
 {
   SessionSettings() { this->lao.emissionGridFactor = 2; } // AE on 2 mm: 8x less work, little lost
-  ActivitySettings activity;            // period, window, method (trS from the source)
+  ActivitySettings activity;                              // period, window, method (trS from the source)
   MotionCorrectionSettings motion;
   CoregistrationSettings coregistration;
   LaoSettings lao;
@@ -74,16 +74,16 @@ struct SessionSettings
   /// the QA, but left out of the window and the whole-run map (spin history and interpolation
   /// residue of a sudden move would otherwise enter the statistic). Off by default.
   bool censorHighMotion = false;
-  double defaultTrS = 2.0;              // when the source does not know the TR
+  double defaultTrS = 2.0; // when the source does not know the TR
   /// The run's clock: an acquisition's time is (index - runStartIndex) x TR + triggerOffsetS,
   /// whichever volume came first, so that a late start or a gap keeps the paradigm's phase.
   /// -1: the source's own numbering of the run's first acquisition (DICOM 1, otherwise 0).
   long runStartIndex = -1;
-  double triggerOffsetS = 0.0;          // the first acquisition's time after the paradigm's start (s)
+  double triggerOffsetS = 0.0; // the first acquisition's time after the paradigm's start (s)
   // What LiveSession makes of each map besides the glow:
-  bool sliceMosaic = true;              // the map in the slice mosaic (the GUI's 2D view, frames)
-  std::string framesFolder;             // when set: that mosaic as frame_NNNNNN.png per map
-  bool exportEachMap = false;           // OUT/maps/activity_NNNNNN.nii.gz per map
+  bool sliceMosaic = true;    // the map in the slice mosaic (the GUI's 2D view, frames)
+  std::string framesFolder;   // when set: that mosaic as frame_NNNNNN.png per map
+  bool exportEachMap = false; // OUT/maps/activity_NNNNNN.nii.gz per map
   /// Volumes waiting for processing whose voxels LiveSession keeps in memory; the others wait
   /// as their recorded files. 8 fMRI volumes are a few MB; a scanner paced at its TR leaves
   /// only the pre-live steps' backlog (a few volumes).
@@ -97,20 +97,20 @@ double RunTrS(double firstVolumeTrS, const SessionSettings& settings);
 struct VolumeProcessing
 {
   long index = 0;
-  double acquisitionS = 0.0;  // index x TR from the first volume
+  double acquisitionS = 0.0; // index x TR from the first volume
   MotionEstimate motion;
-  VolumeQuality quality;      // FD, DVARS, global signal, spike
-  bool processed = false;     // motion-corrected (and in the window unless censored)
-  bool censored = false;      // FD above the threshold with censoring on: not in the window
+  VolumeQuality quality;  // FD, DVARS, global signal, spike
+  bool processed = false; // motion-corrected (and in the window unless censored)
+  bool censored = false;  // FD above the threshold with censoring on: not in the window
   bool mapComputed = false;
-  std::string problem;        // why it was not processed, one line
-  double fdrThreshold = 0.0;  // p at or below which the map is shown (FDR and P; 0: none passed)
+  std::string problem;       // why it was not processed, one line
+  double fdrThreshold = 0.0; // p at or below which the map is shown (FDR and P; 0: none passed)
   bool windowFull = false;
   /// The statistic at the threshold (the smallest shown; infinite before the window is
   /// full or when nothing passes) and at the top of the glow's scale (GlowFloor).
   double showThreshold = 0.0;
   double glowTop = 0.0;
-  long shownVoxels = 0;       // voxels at or above it
+  long shownVoxels = 0; // voxels at or above it
   double motionMs = 0, realignMs = 0, windowMs = 0, mapMs = 0;
 };
 

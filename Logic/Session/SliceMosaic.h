@@ -54,7 +54,7 @@ private:
   static constexpr int Gap = 2; // black pixels between tiles
   Geometry T1Grid;
   int Columns = 1, Rows = 1, TileWidth = 0, TileHeight = 0;
-  double Pixel = 1.0;            // mm
+  double Pixel = 1.0;             // mm
   double LeftX = 0.0, TopY = 0.0; // RAS of each tile's top-left pixel: the patient's right, anterior
   std::vector<double> SliceZ;
   std::vector<std::uint8_t> Grey; // the T1, Width() x Height(), computed once

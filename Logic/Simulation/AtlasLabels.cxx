@@ -96,8 +96,7 @@ std::map<std::string, int> ReadLabelNames(const std::string& atlasPath)
   return names;
 }
 
-std::vector<int> ResolveLabels(
-  const std::string& spec, const std::string& atlasPath, const std::vector<int>& present)
+std::vector<int> ResolveLabels(const std::string& spec, const std::string& atlasPath, const std::vector<int>& present)
 {
   std::vector<int> labels;
   std::map<std::string, int> names; // read only when a name is used

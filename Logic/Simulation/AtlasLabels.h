@@ -20,8 +20,7 @@ std::map<std::string, int> ReadLabelNames(const std::string& atlasPath);
 
 /// Resolves "1,2" or "Precentral_L,Precentral_R" (names case-insensitive) into label numbers.
 /// Throws InputError for a name not in the sidecar or a number not present in the atlas.
-std::vector<int> ResolveLabels(const std::string& spec, const std::string& atlasPath,
-  const std::vector<int>& present);
+std::vector<int> ResolveLabels(const std::string& spec, const std::string& atlasPath, const std::vector<int>& present);
 
 /// 1 where the atlas label is in `labels`, else 0, on the atlas grid.
 Volume LabelMask(const Volume& atlas, const std::vector<int>& labels);

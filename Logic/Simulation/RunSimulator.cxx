@@ -47,8 +47,8 @@ void Validate(const SimulationSettings& s)
   Require(std::isfinite(s.driftPerMinute) && std::abs(s.driftPerMinute) < 1.0, "--drift must lie in (-1, 1)");
   Require(s.ar >= 0.0 && s.ar < 1.0, "--ar must lie in [0, 1)");
   Require(s.spikes >= 0 && s.spikes < s.volumes, "--spikes must be between 0 and volumes - 1");
-  Require(s.dropped >= 0 && s.dropped < s.volumes - 1,
-    "--drop must leave at least two volumes (between 0 and volumes - 2)");
+  Require(
+    s.dropped >= 0 && s.dropped < s.volumes - 1, "--drop must leave at least two volumes (between 0 and volumes - 2)");
   Require(s.subsamples >= 1 && s.subsamples <= 8, "subsamples must be between 1 and 8");
   for (int a = 0; a < 3; ++a)
   {
@@ -96,8 +96,7 @@ struct MotionCurves
     double v = 0.0;
     for (int c = 0; c < 3; ++c)
     {
-      v += amplitude[p][c] *
-        (std::sin(2 * Pi * t / period[p][c] + phase[p][c]) - std::sin(phase[p][c]));
+      v += amplitude[p][c] * (std::sin(2 * Pi * t / period[p][c] + phase[p][c]) - std::sin(phase[p][c]));
     }
     return v;
   }
@@ -224,8 +223,8 @@ struct FootprintSampler
           b += contrast->SampleIndex(pc + offC[s]);
           f += mask->SampleIndex(pm + offM[s]);
         }
-        const std::size_t index = static_cast<std::size_t>(i) +
-          static_cast<std::size_t>(dims[0]) * static_cast<std::size_t>(row);
+        const std::size_t index =
+          static_cast<std::size_t>(i) + static_cast<std::size_t>(dims[0]) * static_cast<std::size_t>(row);
         (*base)[index] = static_cast<float>(b * inv);
         (*fraction)[index] = static_cast<float>(f * inv);
       }
@@ -267,8 +266,8 @@ SimulatedRun RunSimulator::Run(const std::function<void(int, int)>& progress) co
 {
   const SimulationSettings& s = this->Settings;
   const Geometry& g = this->Grid;
-  const Eigen::Vector3d gridCentre = g.IndexToWorld(
-    Eigen::Vector3d(0.5 * (g.dims[0] - 1), 0.5 * (g.dims[1] - 1), 0.5 * (g.dims[2] - 1)));
+  const Eigen::Vector3d gridCentre =
+    g.IndexToWorld(Eigen::Vector3d(0.5 * (g.dims[0] - 1), 0.5 * (g.dims[1] - 1), 0.5 * (g.dims[2] - 1)));
 
   SimulatedRun out;
   out.run.geometry = g;

@@ -36,8 +36,7 @@ void CreateRunFolder(const std::string& directory)
   }
 }
 
-void WriteSimulatedRun(const std::string& directory, const SimulatedRun& run,
-  const SimulationSettings& s)
+void WriteSimulatedRun(const std::string& directory, const SimulatedRun& run, const SimulationSettings& s)
 {
   namespace fs = std::filesystem;
   const fs::path dir(directory);

@@ -15,7 +15,6 @@ namespace neuroglow
 /// (long) simulation so an unusable output folder is refused at once.
 void CreateRunFolder(const std::string& directory);
 
-void WriteSimulatedRun(const std::string& directory, const SimulatedRun& run,
-  const SimulationSettings& settings);
+void WriteSimulatedRun(const std::string& directory, const SimulatedRun& run, const SimulationSettings& settings);
 
 } // namespace neuroglow

@@ -82,7 +82,8 @@ pqNeuroGlowDockWindow::pqNeuroGlowDockWindow(QWidget* parent)
   connect(this->Panel, &neuroglow::SessionPanel::StartRequested, this, &pqNeuroGlowDockWindow::Start);
   connect(this->Panel, &neuroglow::SessionPanel::StopRequested, this, &pqNeuroGlowDockWindow::Stop);
   connect(this->Panel, &neuroglow::SessionPanel::VoxelPicked, this, &pqNeuroGlowDockWindow::FollowVoxel);
-  connect(this->Panel, &neuroglow::SessionPanel::SubjectDisplayChanged, this, &pqNeuroGlowDockWindow::ShowSubjectDisplay);
+  connect(
+    this->Panel, &neuroglow::SessionPanel::SubjectDisplayChanged, this, &pqNeuroGlowDockWindow::ShowSubjectDisplay);
   connect(this->Timer, &QTimer::timeout, this, &pqNeuroGlowDockWindow::Poll);
   // Often, and cheap when nothing changed: a new map's glow is drawn within 50 ms of being lit.
   this->Timer->start(50);
@@ -96,7 +97,8 @@ pqNeuroGlowDockWindow::pqNeuroGlowDockWindow(QWidget* parent)
 
 pqNeuroGlowDockWindow::~pqNeuroGlowDockWindow() = default;
 
-pqDataRepresentation* pqNeuroGlowDockWindow::ShowGlowingT1(pqPipelineSource* t1, pqPipelineSource* session, pqView* view)
+pqDataRepresentation* pqNeuroGlowDockWindow::ShowGlowingT1(
+  pqPipelineSource* t1, pqPipelineSource* session, pqView* view)
 {
   pqObjectBuilder* builder = pqApplicationCore::instance()->getObjectBuilder();
   pqDataRepresentation* rep = builder->createDataRepresentation(t1->getOutputPort(0), view);
@@ -261,11 +263,11 @@ void pqNeuroGlowDockWindow::ShowCue()
   }
   auto* source = ClientSide(this->Session);
   const auto status = source ? source->GetSnapshot() : nullptr;
-  const neuroglow::Cue cue = status && this->CueShown ? neuroglow::ParadigmCue(*status, std::chrono::steady_clock::now())
-                                                     : neuroglow::Cue::None;
+  const neuroglow::Cue cue =
+    status && this->CueShown ? neuroglow::ParadigmCue(*status, std::chrono::steady_clock::now()) : neuroglow::Cue::None;
   this->Subject->SetCue(cue == neuroglow::Cue::Task ? neuroglow::SubjectCue::Task
-      : cue == neuroglow::Cue::Rest               ? neuroglow::SubjectCue::Rest
-                                                  : neuroglow::SubjectCue::None);
+      : cue == neuroglow::Cue::Rest                 ? neuroglow::SubjectCue::Rest
+                                                    : neuroglow::SubjectCue::None);
 }
 
 void pqNeuroGlowDockWindow::FollowVoxel(QPoint pixel)
@@ -350,8 +352,10 @@ void pqNeuroGlowDockWindow::Start(const neuroglow::SessionRequest& r)
   vtkSMPropertyHelper(proxy, "T1FileName").Set(r.t1.toUtf8().constData());
   // The session folder holds one session: each start records into a new subfolder, and a
   // resume continues the session folder it is given.
-  const QString folder = r.resume ? r.outputFolder : QDir(r.outputFolder).filePath(
-    QStringLiteral("session-%1").arg(QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss")));
+  const QString folder = r.resume
+    ? r.outputFolder
+    : QDir(r.outputFolder)
+        .filePath(QStringLiteral("session-%1").arg(QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss")));
   vtkSMPropertyHelper(proxy, "OutputFolder").Set(folder.toUtf8().constData());
   vtkSMPropertyHelper(proxy, "Resume").Set(r.resume ? 1 : 0);
   vtkSMPropertyHelper(proxy, "Period").Set(r.periodS);
@@ -626,7 +630,8 @@ void pqNeuroGlowDockWindow::RenderSessionViews(pqPipelineSource* session)
   for (pqDataRepresentation* rep : model->findItems<pqDataRepresentation*>())
   {
     vtkSMProxy* repProxy = rep->getProxy();
-    if (repProxy->GetProperty("Activity") && vtkSMPropertyHelper(repProxy, "Activity").GetAsProxy() == session->getProxy())
+    if (repProxy->GetProperty("Activity") &&
+      vtkSMPropertyHelper(repProxy, "Activity").GetAsProxy() == session->getProxy())
     {
       views.insert(rep->getView());
     }

@@ -5,10 +5,10 @@
 // and sets the session running; a timer then takes the session's newest snapshot into the
 // panel (status, log, motion plot) and the views (the map with its finished lighting, the
 // fMRI->T1 matrix) without ever waiting for processing or lighting. A NeuroGlow Volume
-// lit by its own representation (no session) is redrawn when its lighting is done. A NeuroGlowSession made by a script is watched the same way.
-// The subject display is a second render view, in no layout, inside the SubjectDisplay
-// window; its camera mirrors the operator's view, stays fixed, or the window goes blank,
-// and a fast timer sets its paradigm cue from the session's acquisition clock.
+// lit by its own representation (no session) is redrawn when its lighting is done. A NeuroGlowSession made by a script
+// is watched the same way. The subject display is a second render view, in no layout, inside the SubjectDisplay window;
+// its camera mirrors the operator's view, stays fixed, or the window goes blank, and a fast timer sets its paradigm cue
+// from the session's acquisition clock.
 
 #include <QDockWidget>
 #include <QMetaObject>
@@ -33,7 +33,7 @@ struct MosaicImage;
 struct SessionStatus;
 struct SessionRequest;
 struct SubjectDisplaySettings;
-}
+} // namespace neuroglow
 
 class pqNeuroGlowDockWindow : public QDockWidget
 {
@@ -70,19 +70,19 @@ private:
   QTimer* Timer;
   QTimer* CueTimer;
   QPointer<pqPipelineSource> Session;
-  QPointer<pqView> OperatorView; // where the session was started (the active view then)
-  QPointer<pqView> SubjectView;  // the subject's render view, shown in Subject
+  QPointer<pqView> OperatorView;                      // where the session was started (the active view then)
+  QPointer<pqView> SubjectView;                       // the subject's render view, shown in Subject
   std::unique_ptr<neuroglow::SubjectDisplay> Subject; // a top-level window of its own
-  QMetaObject::Connection Mirror; // operator view rendered -> subject camera
-  std::vector<double> MirroredValues; // the camera last copied to the subject
+  QMetaObject::Connection Mirror;                     // operator view rendered -> subject camera
+  std::vector<double> MirroredValues;                 // the camera last copied to the subject
   bool CueShown = true;
   const void* LastMosaic = nullptr; // of the image last drawn
   double LastMatrix[16] = { 0 };
   std::shared_ptr<const neuroglow::SessionStatus> LastStatus; // the snapshot last shown
-  long LastMaps = -1; // of the snapshot last drawn
-  const void* LastLight = nullptr; // the lighting last drawn
-  QString LastCounts;              // the panel's counts line last recorded
-  bool RenderPending = false;      // a new lighting, map or matrix not drawn yet
+  long LastMaps = -1;                                         // of the snapshot last drawn
+  const void* LastLight = nullptr;                            // the lighting last drawn
+  QString LastCounts;                                         // the panel's counts line last recorded
+  bool RenderPending = false;                                 // a new lighting, map or matrix not drawn yet
   std::chrono::steady_clock::time_point LastRenderEnd{};
   std::chrono::steady_clock::duration LastRenderTook{};
   int LastPhase = -1;

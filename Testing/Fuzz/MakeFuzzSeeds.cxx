@@ -22,8 +22,8 @@ public:
 
 void Write(const std::filesystem::path& path, const std::vector<unsigned char>& bytes)
 {
-  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
-    static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(path, std::ios::binary)
+    .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
 }
 } // namespace
 
@@ -65,9 +65,10 @@ int main(int argc, char** argv)
       recorder.Deliver(std::move(v));
     }
   }
-  fs::copy_file(recording / neuroglow::SessionLogName, out / "session" / "session.jsonl",
-    fs::copy_options::overwrite_existing);
-  fs::copy_file(recording / "vol_000001.nii", out / "nifti" / "recorded_volume.nii", fs::copy_options::overwrite_existing);
+  fs::copy_file(
+    recording / neuroglow::SessionLogName, out / "session" / "session.jsonl", fs::copy_options::overwrite_existing);
+  fs::copy_file(
+    recording / "vol_000001.nii", out / "nifti" / "recorded_volume.nii", fs::copy_options::overwrite_existing);
   fs::remove_all(recording);
   return 0;
 }

@@ -26,8 +26,8 @@ inline std::string WriteScratchFile(const std::string& name, const std::uint8_t*
 {
   static const std::string folder = ScratchFolder();
   const std::string path = folder + "/" + name;
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data),
-    static_cast<std::streamsize>(size));
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+    .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return path;
 }
 

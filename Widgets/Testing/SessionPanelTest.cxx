@@ -32,8 +32,8 @@ TEST(SessionPanel, AsksForASessionWithWhatTheOperatorEntered)
 {
   neuroglow::SessionPanel panel;
   QVector<neuroglow::SessionRequest> asked;
-  QObject::connect(&panel, &neuroglow::SessionPanel::StartRequested,
-    [&](const neuroglow::SessionRequest& r) { asked.push_back(r); });
+  QObject::connect(
+    &panel, &neuroglow::SessionPanel::StartRequested, [&](const neuroglow::SessionRequest& r) { asked.push_back(r); });
   panel.findChild<QLineEdit*>("SourceEdit")->setText("folder:/data/export");
   panel.findChild<QLineEdit*>("T1Edit")->setText("/data/t1.nii.gz");
   panel.findChild<QLineEdit*>("OutputEdit")->setText("/data/session1");
@@ -88,8 +88,8 @@ TEST(SessionPanel, AsksToContinueARecordedSessionOnlyWhenTold)
 {
   neuroglow::SessionPanel panel;
   QVector<neuroglow::SessionRequest> asked;
-  QObject::connect(&panel, &neuroglow::SessionPanel::StartRequested,
-    [&](const neuroglow::SessionRequest& r) { asked.push_back(r); });
+  QObject::connect(
+    &panel, &neuroglow::SessionPanel::StartRequested, [&](const neuroglow::SessionRequest& r) { asked.push_back(r); });
   panel.findChild<QLineEdit*>("T1Edit")->setText("/data/t1.nii.gz");
   panel.findChild<QLineEdit*>("OutputEdit")->setText("/data/sessions/session-20261217-091500");
   QTest::mouseClick(panel.findChild<QPushButton*>("StartButton"), Qt::LeftButton);

@@ -139,7 +139,8 @@ TEST(SessionPanel, ForwardsMosaicPicksAndSubjectDisplayChoices)
   EXPECT_EQ(picked[0], *view->PixelAt(centre));
 
   QVector<SubjectDisplaySettings> asked;
-  QObject::connect(&panel, &SessionPanel::SubjectDisplayChanged, [&](const SubjectDisplaySettings& s) { asked.push_back(s); });
+  QObject::connect(
+    &panel, &SessionPanel::SubjectDisplayChanged, [&](const SubjectDisplaySettings& s) { asked.push_back(s); });
   panel.findChild<QCheckBox*>("SubjectShowBox")->setChecked(true);
   panel.findChild<QComboBox*>("SubjectCameraBox")->setCurrentIndex(2);
   ASSERT_EQ(asked.size(), 2);

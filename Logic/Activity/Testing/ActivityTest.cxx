@@ -35,8 +35,8 @@ Geometry SmallGrid()
 
 // A run on SmallGrid: baseline 1000 + noise everywhere; voxels with i in [3, 5] carry the
 // expected response (amplitude `cnr` x sigma), voxels with i in [8, 9] its negative.
-std::vector<Volume> SyntheticRun(int volumes, double tr, const TaskDesign& design, double cnr,
-  double ar, unsigned seed, double sigma = 10.0)
+std::vector<Volume> SyntheticRun(
+  int volumes, double tr, const TaskDesign& design, double cnr, double ar, unsigned seed, double sigma = 10.0)
 {
   std::mt19937 rng(seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
@@ -100,7 +100,8 @@ Covariances RandomCovariances(std::mt19937& rng, int kind)
       y(s, a) = gauss(rng) + mix * x(s, a % 4) * (kind == 3 || a % 2 ? 1 : -1);
   }
   if (kind == 1 || kind == 4)
-    y.col(4) = y.col(0) + 0.5 * y.col(1) - y.col(2) + tiny * Eigen::VectorXd::NullaryExpr(n, [&](Eigen::Index) { return gauss(rng); });
+    y.col(4) = y.col(0) + 0.5 * y.col(1) - y.col(2) +
+      tiny * Eigen::VectorXd::NullaryExpr(n, [&](Eigen::Index) { return gauss(rng); });
   if (kind == 2)
     y.col(4) = y.col(1);
   x.rowwise() -= x.colwise().mean();
@@ -225,8 +226,7 @@ TEST(RestrictedCca, FastSolverAgreesWithTheGeneralEigenproblemOnEverySubset)
     }
     x.rowwise() -= x.colwise().mean();
     y.rowwise() -= y.colwise().mean();
-    const Eigen::MatrixXd cxx = x.transpose() * x / n, cyy = y.transpose() * y / n,
-                          cyx = y.transpose() * x / n;
+    const Eigen::MatrixXd cxx = x.transpose() * x / n, cyy = y.transpose() * y / n, cyx = y.transpose() * x / n;
     const RestrictedCca solver(cxx);
     for (bool restricted : { false, true })
     {
@@ -262,7 +262,8 @@ TEST(RestrictedCca, TheBoundIsNeverBelowTheExactRho)
       ASSERT_GE(bound, rho) << "trial " << trial << " restricted " << restricted;
       if (kind != 4) // at the singularity rule the reference may take another subset as singular
       {
-        ASSERT_GE(bound, RestrictedCca::Reference(c.cxx, c.cyy, c.cyx, restricted).rho - Tolerance(kind)) << "trial " << trial;
+        ASSERT_GE(bound, RestrictedCca::Reference(c.cxx, c.cyy, c.cyx, restricted).rho - Tolerance(kind))
+          << "trial " << trial;
       }
       if (!restricted && kind == 0)
       {
@@ -339,7 +340,8 @@ TEST(CcaBlockSolver, EveryLaneEqualsTheReference)
         if (out.fallback[l])
           continue;
         ++solved;
-        ASSERT_NEAR(out.rho[l], reference.rho, Tolerance(kind)) << "block " << b << " lane " << l << " restricted " << restricted;
+        ASSERT_NEAR(out.rho[l], reference.rho, Tolerance(kind))
+          << "block " << b << " lane " << l << " restricted " << restricted;
         // Duplicate filters (kind 2) tie exactly: then only the number of filters is defined.
         if (reference.rho > 1e-6)
         {
@@ -396,12 +398,24 @@ TEST(SlidingWindowActivity, FindsTaskAndRestActivationWithTheirSigns)
       for (int i = 0; i < 12; ++i)
       {
         const float v = map.value.At(i, j, k);
-        if (i >= 4 && i <= 4) { task += v; ++nt; }
-        else if (i == 0 || i == 11) { none += std::abs(v); ++nn; }
-        else if (i == 8 || i == 9) { rest += v; ++nr; }
+        if (i >= 4 && i <= 4)
+        {
+          task += v;
+          ++nt;
+        }
+        else if (i == 0 || i == 11)
+        {
+          none += std::abs(v);
+          ++nn;
+        }
+        else if (i == 8 || i == 9)
+        {
+          rest += v;
+          ++nr;
+        }
       }
-  EXPECT_GT(task / nt, 0.7);   // in phase with the task: positive
-  EXPECT_LT(rest / nr, -0.6);  // activated in the rest blocks: negative
+  EXPECT_GT(task / nt, 0.7);  // in phase with the task: positive
+  EXPECT_LT(rest / nr, -0.6); // activated in the rest blocks: negative
   EXPECT_LT(none / nn, 0.6);
   EXPECT_LT(map.pvalue.At(4, 5, 1), 1e-3);
 }

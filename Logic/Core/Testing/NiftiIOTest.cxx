@@ -113,18 +113,15 @@ TEST(Nifti, RefusesAnUncompressedFileMissingVoxels)
   Truncate(dir.File("t.nii"), 352 + 100);
   EXPECT_NE(InputErrorOf([&] { ReadNifti(dir.File("t.nii")); }).find("truncated"), std::string::npos);
   Truncate(dir.File("t.nii"), 200);
-  EXPECT_NE(InputErrorOf([&] { ReadNifti(dir.File("t.nii")); }).find("truncated NIfTI header"),
-    std::string::npos);
+  EXPECT_NE(InputErrorOf([&] { ReadNifti(dir.File("t.nii")); }).find("truncated NIfTI header"), std::string::npos);
 }
 
 TEST(Nifti, RefusesMissingAndForeignFiles)
 {
   ScratchDir dir;
-  EXPECT_NE(InputErrorOf([&] { ReadNifti(dir.File("absent.nii")); }).find("no such file"),
-    std::string::npos);
+  EXPECT_NE(InputErrorOf([&] { ReadNifti(dir.File("absent.nii")); }).find("no such file"), std::string::npos);
   std::ofstream(dir.File("junk.nii.gz")) << "this is not an image";
-  EXPECT_NE(InputErrorOf([&] { ReadNifti(dir.File("junk.nii.gz")); }).find("not a NIfTI-1 file"),
-    std::string::npos);
+  EXPECT_NE(InputErrorOf([&] { ReadNifti(dir.File("junk.nii.gz")); }).find("not a NIfTI-1 file"), std::string::npos);
 }
 
 TEST(Nifti, RefusesAHeaderClaimingAbsurdDimensions)
@@ -153,7 +150,8 @@ TEST(Nifti, RefusesAnOrientationNoScannerWritesBeforeItkSeesIt)
     float value;
     const char* said;
   } hostile[] = { { 292, std::nanf(""), "sform" }, { 260, INFINITY, "qform" }, { 268, -INFINITY, "qform" },
-    { 76, std::nanf(""), "pixdim[0]" }, { 284, 4e34f, "sform" }, { 80, 1e30f, "pixdim[1]" }, { 256, 1.5f, "quaternion" } };
+    { 76, std::nanf(""), "pixdim[0]" }, { 284, 4e34f, "sform" }, { 80, 1e30f, "pixdim[1]" },
+    { 256, 1.5f, "quaternion" } };
   for (const auto& h : hostile)
   {
     WriteNifti(dir.File("h.nii"), ObliqueVolume());
@@ -199,8 +197,7 @@ TEST(Nifti, RefusesA4DFileWhereA3DVolumeIsNeeded)
   s.trSeconds = 2.0;
   s.volumes = { ObliqueVolume(), ObliqueVolume() };
   WriteNifti(dir.File("run.nii"), s);
-  EXPECT_NE(InputErrorOf([&] { ReadNiftiVolume(dir.File("run.nii")); }).find("3D volume is needed"),
-    std::string::npos);
+  EXPECT_NE(InputErrorOf([&] { ReadNiftiVolume(dir.File("run.nii")); }).find("3D volume is needed"), std::string::npos);
 }
 
 TEST(NiftiRealData, Colin27IsA1mmGridOf181x217x181InMniSpace)

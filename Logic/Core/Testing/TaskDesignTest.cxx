@@ -72,7 +72,8 @@ TEST(TaskDesign, ContrastsNameConditions)
   EXPECT_EQ(d.Contrast("left + right"), (std::vector<double>{ 1, 1, 0 }));
   EXPECT_EQ(d.Contrast("go-on"), (std::vector<double>{ 0, 0, 1 })); // a whole name first
   EXPECT_EQ(d.Contrast(""), (std::vector<double>{ 1, 1, 1 }));
-  EXPECT_NE(InputErrorOf([&] { d.Contrast("left-up"); }).find("no condition \"up\" in the design (it has: left, right, go-on)"),
+  EXPECT_NE(
+    InputErrorOf([&] { d.Contrast("left-up"); }).find("no condition \"up\" in the design (it has: left, right, go-on)"),
     std::string::npos);
   EXPECT_FALSE(InputErrorOf([&] { d.Contrast("left-left"); }).empty()); // all weights 0
 }
@@ -101,7 +102,8 @@ TEST(DesignFiles, ReadsBidsEventsWithConditionsAndBaseline)
 TEST(DesignFiles, PrtInVolumesAndInMsecGiveTheSameDesignAsEventsTsv)
 {
   ScratchDir dir;
-  const std::string tsv = WriteFile(dir, "same.tsv", "onset\tduration\ttrial_type\n0\t20\tTapping\n40\t20\tTapping\n20\t20\tRest\n");
+  const std::string tsv =
+    WriteFile(dir, "same.tsv", "onset\tduration\ttrial_type\n0\t20\tTapping\n40\t20\tTapping\n20\t20\tRest\n");
   const std::string volumes = WriteFile(dir, "same.prt",
     "\nFileVersion:        2\n\nResolutionOfTime:   Volumes\n\nExperiment:         Motor\n\n"
     "BackgroundColor:    0 0 0\nNrOfConditions:  2\n\n"
@@ -123,29 +125,44 @@ TEST(DesignFiles, RefuseBadFilesWithFileAndLine)
 {
   ScratchDir dir;
   EXPECT_NE(InputErrorOf([&] { ReadEventsTsv("/nonexistent/events.tsv"); }).find("cannot open"), std::string::npos);
-  EXPECT_NE(InputErrorOf([&] { ReadEventsTsv(WriteFile(dir, "nohead.tsv", "a\tb\n1\t2\n")); }).find(":1: the header has no onset"),
+  EXPECT_NE(InputErrorOf([&] {
+    ReadEventsTsv(WriteFile(dir, "nohead.tsv", "a\tb\n1\t2\n"));
+  }).find(":1: the header has no onset"),
     std::string::npos);
-  EXPECT_NE(InputErrorOf([&] { ReadEventsTsv(WriteFile(dir, "word.tsv", "onset\tduration\n1\t2\nsoon\t2\n")); })
-              .find("word.tsv:3: onset \"soon\" is not a finite number"),
+  EXPECT_NE(InputErrorOf([&] {
+    ReadEventsTsv(WriteFile(dir, "word.tsv", "onset\tduration\n1\t2\nsoon\t2\n"));
+  }).find("word.tsv:3: onset \"soon\" is not a finite number"),
     std::string::npos);
-  EXPECT_NE(InputErrorOf([&] { ReadEventsTsv(WriteFile(dir, "neg.tsv", "onset\tduration\n1\t-2\n")); }).find(":2: negative duration"),
+  EXPECT_NE(InputErrorOf([&] {
+    ReadEventsTsv(WriteFile(dir, "neg.tsv", "onset\tduration\n1\t-2\n"));
+  }).find(":2: negative duration"),
     std::string::npos);
-  EXPECT_NE(InputErrorOf([&] { ReadEventsTsv(WriteFile(dir, "short.tsv", "onset\tduration\ttrial_type\n1\n")); }).find("fewer columns"),
+  EXPECT_NE(InputErrorOf([&] {
+    ReadEventsTsv(WriteFile(dir, "short.tsv", "onset\tduration\ttrial_type\n1\n"));
+  }).find("fewer columns"),
     std::string::npos);
-  EXPECT_NE(InputErrorOf([&] { ReadEventsTsv(WriteFile(dir, "onlyrest.tsv", "onset\tduration\ttrial_type\n1\t2\trest\n")); })
-              .find("no task condition"),
+  EXPECT_NE(InputErrorOf([&] {
+    ReadEventsTsv(WriteFile(dir, "onlyrest.tsv", "onset\tduration\ttrial_type\n1\t2\trest\n"));
+  }).find("no task condition"),
     std::string::npos);
-  EXPECT_NE(InputErrorOf([&] { ReadEventsTsv(WriteFile(dir, "bin.tsv", std::string("onset\0\xff", 7))); }).find("not a text line"),
+  EXPECT_NE(InputErrorOf([&] {
+    ReadEventsTsv(WriteFile(dir, "bin.tsv", std::string("onset\0\xff", 7)));
+  }).find("not a text line"),
     std::string::npos);
-  EXPECT_NE(InputErrorOf([&] { ReadPrt(WriteFile(dir, "cut.prt", "FileVersion: 2\nNrOfConditions: 2\nA\n1\n1 4\n"), 2.0); })
-              .find("ends before a condition's name"),
+  EXPECT_NE(InputErrorOf([&] {
+    ReadPrt(WriteFile(dir, "cut.prt", "FileVersion: 2\nNrOfConditions: 2\nA\n1\n1 4\n"), 2.0);
+  }).find("ends before a condition's name"),
     std::string::npos);
-  EXPECT_NE(InputErrorOf([&] { ReadPrt(WriteFile(dir, "zero.prt", "FileVersion: 2\nNrOfConditions: 1\nA\n1\n0 4\n"), 2.0); })
-              .find("1 <= start <= end"),
+  EXPECT_NE(InputErrorOf([&] {
+    ReadPrt(WriteFile(dir, "zero.prt", "FileVersion: 2\nNrOfConditions: 1\nA\n1\n0 4\n"), 2.0);
+  }).find("1 <= start <= end"),
     std::string::npos);
-  EXPECT_NE(InputErrorOf([&] { ReadPrt(WriteFile(dir, "tsv.prt", "onset\tduration\n1\t2\n"), 2.0); }).find("not a BrainVoyager .prt"),
+  EXPECT_NE(InputErrorOf([&] {
+    ReadPrt(WriteFile(dir, "tsv.prt", "onset\tduration\n1\t2\n"), 2.0);
+  }).find("not a BrainVoyager .prt"),
     std::string::npos);
-  EXPECT_NE(InputErrorOf([&] { ReadDesign("design.csv", 2.0); }).find("events .tsv or a BrainVoyager .prt"), std::string::npos);
+  EXPECT_NE(
+    InputErrorOf([&] { ReadDesign("design.csv", 2.0); }).find("events .tsv or a BrainVoyager .prt"), std::string::npos);
 }
 
 TEST(TaskDesign, WritesEventsTsvThatReadsBackAsTheSameDesign)

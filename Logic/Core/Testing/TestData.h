@@ -38,8 +38,8 @@ std::string InputErrorOf(F&& f)
 }
 
 /// Asserts (fatally) that a real data file is present.
-#define NEUROGLOW_REQUIRE_DATA(path)                                                          \
-  ASSERT_TRUE(std::filesystem::exists(path))                                                  \
+#define NEUROGLOW_REQUIRE_DATA(path)                                                                                   \
+  ASSERT_TRUE(std::filesystem::exists(path))                                                                           \
     << path << " is missing: run Testing/Data/fetch-data.sh (it fills the data cache)"
 
 /// A fresh, empty scratch folder per test, removed when the object goes.
@@ -50,8 +50,7 @@ public:
   {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     this->Path = std::filesystem::temp_directory_path() /
-      ("neuroglow-" + std::string(info->test_suite_name()) + "-" + info->name() + "-" +
-        std::to_string(::getpid()));
+      ("neuroglow-" + std::string(info->test_suite_name()) + "-" + info->name() + "-" + std::to_string(::getpid()));
     std::filesystem::remove_all(this->Path);
     std::filesystem::create_directories(this->Path);
   }

@@ -14,7 +14,8 @@ TEST(TransferFunction, InterpolatesRgbAndOpacityPointsLinearly)
   const TransferFunction tf = TransferFunction::ParsePreset(R"([{
     "Name": "t", "ColorSpace": "RGB",
     "RGBPoints": [0, 0, 0, 0,  100, 1, 0.5, 0],
-    "Points": [0, 0, 0.5, 0,  100, 0.8, 0.5, 0]}])", "inline");
+    "Points": [0, 0, 0.5, 0,  100, 0.8, 0.5, 0]}])",
+    "inline");
   EXPECT_EQ(tf.GetName(), "t");
   const auto c = tf.Color(25.0);
   EXPECT_NEAR(c[0], 0.25, 1e-6);
@@ -32,7 +33,8 @@ TEST(TransferFunction, ExtinctionIsMinusLogTransmissionPerUnitDistance)
   const TransferFunction tf = TransferFunction::ParsePreset(R"({
     "RGBPoints": [0, 1, 1, 1,  1, 1, 1, 1],
     "Points": [0, 0.5, 0.5, 0,  1, 0.5, 0.5, 0],
-    "ScalarOpacityUnitDistance": 2.0})", "inline");
+    "ScalarOpacityUnitDistance": 2.0})",
+    "inline");
   EXPECT_DOUBLE_EQ(tf.GetUnitDistanceMm(), 2.0);
   EXPECT_NEAR(tf.Extinction(0.5), std::log(2.0) / 2.0, 1e-9);
   // Through one unit distance the transmission is exactly 1 - alpha.
@@ -41,8 +43,8 @@ TEST(TransferFunction, ExtinctionIsMinusLogTransmissionPerUnitDistance)
 
 TEST(TransferFunction, FullOpacityGivesAFiniteExtinction)
 {
-  const TransferFunction tf = TransferFunction::ParsePreset(
-    R"({"RGBPoints": [0, 1, 1, 1], "Points": [0, 1, 0.5, 0]})", "inline");
+  const TransferFunction tf =
+    TransferFunction::ParsePreset(R"({"RGBPoints": [0, 1, 1, 1], "Points": [0, 1, 0.5, 0]})", "inline");
   EXPECT_TRUE(std::isfinite(tf.Extinction(0.0)));
   EXPECT_GT(tf.Extinction(0.0), 10.0);
 }
@@ -80,9 +82,9 @@ TEST(TransferFunction, ShippedPresetsLoadAndMakeBackgroundClear)
 {
   const std::filesystem::path presets = std::filesystem::path(NEUROGLOW_SOURCE_DIR) / "Resources" / "Presets";
   const TransferFunction t1 = TransferFunction::ReadPreset((presets / "T1Brain.json").string());
-  EXPECT_EQ(t1.Opacity(0.0), 0.0);     // air
-  EXPECT_GT(t1.Opacity(150.0), 0.3);   // white matter
+  EXPECT_EQ(t1.Opacity(0.0), 0.0);   // air
+  EXPECT_GT(t1.Opacity(150.0), 0.3); // white matter
   const TransferFunction glow = TransferFunction::ReadPreset((presets / "EmissionRamp.json").string());
-  EXPECT_EQ(glow.Color(0.1)[0], 0.0);  // no light below threshold
-  EXPECT_GT(glow.Color(0.9)[0], 0.9);  // bright when strongly active
+  EXPECT_EQ(glow.Color(0.1)[0], 0.0); // no light below threshold
+  EXPECT_GT(glow.Color(0.9)[0], 0.9); // bright when strongly active
 }

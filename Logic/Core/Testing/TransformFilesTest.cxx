@@ -26,10 +26,9 @@ TEST(RigidTransform, RotatesAboutTheCentreAndThenTranslates)
   // R = Rz Ry Rx, orthonormal.
   const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
   EXPECT_LT((r * r.transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
-  const Eigen::Matrix3d expected =
-    (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitY()) *
-      Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
+  const Eigen::Matrix3d expected = (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
+    Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()))
+                                     .toRotationMatrix();
   EXPECT_LT((r - expected).norm(), 1e-12);
 }
 

@@ -27,8 +27,8 @@ TEST(Geometry, MapsIndexToWorldThroughDirectionAndSpacing)
 {
   const Geometry g = ObliqueGrid();
   const Eigen::Vector3d ijk(1, 2, 3);
-  const Eigen::Vector3d expected = Eigen::Vector3d(-10, 20, 5) +
-    g.direction.col(0) * 2.0 * 1 + g.direction.col(1) * 3.0 * 2 + g.direction.col(2) * 4.0 * 3;
+  const Eigen::Vector3d expected = Eigen::Vector3d(-10, 20, 5) + g.direction.col(0) * 2.0 * 1 +
+    g.direction.col(1) * 3.0 * 2 + g.direction.col(2) * 4.0 * 3;
   EXPECT_LT((g.IndexToWorld(ijk) - expected).norm(), 1e-12);
   const Eigen::Vector4d back = g.WorldToIndex() * expected.homogeneous();
   EXPECT_LT((back.head<3>() - ijk).norm(), 1e-12);

@@ -110,7 +110,6 @@ double MaxAbsoluteDifference(const Volume& a, const Volume& b, int sliceStep = 1
   return worst;
 }
 
-
 /// An fMRI grid of 3 mm voxels over the phantom's T1 cube (1 mm voxels from the origin).
 Geometry FmriGrid(int n)
 {
@@ -221,7 +220,8 @@ TEST(LaoReference, PointEmitterInEmptySpaceFallsOffAsInverseSquareAndEndsAtTheRa
   LaoSettings s;
   s.steps = 62;
   const RayDirections rays = FibonacciDirections(6000);
-  for (const Eigen::Vector3i& offset : { Eigen::Vector3i(8, 0, 0), Eigen::Vector3i(0, 7, 7), Eigen::Vector3i(-7, 7, -7) })
+  for (const Eigen::Vector3i& offset :
+    { Eigen::Vector3i(8, 0, 0), Eigen::Vector3i(0, 7, 7), Eigen::Vector3i(-7, 7, -7) })
   {
     const double r = offset.cast<double>().norm();
     const Eigen::Vector3d ae = AmbientEmissionAt(tau, emission, s, rays, Eigen::Vector3i(c, c, c) + offset);
@@ -432,8 +432,7 @@ TEST(OpticalFields, EmissionLandsThroughAnObliqueMatrixAndItsBoxHoldsAllOfIt)
   }
   EXPECT_GT(sum, 0.0);
   // The brightest T1 voxel is where the fMRI voxel (7, 8, 5) lands in T1 world.
-  const Eigen::Vector3d world =
-    (fmriToT1 * fmri.IndexToWorld() * Eigen::Vector4d(7, 8, 5, 1)).head<3>();
+  const Eigen::Vector3d world = (fmriToT1 * fmri.IndexToWorld() * Eigen::Vector4d(7, 8, 5, 1)).head<3>();
   const Eigen::Vector3d expected = (t1.WorldToIndex() * Eigen::Vector4d(world[0], world[1], world[2], 1.0)).head<3>();
   int best = 0;
   for (int v = 0; v < static_cast<int>(t1.VoxelCount()); ++v)
@@ -809,7 +808,8 @@ TEST(AmbientOcclusionVolume, SeparateClustersUpdateOnTheirOwnAndMatchARecomputat
     // The box: the reach of each blob's emitting voxels, found here by brute force.
     const Volume& emission = lao.Emission();
     IndexBox expected;
-    for (const IndexBox& side : { IndexBox{ { 0, 0, 0 }, { half - 1, 47, 47 } }, IndexBox{ { half, 0, 0 }, { 47, 47, 47 } } })
+    for (const IndexBox& side :
+      { IndexBox{ { 0, 0, 0 }, { half - 1, 47, 47 } }, IndexBox{ { half, 0, 0 }, { 47, 47, 47 } } })
       expected = expected.United(reach.Around(NonZeroBox(emission, side), t1.GetGeometry().dims));
     const IndexBox box = lao.AmbientEmissionBox();
     EXPECT_EQ(box.lo, expected.lo) << "map " << n;
@@ -872,5 +872,3 @@ TEST(LaoSettings, RefusesNonsense)
   EXPECT_THROW(AmbientLightFast(Volume(Cube(4)), LaoSettings{}, RayDirections{}), InputError);
   EXPECT_THROW(FibonacciDirections(0), InputError);
 }
-
-

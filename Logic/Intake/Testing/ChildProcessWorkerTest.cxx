@@ -130,7 +130,8 @@ TEST(ChildProcessWorker, ReplacesAChildKilledBetweenRequestsWithoutBlamingTheNex
   const pid_t first = worker.ChildPid();
   ASSERT_EQ(kill(first, SIGKILL), 0);
   siginfo_t dead{};
-  ASSERT_EQ(waitid(P_PID, static_cast<id_t>(first), &dead, WEXITED | WNOWAIT), 0); // dead (not reaped) before the request goes
+  ASSERT_EQ(
+    waitid(P_PID, static_cast<id_t>(first), &dead, WEXITED | WNOWAIT), 0); // dead (not reaped) before the request goes
   const ChildProcessWorker::Reply reply = worker.Run(Bytes("abc"), 10.0);
   EXPECT_EQ(reply.outcome, Outcome::Completed);
   EXPECT_EQ(Text(reply.bytes), "cba");

@@ -111,9 +111,8 @@ TEST(DicomFile, DecodesOneSliceIdenticallyInEveryLosslessTransferSyntax)
   NEUROGLOW_REQUIRE_DATA(reference);
   const DicomImage base = ReadDicom(reference);
   ASSERT_EQ(base.layout, DicomImage::Layout::Slice);
-  for (const char* name : { "MR_small_RLE.dcm", "MR_small_bigendian.dcm", "MR_small_expb.dcm",
-         "MR_small_implicit.dcm", "MR_small_jp2klossless.dcm", "MR_small_jpeg_ls_lossless.dcm",
-         "MR_small_padded.dcm" })
+  for (const char* name : { "MR_small_RLE.dcm", "MR_small_bigendian.dcm", "MR_small_expb.dcm", "MR_small_implicit.dcm",
+         "MR_small_jp2klossless.dcm", "MR_small_jpeg_ls_lossless.dcm", "MR_small_padded.dcm" })
   {
     SCOPED_TRACE(name);
     const std::string path = DataFile(name);

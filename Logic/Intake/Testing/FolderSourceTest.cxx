@@ -75,7 +75,8 @@ TEST_P(WatchedFolder, ShuffledAndHalfWrittenMosaicsComeOutInAcquisitionOrderAllR
   FolderSource source(SourceUri::Parse(this->Uri(incoming)));
   source.Start(recorder);
   auto staged = [&](long a) { return (fs::path(staging) / ("mosaic" + std::to_string(a) + ".dcm")).string(); };
-  auto target = [&](long a) { return (fs::path(incoming) / ("001_000006_00000" + std::to_string(a) + ".dcm")).string(); };
+  auto target = [&](
+                  long a) { return (fs::path(incoming) / ("001_000006_00000" + std::to_string(a) + ".dcm")).string(); };
   // 3 and 1 first, 2 written slowly in two parts, 5 via a temp name and a rename, then the rest shuffled.
   fs::copy_file(staged(3), target(3));
   fs::copy_file(staged(1), target(1));

@@ -80,8 +80,9 @@ void WriteTemplate(const std::string& path, long acquisition, const std::string&
 
 void WriteMosaic(const std::string& path, long acquisition, int offset, const std::string& seriesUid)
 {
-  WriteTemplate(path, acquisition, seriesUid, offset == 0 ? std::function<void(std::vector<std::uint16_t>&)>() :
-    [offset](std::vector<std::uint16_t>& values) {
+  WriteTemplate(
+    path, acquisition, seriesUid,
+    offset == 0 ? std::function<void(std::vector<std::uint16_t>&)>() : [offset](std::vector<std::uint16_t>& values) {
       for (auto& v : values)
       {
         v = static_cast<std::uint16_t>(v + offset);
@@ -127,8 +128,7 @@ void MosaicWriter::Write(const std::string& path, long acquisition, const Volume
     std::fill(values.begin(), values.end(), 0);
     for (std::size_t v = 0; v < this->PixelOfVoxel.size(); ++v)
     {
-      values[this->PixelOfVoxel[v]] =
-        static_cast<std::uint16_t>(std::clamp(std::lround(volume.Data()[v]), 0L, 65535L));
+      values[this->PixelOfVoxel[v]] = static_cast<std::uint16_t>(std::clamp(std::lround(volume.Data()[v]), 0L, 65535L));
     }
   });
 }
@@ -193,8 +193,8 @@ void CollectingSink::Report(LogLevel level, const std::string& message)
 bool CollectingSink::WaitFor(std::size_t count, double seconds)
 {
   std::unique_lock<std::mutex> lock(this->Mutex);
-  return this->Changed.wait_for(lock, std::chrono::duration<double>(seconds),
-    [&] { return this->Delivered.size() >= count; });
+  return this->Changed.wait_for(
+    lock, std::chrono::duration<double>(seconds), [&] { return this->Delivered.size() >= count; });
 }
 
 bool CollectingSink::WaitForMessage(const std::string& text, double seconds)

@@ -27,7 +27,10 @@ namespace
 class ChecksFileFirst final : public VolumeSink
 {
 public:
-  explicit ChecksFileFirst(std::string folder) : Folder(std::move(folder)) {}
+  explicit ChecksFileFirst(std::string folder)
+    : Folder(std::move(folder))
+  {
+  }
   void Deliver(AcquiredVolume volume) override
   {
     char name[64];
@@ -208,11 +211,11 @@ TEST(Recorder, NamesFromTheSourceAreDataNeverPathsAndStrayBytesCostNoLogLine)
   {
     Recorder recorder(session, "igtl://127.0.0.1:18944", next);
     AcquiredVolume hostile = Acquired(7, 0.0f, "int16");
-    hostile.series = "../../escape";    // an IGTL device name, a DICOM SeriesInstanceUID
+    hostile.series = "../../escape"; // an IGTL device name, a DICOM SeriesInstanceUID
     hostile.origin = "/etc/passwd";
     recorder.Deliver(hostile);
     AcquiredVolume stray = Acquired(8, 1.0f, "int16");
-    stray.series = "epi\xff\xfe\"}\n";   // not UTF-8, quotes and a newline
+    stray.series = "epi\xff\xfe\"}\n";  // not UTF-8, quotes and a newline
     stray.origin = "/data/vol\x80.dcm"; // Linux file names are bytes
     recorder.Deliver(stray);
     recorder.Report(LogLevel::Warning, "refused /data/\xc3(.dcm"); // a message quoting such a name
@@ -226,7 +229,7 @@ TEST(Recorder, NamesFromTheSourceAreDataNeverPathsAndStrayBytesCostNoLogLine)
   }
   EXPECT_EQ(names, (std::set<std::string>{ "vol_000007.nii", "vol_000008.nii", SessionLogName }));
   EXPECT_EQ(std::distance(fs::directory_iterator(scratch.Get()), fs::directory_iterator{}), 1); // "session" only
-  const auto lines = LogLines(session); // every line valid JSON
+  const auto lines = LogLines(session);                                                         // every line valid JSON
   ASSERT_EQ(lines.size(), 4u);
   EXPECT_EQ(lines[1]["series"], "../../escape");
   EXPECT_EQ(lines[2]["series"].get<std::string>().rfind("epi", 0), 0u);
@@ -250,7 +253,8 @@ TEST(ReadSessionLog, RefusesAFileNameThatLeavesTheRecording)
   std::ifstream original(logPath);
   const std::string genuine((std::istreambuf_iterator<char>(original)), {});
   original.close();
-  for (const std::string& hostile : { std::string("../outside.nii"), scratch.File("outside.nii"), std::string("a/../../outside.nii") })
+  for (const std::string& hostile :
+    { std::string("../outside.nii"), scratch.File("outside.nii"), std::string("a/../../outside.nii") })
   {
     std::ofstream log(logPath, std::ios::trunc); // the genuine log, then one edited line
     log << genuine << nlohmann::json({ { "event", "volume" }, { "index", 1 }, { "file", hostile } }).dump() << "\n";
@@ -342,8 +346,8 @@ TEST(Recorder, NumbersOnAfterTheRecordingWhenTheSourceCountsAgainFromTheStart)
   ASSERT_EQ(next.Volumes.size(), 2u);
   EXPECT_EQ(next.Volumes[0].index, 3);
   EXPECT_EQ(next.Volumes[1].index, 4);
-  EXPECT_EQ(ReadNiftiVolume((fs::path(session) / "vol_000004.nii").string()).Data(),
-    Acquired(0, 4.0f, "int16").volume.Data());
+  EXPECT_EQ(
+    ReadNiftiVolume((fs::path(session) / "vol_000004.nii").string()).Data(), Acquired(0, 4.0f, "int16").volume.Data());
   EXPECT_NE(next.Lines.at(0).find("from the start again"), std::string::npos) << next.Lines.at(0);
 }
 
@@ -383,12 +387,14 @@ TEST(ReadSessionLog, StopsAtAnIndexThatIsNotAnInteger)
   ScratchDir scratch;
   const std::string session = scratch.File("session");
   fs::create_directories(session);
-  for (const std::string& index : { std::string("3e61"), std::string("1.5"), std::string("18446744073709551615"),
-         std::string("\"7\"") })
+  for (const std::string& index :
+    { std::string("3e61"), std::string("1.5"), std::string("18446744073709551615"), std::string("\"7\"") })
   {
     std::ofstream(fs::path(session) / SessionLogName, std::ios::trunc)
-      << R"({"event":"volume","index":0,"file":"vol_000000.nii"})" << "\n"
-      << R"({"event":"volume","index":)" << index << R"(,"file":"vol_000001.nii"})" << "\n";
+      << R"({"event":"volume","index":0,"file":"vol_000000.nii"})"
+      << "\n"
+      << R"({"event":"volume","index":)" << index << R"(,"file":"vol_000001.nii"})"
+      << "\n";
     std::vector<std::string> notes;
     const auto volumes = ReadSessionLog(session, notes);
     EXPECT_EQ(volumes.size(), 1u) << index;

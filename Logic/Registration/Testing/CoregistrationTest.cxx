@@ -29,8 +29,8 @@ TEST(Coregistration, RecoversAnEightMillimetreEightDegreeOffsetToTheRealT1)
   ASSERT_GT(RmsDeviation(sim.fmriToT1, Eigen::Matrix4d::Identity(), centre), 8.0);
 
   std::vector<double> progress;
-  const CoregistrationResult r = Coregister(sim.run.volumes.front(), Colin27(), {},
-    [&progress](double f) { progress.push_back(f); });
+  const CoregistrationResult r =
+    Coregister(sim.run.volumes.front(), Colin27(), {}, [&progress](double f) { progress.push_back(f); });
   EXPECT_LT(RmsDeviation(r.fmriToT1, sim.fmriToT1, centre), 1.0) << "mm; metric " << r.metric;
   EXPECT_LT(r.metric, 0.0); // Mattes MI is reported negated
   ASSERT_GT(progress.size(), 5u);

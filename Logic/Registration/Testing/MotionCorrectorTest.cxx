@@ -56,9 +56,9 @@ TEST_P(MotionCorrectorMethods, RecoversSimulatedHeadMotionWithinATenthOfAMillime
     const MotionEstimate& e = corrector.Correct(sim.run.volumes[t]);
     errors.push_back(RmsDeviation(e.motion, sim.motion[t], corrector.Centre()));
     // The only flag allowed is a large FD where the head really moved that much.
-    const double truthFd = t == 0 ? 0.0 :
-      FramewiseDisplacement(ParametersFromMatrix(sim.motion[t - 1], corrector.Centre()),
-        ParametersFromMatrix(sim.motion[t], corrector.Centre()));
+    const double truthFd = t == 0 ? 0.0
+                                  : FramewiseDisplacement(ParametersFromMatrix(sim.motion[t - 1], corrector.Centre()),
+                                      ParametersFromMatrix(sim.motion[t], corrector.Centre()));
     EXPECT_EQ(e.flags & ~(MotionNotConverged | MotionLargeDisplacement), MotionOk) << "volume " << t << ": " << e.note;
     if (e.flags & MotionLargeDisplacement)
     {
@@ -185,8 +185,8 @@ TEST_P(MotionCorrectorMethods, RefusesAReferenceWithoutSignal)
   EXPECT_THROW(MotionCorrector(Volume(sim.run.geometry), Settings()), InputError);
 }
 
-INSTANTIATE_TEST_SUITE_P(BothMethods, MotionCorrectorMethods,
-  ::testing::Values(MotionMethod::Sampled, MotionMethod::Itk), MethodName);
+INSTANTIATE_TEST_SUITE_P(
+  BothMethods, MotionCorrectorMethods, ::testing::Values(MotionMethod::Sampled, MotionMethod::Itk), MethodName);
 
 TEST(MotionCorrector, SampledMethodAgreesWithTheItkReferenceAndTheTruth)
 {

@@ -34,8 +34,8 @@ double BruteForceRms(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b, const E
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i)
       {
-        const Eigen::Vector3d u = (Eigen::Vector3d(i, j, k) + Eigen::Vector3d::Constant(0.5)) * (2.0 / n) -
-          Eigen::Vector3d::Ones();
+        const Eigen::Vector3d u =
+          (Eigen::Vector3d(i, j, k) + Eigen::Vector3d::Constant(0.5)) * (2.0 / n) - Eigen::Vector3d::Ones();
         if (u.squaredNorm() > 1.0)
           continue;
         const Eigen::Vector4d x((c + r * u).homogeneous());
@@ -77,8 +77,10 @@ TEST(MotionMeasures, RmsDeviationMatchesTheMeanOverTheSphere)
   std::uniform_real_distribution<double> angle(-0.1, 0.1), shift(-4.0, 4.0);
   for (int trial = 0; trial < 5; ++trial)
   {
-    const Eigen::Matrix4d a = RigidMatrix(Params(angle(rng), angle(rng), angle(rng), shift(rng), shift(rng), shift(rng)), centre);
-    const Eigen::Matrix4d b = RigidMatrix(Params(angle(rng), angle(rng), angle(rng), shift(rng), shift(rng), shift(rng)));
+    const Eigen::Matrix4d a =
+      RigidMatrix(Params(angle(rng), angle(rng), angle(rng), shift(rng), shift(rng), shift(rng)), centre);
+    const Eigen::Matrix4d b =
+      RigidMatrix(Params(angle(rng), angle(rng), angle(rng), shift(rng), shift(rng), shift(rng)));
     const double fast = RmsDeviation(a, b, centre, 50.0);
     const double slow = BruteForceRms(a, b, centre, 50.0);
     EXPECT_NEAR(fast, slow, 0.01 * slow) << "trial " << trial;
@@ -103,8 +105,8 @@ TEST(BrainMask, KeepsTheBrightObjectWithAOneVoxelRimAndRefusesUnusableVolumes)
   v.At(0, 0, 0) = 3.0f; // faint background, below a quarter of the robust maximum
   const BrainMask mask = AutomaticBrainMask(v);
   EXPECT_EQ(mask.count, 10u * 10 * 6 + 2 * (10 * 10 + 10 * 6 + 10 * 6)); // block plus its face rim
-  EXPECT_EQ(mask.inside[v.Offset(4, 10, 5)], 1);  // rim
-  EXPECT_EQ(mask.inside[v.Offset(3, 10, 5)], 0);  // two voxels out
+  EXPECT_EQ(mask.inside[v.Offset(4, 10, 5)], 1);                         // rim
+  EXPECT_EQ(mask.inside[v.Offset(3, 10, 5)], 0);                         // two voxels out
   EXPECT_EQ(mask.inside[v.Offset(0, 0, 0)], 0);
 
   EXPECT_THROW(AutomaticBrainMask(Volume(g)), InputError); // all zero

@@ -29,8 +29,8 @@ inline const Volume& Colin27()
 }
 
 /// A 64x64x22 run at 3.75 mm (the paper's EPI) of `volumes` volumes, no activation.
-inline SimulatedRun SimulatedEpiRun(int volumes, double motionMm, double motionDeg, std::uint64_t seed,
-  const RigidParameters& fmriOffset = {})
+inline SimulatedRun SimulatedEpiRun(
+  int volumes, double motionMm, double motionDeg, std::uint64_t seed, const RigidParameters& fmriOffset = {})
 {
   SimulationSettings s;
   s.volumes = std::max(volumes, 2); // the simulator makes at least two

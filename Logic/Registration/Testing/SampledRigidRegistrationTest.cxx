@@ -65,8 +65,8 @@ std::vector<unsigned char> InteriorMask(const Geometry& g, int margin)
   for (int k = 0; k < g.dims[2]; ++k)
     for (int j = 0; j < g.dims[1]; ++j)
       for (int i = 0; i < g.dims[0]; ++i, ++o)
-        mask[o] = i >= margin && j >= margin && k >= margin && i < g.dims[0] - margin &&
-          j < g.dims[1] - margin && k < g.dims[2] - margin;
+        mask[o] = i >= margin && j >= margin && k >= margin && i < g.dims[0] - margin && j < g.dims[1] - margin &&
+          k < g.dims[2] - margin;
   return mask;
 }
 
@@ -91,8 +91,8 @@ TEST(HalfResolution, KeepsAConstantAndPlacesEveryOtherVoxel)
   for (float x : half.Data())
     EXPECT_NEAR(x, 7.0f, 1e-5) << "renormalised at the edges";
   // Voxel (I, J, K) of the half is voxel (2I, 2J, 2K) of the input in world mm.
-  EXPECT_TRUE(half.GetGeometry().IndexToWorld(Eigen::Vector3d(2, 1, 1))
-                .isApprox(g.IndexToWorld(Eigen::Vector3d(4, 2, 2))));
+  EXPECT_TRUE(
+    half.GetGeometry().IndexToWorld(Eigen::Vector3d(2, 1, 1)).isApprox(g.IndexToWorld(Eigen::Vector3d(4, 2, 2))));
 }
 
 TEST(HalfResolution, KeepsALinearRampInsideTheGrid)
@@ -177,11 +177,11 @@ TEST(SampledRigidRegistration, ThePointCountIsTheSameOnAnyGrid)
   s.points = 2000;
   for (const double spacing : { 3.0, 1.5 })
   {
-    const Geometry g = BlobGrid({ static_cast<int>(120 / spacing), static_cast<int>(120 / spacing),
-                                  static_cast<int>(90 / spacing) }, spacing);
+    const Geometry g = BlobGrid(
+      { static_cast<int>(120 / spacing), static_cast<int>(120 / spacing), static_cast<int>(90 / spacing) }, spacing);
     const std::vector<unsigned char> mask = InteriorMask(g, 3);
-    const SampledRigidRegistration registration(MovedBlobs(g, Eigen::Matrix4d::Identity()), mask,
-      Eigen::Vector3d::Zero(), s);
+    const SampledRigidRegistration registration(
+      MovedBlobs(g, Eigen::Matrix4d::Identity()), mask, Eigen::Vector3d::Zero(), s);
     ASSERT_EQ(registration.LevelCount(), 2);
     std::size_t inside = 0;
     for (unsigned char m : mask)

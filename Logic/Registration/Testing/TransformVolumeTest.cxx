@@ -18,7 +18,8 @@ Volume Pattern(Geometry g)
       for (int i = 0; i < g.dims[0]; ++i)
       {
         const Eigen::Vector3d w = g.IndexToWorld(Eigen::Vector3d(i, j, k));
-        v.At(i, j, k) = static_cast<float>(100.0 + 30.0 * std::sin(0.6 * w.x()) * std::cos(0.4 * w.y()) + 5.0 * std::sin(0.3 * w.z()));
+        v.At(i, j, k) = static_cast<float>(
+          100.0 + 30.0 * std::sin(0.6 * w.x()) * std::cos(0.4 * w.y()) + 5.0 * std::sin(0.3 * w.z()));
       }
   return v;
 }

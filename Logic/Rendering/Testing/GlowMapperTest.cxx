@@ -247,9 +247,8 @@ Picture Render(const Scene& scene)
   camera->SetPosition(eye.data());
   camera->SetViewUp(scene.viewUp.data());
   camera->ParallelProjectionOn();
-  camera->SetParallelScale(scene.halfHeightMm > 0.0
-      ? scene.halfHeightMm
-      : 0.55 * std::max({ b[1] - b[0], b[3] - b[2], b[5] - b[4] }));
+  camera->SetParallelScale(
+    scene.halfHeightMm > 0.0 ? scene.halfHeightMm : 0.55 * std::max({ b[1] - b[0], b[3] - b[2], b[5] - b[4] }));
   renderer->ResetCameraClippingRange();
   window->Render();
   EXPECT_TRUE(lighting->WaitUntilIdle(120.0)) << "the lighting did not finish";
@@ -369,13 +368,15 @@ TEST(GlowMapper, MatchesTheReferenceCompositingThroughAUniformSlabWithAnEmitting
   const Eigen::Vector3d seen = picture.AtWorld(Eigen::Vector3d::Zero(), 2);
   for (int c = 0; c < 3; ++c)
   {
-    EXPECT_NEAR(seen[c], expected[c], 0.015) << "channel " << c << ": expected " << expected.transpose() << ", seen " << seen.transpose();
+    EXPECT_NEAR(seen[c], expected[c], 0.015)
+      << "channel " << c << ": expected " << expected.transpose() << ", seen " << seen.transpose();
   }
   // Without the activity the same ray shows the tissue alone.
   scene.activity.reset();
   const Eigen::Vector3d plain = Render(scene).AtWorld(Eigen::Vector3d::Zero(), 2);
-  const Eigen::Vector3d tissue = CompositeRay(alpha, grey, [](const Eigen::Vector3d&) { return Eigen::Vector3d::Zero().eval(); },
-    Eigen::Vector3d(0, 0, 19), Eigen::Vector3d(0, 0, -1), 39.0, 1.0);
+  const Eigen::Vector3d tissue = CompositeRay(
+    alpha, grey, [](const Eigen::Vector3d&) { return Eigen::Vector3d::Zero().eval(); }, Eigen::Vector3d(0, 0, 19),
+    Eigen::Vector3d(0, 0, -1), 39.0, 1.0);
   EXPECT_NEAR(plain[0], tissue[0], 0.015);
   EXPECT_NEAR(plain[2], tissue[2], 0.015);
   CompareWithBaseline(picture, "uniform_slab_emitting_layer");
@@ -453,8 +454,9 @@ TEST(GlowMapper, ActivityOnAnObliqueGridLandsOnTheRightAnatomy)
   // An oblique fMRI grid (turned 30 deg about z, then 20 deg about x) with a hot spot at
   // one voxel, and an fMRI->T1 matrix that turns and shifts it again.
   Geometry fmri = CentredGrid(16, 16, 16, 3.0);
-  fmri.direction = (Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(0.52, Eigen::Vector3d::UnitZ()))
-                     .toRotationMatrix();
+  fmri.direction =
+    (Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(0.52, Eigen::Vector3d::UnitZ()))
+      .toRotationMatrix();
   const Eigen::Vector3d centre = fmri.IndexToWorld(Eigen::Vector3d(7.5, 7.5, 7.5));
   for (int a = 0; a < 3; ++a)
   {
@@ -499,7 +501,8 @@ TEST(GlowMapper, ActivityOnAnObliqueGridLandsOnTheRightAnatomy)
 TEST(GlowMapper, ContextOnlyClipOpensTheAnatomyAndLeavesTheGlowWhole)
 {
   Scene scene;
-  scene.t1 = Phantom(CentredGrid(48, 48, 48, 1.0), [](const Eigen::Vector3d& x) { return x.norm() < 18.0 ? 200.0f : 0.0f; });
+  scene.t1 =
+    Phantom(CentredGrid(48, 48, 48, 1.0), [](const Eigen::Vector3d& x) { return x.norm() < 18.0 ? 200.0f : 0.0f; });
   scene.tf = Tf({ { 0.0, 0.6, 0.6, 0.6, 0.0 }, { 100.0, 0.6, 0.6, 0.6, 0.0 }, { 200.0, 0.6, 0.6, 0.6, 0.9 } });
   scene.activity = Phantom(CentredGrid(18, 18, 18, 3.0),
     [](const Eigen::Vector3d& x) { return static_cast<float>(std::exp(-x.squaredNorm() / (2.0 * 3.0 * 3.0))); });
@@ -560,13 +563,15 @@ TEST(GlowMapper, ContextOnlyClipOpensTheAnatomyAndLeavesTheGlowWhole)
 
 TEST(GlowMapper, ColinGlowSitsOverThePrecentralGyrus)
 {
-  const std::string t1Path = neuroglow::testing::DataFile("ch2bet.nii.gz"), atlasPath = neuroglow::testing::DataFile("aal.nii.gz");
+  const std::string t1Path = neuroglow::testing::DataFile("ch2bet.nii.gz"),
+                    atlasPath = neuroglow::testing::DataFile("aal.nii.gz");
   NEUROGLOW_REQUIRE_DATA(t1Path);
   NEUROGLOW_REQUIRE_DATA(atlasPath);
   Scene scene;
   scene.t1 = ReadNiftiVolume(t1Path);
   scene.tf = TransferFunction::ReadPreset(std::string(NEUROGLOW_SOURCE_DIR) + "/Resources/Presets/T1Brain.json");
-  scene.emissionTf = TransferFunction::ReadPreset(std::string(NEUROGLOW_SOURCE_DIR) + "/Resources/Presets/EmissionRamp.json");
+  scene.emissionTf =
+    TransferFunction::ReadPreset(std::string(NEUROGLOW_SOURCE_DIR) + "/Resources/Presets/EmissionRamp.json");
   const Volume atlas = ReadNiftiVolume(atlasPath);
   const auto precentral = ResolveLabels("Precentral_L,Precentral_R", atlasPath, LabelsPresent(atlas));
   scene.activity = LabelMask(atlas, precentral); // the activation on the atlas's 2 mm grid, MNI space as the T1
@@ -605,8 +610,8 @@ TEST(GlowMapper, ColinGlowSitsOverThePrecentralGyrus)
   {
     const Eigen::Vector3d c = centroid(side);
     const Eigen::Vector3d with = glowing.AtWorld(c, 1), without = anatomy.AtWorld(c, 1);
-    EXPECT_GT((with - without).sum(), 0.3) << side << " at " << c.transpose() << ": " << with.transpose() << " vs "
-                                           << without.transpose();
+    EXPECT_GT((with - without).sum(), 0.3)
+      << side << " at " << c.transpose() << ": " << with.transpose() << " vs " << without.transpose();
     EXPECT_GT(with[0], 0.8) << side << " glows";
     EXPECT_GT(without.sum(), 0.3) << side << ": there is brain under the glow";
   }
@@ -734,7 +739,8 @@ TEST(GlowMapper, TellsTheLightingOwnerWhenEachMapIsFirstShown)
   const TransferFunction emission = OrangeEmission();
   live.mapper->SetEmissionColor(emission.GetColorFunction());
   live.mapper->SetEmissionOpacity(emission.GetOpacityFunction());
-  const Volume map = Phantom(CentredGrid(8, 8, 8, 3.0), [](const Eigen::Vector3d& x) { return x.norm() < 4.0 ? 1.0f : 0.0f; });
+  const Volume map =
+    Phantom(CentredGrid(8, 8, 8, 3.0), [](const Eigen::Vector3d& x) { return x.norm() < 4.0 ? 1.0f : 0.0f; });
   live.lighting->SetActivity(std::make_shared<const Volume>(map), Eigen::Matrix4d::Identity(), 7);
   live.RenderLit();
   live.Render();

@@ -99,7 +99,8 @@ SimulatedRun MotorRun(const SimulationSettings& sim)
 {
   const std::string atlasPath = DataFile("aal.nii.gz");
   const Volume atlas = ReadNiftiVolume(atlasPath);
-  return RunSimulator(Colin27(), LabelMask(atlas, ResolveLabels("Precentral_L,Precentral_R", atlasPath, LabelsPresent(atlas))), sim)
+  return RunSimulator(
+    Colin27(), LabelMask(atlas, ResolveLabels("Precentral_L,Precentral_R", atlasPath, LabelsPresent(atlas))), sim)
     .Run();
 }
 } // namespace
@@ -395,7 +396,8 @@ TEST(SessionExports, WritesTheParadigmAsBidsEventsInOnsetOrder)
   restFirst.taskS = 20.0;
   restFirst.taskFirst = false;
   std::vector<std::string> problems;
-  const auto written = WriteSessionExports(scratch.Get().string(), pipeline, {}, TaskDesign::Periodic(restFirst), 90.0, problems);
+  const auto written =
+    WriteSessionExports(scratch.Get().string(), pipeline, {}, TaskDesign::Periodic(restFirst), 90.0, problems);
   EXPECT_NE(std::find(written.begin(), written.end(), "events.tsv"), written.end());
   std::ifstream in(scratch.File("events.tsv"));
   std::string text((std::istreambuf_iterator<char>(in)), {});
@@ -505,9 +507,9 @@ TEST(ParadigmCue, FollowsTheAcquisitionClockAndGoesBlankWhenTheScannerStops)
   s.lastIndex = 12; // 18 s into the run
   s.lastArrival = std::chrono::steady_clock::now();
   using std::chrono::milliseconds;
-  EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(1000)), Cue::Task);  // 19 s
-  EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(2500)), Cue::Rest);  // 20.5 s
-  EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(7000)), Cue::None);  // 3 TR without a volume
+  EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(1000)), Cue::Task); // 19 s
+  EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(2500)), Cue::Rest); // 20.5 s
+  EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(7000)), Cue::None); // 3 TR without a volume
   s.design = TaskDesign::Periodic({ 40.0, 20.0, false });
   EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(1000)), Cue::Rest);
   s.phase = SessionStatus::Phase::Stopped;
@@ -645,7 +647,8 @@ TEST(SessionPipeline, GlowsWhereFdrPassesGradedByTheStatisticAndExportsTheWholeR
   EXPECT_GT(graded.back().second - graded.front().second, 0.2f) << "a stronger activation glows brighter";
   // The panel's legend: the rule, the threshold and the scale.
   const std::string legend = pipeline.GlowLegend(last);
-  EXPECT_NE(legend.find("Glow: " + std::to_string(last.shownVoxels) + " voxels where FDR q 0.05 (p <= "), std::string::npos)
+  EXPECT_NE(
+    legend.find("Glow: " + std::to_string(last.shownVoxels) + " voxels where FDR q 0.05 (p <= "), std::string::npos)
     << legend;
   EXPECT_NE(legend.find("white at 1"), std::string::npos) << legend;
   // The whole run: every processed volume, exported as the main result.
@@ -817,7 +820,7 @@ TEST(RunQuality, FlagsASpikeAndHighMotionAndMeasuresTsnr)
         for (int i = 0; i < 24; ++i)
         {
           const bool brain = std::abs(i - 12) < 8 && std::abs(j - 12) < 8 && std::abs(k - 6) < 4;
-          const float drift = 1.0f + 0.001f * t;                  // 0.1% per volume
+          const float drift = 1.0f + 0.001f * t;                                  // 0.1% per volume
           v.At(i, j, k) = brain ? 1000.0f * drift + 10.0f * noise(random) : 0.0f; // tSNR 100 in the brain
           if (t == 17 && brain && k == 6)
           {

@@ -53,8 +53,8 @@ TEST(SliceMosaic, ShowsThePatientsRightOnTheLeftAnteriorUpAndInferiorSlicesFirst
   const auto right = mosaic.WorldAt(5, 0);
   const auto below = mosaic.WorldAt(0, 5);
   ASSERT_TRUE(topLeft && right && below);
-  EXPECT_LT(right->x(), topLeft->x());  // moving right on screen goes to the patient's left
-  EXPECT_LT(below->y(), topLeft->y());  // moving down goes posterior
+  EXPECT_LT(right->x(), topLeft->x());   // moving right on screen goes to the patient's left
+  EXPECT_LT(below->y(), topLeft->y());   // moving down goes posterior
   EXPECT_NEAR(topLeft->x(), 28.0, 1e-9); // the head's right edge: voxel 34's centre
   EXPECT_NEAR(topLeft->y(), 38.0, 1e-9); // its anterior edge
   EXPECT_LT(mosaic.SliceZMm(0), mosaic.SliceZMm(7));

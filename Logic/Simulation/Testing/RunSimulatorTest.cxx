@@ -93,8 +93,8 @@ public:
       x[v] = s.design.Response(0, t);
     }
     // Residual-forming matrix of the drift model: r = (I - D (D'D)^-1 D') y.
-    this->Residual = Eigen::MatrixXd::Identity(n, n) -
-      drift * (drift.transpose() * drift).inverse() * drift.transpose();
+    this->Residual =
+      Eigen::MatrixXd::Identity(n, n) - drift * (drift.transpose() * drift).inverse() * drift.transpose();
     this->Regressor = this->Residual * x;
     this->Regressor.normalize();
   }
@@ -173,8 +173,8 @@ TEST(TissueContrast, FindsTheThreeTissueClassesOfAPhantomAndInvertsTheirOrder)
   const Volume epi = EpiContrastFromT1(t1, classes);
   const float air = epi.At(0, 0, 0);
   const float wm = epi.At(30, 30, 30);
-  const float csf = epi.At(30, 30, 6);  // r ~ 47 mm
-  const float gm = epi.At(30, 30, 10);  // r ~ 39 mm
+  const float csf = epi.At(30, 30, 6); // r ~ 47 mm
+  const float gm = epi.At(30, 30, 10); // r ~ 39 mm
   EXPECT_EQ(air, 0.0f);
   EXPECT_GT(csf, gm);
   EXPECT_GT(gm, wm);
@@ -240,8 +240,8 @@ TEST(RunSimulator, HeadMotionStaysWithinItsBoundsAndStartsAtIdentity)
   ASSERT_EQ(run.motion.size(), run.run.volumes.size());
   EXPECT_TRUE(run.motion.front().isApprox(Eigen::Matrix4d::Identity()));
   const Geometry& g = simulator.EpiGrid();
-  const Eigen::Vector3d centre = g.IndexToWorld(
-    Eigen::Vector3d(0.5 * (g.dims[0] - 1), 0.5 * (g.dims[1] - 1), 0.5 * (g.dims[2] - 1)));
+  const Eigen::Vector3d centre =
+    g.IndexToWorld(Eigen::Vector3d(0.5 * (g.dims[0] - 1), 0.5 * (g.dims[1] - 1), 0.5 * (g.dims[2] - 1)));
   double peak = 0.0;
   for (const auto& m : run.motion)
   {

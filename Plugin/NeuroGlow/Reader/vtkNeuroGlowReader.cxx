@@ -141,8 +141,7 @@ bool vtkNeuroGlowReader::Load()
   }
 }
 
-int vtkNeuroGlowReader::RequestInformation(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+int vtkNeuroGlowReader::RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
 {
   if (!this->Load())
   {
@@ -163,8 +162,7 @@ int vtkNeuroGlowReader::RequestInformation(
     }
   }
   info->Set(vtkDataObject::DIRECTION(), direction, 9);
-  vtkDataObject::SetPointDataActiveScalarInfo(info, VTK_FLOAT,
-    this->Cache->series.volumes.front().GetComponents());
+  vtkDataObject::SetPointDataActiveScalarInfo(info, VTK_FLOAT, this->Cache->series.volumes.front().GetComponents());
 
   const std::size_t steps = this->Cache->series.volumes.size();
   info->Remove(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
@@ -184,8 +182,7 @@ int vtkNeuroGlowReader::RequestInformation(
   return 1;
 }
 
-int vtkNeuroGlowReader::RequestData(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+int vtkNeuroGlowReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
 {
   if (!this->Load())
   {
@@ -199,8 +196,7 @@ int vtkNeuroGlowReader::RequestData(
   {
     const double tr = this->Cache->StepSeconds();
     const double t = info->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
-    step = static_cast<std::size_t>(
-      std::clamp(std::lround(t / tr), 0L, static_cast<long>(volumes.size()) - 1));
+    step = static_cast<std::size_t>(std::clamp(std::lround(t / tr), 0L, static_cast<long>(volumes.size()) - 1));
   }
   neuroglow::ToImageData(volumes[step], "intensity", output);
   if (volumes.size() > 1)

@@ -46,7 +46,7 @@ private:
 
   struct Loaded;
   std::vector<std::string> FileNames;
-  std::unique_ptr<Loaded> Cache; // the files as last read, kept until the names change
+  std::unique_ptr<Loaded> Cache;        // the files as last read, kept until the names change
   std::vector<std::string> FailedNames; // names whose failure was reported (once)
   std::string LastError;
 };

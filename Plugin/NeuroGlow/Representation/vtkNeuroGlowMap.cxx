@@ -41,5 +41,6 @@ void vtkNeuroGlowMap::Initialize()
 void vtkNeuroGlowMap::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
-  os << indent << "Light: " << (this->Light ? "map " + std::to_string(this->Light->mapId) : std::string("none")) << "\n";
+  os << indent << "Light: " << (this->Light ? "map " + std::to_string(this->Light->mapId) : std::string("none"))
+     << "\n";
 }

@@ -28,7 +28,10 @@ public:
 #ifndef __VTK_WRAP__
   /// The lighting computed for this map (null: none; the representation then lights it).
   void SetLight(std::shared_ptr<const neuroglow::GlowLight> light);
-  const std::shared_ptr<const neuroglow::GlowLight>& GetLight() const { return this->Light; }
+  const std::shared_ptr<const neuroglow::GlowLight>& GetLight() const
+  {
+    return this->Light;
+  }
 #endif
 
   void ShallowCopy(vtkDataObject* source) override;

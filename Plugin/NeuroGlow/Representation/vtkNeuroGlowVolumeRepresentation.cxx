@@ -88,11 +88,12 @@ std::shared_ptr<const neuroglow::GlowLight> vtkNeuroGlowVolumeRepresentation::Li
     this->OwnLighting = std::make_unique<neuroglow::ImageGlowLighting>();
   }
   int cellFlag = 0;
-  vtkDataArray* scalars = vtkAbstractMapper::GetScalars(t1, mapper->GetScalarMode(), mapper->GetArrayAccessMode(),
-    mapper->GetArrayId(), mapper->GetArrayName(), cellFlag);
+  vtkDataArray* scalars = vtkAbstractMapper::GetScalars(
+    t1, mapper->GetScalarMode(), mapper->GetArrayAccessMode(), mapper->GetArrayId(), mapper->GetArrayName(), cellFlag);
   try
   {
-    this->OwnLighting->Update(t1, cellFlag == 0 ? scalars : nullptr, this->Activity, neuroglow::ToEigen(this->FmriToT1));
+    this->OwnLighting->Update(
+      t1, cellFlag == 0 ? scalars : nullptr, this->Activity, neuroglow::ToEigen(this->FmriToT1));
   }
   catch (const std::exception& e)
   {
@@ -124,7 +125,8 @@ void vtkNeuroGlowVolumeRepresentation::WaitForLighting()
 
 int vtkNeuroGlowVolumeRepresentation::GetLightingToDraw()
 {
-  return !this->SessionLight && this->OwnLighting && this->OwnLighting->Current() != this->GlowMapper()->GetLight() ? 1 : 0;
+  return !this->SessionLight && this->OwnLighting && this->OwnLighting->Current() != this->GlowMapper()->GetLight() ? 1
+                                                                                                                    : 0;
 }
 
 void vtkNeuroGlowVolumeRepresentation::SetFmriToT1Matrix(const double elements[16])
@@ -204,8 +206,8 @@ void vtkNeuroGlowVolumeRepresentation::SetClipSignal(int on)
 void vtkNeuroGlowVolumeRepresentation::UpdateClipPlane()
 {
   this->GlowMapper()->RemoveAllGlowClipPlanes();
-  const double n = std::sqrt(
-    this->ClipPlane[0] * this->ClipPlane[0] + this->ClipPlane[1] * this->ClipPlane[1] + this->ClipPlane[2] * this->ClipPlane[2]);
+  const double n = std::sqrt(this->ClipPlane[0] * this->ClipPlane[0] + this->ClipPlane[1] * this->ClipPlane[1] +
+    this->ClipPlane[2] * this->ClipPlane[2]);
   if (this->ClipOn && n > 0.0)
   {
     this->GlowMapper()->AddGlowClipPlane(

@@ -25,7 +25,7 @@ namespace neuroglow
 {
 struct GlowLight;
 class ImageGlowLighting;
-}
+} // namespace neuroglow
 
 class NEUROGLOWREPRESENTATION_EXPORT vtkNeuroGlowVolumeRepresentation : public vtkImageVolumeRepresentation
 {
@@ -65,15 +65,16 @@ public:
   /// 1 when a newer lighting than the one drawn is ready (the view should render).
   int GetLightingToDraw();
 
-  vtkTypeBool ProcessViewRequest(vtkInformationRequestKey* request, vtkInformation* inInfo,
-    vtkInformation* outInfo) override;
+  vtkTypeBool ProcessViewRequest(
+    vtkInformationRequestKey* request, vtkInformation* inInfo, vtkInformation* outInfo) override;
 
 protected:
   vtkNeuroGlowVolumeRepresentation();
   ~vtkNeuroGlowVolumeRepresentation() override;
 
   int FillInputPortInformation(int port, vtkInformation* info) override;
-  int RequestData(vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector) override;
+  int RequestData(
+    vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector) override;
 
 private:
   vtkNeuroGlowVolumeRepresentation(const vtkNeuroGlowVolumeRepresentation&) = delete;
@@ -87,7 +88,7 @@ private:
 
   vtkSmartPointer<vtkImageData> Activity;
   vtkMTimeType ActivitySeen = 0;
-  std::shared_ptr<const neuroglow::GlowLight> SessionLight; // brought by a vtkNeuroGlowMap
+  std::shared_ptr<const neuroglow::GlowLight> SessionLight;  // brought by a vtkNeuroGlowMap
   std::unique_ptr<neuroglow::ImageGlowLighting> OwnLighting; // made when there is no session's
   vtkSmartPointer<vtkMatrix4x4> FmriToT1;
   bool ClipOn = false;

@@ -230,7 +230,8 @@ int vtkNeuroGlowSession::RequestData(vtkInformationVector* outputs)
     image->SetLight(status->light); // the views draw the session's lighting, not their own
   }
   // Motion table, one row per processed volume.
-  const char* names[] = { "acquisition", "volumes_since_first", "tx_mm", "ty_mm", "tz_mm", "rx_rad", "ry_rad", "rz_rad", "fd_mm" };
+  const char* names[] = { "acquisition", "volumes_since_first", "tx_mm", "ty_mm", "tz_mm", "rx_rad", "ry_rad", "rz_rad",
+    "fd_mm" };
   std::vector<vtkSmartPointer<vtkDoubleArray>> columns;
   for (const char* name : names)
   {
@@ -246,9 +247,8 @@ int vtkNeuroGlowSession::RequestData(vtkInformationVector* outputs)
     for (const auto& [index, e] : status->motion)
     {
       const auto& r = e.parameters;
-      const double values[] = { double(index), double(index - status->motion.front().first),
-        r.translationMm[0], r.translationMm[1], r.translationMm[2], r.rotationRad[0], r.rotationRad[1],
-        r.rotationRad[2], e.fdMm };
+      const double values[] = { double(index), double(index - status->motion.front().first), r.translationMm[0],
+        r.translationMm[1], r.translationMm[2], r.rotationRad[0], r.rotationRad[1], r.rotationRad[2], e.fdMm };
       for (std::size_t c = 0; c < columns.size(); ++c)
       {
         columns[c]->InsertNextValue(values[c]);

@@ -21,7 +21,7 @@ namespace neuroglow
 {
 class LiveSession;
 struct SessionStatus;
-}
+} // namespace neuroglow
 
 class NEUROGLOWSESSIONSOURCE_EXPORT vtkNeuroGlowSession : public vtkAlgorithm
 {
@@ -30,41 +30,41 @@ public:
   vtkTypeMacro(vtkNeuroGlowSession, vtkAlgorithm);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
-  vtkSetStdStringFromCharMacro(Source);       // replay:..., folder:..., igtl://...
+  vtkSetStdStringFromCharMacro(Source); // replay:..., folder:..., igtl://...
   vtkGetCharFromStdStringMacro(Source);
   vtkSetStdStringFromCharMacro(T1FileName);
   vtkGetCharFromStdStringMacro(T1FileName);
   vtkSetStdStringFromCharMacro(OutputFolder); // session folder (recording, exports)
   vtkGetCharFromStdStringMacro(OutputFolder);
-  vtkSetStdStringFromCharMacro(EventsFile);   // task design: events.tsv or .prt ("": the blocks of Period)
+  vtkSetStdStringFromCharMacro(EventsFile); // task design: events.tsv or .prt ("": the blocks of Period)
   vtkGetCharFromStdStringMacro(EventsFile);
-  vtkSetStdStringFromCharMacro(Contrast);     // e.g. "finger-foot" ("": every condition +1)
+  vtkSetStdStringFromCharMacro(Contrast); // e.g. "finger-foot" ("": every condition +1)
   vtkGetCharFromStdStringMacro(Contrast);
-  vtkSetMacro(Period, double);                // task + rest, s
+  vtkSetMacro(Period, double); // task + rest, s
   vtkGetMacro(Period, double);
-  vtkSetMacro(Window, double);                // s
+  vtkSetMacro(Window, double); // s
   vtkGetMacro(Window, double);
-  vtkSetMacro(Method, int);                   // 0 CCA, 1 GLM
+  vtkSetMacro(Method, int); // 0 CCA, 1 GLM
   vtkGetMacro(Method, int);
   vtkSetMacro(TaskFirst, int);
   vtkGetMacro(TaskFirst, int);
-  vtkSetMacro(RunStart, int);                 // the run's first acquisition number (-1: the source's)
+  vtkSetMacro(RunStart, int); // the run's first acquisition number (-1: the source's)
   vtkGetMacro(RunStart, int);
-  vtkSetMacro(TriggerOffset, double);         // s from the paradigm's start to that acquisition
+  vtkSetMacro(TriggerOffset, double); // s from the paradigm's start to that acquisition
   vtkGetMacro(TriggerOffset, double);
   // Where the glow shows (neuroglow::ChooseGlowThreshold): FDR q, else an uncorrected p, else a statistic.
-  vtkSetMacro(Fdr, double);                   // q (0: not by FDR)
+  vtkSetMacro(Fdr, double); // q (0: not by FDR)
   vtkGetMacro(Fdr, double);
-  vtkSetMacro(PBelow, double);                // uncorrected p (0: not by p)
+  vtkSetMacro(PBelow, double); // uncorrected p (0: not by p)
   vtkGetMacro(PBelow, double);
-  vtkSetMacro(CensorFd, double);              // mm: volumes moving more are left out of the maps (0: off)
+  vtkSetMacro(CensorFd, double); // mm: volumes moving more are left out of the maps (0: off)
   vtkGetMacro(CensorFd, double);
-  vtkSetMacro(ShowAbove, double);             // rho or t (0: the method's default when neither above)
+  vtkSetMacro(ShowAbove, double); // rho or t (0: the method's default when neither above)
   vtkGetMacro(ShowAbove, double);
-  vtkSetMacro(Illumination, int);             // AL and AE (the glow)
+  vtkSetMacro(Illumination, int); // AL and AE (the glow)
   vtkGetMacro(Illumination, int);
-  vtkSetMacro(Resume, int);                   // 1: continue the session recorded in OutputFolder
-  vtkGetMacro(Resume, int);                   //    (after a crash) instead of starting one there
+  vtkSetMacro(Resume, int); // 1: continue the session recorded in OutputFolder
+  vtkGetMacro(Resume, int); //    (after a crash) instead of starting one there
 
   /// 1 starts the session with the current properties, 0 stops it (the exports are written).
   void SetRunning(int running);
