@@ -268,6 +268,10 @@ void AmbientOcclusionVolume::SetActivity(
   for (const IndexBox& box : fresh)
   {
     EvaluateEmission(activity, *this->EmissionTable, fmriToT1, box, this->Scratch);
+    if (this->GlowOnlyInTissue)
+    {
+      KeepEmissionInTissue(this->EmissionExtinction(), box, { 0, 0, 0 }, this->Scratch);
+    }
   }
   for (const IndexBox& box : changed)
   {

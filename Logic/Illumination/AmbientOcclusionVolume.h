@@ -58,6 +58,12 @@ public:
   /// A new activity map (fMRI grid) shown through `emissionTf`; `fmriToT1` maps fMRI world
   /// to T1 world (RAS mm). Updates AE on the emission grid now.
   void SetActivity(const Volume& activity, const Eigen::Matrix4d& fmriToT1, const TransferFunction& emissionTf);
+  /// With `on`, the next activities emit only where the T1 shows tissue (extinction > 0 on
+  /// the emission grid; on a coarser grid a block with any tissue counts as tissue), see
+  /// KeepEmissionInTissue. Off by default here: this class computes the LAO of the fields
+  /// it is given, and GlowRequest::glowOnlyInTissue is the product's policy. Switching needs
+  /// no recomputation: the next update goes by the difference to the emission AE holds.
+  void SetGlowOnlyInTissue(bool on) { this->GlowOnlyInTissue = on; }
 
   /// AL in [0, 1] on the T1 grid (computed here if stale; reports progress).
   const Volume& AmbientLight();
@@ -108,7 +114,7 @@ private:
   std::vector<IndexBox> GlowReach;     // their reach: AE is zero outside these boxes
   IndexBox GlowBox;                    // the box around GlowReach
   IndexBox FineGlowBox;                // where Glow was last interpolated (factor above 1)
-  bool LightValid = false, GlowValid = false, FineGlowValid = false, HaveTf = false;
+  bool LightValid = false, GlowValid = false, FineGlowValid = false, HaveTf = false, GlowOnlyInTissue = false;
   int LightComputations = 0;
   EmissionUpdate LastUpdate;
 };

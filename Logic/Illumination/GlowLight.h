@@ -28,6 +28,11 @@ struct GlowRequest
   LaoSettings lao;
   bool ambientLight = true;    // LAO on: AL (and AE) wanted
   bool ambientEmission = true; // the glow lights the tissue: AE wanted
+  /// The glow (cE, and the AE it casts) only where the T1's transfer function shows tissue
+  /// (opacity > 0): the paper's guarantee that activity is shown only where there is brain
+  /// as the operator's transfer function defines it. False: wherever the map glows, e.g. to
+  /// see an activation the T1's mask has cut off.
+  bool glowOnlyInTissue = true;
 };
 
 /// Whether two LAO settings give the same lighting.

@@ -12,9 +12,10 @@ namespace neuroglow
 namespace
 {
 
-// cE of the map on the T1 voxels that may glow, as a volume on that box of the T1 grid.
-std::shared_ptr<const Volume> EmissionOnBox(
-  const Volume& map, const TransferFunction& tf, const Eigen::Matrix4d& fmriToT1, const Geometry& t1)
+// cE of the map on the T1 voxels that may glow, as a volume on that box of the T1 grid;
+// with `tissue` (the T1's extinction), only where the T1 shows tissue.
+std::shared_ptr<const Volume> EmissionOnBox(const Volume& map, const TransferFunction& tf,
+  const Eigen::Matrix4d& fmriToT1, const Geometry& t1, const Volume* tissue)
 {
   const IndexBox box = EmittingBox(map, tf, fmriToT1, t1);
   if (box.Empty())
@@ -23,6 +24,10 @@ std::shared_ptr<const Volume> EmissionOnBox(
   }
   Volume rgb(SubGrid(t1, box), 3);
   EvaluateEmission(map, tf, fmriToT1, IndexBox::Whole(rgb.GetGeometry().dims), rgb);
+  if (tissue)
+  {
+    KeepEmissionInTissue(*tissue, box, box.lo, rgb);
+  }
   return std::make_shared<const Volume>(std::move(rgb));
 }
 } // namespace
@@ -108,6 +113,7 @@ GlowLighting::Work GlowLighting::SetAnatomy(std::shared_ptr<const Volume> t1)
     throw InputError("lighting: the T1 must be a non-empty scalar volume");
   }
   this->Anatomy = std::move(t1);
+  this->TissueTau = Volume(); // of the old anatomy
   this->ResetOcclusion();
   this->Current.ambientLight.reset();
   ++this->Current.lightVersion;
@@ -131,11 +137,16 @@ GlowLighting::Work GlowLighting::Apply(const GlowRequest& request)
   {
     work = { true, true, "T1 opacity" }; // AE integrates the new extinction too (from scratch)
   }
+  // Without LAO the tissue the glow is kept to has no other owner: its opacity is checked here.
+  const bool tissueChanged =
+    request.glowOnlyInTissue && !this->Occlusion && this->Anatomy && this->UpdateOwnTissue(request.t1);
   if (first || before.haveEmission != request.haveEmission || before.ambientEmission != request.ambientEmission ||
+    before.glowOnlyInTissue != request.glowOnlyInTissue || tissueChanged ||
     (request.haveEmission && !SameEmission(before.emission, request.emission)))
   {
     work.glow = true;
-    work.why += first ? "" : (work.why.empty() ? "emission" : " and emission");
+    const char* what = tissueChanged ? "T1 opacity" : "emission";
+    work.why += first ? "" : (work.why.empty() ? what : std::string(" and ") + what);
   }
   this->Pending.light = this->Pending.light || work.light;
   this->Pending.glow = this->Pending.glow || work.glow;
@@ -190,6 +201,28 @@ void GlowLighting::UpdateAmbientLight(const LaoProgress& progress)
   this->Pending.light = false;
 }
 
+bool GlowLighting::UpdateOwnTissue(const TransferFunction& t1)
+{
+  std::vector<double> table = ExtinctionTable(*this->Anatomy, t1);
+  if (!this->TissueTau.Empty() && table == this->TissueTable)
+  {
+    return false;
+  }
+  this->TissueTau = ExtinctionField(*this->Anatomy, t1);
+  this->TissueTable = std::move(table);
+  return true;
+}
+
+const Volume& GlowLighting::TissueExtinction()
+{
+  if (this->Occlusion)
+  {
+    return this->Occlusion->Extinction();
+  }
+  this->UpdateOwnTissue(this->Wanted->t1);
+  return this->TissueTau;
+}
+
 void GlowLighting::ClearGlow()
 {
   this->Current.emission.reset();
@@ -208,13 +241,15 @@ void GlowLighting::UpdateGlow()
   if (glows)
   {
     const GlowRequest& w = *this->Wanted;
-    this->Current.emission = EmissionOnBox(*this->Map, w.emission, this->MapToT1, this->Anatomy->GetGeometry());
+    this->Current.emission = EmissionOnBox(*this->Map, w.emission, this->MapToT1, this->Anatomy->GetGeometry(),
+      w.glowOnlyInTissue ? &this->TissueExtinction() : nullptr);
     this->Current.activityGrid = this->Map->GetGeometry();
     this->Current.fmriToT1 = this->MapToT1;
     if (this->Occlusion && w.ambientEmission)
     {
       // AE follows the emission field by its difference to the last one AE was given (any
       // change of map, matrix or emission TF); an opacity change makes it start afresh.
+      this->Occlusion->SetGlowOnlyInTissue(w.glowOnlyInTissue);
       this->Occlusion->SetActivity(*this->Map, this->MapToT1, w.emission);
       // Uploaded over the box outside which AE is exactly zero (the emitting clusters' reach).
       const Volume& ae = this->Occlusion->EmissionGridAmbientEmission();

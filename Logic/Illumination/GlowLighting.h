@@ -63,6 +63,10 @@ private:
   bool Ready() const; // anatomy and a request: something can be computed
   void ResetOcclusion();
   void ClearGlow();
+  /// The T1's extinction for KeepEmissionInTissue: AO's when LAO is on, else one of its own,
+  /// recomputed only when the T1's opacity table changes (true: it changed).
+  const Volume& TissueExtinction();
+  bool UpdateOwnTissue(const TransferFunction& t1);
 
   std::shared_ptr<const Volume> Anatomy;
   std::optional<GlowRequest> Wanted;
@@ -70,6 +74,8 @@ private:
   std::shared_ptr<const Volume> Map;
   Eigen::Matrix4d MapToT1 = Eigen::Matrix4d::Identity();
   long MapId = -1;
+  std::vector<double> TissueTable; // the own tissue extinction's opacity table (LAO off)
+  Volume TissueTau;
   GlowLight Current;
   Work Pending;
   int LightComputations = 0;

@@ -421,4 +421,28 @@ Volume ComputeEmission(
   return rgb;
 }
 
+void KeepEmissionInTissue(const Volume& tau, const IndexBox& box, const std::array<int, 3>& rgbAt, Volume& rgb)
+{
+  if (rgb.GetComponents() != 3 || tau.GetComponents() != 1)
+  {
+    throw InputError("emission: tissue gating needs an RGB emission and a scalar extinction");
+  }
+  const auto& d = tau.GetGeometry().dims;
+  const IndexBox clipped = box.Clipped(d);
+  for (int k = clipped.lo[2]; k <= clipped.hi[2]; ++k)
+  {
+    for (int j = clipped.lo[1]; j <= clipped.hi[1]; ++j)
+    {
+      for (int i = clipped.lo[0]; i <= clipped.hi[0]; ++i)
+      {
+        if (tau.At(i, j, k) <= 0.0f)
+        {
+          float* c = &rgb.At(i - rgbAt[0], j - rgbAt[1], k - rgbAt[2]);
+          c[0] = c[1] = c[2] = 0.0f;
+        }
+      }
+    }
+  }
+}
+
 } // namespace neuroglow

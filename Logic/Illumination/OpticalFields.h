@@ -71,6 +71,13 @@ void EvaluateEmission(const Volume& activity, const TransferFunction& emissionTf
 void EvaluateEmission(const Volume& activity, const EmissionTransfer& emission, const Eigen::Matrix4d& fmriToT1,
   const IndexBox& box, Volume& rgb);
 
+/// Zeroes cE wherever the T1 shows no tissue: its extinction `tau` (ExtinctionField) is 0,
+/// i.e. the T1's transfer function gives no opacity there. This is the paper's guarantee
+/// that activity is shown only where the transfer function shows tissue. `box` is in tau's
+/// grid; `rgb` (3 components) covers the box of tau's grid whose first voxel is `rgbAt`
+/// ({0, 0, 0} when rgb is on tau's whole grid).
+void KeepEmissionInTissue(const Volume& tau, const IndexBox& box, const std::array<int, 3>& rgbAt, Volume& rgb);
+
 /// cE on the whole T1 grid (zero outside the emitting box).
 Volume ComputeEmission(
   const Volume& activity, const TransferFunction& emissionTf, const Eigen::Matrix4d& fmriToT1, const Geometry& t1Grid);

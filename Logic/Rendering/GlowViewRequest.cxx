@@ -25,7 +25,8 @@ std::optional<GlowRequest> GlowViewRequest::Changed(const Inputs& in)
   const bool same = this->Sent && opacity->GetMTime() == this->OpacityTime && color->GetMTime() == this->ColorTime &&
     unit == this->UnitDistance && emissionTime == this->EmissionTime &&
     (in.emissionColor != nullptr) == this->HaveEmission && SameLaoSettings(in.lao, this->Lao) &&
-    in.ambientLight == this->AmbientLight && in.ambientEmission == this->AmbientEmission;
+    in.ambientLight == this->AmbientLight && in.ambientEmission == this->AmbientEmission &&
+    in.glowOnlyInTissue == this->GlowOnlyInTissue;
   if (same)
   {
     return std::nullopt;
@@ -41,6 +42,7 @@ std::optional<GlowRequest> GlowViewRequest::Changed(const Inputs& in)
   request.lao.Validate();
   request.ambientLight = in.ambientLight;
   request.ambientEmission = in.ambientEmission;
+  request.glowOnlyInTissue = in.glowOnlyInTissue;
   this->Sent = true;
   this->OpacityTime = opacity->GetMTime();
   this->ColorTime = color->GetMTime();
@@ -50,6 +52,7 @@ std::optional<GlowRequest> GlowViewRequest::Changed(const Inputs& in)
   this->Lao = in.lao;
   this->AmbientLight = in.ambientLight;
   this->AmbientEmission = in.ambientEmission;
+  this->GlowOnlyInTissue = in.glowOnlyInTissue;
   return request;
 }
 

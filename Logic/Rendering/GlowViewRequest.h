@@ -29,6 +29,7 @@ public:
     LaoSettings lao;
     bool ambientLight = true;
     bool ambientEmission = true;
+    bool glowOnlyInTissue = true; // GlowRequest::glowOnlyInTissue
   };
 
   /// The request when something in `inputs` changed since the last call (or Reset()), else
@@ -43,7 +44,7 @@ private:
   double UnitDistance = 0.0;
   bool HaveEmission = false;
   LaoSettings Lao;
-  bool AmbientLight = true, AmbientEmission = true;
+  bool AmbientLight = true, AmbientEmission = true, GlowOnlyInTissue = true;
 };
 
 } // namespace neuroglow

@@ -107,6 +107,7 @@ void vtkNeuroGlowVolumeMapper::SendRequest(vtkVolume* vol)
   in.lao.emissionGridFactor = this->LaoEmissionGrid;
   in.ambientLight = this->AmbientOcclusion;
   in.ambientEmission = this->AmbientEmission;
+  in.glowOnlyInTissue = this->GlowOnlyInTissue;
   if (const auto request = this->ViewRequest.Changed(in))
   {
     owner->Request(*request);

@@ -78,13 +78,17 @@ public:
 
   ///@{
   /// Switches: LAO (off: the property's constant ambient), the glow's own LAO (AE; off is
-  /// the paper's faster mode), and visibility enhancement.
+  /// the paper's faster mode), the glow only where the T1's transfer function shows tissue
+  /// (GlowRequest::glowOnlyInTissue, on by default), and visibility enhancement.
   vtkSetMacro(AmbientOcclusion, bool);
   vtkGetMacro(AmbientOcclusion, bool);
   vtkBooleanMacro(AmbientOcclusion, bool);
   vtkSetMacro(AmbientEmission, bool);
   vtkGetMacro(AmbientEmission, bool);
   vtkBooleanMacro(AmbientEmission, bool);
+  vtkSetMacro(GlowOnlyInTissue, bool);
+  vtkGetMacro(GlowOnlyInTissue, bool);
+  vtkBooleanMacro(GlowOnlyInTissue, bool);
   vtkSetMacro(VisibilityEnhancement, bool);
   vtkGetMacro(VisibilityEnhancement, bool);
   vtkBooleanMacro(VisibilityEnhancement, bool);
@@ -155,6 +159,7 @@ private:
   int LaoEmissionGrid = 2; // as a live session lights (SessionSettings): AE on 2 mm, GPU-interpolated
   bool AmbientOcclusion = true;
   bool AmbientEmission = true;
+  bool GlowOnlyInTissue = neuroglow::GlowRequest().glowOnlyInTissue;
   bool VisibilityEnhancement = false;
   double AlphaMin = 0.02;
   double EmissionThreshold = 0.2;

@@ -38,6 +38,11 @@
         <BooleanDomain name="bool"/>
         <Documentation>The glow's own ambient light (AE); off is the paper's faster mode.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="GlowOnlyInTissue" label="Glow Only In Tissue" command="SetGlowOnlyInTissue"
+        number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>The glow only where the T1's transfer function shows tissue (opacity above 0); off: wherever the map glows.</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="VisibilityEnhancement" command="SetVisibilityEnhancement"
         number_of_elements="1" default_values="0">
         <BooleanDomain name="bool"/>
@@ -110,6 +115,7 @@
             <Property name="EmissionLookupTable"/>
             <Property name="AmbientOcclusion"/>
             <Property name="AmbientEmission"/>
+            <Property name="GlowOnlyInTissue"/>
             <Property name="VisibilityEnhancement"/>
             <Property name="AlphaMin"/>
             <Property name="EmissionThreshold"/>

@@ -146,9 +146,12 @@ TEST(GlowLighting, GivesTheVolumesOfTheOcclusionVolumeCroppedWhereTheyAreNotZero
   direct.SetAnatomy(*t1);
   direct.SetTransferFunction(request.t1);
   EXPECT_EQ(MaxDifference(*light.ambientLight, direct.AmbientLight()), 0.0) << "AL as computed directly";
+  ASSERT_TRUE(request.glowOnlyInTissue) << "the product's default";
+  direct.SetGlowOnlyInTissue(true);
   direct.SetActivity(*map, Eigen::Matrix4d::Identity(), request.emission);
   const Volume& ae = direct.EmissionGridAmbientEmission();
-  const Volume ce = ComputeEmission(*map, request.emission, Eigen::Matrix4d::Identity(), t1->GetGeometry());
+  Volume ce = ComputeEmission(*map, request.emission, Eigen::Matrix4d::Identity(), t1->GetGeometry());
+  KeepEmissionInTissue(direct.Extinction(), IndexBox::Whole(ce.GetGeometry().dims), { 0, 0, 0 }, ce);
 
   // Both boxes hold the direct volumes where they are, and nothing lies outside them.
   auto compareInBox = [](const Volume& box, const Volume& whole, const char* what) {
@@ -182,6 +185,97 @@ TEST(GlowLighting, GivesTheVolumesOfTheOcclusionVolumeCroppedWhereTheyAreNotZero
   compareInBox(*light.ambientEmission, ae, "AE");
   EXPECT_EQ(light.mapId, 4);
   EXPECT_TRUE(light.activityGrid.SameGrid(map->GetGeometry()));
+}
+
+namespace
+{
+/// cE of the lighting's result at T1 voxel (i, j, k), brightest channel; 0 outside its box.
+double EmissionAt(const GlowLight& light, const Volume& t1, int i, int j, int k)
+{
+  if (!light.emission)
+  {
+    return 0.0;
+  }
+  const Volume& e = *light.emission;
+  const Eigen::Vector4d at =
+    e.GetGeometry().WorldToIndex() * t1.GetGeometry().IndexToWorld() * Eigen::Vector4d(i, j, k, 1.0);
+  const Eigen::Vector3i b = at.head<3>().array().round().cast<int>();
+  const auto& d = e.GetGeometry().dims;
+  if ((b.array() < 0).any() || b[0] >= d[0] || b[1] >= d[1] || b[2] >= d[2])
+  {
+    return 0.0;
+  }
+  return std::max({ e.At(b[0], b[1], b[2], 0), e.At(b[0], b[1], b[2], 1), e.At(b[0], b[1], b[2], 2) });
+}
+
+/// The largest cE on voxels with and without tissue (T1 value 0: the transfer function's
+/// opacity is 0 there).
+std::pair<double, double> EmissionInAndOutOfTissue(const GlowLight& light, const Volume& t1)
+{
+  double in = 0.0, out = 0.0;
+  const auto& d = t1.GetGeometry().dims;
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < d[1]; ++j)
+      for (int i = 0; i < d[0]; ++i)
+      {
+        double& side = t1.At(i, j, k) > 0.0f ? in : out;
+        side = std::max(side, EmissionAt(light, t1, i, j, k));
+      }
+  return { in, out };
+}
+
+double Sum(const Volume& v)
+{
+  double s = 0.0;
+  for (float x : v.Data())
+  {
+    s += x;
+  }
+  return s;
+}
+} // namespace
+
+TEST(GlowLighting, GlowsOnlyWhereTheT1ShowsTissue)
+{
+  // An activation across the ball's surface (radius 10 mm): half of it in air.
+  const auto t1 = Ball();
+  const auto map = Blob(Eigen::Vector3d(9.0, 0.0, 0.0), 5.0);
+  for (const bool lao : { true, false })
+  {
+    GlowRequest request = Request();
+    request.ambientLight = lao;
+    GlowLighting lighting;
+    lighting.SetAnatomy(t1);
+    lighting.Apply(request);
+    lighting.SetActivity(map, Eigen::Matrix4d::Identity(), 1);
+    lighting.UpdateAmbientLight();
+    lighting.UpdateGlow();
+    const auto [in, out] = EmissionInAndOutOfTissue(lighting.Result(), *t1);
+    EXPECT_GT(in, 0.1) << "LAO " << lao << ": the activation glows in the tissue";
+    EXPECT_EQ(out, 0.0) << "LAO " << lao << ": and not in the air beside it";
+    const double aeGated = lighting.Result().ambientEmission ? Sum(*lighting.Result().ambientEmission) : 0.0;
+
+    request.glowOnlyInTissue = false;
+    EXPECT_TRUE(lighting.Apply(request).glow) << "the switch relights the glow";
+    lighting.UpdateGlow();
+    EXPECT_GT(EmissionInAndOutOfTissue(lighting.Result(), *t1).second, 0.1) << "off: it glows in the air too";
+    if (lao)
+    {
+      ASSERT_NE(lighting.Result().ambientEmission, nullptr);
+      EXPECT_GT(Sum(*lighting.Result().ambientEmission), aeGated * 1.01) << "and the air's glow lights the tissue";
+    }
+
+    // Without LAO the lighting itself watches the T1's opacity: none at 200 leaves no tissue.
+    request.glowOnlyInTissue = true;
+    lighting.Apply(request);
+    lighting.UpdateGlow();
+    GlowRequest transparent = request;
+    transparent.t1 = T1Tf(0.0);
+    EXPECT_TRUE(lighting.Apply(transparent).glow) << "LAO " << lao << ": an opacity change relights the glow";
+    lighting.UpdateAmbientLight();
+    lighting.UpdateGlow();
+    EXPECT_EQ(EmissionInAndOutOfTissue(lighting.Result(), *t1).first, 0.0) << "LAO " << lao << ": no tissue, no glow";
+  }
 }
 
 TEST(GlowLightingWorker, LightsTheNewestMapAndItsSnapshotsNeverChange)

@@ -409,6 +409,36 @@ TEST(GlowMapper, VisibilityEnhancementRevealsAGlowInsideAnOpaqueShell)
   CompareWithBaseline(enhanced, "shell_visibility_enhancement");
 }
 
+TEST(GlowMapper, GlowsOnlyWhereTheTransferFunctionShowsTissue)
+{
+  // A faint ball of tissue (radius 12 mm) in air, and an activation centred 2 mm outside its
+  // surface: its inner half lies in the tissue, its outer half in the air.
+  Scene scene;
+  scene.t1 =
+    Phantom(CentredGrid(48, 48, 48, 1.0), [](const Eigen::Vector3d& x) { return x.norm() < 12.0 ? 100.0f : 0.0f; });
+  scene.tf = Tf({ { 0.0, 0.5, 0.5, 0.5, 0.0 }, { 100.0, 0.5, 0.5, 0.5, 0.02 } });
+  const Eigen::Vector3d centre(14.0, 0.0, 0.0);
+  scene.activity = Phantom(CentredGrid(18, 18, 18, 3.0), [&](const Eigen::Vector3d& x) {
+    return static_cast<float>(std::exp(-(x - centre).squaredNorm() / (2.0 * 4.0 * 4.0)));
+  });
+  scene.configure = [](vtkNeuroGlowVolumeMapper* m) { m->AmbientOcclusionOff(); };
+  const Picture kept = Render(scene);
+  scene.configure = [](vtkNeuroGlowVolumeMapper* m) {
+    m->AmbientOcclusionOff();
+    m->GlowOnlyInTissueOff();
+  };
+  const Picture everywhere = Render(scene);
+  auto red = [](const Picture& p, const Eigen::Vector3d& at) {
+    const Eigen::Vector3d c = p.AtWorld(at, 1);
+    return c[0] - c[2];
+  };
+  const Eigen::Vector3d inTissue(10.0, 0.0, 0.0), inAir(17.0, 0.0, 0.0);
+  EXPECT_GT(red(kept, inTissue), 0.1) << "the activation glows in the tissue: " << red(kept, inTissue);
+  EXPECT_LT(red(kept, inAir), 0.01) << "and not in the air";
+  EXPECT_GT(red(everywhere, inAir), 0.1) << "switched off, it glows in the air too";
+  EXPECT_GT(red(everywhere, inTissue), red(kept, inTissue) - 0.02) << "the tissue's glow is not dimmed by the switch";
+}
+
 TEST(GlowMapper, AmbientOcclusionDarkensACavityAndLeavesAConvexSurfaceLit)
 {
   // A solid block (top face z = 0) with a narrow pit (radius 2.5 mm, 16 mm deep) at x = -14
@@ -513,10 +543,13 @@ TEST(GlowMapper, ContextOnlyClipOpensTheAnatomyAndLeavesTheGlowWhole)
       m->SetClipSignal(signal);
     };
   };
-  // The glow alone (transparent anatomy), for scale.
+  // The glow alone (transparent anatomy, so the glow is not kept to tissue), for scale.
   Scene alone = scene;
   alone.tf = Tf({ { 0.0, 0.6, 0.6, 0.6, 0.0 }, { 200.0, 0.6, 0.6, 0.6, 0.0 } });
-  alone.configure = [](vtkNeuroGlowVolumeMapper* m) { m->AmbientOcclusionOff(); };
+  alone.configure = [](vtkNeuroGlowVolumeMapper* m) {
+    m->AmbientOcclusionOff();
+    m->GlowOnlyInTissueOff();
+  };
   const double whole = Render(alone).TotalGlow();
   ASSERT_GT(whole, 50.0);
 

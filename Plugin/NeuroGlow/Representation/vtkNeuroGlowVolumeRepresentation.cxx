@@ -152,6 +152,10 @@ void vtkNeuroGlowVolumeRepresentation::SetAmbientEmission(int on)
 {
   this->GlowMapper()->SetAmbientEmission(on != 0);
 }
+void vtkNeuroGlowVolumeRepresentation::SetGlowOnlyInTissue(int on)
+{
+  this->GlowMapper()->SetGlowOnlyInTissue(on != 0);
+}
 void vtkNeuroGlowVolumeRepresentation::SetVisibilityEnhancement(int on)
 {
   this->GlowMapper()->SetVisibilityEnhancement(on != 0);

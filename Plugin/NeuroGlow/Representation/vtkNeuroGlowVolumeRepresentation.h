@@ -42,6 +42,7 @@ public:
 
   void SetAmbientOcclusion(int on);
   void SetAmbientEmission(int on);
+  void SetGlowOnlyInTissue(int on);
   void SetVisibilityEnhancement(int on);
   void SetAlphaMin(double alphaMin);
   void SetEmissionThreshold(double perMm);
