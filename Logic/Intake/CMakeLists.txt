@@ -8,6 +8,12 @@ add_library(NeuroGlowIntake STATIC
   Source.cxx
   AcquisitionOrder.cxx
   SeriesGuard.cxx
+  DicomValues.cxx
+  DicomStructure.cxx
+  DicomSliceStack.cxx
+  DicomLayouts.cxx
+  DicomDecode.cxx
+  DicomWorkerWire.cxx
   DicomFile.cxx
   ChildProcessWorker.cxx
   SiemensCsaHeader.cxx

@@ -8,7 +8,13 @@
 //    functional groups, one volume per temporal position;
 //  - a classic single-slice image: returned as a one-slice volume for SliceAssembler.
 // Voxel i runs along a row (DICOM column index), j down the columns, k along the slice normal.
+// ReadDicom reads the file once, checks its structure (DicomStructure.h) before GDCM sees a
+// byte, and has the decode (DicomDecode.h) run in a decoder worker process (DicomWorkerWire.h
+// carries it there), so that a file GDCM crashes or hangs on costs that file only.
+// CheckDicomStructure, LooksLikeDicom and StackSlices are included for this header's users.
 
+#include "DicomSliceStack.h"
+#include "DicomStructure.h"
 #include "Volume.h"
 
 #include <string>
@@ -40,19 +46,6 @@ struct DicomImage
   /// InstanceNumber.
   long Index() const { return acquisitionNumber >= 0 ? acquisitionNumber : instanceNumber; }
 };
-
-/// Stacks one-slice volumes of one in-plane grid into a volume, ordered along the slice
-/// normal. Throws InputError (naming `what`) unless they are evenly spaced along the normal
-/// (within 1%) with no in-plane offset.
-Volume StackSlices(std::vector<Volume> slices, const std::string& what);
-
-/// Checks that a DICOM Part 10 byte string is structurally complete: the DICM marker, the
-/// file meta information with a transfer syntax, and every element, item and sequence ending
-/// inside the bytes. Throws InputError ("truncated", "malformed") naming `what`.
-void CheckDicomStructure(const std::vector<char>& bytes, const std::string& what);
-
-/// True when the file starts like DICOM Part 10 (the "DICM" magic after the 128-byte preamble).
-bool LooksLikeDicom(const std::string& path);
 
 /// Decodes a DICOM MR image file. Throws InputError with a one-line reason: unreadable or
 /// truncated, not an image, colour, inconsistent mosaic, frames that do not make a grid, a
