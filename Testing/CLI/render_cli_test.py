@@ -53,7 +53,10 @@ if plain is not None and glowing is not None:
     check("the frames are timed", report.get("frames") == 2 and report.get("mean_frame_s", 0) > 0, str(report))
     check("AL computed once for all frames", report.get("al_computations") == 1, str(report))
     unlit, _ = render("no_lao", *glow_args, "--no-lao")
-    check("--no-lao changes the shading", unlit is not None and numpy.abs(unlit - glowing).mean() > 0.01)
+    # Measured over the brain's pixels (the black background would only dilute it).
+    brain = plain.sum(axis=2) > 0.05
+    shading = numpy.abs(unlit - glowing)[brain].mean() if unlit is not None else 0.0
+    check("--no-lao changes the shading", shading > 0.015, "(mean %.4f over the brain)" % shading)
     cut, _ = render("clip", *glow_args, "--clip", "0,0,-1,-20")  # keeps z <= 20: the top of the brain goes
     check("--clip removes anatomy", cut is not None and cut.sum() < 0.9 * glowing.sum())
 
