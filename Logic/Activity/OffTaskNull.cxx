@@ -1,22 +1,126 @@
 #include "OffTaskNull.h"
 
+#include "MathConstants.h"
 #include "RestrictedCca.h"
 #include "Significance.h"
 
 #include <algorithm>
 #include <bitset>
 #include <cmath>
+#include <optional>
+#include <vector>
 
 namespace neuroglow
 {
 namespace
 {
-constexpr double Pi = 3.14159265358979323846;
-
 double Median(std::vector<double> v)
 {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
+}
+
+// The null statistics over the sample: CCA rho (and the filters it uses) against the
+// off-task basis; GLM t of each basis column alone, as white noise would give it (Neff = N).
+struct NullStatistics
+{
+  bool cca = true;
+  double n = 0.0; // volumes in the window
+  std::vector<double> rho;
+  std::vector<int> filters;
+  std::vector<double> t;
+
+  std::size_t Voxels() const { return this->cca ? this->rho.size() : this->t.size() / OffTaskNull::Basis; }
+
+  /// The median null p-value if the window had `neff` effective samples; it falls as neff grows.
+  double MedianP(double neff) const
+  {
+    std::vector<double> p;
+    if (this->cca)
+    {
+      for (std::size_t i = 0; i < this->rho.size(); ++i)
+      {
+        p.push_back(CcaPValue(this->rho[i], this->filters[i], OffTaskNull::Basis, neff));
+      }
+    }
+    else
+    {
+      for (double ti : this->t)
+      {
+        p.push_back(TPValue(ti * std::sqrt(neff / this->n), neff - 3.0));
+      }
+    }
+    return Median(std::move(p));
+  }
+};
+
+// The GLM t of each column of the basis alone (regressor covariances czz) for one voxel.
+void AppendColumnT(const SlidingWindowMoments::Small& cyy, const SlidingWindowMoments::Small& cyz,
+  const Eigen::MatrixXd& czz, double n, std::vector<double>& t)
+{
+  for (int c = 0; c < OffTaskNull::Basis; ++c)
+  {
+    const double crr = czz(c, c), cov = cyz(0, c), var = cyy(0, 0);
+    const double residual = std::max(var - cov * cov / crr, 1e-300 * var) * n / (n - 3.0);
+    t.push_back(cov / crr / std::sqrt(residual / (crr * n)));
+  }
+}
+
+// The statistics of every sampled voxel with variance; nothing when the basis is singular
+// for the CCA.
+std::optional<NullStatistics> CollectNullStatistics(const SlidingWindowMoments& moments, bool cca, bool restricted)
+{
+  NullStatistics statistics;
+  statistics.cca = cca;
+  statistics.n = moments.Count();
+  const SlidingWindowMoments::Detrend detrend = moments.PrepareDetrend();
+  const Eigen::MatrixXd czz = moments.RegressorCovariance();
+  const RestrictedCca solver(czz);
+  if (cca && !solver.Valid())
+  {
+    return std::nullopt;
+  }
+  SlidingWindowMoments::Small cyy, cyz;
+  for (std::size_t v = 0; v < moments.Voxels(); ++v)
+  {
+    moments.VoxelCovariance(v, detrend, cyy, cyz);
+    if (!(cyy(0, 0) > 0.0))
+    {
+      continue;
+    }
+    if (!cca)
+    {
+      AppendColumnT(cyy, cyz, czz, statistics.n, statistics.t);
+      continue;
+    }
+    const CcaSolution s = solver.Solve(cyy, cyz, restricted);
+    if (s.rho > 0.0)
+    {
+      statistics.rho.push_back(s.rho);
+      statistics.filters.push_back(static_cast<int>(std::bitset<5>(s.subset).count()));
+    }
+  }
+  return statistics;
+}
+
+// The Neff between exp(logLow) and exp(logHigh) at which the median null p is 1/2, by
+// bisection on ln(Neff); the nearer end when the median stays on one side of 1/2.
+double NeffAtMedianHalf(const NullStatistics& statistics, double logLow, double logHigh)
+{
+  if (statistics.MedianP(std::exp(logHigh)) > 0.5)
+  {
+    return std::exp(logHigh);
+  }
+  if (statistics.MedianP(std::exp(logLow)) < 0.5)
+  {
+    return std::exp(logLow);
+  }
+  for (int i = 0; i < 24; ++i) // ln(Neff) to 3e-7 of its range
+  {
+    const double mid = 0.5 * (logLow + logHigh);
+    (statistics.MedianP(std::exp(mid)) > 0.5 ? logLow : logHigh) = mid;
+  }
+  return std::exp(0.5 * (logLow + logHigh));
 }
 } // namespace
 
@@ -43,80 +147,13 @@ double OffTaskNull::EffectiveSamples() const
   {
     return 0.0;
   }
-  const SlidingWindowMoments::Detrend detrend = this->Moments.PrepareDetrend();
-  const Eigen::MatrixXd czz = this->Moments.RegressorCovariance();
-  // The null statistics: CCA rho (and the filters it uses) against the basis; GLM t of each
-  // column alone, as white noise would give it (Neff = N).
-  std::vector<double> rho, t;
-  std::vector<int> filters;
-  const RestrictedCca solver(czz);
-  if (this->Cca && !solver.Valid())
+  const std::optional<NullStatistics> statistics = CollectNullStatistics(this->Moments, this->Cca, this->Restricted);
+  if (!statistics || statistics->Voxels() < MinimumSample)
   {
     return 0.0;
   }
-  SlidingWindowMoments::Small cyy, cyz;
-  for (std::size_t v = 0; v < this->Moments.Voxels(); ++v)
-  {
-    this->Moments.VoxelCovariance(v, detrend, cyy, cyz);
-    if (!(cyy(0, 0) > 0.0))
-    {
-      continue;
-    }
-    if (this->Cca)
-    {
-      const CcaSolution s = solver.Solve(cyy, cyz, this->Restricted);
-      if (s.rho > 0.0)
-      {
-        rho.push_back(s.rho);
-        filters.push_back(static_cast<int>(std::bitset<5>(s.subset).count()));
-      }
-      continue;
-    }
-    for (int c = 0; c < Basis; ++c)
-    {
-      const double crr = czz(c, c), cov = cyz(0, c), var = cyy(0, 0);
-      const double residual = std::max(var - cov * cov / crr, 1e-300 * var) * n / (n - 3.0);
-      t.push_back(cov / crr / std::sqrt(residual / (crr * n)));
-    }
-  }
-  if ((this->Cca ? rho.size() : t.size() / Basis) < MinimumSample)
-  {
-    return 0.0;
-  }
-  // The median null p falls as Neff grows: bisect on it (in log Neff).
-  auto medianP = [&](double neff) {
-    std::vector<double> p;
-    if (this->Cca)
-    {
-      for (std::size_t i = 0; i < rho.size(); ++i)
-      {
-        p.push_back(CcaPValue(rho[i], filters[i], Basis, neff));
-      }
-    }
-    else
-    {
-      for (double ti : t)
-      {
-        p.push_back(TPValue(ti * std::sqrt(neff / n), neff - 3.0));
-      }
-    }
-    return Median(std::move(p));
-  };
-  double low = std::log(std::max(4.0, 0.5 * (this->Moments.Signals() + Basis + 3))), high = std::log(10.0 * n);
-  if (medianP(std::exp(high)) > 0.5)
-  {
-    return std::exp(high);
-  }
-  if (medianP(std::exp(low)) < 0.5)
-  {
-    return std::exp(low);
-  }
-  for (int i = 0; i < 24; ++i) // ln(Neff) to 3e-7 of its range
-  {
-    const double mid = 0.5 * (low + high);
-    (medianP(std::exp(mid)) > 0.5 ? low : high) = mid;
-  }
-  return std::exp(0.5 * (low + high));
+  return NeffAtMedianHalf(
+    *statistics, std::log(std::max(4.0, 0.5 * (this->Moments.Signals() + Basis + 3))), std::log(10.0 * n));
 }
 
 } // namespace neuroglow

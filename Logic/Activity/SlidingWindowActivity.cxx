@@ -1,5 +1,6 @@
 #include "SlidingWindowActivity.h"
 
+#include "MathConstants.h"
 #include "CcaBlockSolver.h"
 #include "CcaBound.h"
 #include "InputError.h"
@@ -17,13 +18,13 @@
 #include <bitset>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 namespace neuroglow
 {
 namespace
 {
-constexpr double Pi = 3.14159265358979323846;
 constexpr int TemporalBasis = 4;
 constexpr std::size_t Ar1VoxelSample = 2000;
 
@@ -667,6 +668,92 @@ void SlidingWindowActivity::ComputeGlm(bool pvalues, ActivityMap& map) const
   });
 }
 
+namespace
+{
+// The reference's steps, straight from the definitions on the window's own series.
+
+// Removes the least-squares fit on the window's [1, t] from series (columns of n rows).
+class DriftResidualiser
+{
+public:
+  explicit DriftResidualiser(const Eigen::MatrixXd& drift)
+    : Drift(drift)
+    , Qr(drift.colPivHouseholderQr())
+  {
+  }
+  Eigen::MatrixXd operator()(const Eigen::MatrixXd& m) const { return m - this->Drift * this->Qr.solve(m); }
+
+private:
+  const Eigen::MatrixXd& Drift;
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> Qr;
+};
+
+// The first `temporal` columns of the residualised regressors that vary in the window.
+std::vector<int> VaryingColumns(const Eigen::MatrixXd& zr, int temporal)
+{
+  std::vector<int> columns;
+  const double largest = zr.leftCols(temporal).colwise().squaredNorm().maxCoeff();
+  for (int c = 0; c < temporal; ++c)
+  {
+    if (zr.col(c).squaredNorm() > RestrictedCca::RelativeVarianceFloor * largest)
+    {
+      columns.push_back(c);
+    }
+  }
+  return columns;
+}
+
+// One voxel's value and p-value in the map.
+struct VoxelStatistic
+{
+  float value;
+  float pvalue;
+};
+
+// CCA of the voxel's residualised signals yr (n x p) against the residualised temporal
+// columns x, covariances / N; the sign says whether the canonical signal rises with the
+// residualised expected response. Nothing where rho is 0.
+std::optional<VoxelStatistic> CcaOfVoxel(const Eigen::MatrixXd& x, const Eigen::MatrixXd& yr,
+  const Eigen::VectorXd& response, bool restricted, double effectiveSamples)
+{
+  const int n = static_cast<int>(x.rows());
+  const CcaSolution s =
+    RestrictedCca::Reference(x.transpose() * x / n, yr.transpose() * yr / n, yr.transpose() * x / n, restricted);
+  if (s.rho <= 0.0)
+  {
+    return std::nullopt;
+  }
+  const double towardTask = (yr * s.wy.head(yr.cols())).dot(response);
+  return VoxelStatistic{ static_cast<float>(towardTask >= 0.0 ? s.rho : -s.rho),
+    static_cast<float>(CcaPValue(s.rho, FiltersUsed(s), static_cast<int>(x.cols()), effectiveSamples)) };
+}
+
+// Least squares of the voxel's series y on [1, t, z] (minimum-norm where z is rank
+// deficient); the t of the contrast (over z), corrected to the effective samples. Nothing
+// where the contrast is not estimable.
+std::optional<VoxelStatistic> GlmOfVoxel(const Eigen::MatrixXd& drift, const Eigen::MatrixXd& z,
+  const Eigen::VectorXd& y, const Eigen::VectorXd& contrastOverZ, double effectiveSamples)
+{
+  const int n = static_cast<int>(z.rows()), q = static_cast<int>(z.cols());
+  Eigen::MatrixXd design(n, 2 + q);
+  design << drift, z;
+  const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> fit(design);
+  const Eigen::VectorXd coefficients = fit.solve(y);
+  const Eigen::VectorXd residual = y - design * coefficients;
+  const double dof = n - fit.rank();
+  Eigen::VectorXd contrast = Eigen::VectorXd::Zero(2 + q);
+  contrast.tail(q) = contrastOverZ;
+  const Eigen::MatrixXd gram = (design.transpose() * design).completeOrthogonalDecomposition().pseudoInverse();
+  const double varEffect = residual.squaredNorm() / dof * contrast.dot(gram * contrast);
+  if (!(varEffect > 0.0) || !(dof > 0.0))
+  {
+    return std::nullopt;
+  }
+  const double t = contrast.dot(coefficients) / std::sqrt(varEffect) * std::sqrt(effectiveSamples / n);
+  return VoxelStatistic{ static_cast<float>(t), static_cast<float>(TPValue(t, effectiveSamples - fit.rank())) };
+}
+} // namespace
+
 ActivityMap SlidingWindowActivity::ComputeReference() const
 {
   if (this->Settings.wholeRun)
@@ -682,34 +769,21 @@ ActivityMap SlidingWindowActivity::ComputeReference() const
   const bool cca = this->Settings.method == ActivityMethod::Cca;
   // Direct: residualise every series on [1, t] in the window, then covariances / N.
   Eigen::MatrixXd drift(n, 2), z(n, q);
+  std::vector<std::vector<float>> signals(this->Window.size());
   for (int s = 0; s < n; ++s)
   {
     drift(s, 0) = 1.0;
     drift(s, 1) = this->Window[s].t;
     z.row(s) = this->Window[s].z.transpose();
-  }
-  const auto qr = drift.colPivHouseholderQr();
-  auto residualise = [&](const Eigen::MatrixXd& m) -> Eigen::MatrixXd { return m - drift * qr.solve(m); };
-  const Eigen::MatrixXd zr = residualise(z);
-  // CCA: the temporal columns that vary in the window.
-  std::vector<int> columns;
-  const double largest = zr.leftCols(this->Temporal).colwise().squaredNorm().maxCoeff();
-  for (int c = 0; c < this->Temporal; ++c)
-  {
-    if (zr.col(c).squaredNorm() > RestrictedCca::RelativeVarianceFloor * largest)
-    {
-      columns.push_back(c);
-    }
-  }
-  const Eigen::MatrixXd x = zr(Eigen::all, columns);
-  std::vector<std::vector<float>> signals(this->Window.size());
-  for (std::size_t s = 0; s < this->Window.size(); ++s)
-  {
     this->Signals(this->Window[s].volume, signals[s]);
   }
+  const DriftResidualiser residualise(drift);
+  const Eigen::MatrixXd zr = residualise(z);
+  // CCA: the temporal columns that vary in the window.
+  const std::vector<int> columns = VaryingColumns(zr, this->Temporal);
+  const Eigen::MatrixXd x = zr(Eigen::all, columns);
   for (std::size_t c = 0; c < this->MaskVoxels.size(); ++c)
   {
-    const std::size_t v = this->MaskVoxels[c];
     Eigen::MatrixXd y(n, p);
     for (int s = 0; s < n; ++s)
     {
@@ -718,44 +792,19 @@ ActivityMap SlidingWindowActivity::ComputeReference() const
         y(s, a) = signals[s][this->Moments->SignalIndex(c, a)];
       }
     }
-    const Eigen::MatrixXd yr = residualise(y);
-    if (cca)
+    std::optional<VoxelStatistic> statistic;
+    if (cca && !columns.empty())
     {
-      if (columns.empty())
-      {
-        continue;
-      }
-      const CcaSolution s = RestrictedCca::Reference(
-        x.transpose() * x / n, yr.transpose() * yr / n, yr.transpose() * x / n, this->Settings.restricted);
-      if (s.rho <= 0.0)
-      {
-        continue;
-      }
-      const double towardTask = (yr * s.wy.head(p)).dot(zr.col(TemporalBasis));
-      map.value.Data()[v] = static_cast<float>(towardTask >= 0.0 ? s.rho : -s.rho);
-      map.pvalue.Data()[v] =
-        static_cast<float>(CcaPValue(s.rho, FiltersUsed(s), static_cast<int>(columns.size()), map.effectiveSamples));
+      statistic = CcaOfVoxel(x, residualise(y), zr.col(TemporalBasis), this->Settings.restricted, map.effectiveSamples);
     }
-    else
+    else if (!cca)
     {
-      // Least squares on [1, t, z] (minimum-norm where z is rank deficient); t of the contrast.
-      Eigen::MatrixXd design(n, 2 + q);
-      design << drift, z;
-      const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> fit(design);
-      const Eigen::VectorXd coefficients = fit.solve(y.col(0));
-      const Eigen::VectorXd residual = y.col(0) - design * coefficients;
-      const double dof = n - fit.rank();
-      Eigen::VectorXd contrast = Eigen::VectorXd::Zero(2 + q);
-      contrast.tail(q) = this->GlmContrast;
-      const Eigen::MatrixXd gram = (design.transpose() * design).completeOrthogonalDecomposition().pseudoInverse();
-      const double varEffect = residual.squaredNorm() / dof * contrast.dot(gram * contrast);
-      if (!(varEffect > 0.0) || !(dof > 0.0))
-      {
-        continue;
-      }
-      const double t = contrast.dot(coefficients) / std::sqrt(varEffect) * std::sqrt(map.effectiveSamples / n);
-      map.value.Data()[v] = static_cast<float>(t);
-      map.pvalue.Data()[v] = static_cast<float>(TPValue(t, map.effectiveSamples - fit.rank()));
+      statistic = GlmOfVoxel(drift, z, y.col(0), this->GlmContrast, map.effectiveSamples);
+    }
+    if (statistic)
+    {
+      map.value.Data()[this->MaskVoxels[c]] = statistic->value;
+      map.pvalue.Data()[this->MaskVoxels[c]] = statistic->pvalue;
     }
   }
   return map;

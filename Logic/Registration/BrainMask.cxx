@@ -51,14 +51,12 @@ bool IsRegistrable(const Volume& volume, std::string* why)
   return true;
 }
 
-BrainMask AutomaticBrainMask(const Volume& volume)
+namespace
 {
-  std::string why;
-  if (!IsRegistrable(volume, &why))
-  {
-    throw InputError("cannot make a brain mask: " + why);
-  }
-  const auto& v = volume.Data();
+
+// A quarter of the robust maximum: the 98th percentile of the positive voxels.
+float TissueThreshold(const std::vector<float>& v)
+{
   std::vector<float> positive;
   positive.reserve(v.size());
   for (float x : v)
@@ -74,15 +72,17 @@ BrainMask AutomaticBrainMask(const Volume& volume)
   }
   const auto p98 = positive.begin() + static_cast<std::ptrdiff_t>(0.98 * (positive.size() - 1));
   std::nth_element(positive.begin(), p98, positive.end());
+  return 0.25f * *p98;
+}
 
-  BrainMask mask;
-  mask.threshold = 0.25f * *p98;
-  const auto& d = volume.GetGeometry().dims;
+// 1 where the voxel is above `threshold`; too few such voxels is an error.
+std::vector<unsigned char> VoxelsAbove(const std::vector<float>& v, float threshold)
+{
   std::vector<unsigned char> core(v.size(), 0);
   std::size_t coreCount = 0;
   for (std::size_t i = 0; i < v.size(); ++i)
   {
-    core[i] = v[i] > mask.threshold ? 1 : 0;
+    core[i] = v[i] > threshold ? 1 : 0;
     coreCount += core[i];
   }
   if (coreCount < std::max<std::size_t>(64, v.size() / 100))
@@ -90,15 +90,21 @@ BrainMask AutomaticBrainMask(const Volume& volume)
     throw InputError("cannot make a brain mask: only " + std::to_string(coreCount) +
       " voxels are above a quarter of the robust maximum");
   }
-  mask.inside = core;
+  return core;
+}
+
+// `core` dilated by one voxel along each axis (the six face neighbours).
+std::vector<unsigned char> DilatedByOneVoxel(const Volume& volume, const std::vector<unsigned char>& core)
+{
+  const auto& d = volume.GetGeometry().dims;
+  std::vector<unsigned char> inside = core;
   for (int k = 0; k < d[2]; ++k)
   {
     for (int j = 0; j < d[1]; ++j)
     {
       for (int i = 0; i < d[0]; ++i)
       {
-        const std::size_t at = volume.Offset(i, j, k);
-        if (!core[at])
+        if (!core[volume.Offset(i, j, k)])
         {
           continue;
         }
@@ -108,14 +114,20 @@ BrainMask AutomaticBrainMask(const Volume& volume)
           const int a = i + s[0], b = j + s[1], c = k + s[2];
           if (a >= 0 && b >= 0 && c >= 0 && a < d[0] && b < d[1] && c < d[2])
           {
-            mask.inside[volume.Offset(a, b, c)] = 1;
+            inside[volume.Offset(a, b, c)] = 1;
           }
         }
       }
     }
   }
-  // Leave out the grid's outermost voxels: there linear interpolation extrapolates, and a
-  // head moving through the edge of the slab would bias the estimate along that axis.
+  return inside;
+}
+
+// Leaves out the grid's outermost voxels: there linear interpolation extrapolates, and a
+// head moving through the edge of the slab would bias the estimate along that axis.
+void ClearGridBorder(const Volume& volume, std::vector<unsigned char>& inside)
+{
+  const auto& d = volume.GetGeometry().dims;
   for (int k = 0; k < d[2]; ++k)
   {
     for (int j = 0; j < d[1]; ++j)
@@ -124,11 +136,26 @@ BrainMask AutomaticBrainMask(const Volume& volume)
       {
         if (i == 0 || j == 0 || k == 0 || i == d[0] - 1 || j == d[1] - 1 || k == d[2] - 1)
         {
-          mask.inside[volume.Offset(i, j, k)] = 0;
+          inside[volume.Offset(i, j, k)] = 0;
         }
       }
     }
   }
+}
+
+} // namespace
+
+BrainMask AutomaticBrainMask(const Volume& volume)
+{
+  std::string why;
+  if (!IsRegistrable(volume, &why))
+  {
+    throw InputError("cannot make a brain mask: " + why);
+  }
+  BrainMask mask;
+  mask.threshold = TissueThreshold(volume.Data());
+  mask.inside = DilatedByOneVoxel(volume, VoxelsAbove(volume.Data(), mask.threshold));
+  ClearGridBorder(volume, mask.inside);
   mask.count = static_cast<std::size_t>(std::count(mask.inside.begin(), mask.inside.end(), 1));
   return mask;
 }

@@ -184,56 +184,50 @@ itk::ImageToImageMetricv4<Image, Image>::Pointer MakeMetric(const RegistrationRe
   throw std::logic_error("unknown metric");
 }
 
-template <typename TTransform>
-RegistrationResult RunRegistration(const ImageView& fixedView, const std::vector<unsigned char>& maskVoxels,
-  const ImageView& movingView, const RegistrationRequest& request)
+// Restricts `metric` to the fixed voxels where `maskVoxels` is non-zero (empty: all). The
+// returned image wraps `maskVoxels` and must live as long as the metric is used.
+MaskImage::Pointer RestrictToMask(itk::ImageToImageMetricv4<Image, Image>* metric,
+  const std::vector<unsigned char>& maskVoxels, const ImageView& fixedView)
 {
-  using Method = itk::ImageRegistrationMethodv4<Image, Image, TTransform>;
-  const Image::Pointer fixed = Wrap(fixedView);
-  const Image::Pointer moving = Wrap(movingView);
-
-  auto metric = MakeMetric(request);
-  // All three metrics differentiate through the moving image only: no fixed-image gradient.
-  metric->SetUseFixedImageGradientFilter(false);
-  MaskImage::Pointer maskImage;
-  if (!maskVoxels.empty())
+  if (maskVoxels.empty())
   {
-    if (maskVoxels.size() != VoxelCount(fixedView))
-    {
-      throw std::runtime_error("registration mask is not on the fixed image's grid");
-    }
-    maskImage = MaskImage::New();
-    SetGeometry(maskImage.GetPointer(), fixedView);
-    maskImage->GetPixelContainer()->SetImportPointer(
-      const_cast<unsigned char*>(maskVoxels.data()), static_cast<itk::SizeValueType>(maskVoxels.size()), false);
-    auto mask = itk::ImageMaskSpatialObject<3>::New();
-    mask->SetImage(maskImage);
-    mask->Update();
-    metric->SetFixedImageMask(mask);
+    return nullptr;
   }
+  if (maskVoxels.size() != VoxelCount(fixedView))
+  {
+    throw std::runtime_error("registration mask is not on the fixed image's grid");
+  }
+  auto maskImage = MaskImage::New();
+  SetGeometry(maskImage.GetPointer(), fixedView);
+  maskImage->GetPixelContainer()->SetImportPointer(
+    const_cast<unsigned char*>(maskVoxels.data()), static_cast<itk::SizeValueType>(maskVoxels.size()), false);
+  auto mask = itk::ImageMaskSpatialObject<3>::New();
+  mask->SetImage(maskImage);
+  mask->Update();
+  metric->SetFixedImageMask(mask);
+  return maskImage;
+}
 
-  auto transform = TTransform::New();
-  SetFromAffine(transform.GetPointer(), request.initial, request.centre);
-
+template <typename TTransform>
+Optimizer::Pointer MakeOptimizer(const TTransform* transform, const RegistrationRequest& request)
+{
   auto optimizer = Optimizer::New();
-  optimizer->SetScales(PhysicalScales(transform.GetPointer(), request.radiusMm));
+  optimizer->SetScales(PhysicalScales(transform, request.radiusMm));
   optimizer->SetLearningRate(request.maxStepMm);
   optimizer->SetMinimumStepLength(request.minStepMm);
   optimizer->SetRelaxationFactor(request.relaxation);
   optimizer->SetGradientMagnitudeTolerance(1e-10);
   optimizer->SetNumberOfIterations(static_cast<itk::SizeValueType>(std::max(1, request.levels.front().iterations)));
+  return optimizer;
+}
 
-  auto method = Method::New();
-  method->SetFixedImage(fixed);
-  method->SetMovingImage(moving);
-  method->SetMetric(metric);
-  method->SetOptimizer(optimizer);
-  method->SetInitialTransform(transform);
-  method->InPlaceOn();
-
+// The resolution pyramid's shrink factors and smoothing (in voxels), and the metric's sampling.
+template <typename TMethod>
+void SetPyramidAndSampling(TMethod* method, const RegistrationRequest& request)
+{
   const auto levels = static_cast<unsigned>(request.levels.size());
-  typename Method::ShrinkFactorsArrayType shrink(levels);
-  typename Method::SmoothingSigmasArrayType sigmas(levels);
+  typename TMethod::ShrinkFactorsArrayType shrink(levels);
+  typename TMethod::SmoothingSigmasArrayType sigmas(levels);
   for (unsigned l = 0; l < levels; ++l)
   {
     shrink[l] = static_cast<itk::SizeValueType>(std::max(1, request.levels[l].shrink));
@@ -245,10 +239,60 @@ RegistrationResult RunRegistration(const ImageView& fixedView, const std::vector
   method->SmoothingSigmasAreSpecifiedInPhysicalUnitsOff();
   if (request.samplingFraction < 1.0)
   {
-    method->SetMetricSamplingStrategy(Method::MetricSamplingStrategyEnum::RANDOM);
+    method->SetMetricSamplingStrategy(TMethod::MetricSamplingStrategyEnum::RANDOM);
     method->SetMetricSamplingPercentage(std::max(1e-3, request.samplingFraction));
     method->MetricSamplingReinitializeSeed(static_cast<int>(request.randomSeed));
   }
+}
+
+// Calls `callback` on each `event` of `subject`; the callback must outlive those events.
+void Observe(itk::Object* subject, const itk::EventObject& event, std::function<void()>* callback)
+{
+  auto command = itk::CStyleCommand::New();
+  command->SetClientData(callback);
+  command->SetCallback(
+    [](itk::Object*, const itk::EventObject&, void* data) { (*static_cast<std::function<void()>*>(data))(); });
+  subject->AddObserver(event, command);
+}
+
+template <typename TTransform>
+RegistrationResult ResultOf(const TTransform* transform, const Optimizer* optimizer, int earlierLevelsIterations)
+{
+  RegistrationResult result;
+  result.transform = ToAffine(transform);
+  result.metric = optimizer->GetValue();
+  result.iterations = earlierLevelsIterations + static_cast<int>(optimizer->GetCurrentIteration());
+  result.converged =
+    optimizer->GetStopCondition() != itk::StopConditionObjectToObjectOptimizerEnum::MAXIMUM_NUMBER_OF_ITERATIONS;
+  result.stopReason = optimizer->GetStopConditionDescription();
+  return result;
+}
+
+template <typename TTransform>
+RegistrationResult RunRegistration(const ImageView& fixedView, const std::vector<unsigned char>& maskVoxels,
+  const ImageView& movingView, const RegistrationRequest& request)
+{
+  using Method = itk::ImageRegistrationMethodv4<Image, Image, TTransform>;
+  const Image::Pointer fixed = Wrap(fixedView);
+  const Image::Pointer moving = Wrap(movingView);
+
+  auto metric = MakeMetric(request);
+  // All three metrics differentiate through the moving image only: no fixed-image gradient.
+  metric->SetUseFixedImageGradientFilter(false);
+  const MaskImage::Pointer maskImage = RestrictToMask(metric.GetPointer(), maskVoxels, fixedView);
+
+  auto transform = TTransform::New();
+  SetFromAffine(transform.GetPointer(), request.initial, request.centre);
+  const Optimizer::Pointer optimizer = MakeOptimizer(transform.GetPointer(), request);
+
+  auto method = Method::New();
+  method->SetFixedImage(fixed);
+  method->SetMovingImage(moving);
+  method->SetMetric(metric);
+  method->SetOptimizer(optimizer);
+  method->SetInitialTransform(transform);
+  method->InPlaceOn();
+  SetPyramidAndSampling(method.GetPointer(), request);
 
   // Per-level iteration budgets, and the iteration count summed over the levels.
   int iterations = 0;
@@ -262,12 +306,7 @@ RegistrationResult RunRegistration(const ImageView& fixedView, const std::vector
     // Finer levels start from where the coarser one ended: a shorter first step.
     optimizer->SetLearningRate(request.maxStepMm * request.levels[level].shrink / request.levels.front().shrink);
   };
-  auto levelCommand = itk::CStyleCommand::New();
-  levelCommand->SetClientData(&levelStart);
-  levelCommand->SetCallback(
-    [](itk::Object*, const itk::EventObject&, void* data) { (*static_cast<std::function<void()>*>(data))(); });
-  method->AddObserver(itk::MultiResolutionIterationEvent(), levelCommand);
-
+  Observe(method.GetPointer(), itk::MultiResolutionIterationEvent(), &levelStart);
   std::function<void()> iterationDone = [&]() {
     if (request.onIteration)
     {
@@ -275,11 +314,7 @@ RegistrationResult RunRegistration(const ImageView& fixedView, const std::vector
         static_cast<int>(optimizer->GetCurrentIteration()), optimizer->GetValue());
     }
   };
-  auto iterationCommand = itk::CStyleCommand::New();
-  iterationCommand->SetClientData(&iterationDone);
-  iterationCommand->SetCallback(
-    [](itk::Object*, const itk::EventObject&, void* data) { (*static_cast<std::function<void()>*>(data))(); });
-  optimizer->AddObserver(itk::IterationEvent(), iterationCommand);
+  Observe(optimizer.GetPointer(), itk::IterationEvent(), &iterationDone);
 
   try
   {
@@ -289,15 +324,7 @@ RegistrationResult RunRegistration(const ImageView& fixedView, const std::vector
   {
     throw std::runtime_error(e.GetDescription());
   }
-
-  RegistrationResult result;
-  result.transform = ToAffine(transform.GetPointer());
-  result.metric = optimizer->GetValue();
-  result.iterations = iterations + static_cast<int>(optimizer->GetCurrentIteration());
-  result.converged =
-    optimizer->GetStopCondition() != itk::StopConditionObjectToObjectOptimizerEnum::MAXIMUM_NUMBER_OF_ITERATIONS;
-  result.stopReason = optimizer->GetStopConditionDescription();
-  return result;
+  return ResultOf(transform.GetPointer(), optimizer.GetPointer(), iterations);
 }
 
 itk::AffineTransform<double, 3>::Pointer MakeAffine(const Affine3x4& m)

@@ -8,138 +8,174 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 namespace neuroglow
 {
 
-std::vector<std::string> WriteSessionExports(const std::string& folder, const SessionPipeline& pipeline,
-  const std::vector<std::pair<long, MotionEstimate>>& motion, const TaskDesign& design, double runSeconds,
-  std::vector<std::string>& problems)
+namespace
 {
-  namespace fs = std::filesystem;
-  std::vector<std::string> written;
-  auto path = [&](const char* name) { return (fs::path(folder) / name).string(); };
-  auto attempt = [&](const char* name, const std::function<void()>& write) {
+
+/// Writes the parts of the exports one by one into the session folder: a part that fails is
+/// reported and the others are still written.
+class ExportFolder
+{
+public:
+  ExportFolder(const std::string& folder, std::vector<std::string>& problems)
+    : Folder(folder)
+    , Problems(problems)
+  {
+  }
+
+  std::string Path(const char* name) const { return (std::filesystem::path(this->Folder) / name).string(); }
+
+  void Attempt(const char* name, const std::function<void()>& write)
+  {
     try
     {
       write();
-      written.push_back(name);
+      this->Written.push_back(name);
     }
     catch (const std::exception& e)
     {
-      problems.push_back(std::string(name) + ": not written (" + e.what() + ")");
+      this->Problems.push_back(std::string(name) + ": not written (" + e.what() + ")");
     }
-  };
+  }
+
+  /// A text file written through `write`; a stream that failed is an error.
+  void AttemptText(const char* name, const std::function<void(std::ostream&)>& write)
+  {
+    this->Attempt(name, [&] {
+      std::ofstream out(this->Path(name));
+      write(out);
+      if (!out)
+      {
+        throw std::runtime_error("write failed");
+      }
+    });
+  }
+
+  void Report(const std::string& problem) { this->Problems.push_back(problem); }
+
+  std::vector<std::string> TakeWritten() { return std::move(this->Written); }
+
+private:
+  std::string Folder;
+  std::vector<std::string>& Problems;
+  std::vector<std::string> Written;
+};
+
+/// The entry of maps.json that says what one exported map is.
+nlohmann::json DescribeMap(
+  const std::string& what, const std::string& statistic, const ActivityMap& map, const char* pvalueName)
+{
+  return { { "what", what }, { "statistic", statistic }, { "volumes", map.samples },
+    { "effective_samples", map.effectiveSamples }, { "pvalues", pvalueName } };
+}
+
+/// The whole-run map and the last window's map with their p-values, and maps.json naming them.
+void WriteActivityMaps(ExportFolder& out, const SessionPipeline& pipeline)
+{
   nlohmann::json maps = nlohmann::json::object();
   const std::string statistic = pipeline.Method() == ActivityMethod::Glm
     ? "GLM t of the contrast (AR(1)-corrected)"
     : "signed restricted canonical correlation rho";
   if (const auto map = pipeline.WholeRunMap(true))
   {
-    attempt("activity_whole_run.nii.gz", [&] { WriteNifti(path("activity_whole_run.nii.gz"), map->value); });
-    attempt("pvalue_whole_run.nii.gz", [&] { WriteNifti(path("pvalue_whole_run.nii.gz"), map->pvalue); });
+    out.Attempt("activity_whole_run.nii.gz", [&] { WriteNifti(out.Path("activity_whole_run.nii.gz"), map->value); });
+    out.Attempt("pvalue_whole_run.nii.gz", [&] { WriteNifti(out.Path("pvalue_whole_run.nii.gz"), map->pvalue); });
     maps["main"] = "activity_whole_run.nii.gz";
-    maps["activity_whole_run.nii.gz"] = { { "what", "the session's result: every processed volume of the run" },
-      { "statistic", statistic }, { "volumes", map->samples }, { "effective_samples", map->effectiveSamples },
-      { "pvalues", "pvalue_whole_run.nii.gz" } };
+    maps["activity_whole_run.nii.gz"] = DescribeMap(
+      "the session's result: every processed volume of the run", statistic, *map, "pvalue_whole_run.nii.gz");
   }
   else
   {
-    problems.push_back("activity_whole_run.nii.gz: not written (too few volumes for the method)");
+    out.Report("activity_whole_run.nii.gz: not written (too few volumes for the method)");
   }
   if (const auto map = pipeline.Map(true))
   {
-    attempt("activity.nii.gz", [&] { WriteNifti(path("activity.nii.gz"), map->value); });
-    attempt("pvalue.nii.gz", [&] { WriteNifti(path("pvalue.nii.gz"), map->pvalue); });
-    maps["activity.nii.gz"] = { { "what",
-                                  "the live view's last sliding window (" + std::to_string(map->samples) + " of " +
-                                    std::to_string(pipeline.WindowVolumes()) + " volumes)" },
-      { "statistic", statistic }, { "volumes", map->samples }, { "effective_samples", map->effectiveSamples },
-      { "pvalues", "pvalue.nii.gz" } };
+    out.Attempt("activity.nii.gz", [&] { WriteNifti(out.Path("activity.nii.gz"), map->value); });
+    out.Attempt("pvalue.nii.gz", [&] { WriteNifti(out.Path("pvalue.nii.gz"), map->pvalue); });
+    const std::string what = "the live view's last sliding window (" + std::to_string(map->samples) + " of " +
+      std::to_string(pipeline.WindowVolumes()) + " volumes)";
+    maps["activity.nii.gz"] = DescribeMap(what, statistic, *map, "pvalue.nii.gz");
   }
   else
   {
-    problems.push_back("activity.nii.gz: not written (the window never filled: too few volumes)");
+    out.Report("activity.nii.gz: not written (the window never filled: too few volumes)");
   }
   if (!maps.empty())
   {
-    attempt("maps.json", [&] {
-      std::ofstream out(path("maps.json"));
-      out << ToJsonText(maps, 2) << "\n";
-      if (!out)
-      {
-        throw std::runtime_error("write failed");
-      }
-    });
+    out.AttemptText("maps.json", [&](std::ostream& text) { text << ToJsonText(maps, 2) << "\n"; });
   }
-  if (!motion.empty())
+}
+
+/// motion.tsv, motion.par, fd.tsv and volumes.tsv: one row per processed volume.
+void WriteMotionFiles(
+  ExportFolder& out, const SessionPipeline& pipeline, const std::vector<std::pair<long, MotionEstimate>>& motion)
+{
+  std::vector<Eigen::Matrix4d> matrices;
+  std::vector<RigidParameters> parameters;
+  std::vector<double> fd;
+  for (const auto& [index, estimate] : motion)
   {
-    std::vector<Eigen::Matrix4d> matrices;
-    std::vector<RigidParameters> parameters;
-    std::vector<double> fd;
-    for (const auto& [index, estimate] : motion)
-    {
-      matrices.push_back(estimate.motion);
-      parameters.push_back(estimate.parameters);
-      fd.push_back(estimate.fdMm);
-    }
-    attempt("motion.tsv", [&] { WriteMotionTsv(path("motion.tsv"), matrices); });
-    attempt("motion.par", [&] { WriteParFile(path("motion.par"), parameters); });
-    attempt("fd.tsv", [&] { WriteColumnTsv(path("fd.tsv"), "fd_mm", fd); });
-    attempt("volumes.tsv", [&] {
-      std::ofstream out(path("volumes.tsv"));
-      out << "row\tacquisition\ttime_s\tfd_mm\tflags\n";
-      for (std::size_t r = 0; r < motion.size(); ++r)
-      {
-        const long index = motion[r].first;
-        out << r << "\t" << index << "\t" << pipeline.AcquisitionS(index) << "\t" << motion[r].second.fdMm << "\t"
-            << MotionFlagNames(motion[r].second.flags) << "\n";
-      }
-      if (!out)
-      {
-        throw std::runtime_error("write failed");
-      }
-    });
+    matrices.push_back(estimate.motion);
+    parameters.push_back(estimate.parameters);
+    fd.push_back(estimate.fdMm);
   }
-  attempt("events.tsv", [&] {
-    std::ofstream out(path("events.tsv"));
-    design.WriteEventsTsv(out, 0.0, runSeconds);
-    if (!out)
+  out.Attempt("motion.tsv", [&] { WriteMotionTsv(out.Path("motion.tsv"), matrices); });
+  out.Attempt("motion.par", [&] { WriteParFile(out.Path("motion.par"), parameters); });
+  out.Attempt("fd.tsv", [&] { WriteColumnTsv(out.Path("fd.tsv"), "fd_mm", fd); });
+  out.AttemptText("volumes.tsv", [&](std::ostream& text) {
+    text << "row\tacquisition\ttime_s\tfd_mm\tflags\n";
+    for (std::size_t r = 0; r < motion.size(); ++r)
     {
-      throw std::runtime_error("write failed");
+      const long index = motion[r].first;
+      text << r << "\t" << index << "\t" << pipeline.AcquisitionS(index) << "\t" << motion[r].second.fdMm << "\t"
+           << MotionFlagNames(motion[r].second.flags) << "\n";
     }
   });
+}
+
+/// qa.tsv (one row per volume), tsnr.nii.gz and qa.json (the summary).
+void WriteQualityFiles(ExportFolder& out, const SessionPipeline& pipeline)
+{
+  const RunQuality& quality = pipeline.Quality();
+  out.AttemptText("qa.tsv", [&](std::ostream& text) {
+    text << "acquisition\ttime_s\tfd_mm\tdvars_percent\tglobal_percent\tspike\tcensor_fd\n";
+    for (const VolumeQuality& q : quality.Volumes())
+    {
+      text << q.index << "\t" << q.timeS << "\t" << q.fdMm << "\t" << q.dvarsPercent << "\t" << q.globalPercent << "\t"
+           << (q.spike ? 1 : 0) << "\t" << (q.highMotion ? 1 : 0) << "\n";
+    }
+  });
+  out.Attempt("tsnr.nii.gz", [&] { WriteNifti(out.Path("tsnr.nii.gz"), quality.TsnrMap()); });
+  out.AttemptText("qa.json",
+    [&](std::ostream& text) { text << ToJsonText(quality.Summary(pipeline.LatestShown().get()), 2) << "\n"; });
+}
+
+} // namespace
+
+std::vector<std::string> WriteSessionExports(const std::string& folder, const SessionPipeline& pipeline,
+  const std::vector<std::pair<long, MotionEstimate>>& motion, const TaskDesign& design, double runSeconds,
+  std::vector<std::string>& problems)
+{
+  ExportFolder out(folder, problems);
+  WriteActivityMaps(out, pipeline);
+  if (!motion.empty())
+  {
+    WriteMotionFiles(out, pipeline, motion);
+  }
+  out.AttemptText("events.tsv", [&](std::ostream& text) { design.WriteEventsTsv(text, 0.0, runSeconds); });
   if (pipeline.Prepared())
   {
-    attempt("fmri_to_t1.txt", [&] { WriteMatrixFile(path("fmri_to_t1.txt"), pipeline.FmriToT1()); });
+    out.Attempt("fmri_to_t1.txt", [&] { WriteMatrixFile(out.Path("fmri_to_t1.txt"), pipeline.FmriToT1()); });
   }
-  const RunQuality& quality = pipeline.Quality();
-  if (!quality.Volumes().empty())
+  if (!pipeline.Quality().Volumes().empty())
   {
-    attempt("qa.tsv", [&] {
-      std::ofstream out(path("qa.tsv"));
-      out << "acquisition\ttime_s\tfd_mm\tdvars_percent\tglobal_percent\tspike\tcensor_fd\n";
-      for (const VolumeQuality& q : quality.Volumes())
-      {
-        out << q.index << "\t" << q.timeS << "\t" << q.fdMm << "\t" << q.dvarsPercent << "\t" << q.globalPercent << "\t"
-            << (q.spike ? 1 : 0) << "\t" << (q.highMotion ? 1 : 0) << "\n";
-      }
-      if (!out)
-      {
-        throw std::runtime_error("write failed");
-      }
-    });
-    attempt("tsnr.nii.gz", [&] { WriteNifti(path("tsnr.nii.gz"), quality.TsnrMap()); });
-    attempt("qa.json", [&] {
-      std::ofstream out(path("qa.json"));
-      out << ToJsonText(quality.Summary(pipeline.LatestShown().get()), 2) << "\n";
-      if (!out)
-      {
-        throw std::runtime_error("write failed");
-      }
-    });
+    WriteQualityFiles(out, pipeline);
   }
-  return written;
+  return out.TakeWritten();
 }
 
 } // namespace neuroglow

@@ -1,5 +1,6 @@
 #include "RunSimulator.h"
 
+#include "MathConstants.h"
 #include "InputError.h"
 #include "TissueContrast.h"
 #include "VolumeImageData.h"
@@ -21,7 +22,6 @@ namespace
 {
 constexpr double SignalScale = 1000.0; // EPI intensity of CSF
 constexpr double SpikeGain = 1.3;      // a spiking slice is 30% brighter
-constexpr double Pi = 3.14159265358979323846;
 
 void Require(bool ok, const std::string& what)
 {
@@ -231,6 +231,143 @@ struct FootprintSampler
     }
   }
 };
+
+// Each EPI voxel's footprint averages of the contrast image and of the active mask, for the
+// pose of one acquisition.
+struct FootprintAverages
+{
+  std::vector<float> base;     // EPI contrast, in [0, 1]
+  std::vector<float> fraction; // covered by the active labels, in [0, 1]
+};
+
+void AverageFootprints(const Volume& contrast, const Volume& mask, const Eigen::Matrix4d& epiToT1, int subsamples,
+  const std::array<int, 3>& dims, FootprintAverages& averages)
+{
+  const Eigen::Matrix4d contrastFromWorld = contrast.GetGeometry().WorldToIndex();
+  const Eigen::Matrix4d maskFromWorld = mask.GetGeometry().WorldToIndex();
+  FootprintSampler sampler{ &contrast, &mask, contrastFromWorld * epiToT1, maskFromWorld * epiToT1, subsamples, dims,
+    &averages.base, &averages.fraction };
+  vtkSMPTools::For(0, static_cast<vtkIdType>(dims[1]) * dims[2], sampler);
+}
+
+// The BOLD amplitude's unit (see the header): the plateau for blocks, else the peak.
+double ResponseUnit(const SimulationSettings& s)
+{
+  if (s.design.IsPeriodic())
+  {
+    return 1.0;
+  }
+  double responsePeak = 0.0;
+  for (int a = 0; a < s.volumes; ++a)
+  {
+    responsePeak = std::max(responsePeak, std::abs(s.design.ContrastResponse({}, a * s.trS)));
+  }
+  return responsePeak > 0.0 ? responsePeak : 1.0; // no event in the run: no BOLD
+}
+
+// The dropped acquisitions, then the spikes with their slices, from the events' own stream.
+void PlaceDropsAndSpikes(const SimulationSettings& s, int slices, std::mt19937_64& eventRng, SimulatedRun& out)
+{
+  out.droppedAcquisitions = PickDistinct(s.dropped, 1, s.volumes - 1, eventRng);
+  for (int a : PickDistinct(s.spikes, 1, s.volumes - 1, eventRng))
+  {
+    std::uniform_int_distribution<int> slice(0, slices - 1);
+    out.spikes.push_back({ a, slice(eventRng) });
+  }
+}
+
+// The truth taken from the first acquisition (volume 0's pose): the active fraction per voxel,
+// and the mean brain signal that sets the noise sigma through the SNR.
+void MeasureFirstVolume(const Geometry& g, const FootprintAverages& averages, double snr, SimulatedRun& out)
+{
+  out.activation = Volume(g, 1);
+  std::copy(averages.fraction.begin(), averages.fraction.end(), out.activation.Data().begin());
+  double sum = 0.0, count = 0.0;
+  for (float b : averages.base)
+  {
+    if (b > 0.3f) // brain tissue: contrast 0.55 (white) .. 1 (CSF)
+    {
+      sum += SignalScale * b;
+      count += 1.0;
+    }
+  }
+  Require(count > 0.0, "the EPI slab covers no brain tissue of the T1");
+  out.meanBrainSignal = sum / count;
+  out.noiseSigma = out.meanBrainSignal / snr;
+}
+
+// Per-voxel AR(1) noise of marginal sigma: fresh draws at the first acquisition, then one
+// step of the process per acquisition (dropped ones included: the scanner's time goes on).
+class Ar1Noise
+{
+public:
+  Ar1Noise(std::size_t voxels, double ar, std::uint64_t seed)
+    : Rng(seed)
+    , Values(voxels)
+    , Ar(ar)
+  {
+  }
+
+  void Start(double sigma)
+  {
+    this->Sigma = sigma;
+    for (auto& e : this->Values)
+    {
+      e = static_cast<float>(this->Sigma * this->Gauss(this->Rng));
+    }
+  }
+
+  void Step()
+  {
+    const double innovation = std::sqrt(1.0 - this->Ar * this->Ar) * this->Sigma;
+    for (auto& e : this->Values)
+    {
+      e = static_cast<float>(this->Ar * e + innovation * this->Gauss(this->Rng));
+    }
+  }
+
+  const std::vector<float>& Get() const { return this->Values; }
+
+private:
+  std::mt19937_64 Rng;
+  std::normal_distribution<double> Gauss{ 0.0, 1.0 };
+  std::vector<float> Values;
+  double Ar;
+  double Sigma = 0.0;
+};
+
+// One acquired volume: the drifting baseline, the BOLD in the active fraction, the noise.
+Volume ComposeVolume(
+  const Geometry& g, const FootprintAverages& averages, const std::vector<float>& noise, double driftGain, double bold)
+{
+  Volume v(g, 1);
+  auto& voxels = v.Data();
+  for (std::size_t i = 0; i < voxels.size(); ++i)
+  {
+    voxels[i] = static_cast<float>(SignalScale * averages.base[i] * driftGain + averages.fraction[i] * bold + noise[i]);
+  }
+  return v;
+}
+
+// Brightens the slices that spike at `acquisition`.
+void ApplySpikes(Volume& v, const std::vector<std::array<int, 2>>& spikes, int acquisition)
+{
+  const auto& dims = v.GetGeometry().dims;
+  for (const auto& spike : spikes)
+  {
+    if (spike[0] != acquisition)
+    {
+      continue;
+    }
+    for (int j = 0; j < dims[1]; ++j)
+    {
+      for (int i = 0; i < dims[0]; ++i)
+      {
+        v.At(i, j, spike[1]) *= static_cast<float>(SpikeGain);
+      }
+    }
+  }
+}
 } // namespace
 
 RunSimulator::RunSimulator(const Volume& t1, const Volume& activeMask, const SimulationSettings& settings)
@@ -277,106 +414,39 @@ SimulatedRun RunSimulator::Run(const std::function<void(int, int)>& progress) co
   // Independent random streams, so e.g. adding spikes does not change the noise.
   std::mt19937_64 motionRng(s.seed * 0x9E3779B97F4A7C15ull + 1);
   std::mt19937_64 eventRng(s.seed * 0x9E3779B97F4A7C15ull + 2);
-  std::mt19937_64 noiseRng(s.seed * 0x9E3779B97F4A7C15ull + 3);
+  Ar1Noise noise(g.VoxelCount(), s.ar, s.seed * 0x9E3779B97F4A7C15ull + 3);
   const MotionCurves motion = MakeMotion(s, motionRng);
-  out.droppedAcquisitions = PickDistinct(s.dropped, 1, s.volumes - 1, eventRng);
-  for (int a : PickDistinct(s.spikes, 1, s.volumes - 1, eventRng))
-  {
-    std::uniform_int_distribution<int> slice(0, g.dims[2] - 1);
-    out.spikes.push_back({ a, slice(eventRng) });
-  }
+  PlaceDropsAndSpikes(s, g.dims[2], eventRng, out);
 
-  const std::size_t n = g.VoxelCount();
-  std::vector<float> base(n), fraction(n), noise(n);
-  std::normal_distribution<double> gauss(0.0, 1.0);
+  FootprintAverages averages{ std::vector<float>(g.VoxelCount()), std::vector<float>(g.VoxelCount()) };
   const Eigen::Matrix4d epiIndexToWorld = g.IndexToWorld();
-  const Eigen::Matrix4d contrastFromWorld = this->EpiContrast.GetGeometry().WorldToIndex();
-  const Eigen::Matrix4d maskFromWorld = this->ActiveMask.GetGeometry().WorldToIndex();
-  // The BOLD amplitude's unit (see the header): the plateau for blocks, else the peak.
-  double responsePeak = 1.0;
-  if (!s.design.IsPeriodic())
-  {
-    responsePeak = 0.0;
-    for (int a = 0; a < s.volumes; ++a)
-    {
-      responsePeak = std::max(responsePeak, std::abs(s.design.ContrastResponse({}, a * s.trS)));
-    }
-    responsePeak = responsePeak > 0.0 ? responsePeak : 1.0; // no event in the run: no BOLD
-  }
-
+  const double responseUnit = ResponseUnit(s);
   for (int a = 0; a < s.volumes; ++a)
   {
     const double t = a * s.trS;
     // Volume a's world point p shows the tissue at H^-1 p of volume 0's world (H = motion).
     const Eigen::Matrix4d h = RigidMatrix(motion.At(t), gridCentre);
     const Eigen::Matrix4d epiToT1 = out.fmriToT1 * h.inverse() * epiIndexToWorld;
-    FootprintSampler sampler{ &this->EpiContrast, &this->ActiveMask, contrastFromWorld * epiToT1,
-      maskFromWorld * epiToT1, s.subsamples, g.dims, &base, &fraction };
-    vtkSMPTools::For(0, static_cast<vtkIdType>(g.dims[1]) * g.dims[2], sampler);
-
+    AverageFootprints(this->EpiContrast, this->ActiveMask, epiToT1, s.subsamples, g.dims, averages);
     if (a == 0)
     {
-      out.activation = Volume(g, 1);
-      std::copy(fraction.begin(), fraction.end(), out.activation.Data().begin());
-      double sum = 0.0, count = 0.0;
-      for (float b : base)
-      {
-        if (b > 0.3f) // brain tissue: contrast 0.55 (white) .. 1 (CSF)
-        {
-          sum += SignalScale * b;
-          count += 1.0;
-        }
-      }
-      Require(count > 0.0, "the EPI slab covers no brain tissue of the T1");
-      out.meanBrainSignal = sum / count;
-      out.noiseSigma = out.meanBrainSignal / s.snr;
-      for (auto& e : noise)
-      {
-        e = static_cast<float>(out.noiseSigma * gauss(noiseRng));
-      }
+      MeasureFirstVolume(g, averages, s.snr, out);
+      noise.Start(out.noiseSigma);
     }
     else
     {
-      const double innovation = std::sqrt(1.0 - s.ar * s.ar) * out.noiseSigma;
-      for (auto& e : noise)
-      {
-        e = static_cast<float>(s.ar * e + innovation * gauss(noiseRng));
-      }
+      noise.Step();
     }
-    if (std::binary_search(out.droppedAcquisitions.begin(), out.droppedAcquisitions.end(), a))
+    // A dropped volume never arrives; the scanner's time and noise go on.
+    if (!std::binary_search(out.droppedAcquisitions.begin(), out.droppedAcquisitions.end(), a))
     {
-      if (progress)
-      {
-        progress(a + 1, s.volumes);
-      }
-      continue; // the scanner's time and noise go on; the volume never arrives
+      const double driftGain = 1.0 + s.driftPerMinute * t / 60.0;
+      const double bold = s.cnr * out.noiseSigma * s.design.ContrastResponse({}, t) / responseUnit;
+      out.run.volumes.push_back(ComposeVolume(g, averages, noise.Get(), driftGain, bold));
+      ApplySpikes(out.run.volumes.back(), out.spikes, a);
+      out.acquisition.push_back(a);
+      out.motion.push_back(h);
     }
-
-    const double driftGain = 1.0 + s.driftPerMinute * t / 60.0;
-    const double bold = s.cnr * out.noiseSigma * s.design.ContrastResponse({}, t) / responsePeak;
-    Volume v(g, 1);
-    auto& voxels = v.Data();
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      voxels[i] = static_cast<float>(SignalScale * base[i] * driftGain + fraction[i] * bold + noise[i]);
-    }
-    for (const auto& spike : out.spikes)
-    {
-      if (spike[0] != a)
-      {
-        continue;
-      }
-      for (int j = 0; j < g.dims[1]; ++j)
-      {
-        for (int i = 0; i < g.dims[0]; ++i)
-        {
-          v.At(i, j, spike[1]) *= static_cast<float>(SpikeGain);
-        }
-      }
-    }
-    out.run.volumes.push_back(std::move(v));
-    out.acquisition.push_back(a);
-    out.motion.push_back(h);
     if (progress)
     {
       progress(a + 1, s.volumes);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace neuroglow
@@ -16,9 +17,20 @@ constexpr int Bins = 256;
 // the background, and CSF is what EPI shows brightest.
 constexpr double BackgroundFraction = 0.08;
 constexpr double BrightPercentile = 0.995;
-} // namespace
 
-TissueClasses ClassifyT1(const Volume& t1)
+// The T1's intensity histogram over its finite voxels: Bins bins of `width` from `lo`.
+struct IntensityHistogram
+{
+  float lo = 0.0f;
+  double width = 0.0;
+  std::vector<double> counts;
+
+  /// T1 intensity at the centre of (fractional) bin `bin`.
+  double Intensity(double bin) const { return this->lo + (bin + 0.5) * this->width; }
+};
+
+// The smallest and largest finite voxel values (hi < lo when there are none).
+std::pair<float, float> FiniteRange(const Volume& t1)
 {
   float lo = std::numeric_limits<float>::max(), hi = -lo;
   for (float v : t1.Data())
@@ -29,72 +41,95 @@ TissueClasses ClassifyT1(const Volume& t1)
       hi = std::max(hi, v);
     }
   }
-  TissueClasses classes;
-  if (!(hi > lo))
-  {
-    classes.backgroundThreshold = hi;
-    classes.centres = { hi, hi, hi };
-    return classes;
-  }
-  const double width = (hi - lo) / Bins;
-  std::vector<double> histogram(Bins, 0.0);
+  return { lo, hi };
+}
+
+IntensityHistogram HistogramOf(const Volume& t1, float lo, float hi)
+{
+  IntensityHistogram histogram;
+  histogram.lo = lo;
+  histogram.width = (hi - lo) / Bins;
+  histogram.counts.assign(Bins, 0.0);
   for (float v : t1.Data())
   {
     if (std::isfinite(v))
     {
-      histogram[std::min(Bins - 1, static_cast<int>((v - lo) / width))] += 1.0;
+      histogram.counts[std::min(Bins - 1, static_cast<int>((v - lo) / histogram.width))] += 1.0;
     }
   }
-  // Background threshold from the bright end of the non-empty part of the histogram.
+  return histogram;
+}
+
+// The last background bin: BackgroundFraction of the bright end, which is the
+// BrightPercentile of the non-empty part of the histogram (bin 0 left out).
+int BackgroundBin(const std::vector<double>& counts)
+{
   double nonEmpty = 0.0;
   for (int b = 1; b < Bins; ++b)
   {
-    nonEmpty += histogram[b];
+    nonEmpty += counts[b];
   }
   int bright = Bins - 1;
   for (double seen = 0.0; bright > 1; --bright)
   {
-    seen += histogram[bright];
+    seen += counts[bright];
     if (seen >= (1.0 - BrightPercentile) * nonEmpty)
     {
       break;
     }
   }
-  const int threshold = static_cast<int>(BackgroundFraction * bright);
-  classes.backgroundThreshold = lo + (threshold + 0.5) * width;
+  return static_cast<int>(BackgroundFraction * bright);
+}
 
-  // 1D k-means with three classes on the tissue part of the histogram; start at quartiles.
-  std::array<double, 3> c{};
+// The quartiles (in bins) of the tissue part of the histogram, above bin `background`.
+std::array<double, 3> TissueQuartiles(const std::vector<double>& counts, int background)
+{
   double tissue = 0.0;
-  for (int b = threshold + 1; b < Bins; ++b)
+  for (int b = background + 1; b < Bins; ++b)
   {
-    tissue += histogram[b];
+    tissue += counts[b];
   }
+  std::array<double, 3> quartiles{};
   double seen = 0.0;
   int q = 0;
-  for (int b = threshold + 1; b < Bins && q < 3; ++b)
+  for (int b = background + 1; b < Bins && q < 3; ++b)
   {
-    seen += histogram[b];
+    seen += counts[b];
     while (q < 3 && seen >= tissue * (q + 1) / 4.0)
     {
-      c[q++] = b;
+      quartiles[q++] = b;
     }
   }
+  return quartiles;
+}
+
+int NearestCentre(int bin, const std::array<double, 3>& centres)
+{
+  int nearest = 0;
+  for (int k = 1; k < 3; ++k)
+  {
+    if (std::abs(bin - centres[k]) < std::abs(bin - centres[nearest]))
+    {
+      nearest = k;
+    }
+  }
+  return nearest;
+}
+
+// 1D k-means with three classes on the histogram above bin `background`, from `start`
+// (in bins); the centres come back sorted, in bins.
+std::array<double, 3> KMeansCentres(
+  const std::vector<double>& counts, int background, const std::array<double, 3>& start)
+{
+  std::array<double, 3> c = start;
   for (int iteration = 0; iteration < 100; ++iteration)
   {
     std::array<double, 3> sum{}, count{};
-    for (int b = threshold + 1; b < Bins; ++b)
+    for (int b = background + 1; b < Bins; ++b)
     {
-      int nearest = 0;
-      for (int k = 1; k < 3; ++k)
-      {
-        if (std::abs(b - c[k]) < std::abs(b - c[nearest]))
-        {
-          nearest = k;
-        }
-      }
-      sum[nearest] += b * histogram[b];
-      count[nearest] += histogram[b];
+      const int nearest = NearestCentre(b, c);
+      sum[nearest] += b * counts[b];
+      count[nearest] += counts[b];
     }
     std::array<double, 3> next = c;
     for (int k = 0; k < 3; ++k)
@@ -111,9 +146,28 @@ TissueClasses ClassifyT1(const Volume& t1)
     }
     c = next;
   }
+  return c;
+}
+} // namespace
+
+TissueClasses ClassifyT1(const Volume& t1)
+{
+  const auto [lo, hi] = FiniteRange(t1);
+  TissueClasses classes;
+  if (!(hi > lo))
+  {
+    classes.backgroundThreshold = hi;
+    classes.centres = { hi, hi, hi };
+    return classes;
+  }
+  const IntensityHistogram histogram = HistogramOf(t1, lo, hi);
+  const int background = BackgroundBin(histogram.counts);
+  classes.backgroundThreshold = histogram.Intensity(background);
+  const std::array<double, 3> centres =
+    KMeansCentres(histogram.counts, background, TissueQuartiles(histogram.counts, background));
   for (int k = 0; k < 3; ++k)
   {
-    classes.centres[k] = lo + (c[k] + 0.5) * width;
+    classes.centres[k] = histogram.Intensity(centres[k]);
   }
   return classes;
 }

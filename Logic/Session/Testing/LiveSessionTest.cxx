@@ -20,6 +20,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <memory>
 #include <random>
 #include <thread>
 
@@ -102,6 +104,17 @@ SimulatedRun MotorRun(const SimulationSettings& sim)
   return RunSimulator(
     Colin27(), LabelMask(atlas, ResolveLabels("Precentral_L,Precentral_R", atlasPath, LabelsPresent(atlas))), sim)
     .Run();
+}
+
+// A motor run's settings with little head motion (0.3 mm, 0.3 degrees) and BOLD of `cnr`.
+SimulationSettings SteadyMotorSettings(int volumes, double cnr)
+{
+  SimulationSettings sim;
+  sim.volumes = volumes;
+  sim.cnr = cnr;
+  sim.motionMm = 0.3;
+  sim.motionDeg = 0.3;
+  return sim;
 }
 } // namespace
 
@@ -405,46 +418,60 @@ TEST(SessionExports, WritesTheParadigmAsBidsEventsInOnsetOrder)
   EXPECT_FALSE(problems.empty()); // no map: said so, not written
 }
 
-TEST(LiveSession, WritesAFrameAndAMapPerMapAndFollowsTheMostActiveVoxel)
+namespace
 {
-  NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
-  NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
-  ScratchDir scratch;
+// A 30-volume motor run with a strong activation, replayed at 3x into a session that writes
+// a frame and a map per map and shows rho from 0.5, run until it has stopped.
+struct FramesAndMapsSession
+{
   SimulationSettings sim;
-  sim.volumes = 30;
-  sim.cnr = 3.0;
-  sim.motionMm = 0.3;
-  sim.motionDeg = 0.3;
-  sim.design = TaskDesign::Periodic({ 20.0, 10.0 });
-  const SimulatedRun run = MotorRun(sim);
-  WriteNifti(scratch.File("run.nii.gz"), run.run);
+  SimulatedRun run;
+  std::string frames, out;
+  std::unique_ptr<LiveSession> session;
+  std::shared_ptr<const SessionStatus> status;
+};
+
+void RunFramesAndMapsSession(const ScratchDir& scratch, FramesAndMapsSession& s)
+{
+  s.sim = SteadyMotorSettings(30, 3.0);
+  s.sim.design = TaskDesign::Periodic({ 20.0, 10.0 });
+  s.run = MotorRun(s.sim);
+  WriteNifti(scratch.File("run.nii.gz"), s.run.run);
   SessionSettings settings = Settings(false);
-  settings.framesFolder = scratch.File("frames");
+  s.frames = scratch.File("frames");
+  settings.framesFolder = s.frames;
   settings.exportEachMap = true;
   settings.glowThreshold = { ThresholdKind::Statistic, 0.5 };
-  const std::string out = scratch.File("s");
+  s.out = scratch.File("s");
   // At 3x (0.67 s per volume) the worker keeps up here and maps nearly every volume once the
   // window is ready; on a slower build (sanitizers, with other work on the machine) it
   // catches up and maps fewer (at 5x it once mapped only the last): what counts is one frame
   // and one export per map, and the last volume mapped.
-  LiveSession session(settings, "replay:" + scratch.File("run.nii.gz") + "?speed=3", out);
-  session.Start();
-  ASSERT_TRUE(WaitUntilDrained(session, 120.0));
-  session.Stop();
-  const auto status = session.Status();
-  ASSERT_GE(status->maps, 2);
+  s.session = std::make_unique<LiveSession>(settings, "replay:" + scratch.File("run.nii.gz") + "?speed=3", s.out);
+  s.session->Start();
+  ASSERT_TRUE(WaitUntilDrained(*s.session, 120.0));
+  s.session->Stop();
+  s.status = s.session->Status();
+}
+
+void ExpectOneFrameAndOneExportPerMap(const FramesAndMapsSession& s)
+{
   auto count = [](const std::string& folder) {
     return std::distance(fs::directory_iterator(folder), fs::directory_iterator{});
   };
-  EXPECT_EQ(count(scratch.File("frames")), status->maps);
-  EXPECT_TRUE(fs::exists(out + "/activity_mosaic.png"));
-  EXPECT_EQ(count(out + "/maps"), status->maps);
+  EXPECT_EQ(count(s.frames), s.status->maps);
+  EXPECT_TRUE(fs::exists(s.out + "/activity_mosaic.png"));
+  EXPECT_EQ(count(s.out + "/maps"), s.status->maps);
+}
+
+// The last export is the final map, exact everywhere; the shown map is the same where it is
+// not 0, and where it is 0 (left by its bound) the exact value cannot reach the bound.
+void ExpectTheLastExportIsTheShownMapWhereItIsShown(const FramesAndMapsSession& s)
+{
   char name[64];
   std::snprintf(name, sizeof(name), "/maps/activity_%06d.nii.gz", 29);
-  // The last export is the final map, exact everywhere; the shown map is the same where it is
-  // not 0, and where it is 0 (left by its bound) the exact value cannot reach the bound.
-  const auto exported = ReadNiftiVolume(out + name).Data();
-  const auto& shown = status->map->value.Data();
+  const auto exported = ReadNiftiVolume(s.out + name).Data();
+  const auto& shown = s.status->map->value.Data();
   ASSERT_EQ(exported.size(), shown.size());
   long agree = 0;
   for (std::size_t i = 0; i < shown.size(); ++i)
@@ -456,44 +483,70 @@ TEST(LiveSession, WritesAFrameAndAMapPerMapAndFollowsTheMostActiveVoxel)
     }
     else
     {
-      EXPECT_LT(std::abs(exported[i]), status->map->exactFrom + 1e-6) << "voxel " << i;
+      EXPECT_LT(std::abs(exported[i]), s.status->map->exactFrom + 1e-6) << "voxel " << i;
     }
   }
   EXPECT_GT(agree, 20);
+}
 
-  // The mosaic shows the map: its red pixels are where the shown map is.
-  ASSERT_TRUE(status->mosaic && status->mosaicLayout);
+// The mosaic shows the map: its red pixels are where the shown map is.
+void ExpectTheMosaicShowsTheMap(const SessionStatus& status)
+{
+  ASSERT_TRUE(status.mosaic && status.mosaicLayout);
   long red = 0;
-  for (std::size_t p = 0; p < status->mosaic->rgb.size(); p += 3)
+  for (std::size_t p = 0; p < status.mosaic->rgb.size(); p += 3)
   {
-    red += status->mosaic->rgb[p] == 255 && status->mosaic->rgb[p + 2] == 0;
+    red += status.mosaic->rgb[p] == 255 && status.mosaic->rgb[p + 2] == 0;
   }
   EXPECT_GT(red, 20);
+}
 
-  // Without a pick the time course is the peak voxel's: in the activation, following the paradigm.
-  const VoxelTimeCourse& peak = status->probe;
+// Without a pick the time course is the peak voxel's: in the activation, following the paradigm.
+void ExpectThePeaksTimeCourseFollowsTheParadigm(const FramesAndMapsSession& s)
+{
+  const VoxelTimeCourse& peak = s.status->probe;
   EXPECT_FALSE(peak.picked);
   ASSERT_GE(peak.voxel[0], 0);
-  EXPECT_GT(run.activation.At(peak.voxel[0], peak.voxel[1], peak.voxel[2]), 0.3f);
+  EXPECT_GT(s.run.activation.At(peak.voxel[0], peak.voxel[1], peak.voxel[2]), 0.3f);
   ASSERT_EQ(peak.timeS.size(), 20u); // the window: 40 s at TR 2 s
   std::vector<double> response, signal;
   for (std::size_t n = 0; n < peak.timeS.size(); ++n)
   {
-    response.push_back(sim.design.Response(0, peak.timeS[n]));
+    response.push_back(s.sim.design.Response(0, peak.timeS[n]));
     signal.push_back(peak.value[n]);
   }
   EXPECT_GT(Correlation(response, signal), 0.5);
+}
 
-  // A pick (here, after the stop: no worker) takes the voxel at that T1 point.
-  const auto pixel = status->mosaicLayout->PixelAt(peak.t1WorldMm + Eigen::Vector3d(0.0, -30.0, 0.0));
+// A pick (here, after the stop: no worker) takes the voxel at that T1 point.
+void ExpectAPickTakesTheVoxelAtThatPoint(const FramesAndMapsSession& s)
+{
+  const VoxelTimeCourse& peak = s.status->probe;
+  const auto pixel = s.status->mosaicLayout->PixelAt(peak.t1WorldMm + Eigen::Vector3d(0.0, -30.0, 0.0));
   ASSERT_TRUE(pixel);
-  const Eigen::Vector3d picked = *status->mosaicLayout->WorldAt((*pixel)[0], (*pixel)[1]);
-  session.SetProbe(picked);
-  const VoxelTimeCourse& other = session.Status()->probe;
+  const Eigen::Vector3d picked = *s.status->mosaicLayout->WorldAt((*pixel)[0], (*pixel)[1]);
+  s.session->SetProbe(picked);
+  const VoxelTimeCourse& other = s.session->Status()->probe;
   EXPECT_TRUE(other.picked);
   EXPECT_NE(other.voxel, peak.voxel);
   EXPECT_LT((other.t1WorldMm - picked).norm(), 3.75) << "mm: the centre of the voxel holding the pick";
   EXPECT_EQ(other.timeS.size(), 20u);
+}
+} // namespace
+
+TEST(LiveSession, WritesAFrameAndAMapPerMapAndFollowsTheMostActiveVoxel)
+{
+  NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
+  NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
+  ScratchDir scratch;
+  FramesAndMapsSession s;
+  ASSERT_NO_FATAL_FAILURE(RunFramesAndMapsSession(scratch, s));
+  ASSERT_GE(s.status->maps, 2);
+  ExpectOneFrameAndOneExportPerMap(s);
+  ASSERT_NO_FATAL_FAILURE(ExpectTheLastExportIsTheShownMapWhereItIsShown(s));
+  ASSERT_NO_FATAL_FAILURE(ExpectTheMosaicShowsTheMap(*s.status));
+  ASSERT_NO_FATAL_FAILURE(ExpectThePeaksTimeCourseFollowsTheParadigm(s));
+  ExpectAPickTakesTheVoxelAtThatPoint(s);
 }
 
 TEST(ParadigmCue, FollowsTheAcquisitionClockAndGoesBlankWhenTheScannerStops)
@@ -516,34 +569,42 @@ TEST(ParadigmCue, FollowsTheAcquisitionClockAndGoesBlankWhenTheScannerStops)
   EXPECT_EQ(ParadigmCue(s, s.lastArrival + milliseconds(1000)), Cue::None);
 }
 
+namespace
+{
+// Prepares `pipeline` on the run's first volume (TR 2 s), then processes every volume in
+// order with a map asked for each; `each` gets the volume's index and its processing.
+void ProcessEveryVolume(
+  SessionPipeline& pipeline, const SimulatedRun& run, const std::function<void(int, const VolumeProcessing&)>& each)
+{
+  AcquiredVolume first;
+  first.volume = run.run.volumes[0];
+  first.trSeconds = 2.0;
+  pipeline.Prepare(first);
+  for (int t = 0; t < static_cast<int>(run.run.volumes.size()); ++t)
+  {
+    AcquiredVolume v = first;
+    v.index = t;
+    v.volume = run.run.volumes[t];
+    each(t, pipeline.Process(v, true));
+  }
+}
+} // namespace
+
 TEST(SessionPipeline, GlowsOnceTheWindowIsFullWhereTheActivationIs)
 {
   NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
   NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
-  SimulationSettings sim; // 40 s period, TR 2 s
-  sim.volumes = 44;
-  sim.cnr = 2.0;
-  sim.motionMm = 0.3;
-  sim.motionDeg = 0.3;
+  const SimulationSettings sim = SteadyMotorSettings(44, 2.0); // 40 s period, TR 2 s
   const SimulatedRun run = MotorRun(sim);
   SessionSettings settings = Settings(false);
   settings.activity.windowS = 80.0; // 40 volumes: the default show threshold's calibration
   settings.activity.design = sim.design;
   SessionPipeline pipeline(settings);
-  AcquiredVolume first;
-  first.volume = run.run.volumes[0];
-  first.trSeconds = 2.0;
-  pipeline.Prepare(first);
   int firstGlow = -1;
-  for (int t = 0; t < sim.volumes; ++t)
-  {
-    AcquiredVolume v = first;
-    v.index = t;
-    v.volume = run.run.volumes[t];
-    const VolumeProcessing p = pipeline.Process(v, true);
+  ProcessEveryVolume(pipeline, run, [&](int t, const VolumeProcessing& p) {
     if (!p.mapComputed)
     {
-      continue;
+      return;
     }
     // Shown voxels outside the activation (the truth, in volume 0's pose) within the brain.
     long noise = 0, brain = 0, active = 0, activeShown = 0;
@@ -574,43 +635,15 @@ TEST(SessionPipeline, GlowsOnceTheWindowIsFullWhereTheActivationIs)
     {
       firstGlow = t;
     }
-  }
+  });
   EXPECT_EQ(firstGlow, 39) << "the activation glows from the first full window";
 }
 
-// The live glow: thresholded by Benjamini-Hochberg at q 0.05 (the default) over the exact
-// map, though the live map solves only the voxels that could pass; graded by the statistic;
-// and the whole-run map beside it in the exports, labelled.
-TEST(SessionPipeline, GlowsWhereFdrPassesGradedByTheStatisticAndExportsTheWholeRun)
+namespace
 {
-  NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
-  NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
-  SimulationSettings sim;
-  sim.volumes = 56;
-  sim.cnr = 2.0;
-  sim.motionMm = 0.3;
-  sim.motionDeg = 0.3;
-  const SimulatedRun run = MotorRun(sim);
-  SessionSettings settings = Settings(false);
-  settings.activity.windowS = 80.0;
-  settings.activity.design = sim.design;
-  settings.glowThreshold = { ThresholdKind::Fdr, 0.05 };
-  SessionPipeline pipeline(settings);
-  AcquiredVolume first;
-  first.volume = run.run.volumes[0];
-  first.trSeconds = 2.0;
-  pipeline.Prepare(first);
-  VolumeProcessing last;
-  for (int t = 0; t < sim.volumes; ++t)
-  {
-    AcquiredVolume v = first;
-    v.index = t;
-    v.volume = run.run.volumes[t];
-    last = pipeline.Process(v, true);
-  }
-  ASSERT_TRUE(last.mapComputed && last.windowFull);
-  const ActivityMap exact = *pipeline.Map(true);
-  const auto& mask = pipeline.BrainMask();
+// The exact map's p-values over the brain mask: what Benjamini-Hochberg tests.
+std::vector<double> BrainPValues(const ActivityMap& exact, const std::vector<unsigned char>& mask)
+{
   std::vector<double> tested;
   for (std::size_t v = 0; v < mask.size(); ++v)
   {
@@ -619,11 +652,14 @@ TEST(SessionPipeline, GlowsWhereFdrPassesGradedByTheStatisticAndExportsTheWholeR
       tested.push_back(exact.pvalue.Data()[v]);
     }
   }
-  const double threshold = FdrThreshold(tested, 0.05);
-  ASSERT_GT(threshold, 0.0);
-  EXPECT_DOUBLE_EQ(last.fdrThreshold, threshold) << "the bounds leave Benjamini-Hochberg's threshold as it is";
-  EXPECT_GT(pipeline.LatestMap()->boundedVoxels, 0) << "and save solving voxels that cannot pass";
-  // Shown exactly where the exact map passes; the level grows with the statistic.
+  return tested;
+}
+
+// Shown exactly where the exact map passes `threshold`; the level grows with the statistic.
+void ExpectTheGlowWhereTheExactMapPassesGradedByTheStatistic(
+  const SessionPipeline& pipeline, const ActivityMap& exact, double threshold, const VolumeProcessing& last)
+{
+  const auto& mask = pipeline.BrainMask();
   const auto& shown = pipeline.LatestShown()->Data();
   std::vector<std::pair<float, float>> graded; // (statistic, level)
   for (std::size_t v = 0; v < shown.size(); ++v)
@@ -645,13 +681,21 @@ TEST(SessionPipeline, GlowsWhereFdrPassesGradedByTheStatisticAndExportsTheWholeR
   }
   EXPECT_FLOAT_EQ(graded.front().first, static_cast<float>(last.showThreshold));
   EXPECT_GT(graded.back().second - graded.front().second, 0.2f) << "a stronger activation glows brighter";
-  // The panel's legend: the rule, the threshold and the scale.
+}
+
+// The panel's legend: the rule, the threshold and the scale.
+void ExpectTheLegendSaysTheRuleTheThresholdAndTheScale(const SessionPipeline& pipeline, const VolumeProcessing& last)
+{
   const std::string legend = pipeline.GlowLegend(last);
   EXPECT_NE(
     legend.find("Glow: " + std::to_string(last.shownVoxels) + " voxels where FDR q 0.05 (p <= "), std::string::npos)
     << legend;
   EXPECT_NE(legend.find("white at 1"), std::string::npos) << legend;
-  // The whole run: every processed volume, exported as the main result.
+}
+
+// The whole run: every processed volume, exported as the main result.
+void ExpectTheWholeRunExportedAsTheMainResult(const SessionPipeline& pipeline, const SimulationSettings& sim)
+{
   ScratchDir scratch;
   std::vector<std::string> problems;
   const auto written = WriteSessionExports(scratch.Get().string(), pipeline, {}, sim.design, 112.0, problems);
@@ -666,6 +710,34 @@ TEST(SessionPipeline, GlowsWhereFdrPassesGradedByTheStatisticAndExportsTheWholeR
   EXPECT_EQ(maps["activity.nii.gz"]["volumes"], 40);
   const Volume wholeRun = ReadNiftiVolume(scratch.File("activity_whole_run.nii.gz"));
   EXPECT_EQ(wholeRun.Data(), pipeline.WholeRunMap(false)->value.Data());
+}
+} // namespace
+
+// The live glow: thresholded by Benjamini-Hochberg at q 0.05 (the default) over the exact
+// map, though the live map solves only the voxels that could pass; graded by the statistic;
+// and the whole-run map beside it in the exports, labelled.
+TEST(SessionPipeline, GlowsWhereFdrPassesGradedByTheStatisticAndExportsTheWholeRun)
+{
+  NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
+  NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
+  const SimulationSettings sim = SteadyMotorSettings(56, 2.0);
+  const SimulatedRun run = MotorRun(sim);
+  SessionSettings settings = Settings(false);
+  settings.activity.windowS = 80.0;
+  settings.activity.design = sim.design;
+  settings.glowThreshold = { ThresholdKind::Fdr, 0.05 };
+  SessionPipeline pipeline(settings);
+  VolumeProcessing last;
+  ProcessEveryVolume(pipeline, run, [&](int, const VolumeProcessing& p) { last = p; });
+  ASSERT_TRUE(last.mapComputed && last.windowFull);
+  const ActivityMap exact = *pipeline.Map(true);
+  const double threshold = FdrThreshold(BrainPValues(exact, pipeline.BrainMask()), 0.05);
+  ASSERT_GT(threshold, 0.0);
+  EXPECT_DOUBLE_EQ(last.fdrThreshold, threshold) << "the bounds leave Benjamini-Hochberg's threshold as it is";
+  EXPECT_GT(pipeline.LatestMap()->boundedVoxels, 0) << "and save solving voxels that cannot pass";
+  ASSERT_NO_FATAL_FAILURE(ExpectTheGlowWhereTheExactMapPassesGradedByTheStatistic(pipeline, exact, threshold, last));
+  ExpectTheLegendSaysTheRuleTheThresholdAndTheScale(pipeline, last);
+  ExpectTheWholeRunExportedAsTheMainResult(pipeline, sim);
 }
 
 // Censoring: two sudden 3 mm moves (FD far above 0.9 mm) are corrected and in the QA but left
