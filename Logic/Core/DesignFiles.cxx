@@ -69,6 +69,19 @@ public:
     }
     return true;
   }
+  /// The next line that is not blank, trimmed; fails saying the file "ends before `what`".
+  std::string NextNonEmpty(const char* what)
+  {
+    std::string line;
+    while (this->Next(line))
+    {
+      if (!Trim(line).empty())
+      {
+        return Trim(line);
+      }
+    }
+    this->Fail(std::string("ends before ") + what);
+  }
   [[noreturn]] void Fail(const std::string& why) const
   {
     throw InputError(this->Path + ":" + std::to_string(this->Line) + ": " + why);
@@ -187,13 +200,22 @@ TaskDesign ReadEventsTsv(const std::string& path)
   return reader.Design();
 }
 
-TaskDesign ReadPrt(const std::string& path, double trS)
+namespace
 {
-  DesignReader reader(path, "BrainVoyager .prt");
+// What a .prt header says before its conditions.
+struct PrtHeader
+{
+  bool volumes = true;  // ResolutionOfTime Volumes (else msec)
+  long conditions = -1; // NrOfConditions
+};
+
+// Reads key: value lines up to NrOfConditions, which ends the header.
+PrtHeader ReadPrtHeader(DesignReader& reader)
+{
+  PrtHeader header;
+  bool sawVersion = false;
   std::string line;
-  bool volumes = true, sawVersion = false;
-  long conditions = -1;
-  while (conditions < 0 && reader.Next(line))
+  while (header.conditions < 0 && reader.Next(line))
   {
     const auto colon = line.find(':');
     if (Trim(line).empty() || colon == std::string::npos)
@@ -211,7 +233,7 @@ TaskDesign ReadPrt(const std::string& path, double trS)
       {
         reader.Fail("ResolutionOfTime \"" + value + "\": expected Volumes or msec");
       }
-      volumes = value == "volumes";
+      header.volumes = value == "volumes";
     }
     else if (key == "nrofconditions")
     {
@@ -220,61 +242,74 @@ TaskDesign ReadPrt(const std::string& path, double trS)
       {
         reader.Fail("NrOfConditions must be a whole number from 1 to 1000");
       }
-      conditions = static_cast<long>(n);
+      header.conditions = static_cast<long>(n);
     }
   }
-  if (!sawVersion || conditions < 0)
+  if (!sawVersion || header.conditions < 0)
   {
     reader.Fail("no FileVersion and NrOfConditions header: not a BrainVoyager .prt");
   }
-  if (volumes && !(trS > 0.0))
+  return header;
+}
+
+// One interval line, "start end", as an event in seconds: volumes are 1-based and inclusive
+// (onset (start - 1) TR, duration (end - start + 1) TR), msec run from start to end.
+DesignEvent ReadPrtInterval(DesignReader& reader, bool volumes, double trS, int condition)
+{
+  std::istringstream fields(reader.NextNonEmpty("all intervals are listed"));
+  std::string a, b, extra;
+  fields >> a >> b;
+  if (b.empty() || (fields >> extra))
+  {
+    reader.Fail("an interval is two numbers, start and end");
+  }
+  const double start = reader.Number(a, "start"), end = reader.Number(b, "end");
+  if (end < start || (volumes && start < 1.0))
+  {
+    reader.Fail(volumes ? "an interval needs 1 <= start <= end (volumes)" : "an interval needs start <= end (ms)");
+  }
+  return volumes ? DesignEvent{ (start - 1.0) * trS, (end - start + 1.0) * trS, condition }
+                 : DesignEvent{ start / 1000.0, (end - start) / 1000.0, condition };
+}
+
+// One condition: its name (after the previous one's optional colour), its interval count and
+// its intervals. A baseline condition's intervals are read and checked, not modelled.
+void ReadPrtCondition(DesignReader& reader, bool volumes, double trS)
+{
+  std::string name = reader.NextNonEmpty("a condition's name");
+  while (Lower(name).rfind("color:", 0) == 0) // the previous condition's optional colour
+  {
+    name = reader.NextNonEmpty("a condition's name");
+  }
+  const double count = reader.Number(reader.NextNonEmpty("a condition's interval count"), "interval count");
+  if (count < 0 || count != std::floor(count) || count > static_cast<double>(MaxDesignEvents))
+  {
+    reader.Fail("the interval count must be a whole number from 0 to " + std::to_string(MaxDesignEvents));
+  }
+  const bool baseline = IsBaseline(name);
+  const int condition = baseline ? -1 : reader.Condition(name);
+  for (long i = 0; i < static_cast<long>(count); ++i)
+  {
+    const DesignEvent event = ReadPrtInterval(reader, volumes, trS, condition);
+    if (!baseline)
+    {
+      reader.Add(event);
+    }
+  }
+}
+} // namespace
+
+TaskDesign ReadPrt(const std::string& path, double trS)
+{
+  DesignReader reader(path, "BrainVoyager .prt");
+  const PrtHeader header = ReadPrtHeader(reader);
+  if (header.volumes && !(trS > 0.0))
   {
     reader.Fail("a .prt in Volumes needs the run's TR: give the TR (--tr), or use a .prt in msec");
   }
-  auto nextNonEmpty = [&](const char* what) {
-    while (reader.Next(line))
-    {
-      if (!Trim(line).empty())
-      {
-        return Trim(line);
-      }
-    }
-    reader.Fail(std::string("ends before ") + what);
-  };
-  for (long c = 0; c < conditions; ++c)
+  for (long c = 0; c < header.conditions; ++c)
   {
-    std::string name = nextNonEmpty("a condition's name");
-    while (Lower(name).rfind("color:", 0) == 0) // the previous condition's optional colour
-    {
-      name = nextNonEmpty("a condition's name");
-    }
-    const double count = reader.Number(nextNonEmpty("a condition's interval count"), "interval count");
-    if (count < 0 || count != std::floor(count) || count > static_cast<double>(MaxDesignEvents))
-    {
-      reader.Fail("the interval count must be a whole number from 0 to " + std::to_string(MaxDesignEvents));
-    }
-    const bool baseline = IsBaseline(name);
-    const int condition = baseline ? -1 : reader.Condition(name);
-    for (long i = 0; i < static_cast<long>(count); ++i)
-    {
-      std::istringstream fields(nextNonEmpty("all intervals are listed"));
-      std::string a, b, extra;
-      fields >> a >> b;
-      if (b.empty() || (fields >> extra))
-      {
-        reader.Fail("an interval is two numbers, start and end");
-      }
-      const double start = reader.Number(a, "start"), end = reader.Number(b, "end");
-      if (end < start || (volumes && start < 1.0))
-      {
-        reader.Fail(volumes ? "an interval needs 1 <= start <= end (volumes)" : "an interval needs start <= end (ms)");
-      }
-      if (!baseline)
-      {
-        reader.Add(volumes ? DesignEvent{ (start - 1.0) * trS, (end - start + 1.0) * trS, condition }
-                           : DesignEvent{ start / 1000.0, (end - start) / 1000.0, condition });
-      }
-    }
+    ReadPrtCondition(reader, header.volumes, trS);
   }
   return reader.Design();
 }

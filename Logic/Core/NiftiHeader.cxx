@@ -99,7 +99,22 @@ std::uint64_t NiftiHeader::DataBytes() const
   return voxels * static_cast<std::uint64_t>(BitsPerVoxel(this->datatype)) / 8;
 }
 
-NiftiHeader ReadNiftiHeader(const std::string& path)
+namespace
+{
+// The 348 header bytes as read, and whether they are in the other byte order.
+struct RawHeader
+{
+  unsigned char bytes[HeaderBytes];
+  bool swap = false;
+
+  template <typename T>
+  T At(int offset) const
+  {
+    return Field<T>(this->bytes, offset, this->swap);
+  }
+};
+
+GzFile OpenForReading(const std::string& path)
 {
   if (!std::ifstream(path, std::ios::binary))
   {
@@ -111,8 +126,15 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
     throw InputError(path + ": cannot open");
   }
   gzbuffer(file.get(), 1 << 17);
-  unsigned char h[HeaderBytes];
-  const int got = gzread(file.get(), h, HeaderBytes);
+  return file;
+}
+
+// Reads the header and tells its byte order from sizeof_hdr; refuses what is not a
+// single-file NIfTI-1.
+RawHeader ReadRawHeader(gzFile_s* file, const std::string& path)
+{
+  RawHeader raw;
+  const int got = gzread(file, raw.bytes, HeaderBytes);
   if (got < 0)
   {
     throw InputError(path + ": corrupt compressed data in the header");
@@ -121,13 +143,11 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
   {
     throw InputError(path + ": not a NIfTI-1 file (only " + std::to_string(got) + " bytes)");
   }
-  NiftiHeader hdr;
-  const std::int32_t sizeofHdr = Field<std::int32_t>(h, 0, false);
-  if (sizeofHdr != HeaderBytes)
+  if (Field<std::int32_t>(raw.bytes, 0, false) != HeaderBytes)
   {
-    if (Field<std::int32_t>(h, 0, true) == HeaderBytes)
+    if (Field<std::int32_t>(raw.bytes, 0, true) == HeaderBytes)
     {
-      hdr.swapped = true;
+      raw.swap = true;
     }
     else
     {
@@ -138,8 +158,8 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
   {
     throw InputError(path + ": truncated NIfTI header (" + std::to_string(got) + " of 348 bytes)");
   }
-  const bool single = std::memcmp(h + 344, "n+1\0", 4) == 0;
-  const bool pair = std::memcmp(h + 344, "ni1\0", 4) == 0;
+  const bool single = std::memcmp(raw.bytes + 344, "n+1\0", 4) == 0;
+  const bool pair = std::memcmp(raw.bytes + 344, "ni1\0", 4) == 0;
   if (!single && !pair)
   {
     throw InputError(path + ": not a NIfTI-1 file (no n+1/ni1 magic; Analyze 7.5 is not accepted)");
@@ -148,21 +168,31 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
   {
     throw InputError(path + ": a .hdr/.img NIfTI pair; give a single-file .nii or .nii.gz");
   }
-  const bool swap = hdr.swapped;
+  return raw;
+}
+
+NiftiHeader DecodeHeader(const RawHeader& raw)
+{
+  NiftiHeader hdr;
+  hdr.swapped = raw.swap;
   for (int d = 0; d < 8; ++d)
   {
-    hdr.dim[d] = Field<std::int16_t>(h, 40 + 2 * d, swap);
-    hdr.pixdim[d] = Field<float>(h, 76 + 4 * d, swap);
+    hdr.dim[d] = raw.At<std::int16_t>(40 + 2 * d);
+    hdr.pixdim[d] = raw.At<float>(76 + 4 * d);
   }
-  hdr.datatype = Field<std::int16_t>(h, 70, swap);
-  hdr.bitpix = Field<std::int16_t>(h, 72, swap);
-  hdr.voxOffset = Field<float>(h, 108, swap);
-  hdr.sclSlope = Field<float>(h, 112, swap);
-  hdr.sclInter = Field<float>(h, 116, swap);
-  hdr.timeUnits = h[123] & 0x38;
-  hdr.qformCode = Field<std::int16_t>(h, 252, swap);
-  hdr.sformCode = Field<std::int16_t>(h, 254, swap);
+  hdr.datatype = raw.At<std::int16_t>(70);
+  hdr.bitpix = raw.At<std::int16_t>(72);
+  hdr.voxOffset = raw.At<float>(108);
+  hdr.sclSlope = raw.At<float>(112);
+  hdr.sclInter = raw.At<float>(116);
+  hdr.timeUnits = raw.bytes[123] & 0x38;
+  hdr.qformCode = raw.At<std::int16_t>(252);
+  hdr.sformCode = raw.At<std::int16_t>(254);
+  return hdr;
+}
 
+void CheckGrid(const NiftiHeader& hdr, const std::string& path)
+{
   if (hdr.dim[0] < 1 || hdr.dim[0] > 7)
   {
     throw InputError(path + ": NIfTI dim[0] = " + std::to_string(hdr.dim[0]) + " is not 1..7");
@@ -185,66 +215,77 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
     {
       throw InputError(path + ": NIfTI pixdim[" + std::to_string(d) + "] is not a number");
     }
-    if (std::abs(hdr.pixdim[d]) > MaxMm) // see the sform's limits below
+    if (std::abs(hdr.pixdim[d]) > MaxMm) // see the sform's limits in CheckSform
     {
       throw InputError(path + ": NIfTI pixdim[" + std::to_string(d) + "] is not a plausible voxel size (mm)");
     }
   }
-  // ITK (vnl) aborts the process on a non-finite orientation; a scanner never writes one.
+}
+
+// ITK (vnl) aborts the process on a non-finite orientation; a scanner never writes one.
+void CheckOrientationIsFinite(const RawHeader& raw, const NiftiHeader& hdr, const std::string& path)
+{
   if (!std::isfinite(hdr.pixdim[0]))
   {
     throw InputError(path + ": NIfTI pixdim[0] (qfac) is not a number");
   }
   for (int offset = 256; offset < 328; offset += 4) // quatern_b..qoffset_z, srow_x..srow_z
   {
-    if (!std::isfinite(Field<float>(h, offset, swap)))
+    if (!std::isfinite(raw.At<float>(offset)))
     {
       throw InputError(
         path + ": NIfTI " + (offset < 280 ? "qform" : "sform") + " orientation holds a value that is not a number");
     }
   }
-  // ITK's SVD of the orientation also ran for longer than a fuzz input is given (> 10 s) on
-  // an sform of values from 1e-40 to 4e34: refuse what no scanner writes, voxel sizes (above)
-  // and positions beyond metres.
-  if (hdr.sformCode > 0)
+}
+
+// ITK's SVD of the orientation also ran for longer than a fuzz input is given (> 10 s) on
+// an sform of values from 1e-40 to 4e34: refuse what no scanner writes, voxel sizes (see
+// CheckGrid) and positions beyond metres.
+void CheckSform(const RawHeader& raw, const std::string& path)
+{
+  Eigen::Matrix3d axes;
+  for (int r = 0; r < 3; ++r)
   {
-    Eigen::Matrix3d axes;
-    for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c)
     {
-      for (int c = 0; c < 4; ++c)
+      const double v = raw.At<float>(280 + 16 * r + 4 * c);
+      if (std::abs(v) > MaxMm)
       {
-        const double v = Field<float>(h, 280 + 16 * r + 4 * c, swap);
-        if (std::abs(v) > MaxMm)
-        {
-          throw InputError(path + ": NIfTI sform holds a value beyond " + std::to_string(int(MaxMm)) + " mm");
-        }
-        if (c < 3)
-        {
-          axes(r, c) = v;
-        }
+        throw InputError(path + ": NIfTI sform holds a value beyond " + std::to_string(int(MaxMm)) + " mm");
       }
-    }
-    const double a = axes.col(0).norm(), b = axes.col(1).norm(), c = axes.col(2).norm();
-    if (std::min({ a, b, c }) < MinMm || std::abs(axes.determinant()) < 1e-6 * a * b * c)
-    {
-      throw InputError(path + ": NIfTI sform is degenerate (a voxel axis of no length, or axes in one plane)");
-    }
-  }
-  if (hdr.qformCode > 0)
-  {
-    const double b = Field<float>(h, 256, swap), c = Field<float>(h, 260, swap), d = Field<float>(h, 264, swap);
-    if (b * b + c * c + d * d > 1.0 + 1e-4)
-    {
-      throw InputError(path + ": NIfTI qform quaternion is not a rotation (b^2 + c^2 + d^2 > 1)");
-    }
-    for (int offset = 268; offset < 280; offset += 4)
-    {
-      if (std::abs(Field<float>(h, offset, swap)) > MaxMm)
+      if (c < 3)
       {
-        throw InputError(path + ": NIfTI qform offset beyond " + std::to_string(int(MaxMm)) + " mm");
+        axes(r, c) = v;
       }
     }
   }
+  const double a = axes.col(0).norm(), b = axes.col(1).norm(), c = axes.col(2).norm();
+  if (std::min({ a, b, c }) < MinMm || std::abs(axes.determinant()) < 1e-6 * a * b * c)
+  {
+    throw InputError(path + ": NIfTI sform is degenerate (a voxel axis of no length, or axes in one plane)");
+  }
+}
+
+void CheckQform(const RawHeader& raw, const std::string& path)
+{
+  const double b = raw.At<float>(256), c = raw.At<float>(260), d = raw.At<float>(264);
+  if (b * b + c * c + d * d > 1.0 + 1e-4)
+  {
+    throw InputError(path + ": NIfTI qform quaternion is not a rotation (b^2 + c^2 + d^2 > 1)");
+  }
+  for (int offset = 268; offset < 280; offset += 4)
+  {
+    if (std::abs(raw.At<float>(offset)) > MaxMm)
+    {
+      throw InputError(path + ": NIfTI qform offset beyond " + std::to_string(int(MaxMm)) + " mm");
+    }
+  }
+}
+
+// Returns the bytes of voxels the header promises, once they are plausible.
+std::uint64_t CheckedDataBytes(const NiftiHeader& hdr, const std::string& path)
+{
   if (!(hdr.voxOffset >= HeaderBytes) || hdr.voxOffset > (1 << 30))
   {
     throw InputError(path + ": NIfTI vox_offset is not a plausible byte offset");
@@ -254,19 +295,23 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
   {
     throw InputError(path + ": header claims " + std::to_string(dataBytes >> 20) + " MiB of voxels; refusing");
   }
+  return dataBytes;
+}
 
-  // The voxels must all be there: skip to vox_offset and read to the promised end.
-  const std::uint64_t end = static_cast<std::uint64_t>(hdr.voxOffset) + dataBytes;
+// The voxels must all be there: reads on from the end of the header to vox_offset plus the
+// promised bytes, then once more, which reaches the end of a gzip stream and checks its CRC.
+void CheckVoxelsArePresent(gzFile_s* file, std::uint64_t end, const std::string& path)
+{
   std::uint64_t position = HeaderBytes;
   std::vector<unsigned char> chunk(1 << 17);
   while (position < end)
   {
     const unsigned want = static_cast<unsigned>(std::min<std::uint64_t>(chunk.size(), end - position));
-    const int n = gzread(file.get(), chunk.data(), want);
+    const int n = gzread(file, chunk.data(), want);
     if (n < 0)
     {
       int code = 0;
-      const char* message = gzerror(file.get(), &code);
+      const char* message = gzerror(file, &code);
       throw InputError(path + ": corrupt compressed data (" + std::string(message ? message : "zlib error") + ")");
     }
     if (n == 0)
@@ -276,11 +321,30 @@ NiftiHeader ReadNiftiHeader(const std::string& path)
     }
     position += static_cast<std::uint64_t>(n);
   }
-  // One more read reaches the end of a gzip stream and so checks its CRC.
-  if (gzread(file.get(), chunk.data(), 1) < 0)
+  if (gzread(file, chunk.data(), 1) < 0)
   {
     throw InputError(path + ": corrupt compressed data (gzip check failed)");
   }
+}
+} // namespace
+
+NiftiHeader ReadNiftiHeader(const std::string& path)
+{
+  GzFile file = OpenForReading(path);
+  const RawHeader raw = ReadRawHeader(file.get(), path);
+  NiftiHeader hdr = DecodeHeader(raw);
+  CheckGrid(hdr, path);
+  CheckOrientationIsFinite(raw, hdr, path);
+  if (hdr.sformCode > 0)
+  {
+    CheckSform(raw, path);
+  }
+  if (hdr.qformCode > 0)
+  {
+    CheckQform(raw, path);
+  }
+  const std::uint64_t dataBytes = CheckedDataBytes(hdr, path);
+  CheckVoxelsArePresent(file.get(), static_cast<std::uint64_t>(hdr.voxOffset) + dataBytes, path);
   return hdr;
 }
 

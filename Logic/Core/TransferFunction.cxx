@@ -69,9 +69,9 @@ std::vector<double> Numbers(
   }
   return values;
 }
-} // namespace
 
-TransferFunction TransferFunction::ParsePreset(const std::string& json, const std::string& origin)
+// The first preset of a preset file: a JSON array of presets, or one preset object.
+nlohmann::json FirstPreset(const std::string& json, const std::string& origin)
 {
   nlohmann::json doc;
   try
@@ -98,52 +98,57 @@ TransferFunction TransferFunction::ParsePreset(const std::string& json, const st
   {
     throw InputError(origin + ": a ParaView preset must be a JSON object or array of objects");
   }
+  return doc;
+}
 
-  TransferFunction tf;
-  if (doc.contains("Name") && doc["Name"].is_string())
+// ScalarOpacityUnitDistance in mm; `fallback` when the preset does not say.
+double UnitDistanceMmOf(const nlohmann::json& preset, double fallback, const std::string& origin)
+{
+  if (!preset.contains("ScalarOpacityUnitDistance"))
   {
-    tf.Name = doc["Name"].get<std::string>();
+    return fallback;
   }
-  if (doc.contains("ScalarOpacityUnitDistance"))
+  const auto& u = preset["ScalarOpacityUnitDistance"];
+  if (!u.is_number() || !(u.get<double>() > 0.0) || !std::isfinite(u.get<double>()))
   {
-    const auto& u = doc["ScalarOpacityUnitDistance"];
-    if (!u.is_number() || !(u.get<double>() > 0.0) || !std::isfinite(u.get<double>()))
-    {
-      throw InputError(origin + ": ScalarOpacityUnitDistance must be a positive number (mm)");
-    }
-    tf.UnitDistanceMm = u.get<double>();
+    throw InputError(origin + ": ScalarOpacityUnitDistance must be a positive number (mm)");
   }
+  return u.get<double>();
+}
 
-  const std::vector<double> rgb = Numbers(doc, "RGBPoints", 4, origin);
-  const std::vector<double> points = Numbers(doc, "Points", 4, origin);
-  if (rgb.empty())
+// ParaView's names of VTK's colour spaces; an unknown name interpolates in RGB.
+void SetColorSpace(vtkColorTransferFunction& color, const nlohmann::json& preset)
+{
+  if (!preset.contains("ColorSpace") || !preset["ColorSpace"].is_string())
   {
-    throw InputError(origin + ": preset has no \"RGBPoints\"");
+    return;
   }
-  if (doc.contains("ColorSpace") && doc["ColorSpace"].is_string())
+  const std::string space = preset["ColorSpace"].get<std::string>();
+  if (space == "HSV")
   {
-    const std::string space = doc["ColorSpace"].get<std::string>();
-    if (space == "HSV")
-    {
-      tf.ColorFunction->SetColorSpaceToHSV();
-    }
-    else if (space == "Lab" || space == "CIELAB")
-    {
-      tf.ColorFunction->SetColorSpaceToLab();
-    }
-    else if (space == "Diverging")
-    {
-      tf.ColorFunction->SetColorSpaceToDiverging();
-    }
-    else if (space == "Step")
-    {
-      tf.ColorFunction->SetColorSpaceToStep();
-    }
-    else
-    {
-      tf.ColorFunction->SetColorSpaceToRGB();
-    }
+    color.SetColorSpaceToHSV();
   }
+  else if (space == "Lab" || space == "CIELAB")
+  {
+    color.SetColorSpaceToLab();
+  }
+  else if (space == "Diverging")
+  {
+    color.SetColorSpaceToDiverging();
+  }
+  else if (space == "Step")
+  {
+    color.SetColorSpaceToStep();
+  }
+  else
+  {
+    color.SetColorSpaceToRGB();
+  }
+}
+
+// `rgb` holds (x, r, g, b) quadruples.
+void AddColorPoints(vtkColorTransferFunction& color, const std::vector<double>& rgb, const std::string& origin)
+{
   for (std::size_t i = 0; i < rgb.size(); i += 4)
   {
     for (int c = 1; c < 4; ++c)
@@ -153,8 +158,13 @@ TransferFunction TransferFunction::ParsePreset(const std::string& json, const st
         throw InputError(origin + ": RGBPoints colour components must lie in [0, 1]");
       }
     }
-    tf.ColorFunction->AddRGBPoint(rgb[i], rgb[i + 1], rgb[i + 2], rgb[i + 3]);
+    color.AddRGBPoint(rgb[i], rgb[i + 1], rgb[i + 2], rgb[i + 3]);
   }
+}
+
+// `points` holds (x, alpha, midpoint, sharpness) quadruples.
+void AddOpacityPoints(vtkPiecewiseFunction& opacity, const std::vector<double>& points, const std::string& origin)
+{
   for (std::size_t i = 0; i < points.size(); i += 4)
   {
     if (points[i + 1] < 0.0 || points[i + 1] > 1.0)
@@ -163,8 +173,29 @@ TransferFunction TransferFunction::ParsePreset(const std::string& json, const st
     }
     const double midpoint = std::clamp(points[i + 2], 0.0, 1.0);
     const double sharpness = std::clamp(points[i + 3], 0.0, 1.0);
-    tf.OpacityFunction->AddPoint(points[i], points[i + 1], midpoint, sharpness);
+    opacity.AddPoint(points[i], points[i + 1], midpoint, sharpness);
   }
+}
+} // namespace
+
+TransferFunction TransferFunction::ParsePreset(const std::string& json, const std::string& origin)
+{
+  const nlohmann::json doc = FirstPreset(json, origin);
+  TransferFunction tf;
+  if (doc.contains("Name") && doc["Name"].is_string())
+  {
+    tf.Name = doc["Name"].get<std::string>();
+  }
+  tf.UnitDistanceMm = UnitDistanceMmOf(doc, tf.UnitDistanceMm, origin);
+  const std::vector<double> rgb = Numbers(doc, "RGBPoints", 4, origin);
+  const std::vector<double> points = Numbers(doc, "Points", 4, origin);
+  if (rgb.empty())
+  {
+    throw InputError(origin + ": preset has no \"RGBPoints\"");
+  }
+  SetColorSpace(*tf.ColorFunction, doc);
+  AddColorPoints(*tf.ColorFunction, rgb, origin);
+  AddOpacityPoints(*tf.OpacityFunction, points, origin);
   return tf;
 }
 

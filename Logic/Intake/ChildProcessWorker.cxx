@@ -88,6 +88,14 @@ Io Receive(int fd, void* data, std::size_t size, Clock::time_point deadline)
   return Transfer(fd, static_cast<char*>(data), size, false, deadline);
 }
 
+// A request on the socket: its length (8 bytes, the host's order), then its bytes.
+Io SendRequest(int fd, const std::vector<char>& request, Clock::time_point deadline)
+{
+  const std::uint64_t size = request.size();
+  const Io sent = Send(fd, &size, sizeof size, deadline);
+  return sent == Io::Done ? Send(fd, request.data(), request.size(), deadline) : sent;
+}
+
 // The child's life: request after request until the parent closes its end. Never returns.
 [[noreturn]] void Serve(int fd, const ChildProcessWorker::Work& work)
 {
@@ -241,15 +249,10 @@ ChildProcessWorker::Reply ChildProcessWorker::Run(const std::vector<char>& reque
     {
       return reply; // Unavailable: no child could be made
     }
-    const std::uint64_t size = request.size();
-    Io sent = Send(this->Socket, &size, sizeof size, deadline);
+    const Io sent = SendRequest(this->Socket, request, deadline);
     if (sent == Io::Done)
     {
-      sent = Send(this->Socket, request.data(), request.size(), deadline);
-    }
-    if (sent == Io::Done)
-    {
-      break;
+      return this->ReadReply(deadline);
     }
     this->Stop();
     if (sent == Io::TimedOut)
@@ -265,7 +268,12 @@ ChildProcessWorker::Reply ChildProcessWorker::Run(const std::vector<char>& reque
       return reply; // Unavailable
     }
   }
-  char header[1 + sizeof(std::uint64_t)];
+}
+
+ChildProcessWorker::Reply ChildProcessWorker::ReadReply(std::chrono::steady_clock::time_point deadline)
+{
+  Reply reply;
+  char header[1 + sizeof(std::uint64_t)]; // threw (0 or 1), then the reply's length
   Io received = Receive(this->Socket, header, sizeof header, deadline);
   std::uint64_t length = 0;
   if (received == Io::Done)
@@ -283,28 +291,9 @@ ChildProcessWorker::Reply ChildProcessWorker::Run(const std::vector<char>& reque
   }
   if (received == Io::Closed)
   {
-    // Ended while on this request: how, from its exit status (reaped within a second, else
-    // killed; a host that reaps children itself leaves the signal unknown).
     reply.outcome = Reply::Outcome::Died;
     reply.bytes.clear();
-    close(this->Socket);
-    this->Socket = -1;
-    int status = 0;
-    pid_t done = 0;
-    for (int wait = 0; wait < 1000 && (done = waitpid(this->Child, &status, WNOHANG)) == 0; ++wait)
-    {
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
-    if (done == this->Child && WIFSIGNALED(status))
-    {
-      reply.signal = WTERMSIG(status);
-    }
-    if (done == 0)
-    {
-      kill(this->Child, SIGKILL);
-      waitpid(this->Child, &status, 0);
-    }
-    this->Child = -1;
+    reply.signal = this->ReapDeadChild();
     return reply;
   }
   if (header[0] != 0)
@@ -318,6 +307,31 @@ ChildProcessWorker::Reply ChildProcessWorker::Run(const std::vector<char>& reque
     reply.outcome = Reply::Outcome::Completed;
   }
   return reply;
+}
+
+int ChildProcessWorker::ReapDeadChild()
+{
+  // Ended while on a request: how, from its exit status (reaped within a second, else
+  // killed; a host that reaps children itself leaves the signal unknown).
+  close(this->Socket);
+  this->Socket = -1;
+  int status = 0, endedBy = 0;
+  pid_t done = 0;
+  for (int wait = 0; wait < 1000 && (done = waitpid(this->Child, &status, WNOHANG)) == 0; ++wait)
+  {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  if (done == this->Child && WIFSIGNALED(status))
+  {
+    endedBy = WTERMSIG(status);
+  }
+  if (done == 0)
+  {
+    kill(this->Child, SIGKILL);
+    waitpid(this->Child, &status, 0);
+  }
+  this->Child = -1;
+  return endedBy;
 }
 
 } // namespace neuroglow

@@ -15,6 +15,7 @@
 
 #include <sys/types.h>
 
+#include <chrono>
 #include <functional>
 #include <mutex>
 #include <string>
@@ -63,6 +64,11 @@ public:
 private:
   bool Start();
   void Stop(); // kills and reaps the child, if any
+  /// Waits for the reply to the request the child has taken.
+  Reply ReadReply(std::chrono::steady_clock::time_point deadline);
+  /// The child ended on a request: closes its socket and reaps it; returns the signal that
+  /// ended it (0 when it exited, or when the signal is unknown).
+  int ReapDeadChild();
 
   const Work Task;
   mutable std::mutex Lock;

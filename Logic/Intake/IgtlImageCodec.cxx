@@ -104,7 +104,18 @@ IgtlHeader ParseIgtlHeader(const unsigned char* header)
   return h;
 }
 
-IgtlImage DecodeIgtlImage(const std::vector<unsigned char>& message)
+namespace
+{
+// The voxel type an IMAGE message says it carries.
+struct ScalarType
+{
+  int code = 0;
+  std::string name;      // "uint8", "int16", "uint16", "float32"
+  std::size_t bytes = 0; // per voxel
+};
+
+// The 58-byte header of a message that must be a version-1 IMAGE with all of its body.
+IgtlHeader CheckedImageHeader(const std::vector<unsigned char>& message)
 {
   if (message.size() < IgtlHeaderBytes)
   {
@@ -124,6 +135,12 @@ IgtlImage DecodeIgtlImage(const std::vector<unsigned char>& message)
     throw InputError("IGTL IMAGE body of " + std::to_string(message.size() - IgtlHeaderBytes) +
       " bytes where the header says " + std::to_string(h.bodyBytes));
   }
+  return h;
+}
+
+// Lets libopenigtlink check the CRC and read the image header.
+igtl::ImageMessage::Pointer UnpackImage(const std::vector<unsigned char>& message, const IgtlHeader& h)
+{
   auto header = igtl::MessageHeader::New();
   header->InitPack();
   std::memcpy(header->GetPackPointer(), message.data(), IgtlHeaderBytes);
@@ -136,45 +153,55 @@ IgtlImage DecodeIgtlImage(const std::vector<unsigned char>& message)
   {
     throw InputError("IGTL IMAGE from '" + h.device + "': CRC mismatch or malformed body");
   }
-  int dims[3], subDims[3], offsets[3];
-  image->GetDimensions(dims);
-  image->GetSubVolume(subDims, offsets);
+  return image;
+}
+
+std::string DimsText(const int dims[3])
+{
+  return std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]);
+}
+
+// Refuses a sub-volume, an empty dimension or more than one component per voxel.
+void CheckWholeScalarVolume(igtl::ImageMessage& image, const int dims[3], const std::string& device)
+{
+  int subDims[3], offsets[3];
+  image.GetSubVolume(subDims, offsets);
   for (int a = 0; a < 3; ++a)
   {
     if (dims[a] < 1 || subDims[a] != dims[a] || offsets[a] != 0)
     {
-      throw InputError("IGTL IMAGE from '" + h.device + "': a sub-volume or an empty dimension (" +
-        std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]) + ")");
+      throw InputError("IGTL IMAGE from '" + device + "': a sub-volume or an empty dimension (" + DimsText(dims) + ")");
     }
   }
-  if (image->GetNumComponents() != 1)
+  if (image.GetNumComponents() != 1)
   {
-    throw InputError("IGTL IMAGE from '" + h.device + "': " + std::to_string(image->GetNumComponents()) +
+    throw InputError("IGTL IMAGE from '" + device + "': " + std::to_string(image.GetNumComponents()) +
       " components per voxel (scalar images only)");
   }
-  const int type = image->GetScalarType();
-  std::string stored;
-  std::size_t bytes = 0;
+}
+
+ScalarType ScalarTypeOfImage(igtl::ImageMessage& image, const std::string& device)
+{
+  const int type = image.GetScalarType();
   switch (type)
   {
-    case igtl::ImageMessage::TYPE_UINT8: stored = "uint8", bytes = 1; break;
-    case igtl::ImageMessage::TYPE_INT16: stored = "int16", bytes = 2; break;
-    case igtl::ImageMessage::TYPE_UINT16: stored = "uint16", bytes = 2; break;
-    case igtl::ImageMessage::TYPE_FLOAT32: stored = "float32", bytes = 4; break;
+    case igtl::ImageMessage::TYPE_UINT8: return { type, "uint8", 1 };
+    case igtl::ImageMessage::TYPE_INT16: return { type, "int16", 2 };
+    case igtl::ImageMessage::TYPE_UINT16: return { type, "uint16", 2 };
+    case igtl::ImageMessage::TYPE_FLOAT32: return { type, "float32", 4 };
     default:
-      throw InputError("IGTL IMAGE from '" + h.device + "': scalar type " + std::to_string(type) +
+      throw InputError("IGTL IMAGE from '" + device + "': scalar type " + std::to_string(type) +
         " not supported (uint8, int16, uint16, float32)");
   }
-  const std::uint64_t count = std::uint64_t(dims[0]) * dims[1] * dims[2];
-  if (count * bytes != h.bodyBytes - IGTL_IMAGE_HEADER_SIZE)
-  {
-    throw InputError("IGTL IMAGE from '" + h.device + "': " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) +
-      "x" + std::to_string(dims[2]) + " voxels do not match the body size");
-  }
+}
+
+// The grid in RAS mm. The message gives the centre of the volume, and LPS or RAS axes.
+Geometry GeometryOfImage(igtl::ImageMessage& image, const int dims[3], const std::string& device)
+{
   float spacing[3], t[3], s[3], n[3], centre[3];
-  image->GetSpacing(spacing);
-  image->GetNormals(t, s, n);
-  image->GetOrigin(centre);
+  image.GetSpacing(spacing);
+  image.GetNormals(t, s, n);
+  image.GetOrigin(centre);
   Geometry g;
   Eigen::Matrix3d direction;
   for (int a = 0; a < 3; ++a)
@@ -186,7 +213,7 @@ IgtlImage DecodeIgtlImage(const std::vector<unsigned char>& message)
     direction(a, 2) = n[a];
   }
   Eigen::Vector3d c(centre[0], centre[1], centre[2]);
-  if (image->GetCoordinateSystem() == igtl::ImageMessage::COORDINATE_LPS)
+  if (image.GetCoordinateSystem() == igtl::ImageMessage::COORDINATE_LPS)
   {
     direction.row(0) *= -1.0;
     direction.row(1) *= -1.0;
@@ -197,7 +224,7 @@ IgtlImage DecodeIgtlImage(const std::vector<unsigned char>& message)
   {
     if (!(g.spacing[a] > 0.0) || std::abs(direction.col(a).norm() - 1.0) > 1e-3)
     {
-      throw InputError("IGTL IMAGE from '" + h.device + "': spacing not positive or axes not unit vectors");
+      throw InputError("IGTL IMAGE from '" + device + "': spacing not positive or axes not unit vectors");
     }
   }
   g.direction = direction;
@@ -205,18 +232,38 @@ IgtlImage DecodeIgtlImage(const std::vector<unsigned char>& message)
     0.5 * (dims[0] - 1) * g.spacing[0], 0.5 * (dims[1] - 1) * g.spacing[1], 0.5 * (dims[2] - 1) * g.spacing[2]);
   const Eigen::Vector3d origin = c - direction * half;
   g.origin = { origin[0], origin[1], origin[2] };
+  return g;
+}
 
-  IgtlImage out{ Volume(g), stored, h.device };
-  const bool swap = (image->GetEndian() == igtl::ImageMessage::ENDIAN_BIG) != (igtl_is_little_endian() == 0);
-  const auto* p = static_cast<const unsigned char*>(image->GetScalarPointer());
-  auto& voxels = out.volume.Data();
-  switch (type)
+void ReadVoxels(igtl::ImageMessage& image, const ScalarType& type, std::size_t count, std::vector<float>& voxels)
+{
+  const bool swap = (image.GetEndian() == igtl::ImageMessage::ENDIAN_BIG) != (igtl_is_little_endian() == 0);
+  const auto* p = static_cast<const unsigned char*>(image.GetScalarPointer());
+  switch (type.code)
   {
     case igtl::ImageMessage::TYPE_UINT8: ReadScalars<std::uint8_t>(p, count, swap, voxels); break;
     case igtl::ImageMessage::TYPE_INT16: ReadScalars<std::int16_t>(p, count, swap, voxels); break;
     case igtl::ImageMessage::TYPE_UINT16: ReadScalars<std::uint16_t>(p, count, swap, voxels); break;
     default: ReadScalars<float>(p, count, swap, voxels); break;
   }
+}
+} // namespace
+
+IgtlImage DecodeIgtlImage(const std::vector<unsigned char>& message)
+{
+  const IgtlHeader h = CheckedImageHeader(message);
+  const igtl::ImageMessage::Pointer image = UnpackImage(message, h);
+  int dims[3];
+  image->GetDimensions(dims);
+  CheckWholeScalarVolume(*image, dims, h.device);
+  const ScalarType type = ScalarTypeOfImage(*image, h.device);
+  const std::uint64_t count = std::uint64_t(dims[0]) * dims[1] * dims[2];
+  if (count * type.bytes != h.bodyBytes - IGTL_IMAGE_HEADER_SIZE)
+  {
+    throw InputError("IGTL IMAGE from '" + h.device + "': " + DimsText(dims) + " voxels do not match the body size");
+  }
+  IgtlImage out{ Volume(GeometryOfImage(*image, dims, h.device)), type.name, h.device };
+  ReadVoxels(*image, type, count, out.volume.Data());
   return out;
 }
 

@@ -44,6 +44,79 @@ double Seconds(std::chrono::steady_clock::duration d)
 }
 } // namespace
 
+namespace
+{
+double WallClockUnixSeconds()
+{
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::FILE* OpenForAppending(const std::string& log)
+{
+  std::FILE* file = std::fopen(log.c_str(), "a");
+  if (!file)
+  {
+    throw InputError(log + ": cannot write (" + std::strerror(errno) + ")");
+  }
+  return file;
+}
+
+// A crash can leave the last line half written: cut it off (appending after it would make it
+// a broken line in the middle of the log). Returns its text, for the resume line.
+std::string CutOffTornLastLine(const std::string& log)
+{
+  std::string text;
+  {
+    std::ifstream in(log, std::ios::binary);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  if (text.empty() || text.back() == '\n')
+  {
+    return {};
+  }
+  const std::size_t end = text.rfind('\n');
+  const std::size_t keep = end == std::string::npos ? 0 : end + 1;
+  std::error_code error;
+  fs::resize_file(log, keep, error);
+  if (error)
+  {
+    throw InputError(log + ": cannot cut off its torn last line (" + error.message() + ")");
+  }
+  return text.substr(keep);
+}
+
+// What a crash may have left in a session folder besides its log.
+struct Leftovers
+{
+  long removed = 0;               // hidden temporary files of unfinished writes
+  std::vector<fs::path> unlogged; // complete volume files the log does not name, by name
+};
+
+// Unfinished writes (hidden temporary names) are incomplete by construction: removed. A file
+// with its final name is complete (renamed after fsync) even if its line is missing.
+Leftovers ClearLeftovers(const fs::path& folder, const std::vector<RecordedVolume>& logged)
+{
+  Leftovers leftovers;
+  std::error_code error;
+  for (const auto& entry : fs::directory_iterator(folder, error))
+  {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(".tmp-vol_", 0) == 0)
+    {
+      fs::remove(entry.path(), error);
+      ++leftovers.removed;
+    }
+    else if (name.rfind("vol_", 0) == 0 && entry.path().extension() == ".nii" &&
+      std::none_of(logged.begin(), logged.end(), [&](const RecordedVolume& v) { return v.file == name; }))
+    {
+      leftovers.unlogged.push_back(entry.path());
+    }
+  }
+  std::sort(leftovers.unlogged.begin(), leftovers.unlogged.end());
+  return leftovers;
+}
+} // namespace
+
 Recorder::Recorder(
   const std::string& folder, const std::string& sourceDescription, VolumeSink& next, RecordingStart start)
   : Folder(folder)
@@ -67,107 +140,41 @@ Recorder::Recorder(
   {
     throw InputError(folder + ": already holds a recorded session; choose a new folder");
   }
-  this->Log = std::fopen(log.c_str(), "a");
-  if (!this->Log)
-  {
-    throw InputError(log + ": cannot write (" + std::strerror(errno) + ")");
-  }
+  this->Log = OpenForAppending(log);
   nlohmann::json started = { { "event", "start" }, { "source", sourceDescription },
-    { "wall_clock_unix_s",
-      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() } };
+    { "wall_clock_unix_s", WallClockUnixSeconds() } };
   this->AppendLine(ToJsonText(started));
 }
 
 void Recorder::OpenForResume()
 {
-  const fs::path folder(this->Folder);
-  const std::string log = (folder / SessionLogName).string();
+  const std::string log = (fs::path(this->Folder) / SessionLogName).string();
   std::error_code error;
   if (!fs::exists(log, error))
   {
     throw InputError(this->Folder + ": no " + SessionLogName + " to resume (not a recorded session)");
   }
-  // A crash can leave the last line half written: cut it off (appending after it would
-  // make it a broken line in the middle of the log), and keep its text in the resume line.
-  std::string text;
-  {
-    std::ifstream in(log, std::ios::binary);
-    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
-  std::string tornTail;
-  if (!text.empty() && text.back() != '\n')
-  {
-    const std::size_t end = text.rfind('\n');
-    const std::size_t keep = end == std::string::npos ? 0 : end + 1;
-    tornTail = text.substr(keep);
-    fs::resize_file(log, keep, error);
-    if (error)
-    {
-      throw InputError(log + ": cannot cut off its torn last line (" + error.message() + ")");
-    }
-  }
+  const std::string tornTail = CutOffTornLastLine(log);
   std::vector<std::string> notes;
   this->Before = ReadSessionLog(this->Folder, notes);
   if (!notes.empty())
   {
     throw InputError(notes.front() + "; a session damaged before its end is not resumed (replay it instead)");
   }
-  // Unfinished writes (hidden temporary names) are incomplete by construction: removed. A
-  // file with its final name is complete (renamed after fsync) even if its line is missing.
-  long removed = 0;
-  std::vector<fs::path> unlogged;
-  for (const auto& entry : fs::directory_iterator(folder, error))
-  {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind(".tmp-vol_", 0) == 0)
-    {
-      fs::remove(entry.path(), error);
-      ++removed;
-    }
-    else if (name.rfind("vol_", 0) == 0 && entry.path().extension() == ".nii" &&
-      std::none_of(this->Before.begin(), this->Before.end(), [&](const RecordedVolume& v) { return v.file == name; }))
-    {
-      unlogged.push_back(entry.path());
-    }
-  }
-  std::sort(unlogged.begin(), unlogged.end());
+  const Leftovers leftovers = ClearLeftovers(this->Folder, this->Before);
 
-  this->Log = std::fopen(log.c_str(), "a");
-  if (!this->Log)
-  {
-    throw InputError(log + ": cannot write (" + std::strerror(errno) + ")");
-  }
+  this->Log = OpenForAppending(log);
   nlohmann::json resume = { { "event", "resume" }, { "source", this->SourceDescription },
-    { "wall_clock_unix_s", std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() },
-    { "volumes_before", this->Before.size() }, { "incomplete_files_removed", removed },
-    { "unlogged_files_recovered", unlogged.size() } };
+    { "wall_clock_unix_s", WallClockUnixSeconds() }, { "volumes_before", this->Before.size() },
+    { "incomplete_files_removed", leftovers.removed }, { "unlogged_files_recovered", leftovers.unlogged.size() } };
   if (!tornTail.empty())
   {
     resume["torn_line_cut_off"] = tornTail;
   }
   this->AppendLine(ToJsonText(resume));
-  for (const fs::path& path : unlogged)
+  for (const fs::path& path : leftovers.unlogged)
   {
-    RecordedVolume v;
-    v.file = path.filename().string();
-    v.index = std::strtol(v.file.c_str() + 4, nullptr, 10);
-    const NiftiFile file = ReadNifti(path.string()); // complete, or InputError: nothing to guess
-    if (file.series.volumes.size() != 1)
-    {
-      throw InputError(path.string() + ": not one volume; the recording holds something else");
-    }
-    v.sha256 = VoxelSha256(file.series.volumes.front());
-    v.storedType = file.storedType;
-    v.series = this->Before.empty() ? "" : this->Before.back().series;
-    v.trSeconds = this->Before.empty() ? file.series.trSeconds : this->Before.back().trSeconds;
-    v.runFirstIndex = this->Before.empty() ? 0 : this->Before.back().runFirstIndex;
-    v.recovered = true;
-    const nlohmann::json line = { { "event", "volume" }, { "index", v.index }, { "run_first_index", v.runFirstIndex },
-      { "file", v.file }, { "sha256", v.sha256 }, { "series", v.series }, { "tr_s", v.trSeconds },
-      { "stored_type", v.storedType }, { "missing_before", 0 }, { "late", false }, { "recovered", true },
-      { "dims", file.series.volumes.front().GetGeometry().dims } };
-    this->AppendLine(ToJsonText(line));
-    this->Before.push_back(std::move(v));
+    this->RecoverUnlogged(path.string());
   }
   for (const RecordedVolume& v : this->Before)
   {
@@ -175,6 +182,30 @@ void Recorder::OpenForResume()
     this->LastIndexBefore = std::max(this->LastIndexBefore, v.index);
   }
   this->Count = this->Before.size();
+}
+
+void Recorder::RecoverUnlogged(const std::string& path)
+{
+  RecordedVolume v;
+  v.file = fs::path(path).filename().string();
+  v.index = std::strtol(v.file.c_str() + 4, nullptr, 10);
+  const NiftiFile file = ReadNifti(path); // complete, or InputError: nothing to guess
+  if (file.series.volumes.size() != 1)
+  {
+    throw InputError(path + ": not one volume; the recording holds something else");
+  }
+  v.sha256 = VoxelSha256(file.series.volumes.front());
+  v.storedType = file.storedType;
+  v.series = this->Before.empty() ? "" : this->Before.back().series;
+  v.trSeconds = this->Before.empty() ? file.series.trSeconds : this->Before.back().trSeconds;
+  v.runFirstIndex = this->Before.empty() ? 0 : this->Before.back().runFirstIndex;
+  v.recovered = true;
+  const nlohmann::json line = { { "event", "volume" }, { "index", v.index }, { "run_first_index", v.runFirstIndex },
+    { "file", v.file }, { "sha256", v.sha256 }, { "series", v.series }, { "tr_s", v.trSeconds },
+    { "stored_type", v.storedType }, { "missing_before", 0 }, { "late", false }, { "recovered", true },
+    { "dims", file.series.volumes.front().GetGeometry().dims } };
+  this->AppendLine(ToJsonText(line));
+  this->Before.push_back(std::move(v));
 }
 
 bool Recorder::TakeAfterResume(AcquiredVolume& volume, const std::string& sha256)
@@ -299,6 +330,51 @@ void Recorder::Report(LogLevel level, const std::string& message)
   this->Next.Report(level, message);
 }
 
+namespace
+{
+// Integers only: nlohmann converts a number like 3e61 to long with undefined behaviour (found
+// by fuzzing the log). A missing key is `otherwise`, or an error when that is negative.
+long IntegerField(const nlohmann::json& line, const char* key, long otherwise)
+{
+  if (!line.contains(key))
+  {
+    if (otherwise < 0)
+    {
+      throw InputError(std::string("no ") + key);
+    }
+    return otherwise;
+  }
+  const nlohmann::json& value = line[key];
+  if (!value.is_number_integer() || (value.is_number_unsigned() && value.get<std::uint64_t>() > LONG_MAX))
+  {
+    throw InputError(std::string(key) + " is not an integer");
+  }
+  return value.get<long>();
+}
+
+// One volume line of the log; throws when it is not a complete, safe entry.
+RecordedVolume RecordedVolumeOf(const nlohmann::json& line)
+{
+  RecordedVolume v;
+  v.index = IntegerField(line, "index", -1);
+  v.runFirstIndex = IntegerField(line, "run_first_index", 0);
+  v.file = line.at("file").get<std::string>();
+  v.sha256 = line.value("sha256", "");
+  v.series = line.value("series", "");
+  v.storedType = line.value("stored_type", "float32");
+  v.trSeconds = line.value("tr_s", 0.0);
+  v.arrivalSeconds = line.value("arrival_s", 0.0);
+  v.missingBefore = IntegerField(line, "missing_before", 0);
+  v.late = line.value("late", false);
+  v.recovered = line.value("recovered", false);
+  if (v.file.empty() || v.file.find('/') != std::string::npos || v.file.find("..") != std::string::npos)
+  {
+    throw InputError("file name '" + v.file + "' is not a plain name in the folder");
+  }
+  return v;
+}
+} // namespace
+
 std::vector<RecordedVolume> ReadSessionLog(const std::string& folder, std::vector<std::string>& notes)
 {
   const std::string path = (fs::path(folder) / SessionLogName).string();
@@ -317,49 +393,13 @@ std::vector<RecordedVolume> ReadSessionLog(const std::string& folder, std::vecto
     {
       continue;
     }
-    nlohmann::json line;
     try
     {
-      line = nlohmann::json::parse(text);
-      if (line.value("event", "") != "volume")
+      const nlohmann::json line = nlohmann::json::parse(text);
+      if (line.value("event", "") == "volume")
       {
-        continue;
+        volumes.push_back(RecordedVolumeOf(line));
       }
-      // Integers only: nlohmann converts a number like 3e61 to long with undefined behaviour
-      // (found by fuzzing the log).
-      auto integer = [&](const char* key, long otherwise) {
-        if (!line.contains(key))
-        {
-          if (otherwise < 0)
-          {
-            throw InputError(std::string("no ") + key);
-          }
-          return otherwise;
-        }
-        const nlohmann::json& value = line[key];
-        if (!value.is_number_integer() || (value.is_number_unsigned() && value.get<std::uint64_t>() > LONG_MAX))
-        {
-          throw InputError(std::string(key) + " is not an integer");
-        }
-        return value.get<long>();
-      };
-      RecordedVolume v;
-      v.index = integer("index", -1);
-      v.runFirstIndex = integer("run_first_index", 0);
-      v.file = line.at("file").get<std::string>();
-      v.sha256 = line.value("sha256", "");
-      v.series = line.value("series", "");
-      v.storedType = line.value("stored_type", "float32");
-      v.trSeconds = line.value("tr_s", 0.0);
-      v.arrivalSeconds = line.value("arrival_s", 0.0);
-      v.missingBefore = integer("missing_before", 0);
-      v.late = line.value("late", false);
-      v.recovered = line.value("recovered", false);
-      if (v.file.empty() || v.file.find('/') != std::string::npos || v.file.find("..") != std::string::npos)
-      {
-        throw InputError("file name '" + v.file + "' is not a plain name in the folder");
-      }
-      volumes.push_back(std::move(v));
     }
     catch (const std::exception& e)
     {

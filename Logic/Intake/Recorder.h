@@ -70,6 +70,8 @@ public:
 private:
   void AppendLine(const std::string& json);
   void OpenForResume(); // the resume steps of the constructor
+  /// Resuming: logs a complete volume file whose line a crash kept from being written.
+  void RecoverUnlogged(const std::string& path);
   /// Resumed: false when the volume is already in the recording (drops it); renumbers a
   /// volume whose index the recording holds with other voxels. `sha256` is its digest.
   bool TakeAfterResume(AcquiredVolume& volume, const std::string& sha256);
