@@ -23,19 +23,22 @@ namespace neuroglow::cli
 {
 namespace
 {
+// What `neuroglow receive` was asked for: the source URI and the session folder to record to.
 struct ReceiveOptions
 {
   std::string source, record;
-  long count = 0;
-  double timeout = 0.0;
+  long count = 0;       // stop after this many volumes (0: no limit)
+  double timeout = 0.0; // stop after this many seconds without a new volume (0: never)
 };
 
+// What `neuroglow send-igtl` was asked for: the NIfTI to send, the receiver and the device name
+// (empty: the file's name).
 struct SendOptions
 {
   std::string file, host = "127.0.0.1", device;
   int port = 18944;
-  double tr = -1.0;
-  long count = 0;
+  double tr = -1.0; // seconds between volumes (negative: the file's TR; 0: no pause)
+  long count = 0;   // send only the first N volumes (0: all)
 };
 
 // The end of the chain: counts what arrived, prints log lines to stderr, wakes the waiter.
@@ -72,6 +75,33 @@ public:
   SteadyTime LastArrival = std::chrono::steady_clock::now();
 };
 
+// Waits for the first reason to stop (checked every 100 ms) and names it for the summary.
+std::string WaitForStop(ReceiveTally& tally, const Source& source, const ReceiveOptions& o)
+{
+  std::unique_lock<std::mutex> lock(tally.Mutex);
+  for (;;)
+  {
+    tally.Changed.wait_for(lock, std::chrono::milliseconds(100));
+    if (Interrupted())
+    {
+      return "interrupted";
+    }
+    if (o.count > 0 && static_cast<long>(tally.Volumes.size()) >= o.count)
+    {
+      return "count";
+    }
+    if (source.Finished())
+    {
+      return "end of replay";
+    }
+    if (o.timeout > 0 &&
+      std::chrono::steady_clock::now() - tally.LastArrival > std::chrono::duration<double>(o.timeout))
+    {
+      return "timeout";
+    }
+  }
+}
+
 void RunReceive(const ReceiveOptions& o)
 {
   std::unique_ptr<Source> source = OpenSource(o.source);
@@ -80,34 +110,7 @@ void RunReceive(const ReceiveOptions& o)
   CatchInterruptions();
   source->Start(recorder);
   std::cerr << "neuroglow receive: " << source->Describe() << " -> " << o.record << "\n";
-  std::string stopped = "interrupted";
-  {
-    std::unique_lock<std::mutex> lock(tally.Mutex);
-    for (;;)
-    {
-      tally.Changed.wait_for(lock, std::chrono::milliseconds(100));
-      if (Interrupted())
-      {
-        break;
-      }
-      if (o.count > 0 && static_cast<long>(tally.Volumes.size()) >= o.count)
-      {
-        stopped = "count";
-        break;
-      }
-      if (source->Finished())
-      {
-        stopped = "end of replay";
-        break;
-      }
-      if (o.timeout > 0 &&
-        std::chrono::steady_clock::now() - tally.LastArrival > std::chrono::duration<double>(o.timeout))
-      {
-        stopped = "timeout";
-        break;
-      }
-    }
-  }
+  const std::string stopped = WaitForStop(tally, *source, o);
   source->Stop(); // delivers whatever it still held: it is recorded too
   std::lock_guard<std::mutex> lock(tally.Mutex);
   const nlohmann::json summary = { { "source", source->Describe() }, { "record", o.record }, { "stopped", stopped },
@@ -116,16 +119,22 @@ void RunReceive(const ReceiveOptions& o)
   std::cout << ToJsonText(summary, 2) << "\n";
 }
 
+// The IGTL device name: as given, else the file's name up to its first dot.
+std::string DeviceName(const SendOptions& o)
+{
+  if (!o.device.empty())
+  {
+    return o.device;
+  }
+  const std::string name = std::filesystem::path(o.file).filename().string();
+  return name.substr(0, name.find('.'));
+}
+
 void RunSendIgtl(const SendOptions& o)
 {
   NiftiFile file = ReadNifti(o.file);
   const double tr = o.tr >= 0 ? o.tr : file.series.trSeconds;
-  std::string device = o.device;
-  if (device.empty())
-  {
-    device = std::filesystem::path(o.file).filename().string();
-    device = device.substr(0, device.find('.'));
-  }
+  const std::string device = DeviceName(o);
   IgtlSender sender(o.host, o.port);
   const auto start = std::chrono::steady_clock::now();
   long sent = 0;
@@ -155,31 +164,32 @@ void RunSendIgtl(const SendOptions& o)
 void AddReceiveCommand(CLI::App& app)
 {
   auto o = std::make_shared<ReceiveOptions>();
-  CLI::App* c = app.add_subcommand(
+  auto* cmd = app.add_subcommand(
     "receive", "Receive live volumes from a source and record each to a session folder before anything else");
-  c->add_option("--source", o->source,
-     "replay:FILE|DIR[?speed=N&tr=S], folder:DIR[?poll=1&gap_wait=S&settle=S&slices=N], "
-     "igtl://HOST:PORT[?max_mb=M&allow=IP,IP]")
+  cmd
+    ->add_option("--source", o->source,
+      "replay:FILE|DIR[?speed=N&tr=S], folder:DIR[?poll=1&gap_wait=S&settle=S&slices=N], "
+      "igtl://HOST:PORT[?max_mb=M&allow=IP,IP]")
     ->required();
-  c->add_option("--record", o->record, "Session folder to create (must not hold a session)")->required();
-  c->add_option("--count", o->count, "Stop after this many volumes (0: no limit)")->check(CLI::NonNegativeNumber);
-  c->add_option("--timeout", o->timeout, "Stop after this many seconds without a new volume (0: never)")
+  cmd->add_option("--record", o->record, "Session folder to create (must not hold a session)")->required();
+  cmd->add_option("--count", o->count, "Stop after this many volumes (0: no limit)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--timeout", o->timeout, "Stop after this many seconds without a new volume (0: never)")
     ->check(CLI::NonNegativeNumber);
-  c->callback([o] { RunReceive(*o); });
+  cmd->callback([o] { RunReceive(*o); });
 }
 
 void AddSendIgtlCommand(CLI::App& app)
 {
   auto o = std::make_shared<SendOptions>();
-  CLI::App* c = app.add_subcommand("send-igtl",
+  auto* cmd = app.add_subcommand("send-igtl",
     "Send the volumes of a NIfTI file as OpenIGTLink IMAGE messages (the scanner side, for demos and tests)");
-  c->add_option("file", o->file, "3D or 4D NIfTI (.nii, .nii.gz)")->required();
-  c->add_option("--host", o->host, "Receiver address");
-  c->add_option("--port", o->port, "Receiver port")->check(CLI::Range(1, 65535));
-  c->add_option("--tr", o->tr, "Seconds between volumes (default: the file's TR; 0: no pause)");
-  c->add_option("--device", o->device, "IGTL device name, the series (default: the file's name)");
-  c->add_option("--count", o->count, "Send only the first N volumes")->check(CLI::NonNegativeNumber);
-  c->callback([o] { RunSendIgtl(*o); });
+  cmd->add_option("file", o->file, "3D or 4D NIfTI (.nii, .nii.gz)")->required();
+  cmd->add_option("--host", o->host, "Receiver address");
+  cmd->add_option("--port", o->port, "Receiver port")->check(CLI::Range(1, 65535));
+  cmd->add_option("--tr", o->tr, "Seconds between volumes (default: the file's TR; 0: no pause)");
+  cmd->add_option("--device", o->device, "IGTL device name, the series (default: the file's name)");
+  cmd->add_option("--count", o->count, "Send only the first N volumes")->check(CLI::NonNegativeNumber);
+  cmd->callback([o] { RunSendIgtl(*o); });
 }
 
 } // namespace neuroglow::cli

@@ -25,13 +25,21 @@ namespace neuroglow::cli
 {
 namespace
 {
+// What `neuroglow lao` was asked for; the defaults are the command's.
 struct LaoOptions
 {
+  // The T1 and its transfer function (ParaView preset JSON); AL is written to `out` if given.
   std::string volume, tf = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json", out;
+  // Optional activity map (fMRI grid), a second one to update AE to, the emission transfer
+  // function, the fMRI->T1 world matrix file (empty: identity) and where AE goes.
   std::string activity, update, emissionTf = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json", xfm, outAe;
+  // fast (AmbientOcclusionVolume, as the renderer) or reference (brute force).
   std::string method = "fast";
+  // Opacity unit distance, mm (0: the preset's, else 1).
   double unitMm = 0.0;
+  // Reference: every Nth slice along k; updates back and forth after the first.
   int sliceStep = 1, repeat = 0;
+  // Fast: also recompute AE over the whole grid.
   bool aeFull = false;
   LaoSettings settings;
 };
@@ -96,6 +104,190 @@ void RunUpdates(AmbientOcclusionVolume& lao, const Volume& first, const Volume& 
     report["ae_update_cpu_median_s"] = cpu[cpu.size() / 2];
   }
 }
+
+// The options that parse but do not make sense together, in the order they are told.
+void CheckOptions(const LaoOptions& o)
+{
+  if (o.activity.empty() != o.outAe.empty())
+  {
+    throw InputError("lao: --activity and --out-ae go together");
+  }
+  if (o.out.empty() && o.outAe.empty())
+  {
+    throw InputError("lao: nothing to write: give --out (AL) or --activity with --out-ae (AE)");
+  }
+  if (!o.update.empty() && o.activity.empty())
+  {
+    throw InputError("lao: --update-activity needs --activity");
+  }
+  if (o.repeat > 0 && o.update.empty())
+  {
+    throw InputError("lao: --repeat needs --update-activity");
+  }
+  o.settings.Validate();
+  if (o.method != "reference" && o.sliceStep != 1)
+  {
+    throw InputError("lao: --slice-step is for --method reference");
+  }
+}
+
+// The report as it starts: the settings and the seconds reading the T1 and its transfer function took.
+nlohmann::json StartReport(const LaoOptions& o, double readS)
+{
+  const LaoSettings& s = o.settings;
+  return { { "method", o.method }, { "rays", s.rays }, { "radius_mm", s.radiusMm }, { "offset_mm", s.offsetMm },
+    { "steps", s.steps }, { "sweep_step_mm", s.sweepStepMm }, { "emission_grid", s.emissionGridFactor },
+    { "read_s", readS } };
+}
+
+// AL's progress on stderr, every 10 %.
+LaoProgress AmbientLightProgress()
+{
+  return [lastPercent = -1](double f) mutable {
+    const int percent = static_cast<int>(f * 100.0);
+    if (percent / 10 != lastPercent / 10)
+    {
+      std::cerr << "lao: AL " << percent << "%\n";
+      lastPercent = percent;
+    }
+  };
+}
+
+// The optional activity: the map, the one to update to, their emission TF and the fMRI->T1 matrix.
+struct ActivityInput
+{
+  Volume activity, update; // empty when not given
+  TransferFunction etf;
+  Eigen::Matrix4d xfm = Eigen::Matrix4d::Identity();
+};
+
+ActivityInput ReadActivityInput(const LaoOptions& o)
+{
+  ActivityInput in;
+  if (o.activity.empty())
+  {
+    return in;
+  }
+  in.activity = ReadNiftiVolume(o.activity);
+  if (!o.update.empty())
+  {
+    in.update = ReadNiftiVolume(o.update);
+  }
+  in.etf = TransferFunction::ReadPreset(o.emissionTf);
+  if (!o.xfm.empty())
+  {
+    in.xfm = ReadMatrixFile(o.xfm);
+  }
+  return in;
+}
+
+// The brute-force path: AL and AE of the last map given, each timed computing only.
+void RunReferenceLao(
+  const LaoOptions& o, const Volume& t1, const TransferFunction& tf, const ActivityInput& in, nlohmann::json& report)
+{
+  const RayDirections rays = FibonacciDirections(o.settings.rays);
+  auto start = std::chrono::steady_clock::now();
+  const Volume tau = ExtinctionField(t1, tf, o.unitMm);
+  report["extinction_s"] = SecondsSince(start);
+  if (!o.out.empty())
+  {
+    start = std::chrono::steady_clock::now();
+    const Volume light = AmbientLightReference(tau, o.settings, rays, o.sliceStep);
+    report["al_s"] = SecondsSince(start); // computing only, as for the fast path
+    WriteNifti(o.out, light);
+  }
+  if (!o.activity.empty())
+  {
+    const Volume emission =
+      ComputeEmission(in.update.Empty() ? in.activity : in.update, in.etf, in.xfm, t1.GetGeometry());
+    start = std::chrono::steady_clock::now();
+    const Volume glow = AmbientEmissionReference(tau, emission, o.settings, rays, o.sliceStep);
+    report["ae_s"] = SecondsSince(start);
+    WriteNifti(o.outAe, glow);
+  }
+}
+
+// AE recomputed sweeping the whole emission grid, compared with the incremental one (both on
+// the emission grid, before either is interpolated to the T1 grid) and written on the T1 grid.
+void WriteFullAmbientEmission(
+  AmbientOcclusionVolume& lao, const Volume& t1, const LaoOptions& o, nlohmann::json& report)
+{
+  const auto start = std::chrono::steady_clock::now();
+  Volume full = AmbientEmissionFast(lao.EmissionExtinction(), lao.Emission(), o.settings, lao.Directions());
+  report["ae_full_s"] = SecondsSince(start);
+  report["ae_incremental_vs_full_max"] = LargestDifference(lao.EmissionGridAmbientEmission(), full);
+  if (o.settings.emissionGridFactor > 1)
+  {
+    Volume fine(t1.GetGeometry(), 3);
+    InterpolateToFiner(full, o.settings.emissionGridFactor, IndexBox::Whole(t1.GetGeometry().dims), fine);
+    full = std::move(fine);
+  }
+  WriteNifti(o.outAe, full);
+}
+
+// The glow's AE: the first map, then any updates, written as computed or recomputed in full.
+void RunFastAmbientEmission(
+  AmbientOcclusionVolume& lao, const Volume& t1, const LaoOptions& o, const ActivityInput& in, nlohmann::json& report)
+{
+  lao.SetActivity(in.activity, in.xfm, in.etf);
+  report["ae_s"] = lao.LastEmissionUpdate().seconds;
+  report["emitting_box_voxels"] = lao.LastEmissionUpdate().changedVoxels;
+  if (!in.update.Empty())
+  {
+    RunUpdates(lao, in.activity, in.update, in.xfm, in.etf, o.repeat, report);
+  }
+  if (o.aeFull)
+  {
+    WriteFullAmbientEmission(lao, t1, o, report);
+    return;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const Volume& glow = lao.AmbientEmission(); // on the T1 grid: interpolated here if coarser
+  report["ae_to_t1_s"] = SecondsSince(start);
+  WriteNifti(o.outAe, glow);
+}
+
+// The fast path is the one the renderer uses: AmbientOcclusionVolume.
+void RunFastLao(
+  const LaoOptions& o, const Volume& t1, const TransferFunction& tf, const ActivityInput& in, nlohmann::json& report)
+{
+  AmbientOcclusionVolume lao(o.settings);
+  lao.SetProgress(AmbientLightProgress());
+  auto start = std::chrono::steady_clock::now();
+  lao.SetAnatomy(t1);
+  lao.SetTransferFunction(tf, o.unitMm);
+  report["setup_s"] = SecondsSince(start); // the anatomy, its extinction and the AE buffers
+  if (!o.out.empty())
+  {
+    start = std::chrono::steady_clock::now();
+    const Volume& light = lao.AmbientLight();
+    report["al_s"] = SecondsSince(start);
+    WriteNifti(o.out, light);
+  }
+  if (!o.activity.empty())
+  {
+    RunFastAmbientEmission(lao, t1, o, in, report);
+  }
+}
+
+void RunLao(const LaoOptions& o)
+{
+  CheckOptions(o);
+  const auto start = std::chrono::steady_clock::now();
+  const Volume t1 = ReadNiftiVolume(o.volume);
+  const TransferFunction tf = TransferFunction::ReadPreset(o.tf);
+  nlohmann::json report = StartReport(o, SecondsSince(start));
+  const ActivityInput activity = ReadActivityInput(o);
+  if (o.method == "reference")
+  {
+    RunReferenceLao(o, t1, tf, activity, report);
+  }
+  else
+  {
+    RunFastLao(o, t1, tf, activity, report);
+  }
+  std::cout << ToJsonText(report) << "\n";
+}
 } // namespace
 
 void AddLaoCommand(CLI::App& app)
@@ -142,137 +334,7 @@ void AddLaoCommand(CLI::App& app)
   cmd->add_flag("--ae-full", o->aeFull,
     "fast method: also recompute AE sweeping the whole grid (timed as ae_full_s; its largest difference from the "
     "incremental AE on the emission grid: ae_incremental_vs_full_max) and write that");
-  cmd->callback([o]() {
-    if (o->activity.empty() != o->outAe.empty())
-    {
-      throw InputError("lao: --activity and --out-ae go together");
-    }
-    if (o->out.empty() && o->outAe.empty())
-    {
-      throw InputError("lao: nothing to write: give --out (AL) or --activity with --out-ae (AE)");
-    }
-    if (!o->update.empty() && o->activity.empty())
-    {
-      throw InputError("lao: --update-activity needs --activity");
-    }
-    if (o->repeat > 0 && o->update.empty())
-    {
-      throw InputError("lao: --repeat needs --update-activity");
-    }
-    o->settings.Validate();
-    const bool reference = o->method == "reference";
-    if (!reference && o->sliceStep != 1)
-    {
-      throw InputError("lao: --slice-step is for --method reference");
-    }
-    auto start = std::chrono::steady_clock::now();
-    const Volume t1 = ReadNiftiVolume(o->volume);
-    const TransferFunction tf = TransferFunction::ReadPreset(o->tf);
-    const double readS = SecondsSince(start);
-    nlohmann::json report = { { "method", o->method }, { "rays", o->settings.rays },
-      { "radius_mm", o->settings.radiusMm }, { "offset_mm", o->settings.offsetMm }, { "steps", o->settings.steps },
-      { "sweep_step_mm", o->settings.sweepStepMm }, { "emission_grid", o->settings.emissionGridFactor },
-      { "read_s", readS } };
-
-    const RayDirections rays = FibonacciDirections(o->settings.rays);
-    int lastPercent = -1;
-    auto progress = [&](double f) {
-      const int percent = static_cast<int>(f * 100.0);
-      if (percent / 10 != lastPercent / 10)
-      {
-        std::cerr << "lao: AL " << percent << "%\n";
-        lastPercent = percent;
-      }
-    };
-    // Optional activity: the map(s), their emission TF and the fMRI->T1 matrix.
-    Volume activity, update;
-    TransferFunction etf;
-    Eigen::Matrix4d xfm = Eigen::Matrix4d::Identity();
-    if (!o->activity.empty())
-    {
-      activity = ReadNiftiVolume(o->activity);
-      if (!o->update.empty())
-      {
-        update = ReadNiftiVolume(o->update);
-      }
-      etf = TransferFunction::ReadPreset(o->emissionTf);
-      if (!o->xfm.empty())
-      {
-        xfm = ReadMatrixFile(o->xfm);
-      }
-    }
-    if (reference)
-    {
-      start = std::chrono::steady_clock::now();
-      const Volume tau = ExtinctionField(t1, tf, o->unitMm);
-      report["extinction_s"] = SecondsSince(start);
-      if (!o->out.empty())
-      {
-        start = std::chrono::steady_clock::now();
-        const Volume light = AmbientLightReference(tau, o->settings, rays, o->sliceStep);
-        report["al_s"] = SecondsSince(start); // computing only, as for the fast path
-        WriteNifti(o->out, light);
-      }
-      if (!o->activity.empty())
-      {
-        const Volume emission = ComputeEmission(update.Empty() ? activity : update, etf, xfm, t1.GetGeometry());
-        start = std::chrono::steady_clock::now();
-        const Volume glow = AmbientEmissionReference(tau, emission, o->settings, rays, o->sliceStep);
-        report["ae_s"] = SecondsSince(start);
-        WriteNifti(o->outAe, glow);
-      }
-      std::cout << ToJsonText(report) << "\n";
-      return;
-    }
-    // The fast path is the one the renderer uses: AmbientOcclusionVolume.
-    AmbientOcclusionVolume lao(o->settings);
-    lao.SetProgress(progress);
-    start = std::chrono::steady_clock::now();
-    lao.SetAnatomy(t1);
-    lao.SetTransferFunction(tf, o->unitMm);
-    report["setup_s"] = SecondsSince(start); // the anatomy, its extinction and the AE buffers
-    if (!o->out.empty())
-    {
-      start = std::chrono::steady_clock::now();
-      const Volume& light = lao.AmbientLight();
-      report["al_s"] = SecondsSince(start);
-      WriteNifti(o->out, light);
-    }
-    if (!o->activity.empty())
-    {
-      lao.SetActivity(activity, xfm, etf);
-      report["ae_s"] = lao.LastEmissionUpdate().seconds;
-      report["emitting_box_voxels"] = lao.LastEmissionUpdate().changedVoxels;
-      if (!update.Empty())
-      {
-        RunUpdates(lao, activity, update, xfm, etf, o->repeat, report);
-      }
-      if (o->aeFull)
-      {
-        start = std::chrono::steady_clock::now();
-        Volume full = AmbientEmissionFast(lao.EmissionExtinction(), lao.Emission(), o->settings, lao.Directions());
-        report["ae_full_s"] = SecondsSince(start);
-        // The incremental AE (emission grid) against this recomputation, before either is
-        // interpolated to the T1 grid.
-        report["ae_incremental_vs_full_max"] = LargestDifference(lao.EmissionGridAmbientEmission(), full);
-        if (o->settings.emissionGridFactor > 1)
-        {
-          Volume fine(t1.GetGeometry(), 3);
-          InterpolateToFiner(full, o->settings.emissionGridFactor, IndexBox::Whole(t1.GetGeometry().dims), fine);
-          full = std::move(fine);
-        }
-        WriteNifti(o->outAe, full);
-      }
-      else
-      {
-        start = std::chrono::steady_clock::now();
-        const Volume& glow = lao.AmbientEmission(); // on the T1 grid: interpolated here if coarser
-        report["ae_to_t1_s"] = SecondsSince(start);
-        WriteNifti(o->outAe, glow);
-      }
-    }
-    std::cout << ToJsonText(report) << "\n";
-  });
+  cmd->callback([o] { RunLao(*o); });
 }
 
 } // namespace neuroglow::cli

@@ -4,10 +4,10 @@
 #include "Coregistration.h"
 #include "InputError.h"
 #include "JsonText.h"
-#include "Percentile.h"
 #include "MotionCorrector.h"
 #include "MotionMeasures.h"
 #include "NiftiIO.h"
+#include "Percentile.h"
 #include "TransformFiles.h"
 #include "TransformVolume.h"
 
@@ -16,20 +16,27 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 namespace neuroglow::cli
 {
 namespace
 {
+// What `neuroglow motion-correct` was asked for; the defaults are the command's.
 struct MotionOptions
 {
+  // The 4D run, the output folder, the interpolation of corrected.nii.gz (linear or sinc), the
+  // metric (ms: mean squares, cc: correlation) and the method (fast or itk).
   std::string run, out, interpolation = "linear", metric = "ms", method = "fast";
+  // The volume every other is registered to.
   int reference = 0;
   bool writeCorrected = false, quiet = false;
   MotionCorrectionSettings settings;
 };
 
+// What `neuroglow coregister` was asked for: the EPI (FILE or FILE,INDEX), the T1, the matrix
+// file to write and the start (header, geometry or moments).
 struct CoregisterOptions
 {
   std::string moving, fixed, out, start = "header";
@@ -62,10 +69,9 @@ std::pair<std::string, int> FileAndIndex(const std::string& spec)
   return { spec.substr(0, comma), std::stoi(suffix) };
 }
 
-void RunMotionCorrection(const MotionOptions& o)
+// Throws unless the run has two volumes or more and the reference is one of them.
+void CheckRun(const VolumeSeries& run, const MotionOptions& o)
 {
-  NiftiFile file = ReadNifti(o.run);
-  const VolumeSeries& run = file.series;
   const int n = static_cast<int>(run.volumes.size());
   if (n < 2)
   {
@@ -76,14 +82,20 @@ void RunMotionCorrection(const MotionOptions& o)
     throw InputError(
       "--reference " + std::to_string(o.reference) + ": the run has volumes 0.." + std::to_string(n - 1));
   }
-  const Interpolation interpolation = ParseInterpolation(o.interpolation);
+}
+
+MotionCorrectionSettings SettingsOf(const MotionOptions& o)
+{
   MotionCorrectionSettings s = o.settings;
   s.correlation = o.metric == "cc";
   s.method = ParseMotionMethod(o.method);
-  std::filesystem::create_directories(o.out);
+  return s;
+}
 
-  MotionCorrector corrector(run.volumes[o.reference], s);
-  for (int t = 0; t < n; ++t)
+// Every volume registered in order; the flagged ones (apart from not converging) said on stderr.
+void CorrectEveryVolume(MotionCorrector& corrector, const VolumeSeries& run)
+{
+  for (std::size_t t = 0; t < run.volumes.size(); ++t)
   {
     const MotionEstimate& e = corrector.Correct(run.volumes[t]);
     if (e.flags != MotionOk && e.flags != MotionNotConverged)
@@ -91,17 +103,67 @@ void RunMotionCorrection(const MotionOptions& o)
       std::cerr << "neuroglow: volume " << t << " flagged " << MotionFlagNames(e.flags) << ": " << e.note << "\n";
     }
   }
-  const auto& estimates = corrector.Estimates();
-  std::vector<Eigen::Matrix4d> motion;
-  std::vector<RigidParameters> parameters;
-  std::vector<double> fd, ms;
-  nlohmann::json flagged = nlohmann::json::array();
-  nlohmann::json quality = nlohmann::json::array();
+}
+
+void WriteQualityTsv(const std::filesystem::path& path, const std::vector<MotionEstimate>& estimates)
+{
+  std::ofstream q(path);
+  q << "volume\tfd_mm\tmetric\titerations\tms\tflags\n";
   for (std::size_t t = 0; t < estimates.size(); ++t)
   {
     const MotionEstimate& e = estimates[t];
+    q << t << "\t" << e.fdMm << "\t" << e.metric << "\t" << e.iterations << "\t" << e.ms << "\t"
+      << MotionFlagNames(e.flags) << "\n";
+  }
+  if (!q.flush())
+  {
+    throw InputError(path.string() + ": write failed");
+  }
+}
+
+// motion.tsv, motion.par, fd.tsv and quality.tsv in `dir`; their paths.
+nlohmann::json WriteMotionFiles(const std::filesystem::path& dir, const std::vector<MotionEstimate>& estimates)
+{
+  std::vector<Eigen::Matrix4d> motion;
+  std::vector<RigidParameters> parameters;
+  std::vector<double> fd;
+  for (const MotionEstimate& e : estimates)
+  {
     motion.push_back(e.motion);
     parameters.push_back(e.parameters);
+    fd.push_back(e.fdMm);
+  }
+  WriteMotionTsv((dir / "motion.tsv").string(), motion);
+  WriteParFile((dir / "motion.par").string(), parameters);
+  WriteColumnTsv((dir / "fd.tsv").string(), "fd_mm", fd);
+  WriteQualityTsv(dir / "quality.tsv", estimates);
+  return { (dir / "motion.tsv").string(), (dir / "motion.par").string(), (dir / "fd.tsv").string(),
+    (dir / "quality.tsv").string() };
+}
+
+// The run realigned to the reference: corrected.nii.gz in `dir`; its path.
+std::string WriteCorrectedRun(const std::filesystem::path& dir, const VolumeSeries& run,
+  const std::vector<MotionEstimate>& estimates, Interpolation interpolation)
+{
+  VolumeSeries corrected;
+  corrected.geometry = run.geometry;
+  corrected.trSeconds = run.trSeconds;
+  for (std::size_t t = 0; t < run.volumes.size(); ++t)
+  {
+    corrected.volumes.push_back(Realign(run.volumes[t], estimates[t].motion, interpolation));
+  }
+  WriteNifti((dir / "corrected.nii.gz").string(), corrected);
+  return (dir / "corrected.nii.gz").string();
+}
+
+nlohmann::json MotionReport(const MotionOptions& o, const MotionCorrector& corrector, const nlohmann::json& outputs)
+{
+  const auto& estimates = corrector.Estimates();
+  std::vector<double> fd, ms;
+  nlohmann::json flagged = nlohmann::json::array();
+  for (std::size_t t = 0; t < estimates.size(); ++t)
+  {
+    const MotionEstimate& e = estimates[t];
     fd.push_back(e.fdMm);
     ms.push_back(e.ms);
     if (e.flags != MotionOk)
@@ -109,45 +171,32 @@ void RunMotionCorrection(const MotionOptions& o)
       flagged.push_back({ { "volume", t }, { "flags", MotionFlagNames(e.flags) }, { "note", e.note } });
     }
   }
-  const std::filesystem::path dir(o.out);
-  WriteMotionTsv((dir / "motion.tsv").string(), motion);
-  WriteParFile((dir / "motion.par").string(), parameters);
-  WriteColumnTsv((dir / "fd.tsv").string(), "fd_mm", fd);
-  {
-    std::ofstream q(dir / "quality.tsv");
-    q << "volume\tfd_mm\tmetric\titerations\tms\tflags\n";
-    for (std::size_t t = 0; t < estimates.size(); ++t)
-    {
-      const MotionEstimate& e = estimates[t];
-      q << t << "\t" << e.fdMm << "\t" << e.metric << "\t" << e.iterations << "\t" << e.ms << "\t"
-        << MotionFlagNames(e.flags) << "\n";
-    }
-    if (!q.flush())
-    {
-      throw InputError((dir / "quality.tsv").string() + ": write failed");
-    }
-  }
-  nlohmann::json outputs = { (dir / "motion.tsv").string(), (dir / "motion.par").string(), (dir / "fd.tsv").string(),
-    (dir / "quality.tsv").string() };
-  if (o.writeCorrected)
-  {
-    VolumeSeries corrected;
-    corrected.geometry = run.geometry;
-    corrected.trSeconds = run.trSeconds;
-    for (int t = 0; t < n; ++t)
-    {
-      corrected.volumes.push_back(Realign(run.volumes[t], estimates[t].motion, interpolation));
-    }
-    WriteNifti((dir / "corrected.nii.gz").string(), corrected);
-    outputs.push_back((dir / "corrected.nii.gz").string());
-  }
-  nlohmann::json report = { { "volumes", n }, { "reference", o.reference },
+  return { { "volumes", estimates.size() }, { "reference", o.reference },
     { "centre_mm", { corrector.Centre().x(), corrector.Centre().y(), corrector.Centre().z() } },
     { "mask_voxels", corrector.Mask().count }, { "method", o.method }, { "points_per_level", corrector.PointCounts() },
     { "ms_per_volume",
       { { "median", Percentile(ms, 0.5) }, { "p95", Percentile(ms, 0.95) }, { "max", Percentile(ms, 1.0) } } },
     { "max_fd_mm", Percentile(fd, 1.0) }, { "flagged", flagged }, { "outputs", outputs }, { "ms", ms } };
-  std::cout << ToJsonText(report, 2) << "\n";
+}
+
+void RunMotionCorrection(const MotionOptions& o)
+{
+  NiftiFile file = ReadNifti(o.run);
+  const VolumeSeries& run = file.series;
+  CheckRun(run, o);
+  const Interpolation interpolation = ParseInterpolation(o.interpolation);
+  const MotionCorrectionSettings s = SettingsOf(o);
+  std::filesystem::create_directories(o.out);
+
+  MotionCorrector corrector(run.volumes[o.reference], s);
+  CorrectEveryVolume(corrector, run);
+  const std::filesystem::path dir(o.out);
+  nlohmann::json outputs = WriteMotionFiles(dir, corrector.Estimates());
+  if (o.writeCorrected)
+  {
+    outputs.push_back(WriteCorrectedRun(dir, run, corrector.Estimates(), interpolation));
+  }
+  std::cout << ToJsonText(MotionReport(o, corrector, outputs), 2) << "\n";
 }
 
 void RunCoregistration(const CoregisterOptions& o)
@@ -204,7 +253,7 @@ void AddMotionCorrectCommand(CLI::App& app)
   cmd->add_option("--min-step", s.minStepMm, "converged below this step (RMS over the tissue), mm")
     ->capture_default_str();
   cmd->add_option("--fd-threshold", s.fdThresholdMm, "flag volumes whose FD exceeds this, mm")->capture_default_str();
-  cmd->callback([o]() { RunMotionCorrection(*o); });
+  cmd->callback([o] { RunMotionCorrection(*o); });
 }
 
 void AddCoregisterCommand(CLI::App& app)
@@ -225,7 +274,7 @@ void AddCoregisterCommand(CLI::App& app)
   cmd->add_option("--t1-mm", s.t1WorkingMm, "T1 resampled to this spacing first, mm")->capture_default_str();
   cmd->add_option("--init", o->start, "start: header (as the files are), geometry or moments")->capture_default_str();
   cmd->add_option("--seed", s.seed, "random sampling seed")->capture_default_str();
-  cmd->callback([o]() { RunCoregistration(*o); });
+  cmd->callback([o] { RunCoregistration(*o); });
 }
 
 } // namespace neuroglow::cli

@@ -38,19 +38,32 @@ namespace neuroglow::cli
 {
 namespace
 {
+// What `neuroglow render` was asked for; the defaults are the command's.
 struct RenderOptions
 {
-  std::string t1, tf = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json", out;
+  // Inputs: the T1 and its transfer function (ParaView preset JSON); optionally an activity
+  // map on the fMRI grid, the fMRI->T1 world matrix file (empty: identity) and the emission
+  // transfer function.
+  std::string t1, tf = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json";
   std::string activity, xfm, emissionTf = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
-  std::string size = "800x600", mapper = "glow";
+  // The PNG of the last frame, its size (WIDTHxHEIGHT, pixels) and the mapper: glow or vtk.
+  std::string out, size = "800x600", mapper = "glow";
+  // Camera: degrees from looking down from superior with anterior up; zoom factor.
   double azimuth = 0.0, elevation = 0.0, zoom = 1.0;
   bool noLao = false, noAe = false, noShade = false, visibility = false, clipSignal = false;
+  // Visibility enhancement: alpha_min (0..1) and e_thr (emission per mm).
   double alphaMin = 0.02, emissionThreshold = 0.2;
+  // Clip planes nx,ny,nz,d in RAS mm, at most 6.
   std::vector<std::string> clips;
+  // Orbit frames to time (0: none); LAO rays K, steps S and the AE grid factor.
   int frames = 0, rays = 32, steps = 31, emissionGrid = 1;
+  // LAO radius R and offset a, mm.
   double radiusMm = 16.0, offsetMm = 0.4;
+  // vtk mapper only: GlobalIlluminationReach 0..1 and VolumetricScatteringBlending 0..2.
   double shadowReach = 0.0, scatteringBlending = 1.0;
+  // Phong coefficients of the T1's shading.
   double ambient = 0.3, diffuse = 0.5, specular = 0.2, specularPower = 10.0;
+  // Ray step, mm (0: the smallest voxel spacing).
   double sampleMm = 0.0;
 };
 
@@ -96,6 +109,320 @@ std::array<double, 4> ParsePlane(const std::string& text)
 double SecondsSince(std::chrono::steady_clock::time_point start)
 {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The options that parse but do not make sense together, in the order they are told.
+void CheckOptions(const RenderOptions& o)
+{
+  if (o.clips.size() > 6)
+  {
+    throw InputError("render: at most 6 --clip planes");
+  }
+  if (o.mapper != "glow" && (!o.activity.empty() || !o.clips.empty() || o.visibility))
+  {
+    throw InputError("render: --activity, --clip and --visibility need --mapper glow");
+  }
+  if (o.frames < 0 || o.frames > 100000)
+  {
+    throw InputError("render: --frames must be 0..100000");
+  }
+  LaoSettings lao; // the mapper clamps silently; the command says what is wrong
+  lao.rays = o.rays;
+  lao.radiusMm = o.radiusMm;
+  lao.offsetMm = o.offsetMm;
+  lao.steps = o.steps;
+  lao.emissionGridFactor = o.emissionGrid;
+  lao.Validate();
+  if (!(o.sampleMm >= 0.0 && o.sampleMm <= 100.0))
+  {
+    throw InputError("render: --sample-mm must be 0 (automatic) .. 100 mm");
+  }
+  if (!(o.alphaMin >= 0.0 && o.alphaMin <= 1.0) || !(o.emissionThreshold > 0.0))
+  {
+    throw InputError("render: --alpha-min must be in [0, 1] and --emission-threshold above 0");
+  }
+}
+
+vtkSmartPointer<vtkVolumeProperty> MakeVolumeProperty(const TransferFunction& tf, const RenderOptions& o)
+{
+  auto property = vtkSmartPointer<vtkVolumeProperty>::New();
+  property->SetColor(tf.GetColorFunction());
+  property->SetScalarOpacity(tf.GetOpacityFunction());
+  property->SetScalarOpacityUnitDistance(tf.GetUnitDistanceMm());
+  property->SetInterpolationTypeToLinear();
+  property->SetShade(o.noShade ? 0 : 1);
+  property->SetAmbient(o.ambient);
+  property->SetDiffuse(o.diffuse);
+  property->SetSpecular(o.specular);
+  property->SetSpecularPower(o.specularPower);
+  return property;
+}
+
+// The mapper asked for and, for the glow, the worker that lights it (as a live session does).
+struct ChosenMapper
+{
+  vtkSmartPointer<vtkOpenGLGPUVolumeRayCastMapper> mapper;
+  vtkSmartPointer<vtkNeuroGlowVolumeMapper> glow; // null for --mapper vtk
+  std::shared_ptr<GlowLightingWorker> lighting;   // null for --mapper vtk
+};
+
+void ConfigureGlowMapper(vtkNeuroGlowVolumeMapper& mapper, const RenderOptions& o)
+{
+  mapper.InteractiveAdjustSampleDistancesOff(); // the fixed step set after
+  mapper.SetAmbientOcclusion(!o.noLao);
+  mapper.SetAmbientEmission(!o.noAe);
+  mapper.SetVisibilityEnhancement(o.visibility);
+  mapper.SetAlphaMin(o.alphaMin);
+  mapper.SetEmissionThreshold(o.emissionThreshold);
+  mapper.SetLaoRays(o.rays);
+  mapper.SetLaoRadiusMm(o.radiusMm);
+  mapper.SetLaoOffsetMm(o.offsetMm);
+  mapper.SetLaoSteps(o.steps);
+  mapper.SetLaoEmissionGrid(o.emissionGrid);
+  for (const auto& c : o.clips)
+  {
+    const auto p = ParsePlane(c);
+    mapper.AddGlowClipPlane(p[0], p[1], p[2], p[3]);
+  }
+  mapper.SetClipSignal(o.clipSignal);
+}
+
+// The lighting of the T1 and, given --activity, of its glow; the mapper gets the emission
+// transfer function the worker lights with.
+std::shared_ptr<GlowLightingWorker> StartLighting(
+  const Volume& t1, const RenderOptions& o, vtkNeuroGlowVolumeMapper& mapper)
+{
+  std::shared_ptr<GlowLightingWorker> lighting = GlowLightingWorker::Start();
+  lighting->SetAnatomy(std::make_shared<const Volume>(t1));
+  if (!o.activity.empty())
+  {
+    const TransferFunction etf = TransferFunction::ReadPreset(o.emissionTf);
+    mapper.SetEmissionColor(etf.GetColorFunction());
+    mapper.SetEmissionOpacity(etf.GetOpacityFunction());
+    const Eigen::Matrix4d xfm = o.xfm.empty() ? Eigen::Matrix4d::Identity() : ReadMatrixFile(o.xfm);
+    lighting->SetActivity(std::make_shared<const Volume>(ReadNiftiVolume(o.activity)), xfm, 0);
+  }
+  return lighting;
+}
+
+ChosenMapper MakeGlowMapper(const Volume& t1, const RenderOptions& o)
+{
+  ChosenMapper chosen;
+  chosen.glow = vtkSmartPointer<vtkNeuroGlowVolumeMapper>::New();
+  ConfigureGlowMapper(*chosen.glow, o);
+  chosen.lighting = StartLighting(t1, o, *chosen.glow);
+  chosen.glow->SetLight(chosen.lighting->Current());
+  chosen.mapper = chosen.glow;
+  return chosen;
+}
+
+ChosenMapper MakeVtkMapper(const RenderOptions& o)
+{
+  ChosenMapper chosen;
+  chosen.mapper = vtkSmartPointer<vtkOpenGLGPUVolumeRayCastMapper>::New();
+  chosen.mapper->SetGlobalIlluminationReach(static_cast<float>(o.shadowReach));
+  chosen.mapper->SetVolumetricScatteringBlending(o.shadowReach > 0.0 ? static_cast<float>(o.scatteringBlending) : 0.0f);
+  return chosen;
+}
+
+// A fixed step along the ray (default: the smallest voxel spacing), never adjusted to the
+// frame time: frames are comparable and the picture is what was asked for.
+void SetInputWithFixedStep(vtkOpenGLGPUVolumeRayCastMapper& mapper, vtkImageData* image, double sampleMm)
+{
+  mapper.SetInputData(image);
+  mapper.SetAutoAdjustSampleDistances(0);
+  const double* spacing = image->GetSpacing();
+  mapper.SetSampleDistance(sampleMm > 0.0 ? sampleMm : std::min({ spacing[0], spacing[1], spacing[2] }));
+}
+
+// One volume in an offscreen window on black, the camera placed as asked.
+struct OffscreenScene
+{
+  OffscreenScene(vtkOpenGLGPUVolumeRayCastMapper* mapper, vtkVolumeProperty* property, const std::array<int, 2>& size)
+  {
+    this->ShownVolume->SetMapper(mapper);
+    this->ShownVolume->SetProperty(property);
+    this->Renderer->AddVolume(this->ShownVolume);
+    this->Renderer->SetBackground(0.0, 0.0, 0.0);
+    this->Window->SetOffScreenRendering(1);
+    this->Window->SetSize(size[0], size[1]);
+    this->Window->AddRenderer(this->Renderer);
+  }
+
+  /// Azimuth and elevation in degrees, from looking down from superior with anterior up.
+  void PlaceCamera(double azimuth, double elevation, double zoom)
+  {
+    this->Renderer->ResetCamera();
+    vtkCamera* camera = this->Renderer->GetActiveCamera();
+    camera->Azimuth(azimuth);
+    camera->Elevation(elevation);
+    camera->OrthogonalizeViewUp();
+    camera->Zoom(zoom);
+    this->Renderer->ResetCameraClippingRange();
+  }
+
+  vtkNew<vtkVolume> ShownVolume;
+  vtkNew<vtkRenderer> Renderer;
+  vtkNew<vtkRenderWindow> Window;
+};
+
+// VTK reports GPU failures (a shader that does not compile, a texture too large) as error
+// events, not exceptions: the first one becomes one clear failure instead of a black image.
+class RenderFailureWatch
+{
+public:
+  explicit RenderFailureWatch(vtkObject* observed)
+    : Observed(observed)
+  {
+    this->OnError->SetClientData(&this->Failure);
+    this->OnError->SetCallback([](vtkObject*, unsigned long, void* clientData, void* callData) {
+      auto* message = static_cast<std::string*>(clientData);
+      if (message->empty())
+      {
+        *message = callData ? static_cast<const char*>(callData) : "unknown VTK error";
+      }
+    });
+    this->Tag = observed->AddObserver(vtkCommand::ErrorEvent, this->OnError);
+  }
+  ~RenderFailureWatch() { this->Observed->RemoveObserver(this->Tag); }
+  RenderFailureWatch(const RenderFailureWatch&) = delete;
+  RenderFailureWatch& operator=(const RenderFailureWatch&) = delete;
+
+  void ThrowIfFailed() const
+  {
+    if (!this->Failure.empty())
+    {
+      throw InputError("render: the renderer failed: " + this->Failure);
+    }
+  }
+
+private:
+  vtkSmartPointer<vtkObject> Observed;
+  vtkNew<vtkCallbackCommand> OnError;
+  unsigned long Tag = 0;
+  std::string Failure;
+};
+
+struct RenderTimes
+{
+  double setupS = 0.0;        // reading, mapper and scene, s
+  double firstFrameS = 0.0;   // the first frame, drawn while the lighting starts, s
+  double lightingS = 0.0;     // AL, cE and AE after the first frame, s (glow only)
+  std::vector<double> frameS; // each orbit frame, s
+};
+
+double DrawFirstFrame(OffscreenScene& scene, const RenderFailureWatch& failure)
+{
+  const auto start = std::chrono::steady_clock::now();
+  scene.Window->Render(); // the glow mapper says what it draws with: its lighting is computed now
+  failure.ThrowIfFailed();
+  return SecondsSince(start);
+}
+
+// The picture asked for is the finished one: wait for the lighting, then draw it; seconds waited.
+double DrawFinishedLighting(ChosenMapper& chosen, OffscreenScene& scene, const RenderFailureWatch& failure)
+{
+  const auto start = std::chrono::steady_clock::now();
+  if (!chosen.lighting->WaitUntilIdle(3600.0))
+  {
+    throw InputError("render: the lighting did not finish within an hour");
+  }
+  const double waited = SecondsSince(start);
+  chosen.glow->SetLight(chosen.lighting->Current());
+  scene.Window->Render();
+  failure.ThrowIfFailed();
+  return waited;
+}
+
+// A full turn of the camera in `frames` steps of azimuth; each frame's seconds.
+std::vector<double> DrawOrbit(OffscreenScene& scene, int frames, const RenderFailureWatch& failure)
+{
+  std::vector<double> times;
+  vtkCamera* camera = scene.Renderer->GetActiveCamera();
+  for (int f = 0; f < frames; ++f)
+  {
+    camera->Azimuth(360.0 / frames);
+    scene.Renderer->ResetCameraClippingRange();
+    const auto start = std::chrono::steady_clock::now();
+    scene.Window->Render();
+    scene.Window->WaitForCompletion();
+    times.push_back(SecondsSince(start));
+    failure.ThrowIfFailed();
+  }
+  return times;
+}
+
+void WritePng(vtkRenderWindow* window, const std::string& path)
+{
+  vtkNew<vtkWindowToImageFilter> grab;
+  grab->SetInput(window);
+  grab->ReadFrontBufferOff();
+  grab->Update();
+  vtkNew<vtkPNGWriter> writer;
+  writer->SetFileName(path.c_str());
+  writer->SetInputConnection(grab->GetOutputPort());
+  writer->Write();
+  if (writer->GetErrorCode() != 0)
+  {
+    throw InputError("render: could not write " + path);
+  }
+}
+
+nlohmann::json RenderReport(
+  const RenderOptions& o, const std::array<int, 2>& size, const RenderTimes& times, const GlowLightingWorker* lighting)
+{
+  nlohmann::json report;
+  report["out"] = o.out;
+  report["mapper"] = o.mapper;
+  report["size"] = { size[0], size[1] };
+  report["setup_s"] = times.setupS;
+  report["first_frame_s"] = times.firstFrameS;
+  if (!times.frameS.empty())
+  {
+    std::vector<double> sorted = times.frameS;
+    std::sort(sorted.begin(), sorted.end());
+    double sum = 0.0;
+    for (double t : times.frameS)
+    {
+      sum += t;
+    }
+    report["frames"] = times.frameS.size();
+    report["mean_frame_s"] = sum / times.frameS.size();
+    report["median_frame_s"] = sorted[sorted.size() / 2];
+  }
+  if (lighting)
+  {
+    report["lighting_s"] = times.lightingS; // AL, cE and AE, after the first frame was drawn without them
+    report["al_computations"] = lighting->Current()->ambientLightComputations;
+  }
+  return report;
+}
+
+void RunRender(const RenderOptions& o)
+{
+  const auto size = ParseSize(o.size);
+  CheckOptions(o);
+  const auto start = std::chrono::steady_clock::now();
+  const Volume t1 = ReadNiftiVolume(o.t1);
+  const TransferFunction tf = TransferFunction::ReadPreset(o.tf);
+  vtkSmartPointer<vtkImageData> image = ToImageData(t1, "T1");
+  const vtkSmartPointer<vtkVolumeProperty> property = MakeVolumeProperty(tf, o);
+  ChosenMapper chosen = o.mapper == "glow" ? MakeGlowMapper(t1, o) : MakeVtkMapper(o);
+  SetInputWithFixedStep(*chosen.mapper, image, o.sampleMm);
+  OffscreenScene scene(chosen.mapper, property, size);
+  scene.PlaceCamera(o.azimuth, o.elevation, o.zoom);
+  RenderTimes times;
+  times.setupS = SecondsSince(start);
+
+  const RenderFailureWatch failure(chosen.mapper);
+  times.firstFrameS = DrawFirstFrame(scene, failure);
+  if (chosen.lighting)
+  {
+    times.lightingS = DrawFinishedLighting(chosen, scene, failure);
+  }
+  times.frameS = DrawOrbit(scene, o.frames, failure);
+  WritePng(scene.Window, o.out);
+  std::cout << ToJsonText(RenderReport(o, size, times, chosen.lighting.get()), 2) << std::endl;
 }
 } // namespace
 
@@ -146,208 +473,7 @@ void AddRenderCommand(CLI::App& app)
     ->add_option(
       "--scattering-blending", o->scatteringBlending, "vtk mapper only: VolumetricScatteringBlending 0..2 with shadows")
     ->capture_default_str();
-  cmd->callback([o]() {
-    const auto size = ParseSize(o->size);
-    const bool glow = o->mapper == "glow";
-    if (o->clips.size() > 6)
-    {
-      throw InputError("render: at most 6 --clip planes");
-    }
-    if (!glow && (!o->activity.empty() || !o->clips.empty() || o->visibility))
-    {
-      throw InputError("render: --activity, --clip and --visibility need --mapper glow");
-    }
-    if (o->frames < 0 || o->frames > 100000)
-    {
-      throw InputError("render: --frames must be 0..100000");
-    }
-    LaoSettings lao; // the mapper clamps silently; the command says what is wrong
-    lao.rays = o->rays;
-    lao.radiusMm = o->radiusMm;
-    lao.offsetMm = o->offsetMm;
-    lao.steps = o->steps;
-    lao.emissionGridFactor = o->emissionGrid;
-    lao.Validate();
-    if (!(o->sampleMm >= 0.0 && o->sampleMm <= 100.0))
-    {
-      throw InputError("render: --sample-mm must be 0 (automatic) .. 100 mm");
-    }
-    if (!(o->alphaMin >= 0.0 && o->alphaMin <= 1.0) || !(o->emissionThreshold > 0.0))
-    {
-      throw InputError("render: --alpha-min must be in [0, 1] and --emission-threshold above 0");
-    }
-    const auto start = std::chrono::steady_clock::now();
-    const Volume t1 = ReadNiftiVolume(o->t1);
-    const TransferFunction tf = TransferFunction::ReadPreset(o->tf);
-    vtkSmartPointer<vtkImageData> image = ToImageData(t1, "T1");
-
-    vtkNew<vtkVolumeProperty> property;
-    property->SetColor(tf.GetColorFunction());
-    property->SetScalarOpacity(tf.GetOpacityFunction());
-    property->SetScalarOpacityUnitDistance(tf.GetUnitDistanceMm());
-    property->SetInterpolationTypeToLinear();
-    property->SetShade(o->noShade ? 0 : 1);
-    property->SetAmbient(o->ambient);
-    property->SetDiffuse(o->diffuse);
-    property->SetSpecular(o->specular);
-    property->SetSpecularPower(o->specularPower);
-
-    vtkSmartPointer<vtkOpenGLGPUVolumeRayCastMapper> mapper;
-    std::shared_ptr<GlowLightingWorker> lighting; // the glow's lighting, as a live session computes it
-    if (glow)
-    {
-      auto glowMapper = vtkSmartPointer<vtkNeuroGlowVolumeMapper>::New();
-      glowMapper->InteractiveAdjustSampleDistancesOff(); // the fixed step below
-      glowMapper->SetAmbientOcclusion(!o->noLao);
-      glowMapper->SetAmbientEmission(!o->noAe);
-      glowMapper->SetVisibilityEnhancement(o->visibility);
-      glowMapper->SetAlphaMin(o->alphaMin);
-      glowMapper->SetEmissionThreshold(o->emissionThreshold);
-      glowMapper->SetLaoRays(o->rays);
-      glowMapper->SetLaoRadiusMm(o->radiusMm);
-      glowMapper->SetLaoOffsetMm(o->offsetMm);
-      glowMapper->SetLaoSteps(o->steps);
-      glowMapper->SetLaoEmissionGrid(o->emissionGrid);
-      for (const auto& c : o->clips)
-      {
-        const auto p = ParsePlane(c);
-        glowMapper->AddGlowClipPlane(p[0], p[1], p[2], p[3]);
-      }
-      glowMapper->SetClipSignal(o->clipSignal);
-      lighting = GlowLightingWorker::Start();
-      lighting->SetAnatomy(std::make_shared<const Volume>(t1));
-      if (!o->activity.empty())
-      {
-        const TransferFunction etf = TransferFunction::ReadPreset(o->emissionTf);
-        glowMapper->SetEmissionColor(etf.GetColorFunction());
-        glowMapper->SetEmissionOpacity(etf.GetOpacityFunction());
-        const Eigen::Matrix4d xfm = o->xfm.empty() ? Eigen::Matrix4d::Identity() : ReadMatrixFile(o->xfm);
-        lighting->SetActivity(std::make_shared<const Volume>(ReadNiftiVolume(o->activity)), xfm, 0);
-      }
-      glowMapper->SetLight(lighting->Current());
-      mapper = glowMapper;
-    }
-    else
-    {
-      mapper = vtkSmartPointer<vtkOpenGLGPUVolumeRayCastMapper>::New();
-      mapper->SetGlobalIlluminationReach(static_cast<float>(o->shadowReach));
-      mapper->SetVolumetricScatteringBlending(o->shadowReach > 0.0 ? static_cast<float>(o->scatteringBlending) : 0.0f);
-    }
-    mapper->SetInputData(image);
-    mapper->SetAutoAdjustSampleDistances(0);
-    // A fixed step along the ray (default: the smallest voxel spacing), never adjusted to
-    // the frame time: frames are comparable and the picture is what was asked for.
-    const double* spacing = image->GetSpacing();
-    mapper->SetSampleDistance(o->sampleMm > 0.0 ? o->sampleMm : std::min({ spacing[0], spacing[1], spacing[2] }));
-
-    vtkNew<vtkVolume> volume;
-    volume->SetMapper(mapper);
-    volume->SetProperty(property);
-    vtkNew<vtkRenderer> renderer;
-    renderer->AddVolume(volume);
-    renderer->SetBackground(0.0, 0.0, 0.0);
-    vtkNew<vtkRenderWindow> window;
-    window->SetOffScreenRendering(1);
-    window->SetSize(size[0], size[1]);
-    window->AddRenderer(renderer);
-    renderer->ResetCamera();
-    vtkCamera* camera = renderer->GetActiveCamera();
-    camera->Azimuth(o->azimuth);
-    camera->Elevation(o->elevation);
-    camera->OrthogonalizeViewUp();
-    camera->Zoom(o->zoom);
-    renderer->ResetCameraClippingRange();
-    const double setup = SecondsSince(start);
-
-    // VTK reports GPU failures (a shader that does not compile, a texture too large) as error
-    // events, not exceptions: turn the first into one clear failure instead of a black image.
-    auto failure = std::make_shared<std::string>();
-    vtkNew<vtkCallbackCommand> onError;
-    onError->SetClientData(failure.get());
-    onError->SetCallback([](vtkObject*, unsigned long, void* clientData, void* callData) {
-      auto* message = static_cast<std::string*>(clientData);
-      if (message->empty())
-      {
-        *message = callData ? static_cast<const char*>(callData) : "unknown VTK error";
-      }
-    });
-    mapper->AddObserver(vtkCommand::ErrorEvent, onError);
-    auto checkFailure = [&failure]() {
-      if (!failure->empty())
-      {
-        throw InputError("render: the renderer failed: " + *failure);
-      }
-    };
-
-    auto t0 = std::chrono::steady_clock::now();
-    window->Render(); // the glow mapper says what it draws with: its lighting is computed now
-    checkFailure();
-    const double first = SecondsSince(t0);
-    double lightingS = 0.0;
-    if (lighting)
-    {
-      // The picture asked for is the finished one: wait for the lighting, then draw it.
-      t0 = std::chrono::steady_clock::now();
-      if (!lighting->WaitUntilIdle(3600.0))
-      {
-        throw InputError("render: the lighting did not finish within an hour");
-      }
-      lightingS = SecondsSince(t0);
-      static_cast<vtkNeuroGlowVolumeMapper*>(mapper.Get())->SetLight(lighting->Current());
-      window->Render();
-      checkFailure();
-    }
-    std::vector<double> times;
-    for (int f = 0; f < o->frames; ++f)
-    {
-      camera->Azimuth(360.0 / o->frames);
-      renderer->ResetCameraClippingRange();
-      t0 = std::chrono::steady_clock::now();
-      window->Render();
-      window->WaitForCompletion();
-      times.push_back(SecondsSince(t0));
-      checkFailure();
-    }
-
-    vtkNew<vtkWindowToImageFilter> grab;
-    grab->SetInput(window);
-    grab->ReadFrontBufferOff();
-    grab->Update();
-    vtkNew<vtkPNGWriter> writer;
-    writer->SetFileName(o->out.c_str());
-    writer->SetInputConnection(grab->GetOutputPort());
-    writer->Write();
-    if (writer->GetErrorCode() != 0)
-    {
-      throw InputError("render: could not write " + o->out);
-    }
-
-    nlohmann::json report;
-    report["out"] = o->out;
-    report["mapper"] = o->mapper;
-    report["size"] = { size[0], size[1] };
-    report["setup_s"] = setup;
-    report["first_frame_s"] = first;
-    if (!times.empty())
-    {
-      std::vector<double> sorted = times;
-      std::sort(sorted.begin(), sorted.end());
-      double sum = 0.0;
-      for (double t : times)
-      {
-        sum += t;
-      }
-      report["frames"] = times.size();
-      report["mean_frame_s"] = sum / times.size();
-      report["median_frame_s"] = sorted[sorted.size() / 2];
-    }
-    if (glow)
-    {
-      report["lighting_s"] = lightingS; // AL, cE and AE, after the first frame was drawn without them
-      report["al_computations"] = lighting->Current()->ambientLightComputations;
-    }
-    std::cout << ToJsonText(report, 2) << std::endl;
-  });
+  cmd->callback([o] { RunRender(*o); });
 }
 
 } // namespace neuroglow::cli

@@ -4,29 +4,100 @@
 #include "AtlasLabels.h"
 #include "DesignFiles.h"
 #include "InputError.h"
+#include "MathConstants.h"
 #include "NiftiIO.h"
 #include "RunSimulator.h"
 #include "SimulatedRunWriter.h"
 #include "TissueContrast.h"
 
+#include <functional>
 #include <iostream>
 
 namespace neuroglow::cli
 {
 namespace
 {
+// What `neuroglow simulate` was asked for; the defaults are the command's.
 struct SimulateOptions
 {
+  // The T1 and the label atlas (NIfTI), the activated labels (numbers or names) and the output folder.
   std::string t1, atlas, labels, out;
+  // EPI matrix nx,ny,nz and voxel size, mm (one value or x,y,z).
   std::vector<int> matrix{ 64, 64, 22 };
   std::vector<double> voxel{ 3.75 };
+  // fMRI->T1 offset tx,ty,tz (mm), rx,ry,rz (degrees) about the EPI grid centre.
   std::vector<double> offset{ 0, 0, 0, 0, 0, 0 };
   bool restFirst = false;
+  // Task + rest period of the blocks, s.
   double periodS = 40.0;
+  // A task design file instead of the blocks (BIDS events.tsv or BrainVoyager .prt).
   std::string events;
   bool quiet = false;
   SimulationSettings settings;
 };
+
+// The simulation's settings: the options' design, EPI grid and fMRI->T1 offset added in.
+SimulationSettings SettingsOf(const SimulateOptions& o)
+{
+  SimulationSettings s = o.settings;
+  BlockParadigm blocks;
+  blocks.periodS = o.periodS;
+  blocks.taskS = 0.5 * o.periodS;
+  blocks.taskFirst = !o.restFirst;
+  s.design = o.events.empty() ? TaskDesign::Periodic(blocks) : ReadDesign(o.events, s.trS);
+  for (int a = 0; a < 3; ++a)
+  {
+    s.matrix[a] = o.matrix[a];
+    s.voxelMm[a] = o.voxel.size() == 3 ? o.voxel[a] : o.voxel.front();
+  }
+  const double degree = Pi / 180.0;
+  for (int a = 0; a < 3; ++a)
+  {
+    s.fmriOffset.translationMm[a] = o.offset[a];
+    s.fmriOffset.rotationRad[a] = o.offset[3 + a] * degree;
+  }
+  return s;
+}
+
+void PrintTissueClasses(const TissueClasses& c)
+{
+  std::cerr << "simulate: T1 tissue classes: background < " << c.backgroundThreshold << ", CSF " << c.centres[0]
+            << ", grey " << c.centres[1] << ", white " << c.centres[2] << "\n";
+}
+
+// Volumes done on one stderr line, every 10th and the last; nothing when quiet.
+std::function<void(int, int)> VolumeProgress(bool quiet)
+{
+  return [quiet](int done, int total) {
+    if (!quiet && (done % 10 == 0 || done == total))
+    {
+      std::cerr << "\rsimulate: " << done << "/" << total << " volumes" << std::flush;
+    }
+  };
+}
+
+void RunSimulate(const SimulateOptions& o)
+{
+  const SimulationSettings s = SettingsOf(o);
+  const Volume t1 = ReadNiftiVolume(o.t1);
+  const Volume atlas = ReadNiftiVolume(o.atlas);
+  const std::vector<int> labels = ResolveLabels(o.labels, o.atlas, LabelsPresent(atlas));
+  const Volume mask = LabelMask(atlas, labels);
+  const RunSimulator simulator(t1, mask, s); // keeps references to t1 and mask
+  CreateRunFolder(o.out);
+  if (!o.quiet)
+  {
+    PrintTissueClasses(simulator.GetTissueClasses());
+  }
+  const SimulatedRun run = simulator.Run(VolumeProgress(o.quiet));
+  if (!o.quiet)
+  {
+    std::cerr << "\n";
+  }
+  WriteSimulatedRun(o.out, run, s);
+  std::cout << "simulate: wrote " << run.run.volumes.size() << " volumes to " << o.out << "/run.nii.gz (noise sigma "
+            << run.noiseSigma << ", " << labels.size() << " labels)\n";
+}
 } // namespace
 
 void AddSimulateCommand(CLI::App& app)
@@ -68,50 +139,7 @@ void AddSimulateCommand(CLI::App& app)
   cmd->add_option("--spikes", s.spikes, "volumes with a spike (one slice brightened)")->capture_default_str();
   cmd->add_option("--drop", s.dropped, "acquisitions dropped from the output")->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
-  cmd->callback([o]() {
-    SimulationSettings& s = o->settings;
-    BlockParadigm blocks;
-    blocks.periodS = o->periodS;
-    blocks.taskS = 0.5 * o->periodS;
-    blocks.taskFirst = !o->restFirst;
-    s.design = o->events.empty() ? TaskDesign::Periodic(blocks) : ReadDesign(o->events, s.trS);
-    for (int a = 0; a < 3; ++a)
-    {
-      s.matrix[a] = o->matrix[a];
-      s.voxelMm[a] = o->voxel.size() == 3 ? o->voxel[a] : o->voxel.front();
-    }
-    const double degree = 3.14159265358979323846 / 180.0;
-    for (int a = 0; a < 3; ++a)
-    {
-      s.fmriOffset.translationMm[a] = o->offset[a];
-      s.fmriOffset.rotationRad[a] = o->offset[3 + a] * degree;
-    }
-    const Volume t1 = ReadNiftiVolume(o->t1);
-    const Volume atlas = ReadNiftiVolume(o->atlas);
-    const std::vector<int> labels = ResolveLabels(o->labels, o->atlas, LabelsPresent(atlas));
-    const Volume mask = LabelMask(atlas, labels);
-    const RunSimulator simulator(t1, mask, s);
-    CreateRunFolder(o->out);
-    if (!o->quiet)
-    {
-      const TissueClasses& c = simulator.GetTissueClasses();
-      std::cerr << "simulate: T1 tissue classes: background < " << c.backgroundThreshold << ", CSF " << c.centres[0]
-                << ", grey " << c.centres[1] << ", white " << c.centres[2] << "\n";
-    }
-    const SimulatedRun run = simulator.Run([o](int done, int total) {
-      if (!o->quiet && (done % 10 == 0 || done == total))
-      {
-        std::cerr << "\rsimulate: " << done << "/" << total << " volumes" << std::flush;
-      }
-    });
-    if (!o->quiet)
-    {
-      std::cerr << "\n";
-    }
-    WriteSimulatedRun(o->out, run, s);
-    std::cout << "simulate: wrote " << run.run.volumes.size() << " volumes to " << o->out << "/run.nii.gz (noise sigma "
-              << run.noiseSigma << ", " << labels.size() << " labels)\n";
-  });
+  cmd->callback([o] { RunSimulate(*o); });
 }
 
 } // namespace neuroglow::cli
