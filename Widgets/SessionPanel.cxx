@@ -49,6 +49,29 @@ QWidget* WithBrowse(QLineEdit* edit, bool folder, QWidget* parent)
   layout->addWidget(browse);
   return row;
 }
+
+// The motion tab: the plot under its units.
+QWidget* MotionTab(MotionPlot* plot, QWidget* parent)
+{
+  auto* tab = new QWidget(parent);
+  auto* layout = new QVBoxLayout(tab);
+  layout->setContentsMargins(0, 0, 0, 0);
+  layout->addWidget(new QLabel(SessionPanel::tr("translation (mm), rotation (°), FD (mm)"), tab));
+  layout->addWidget(plot, 1);
+  return tab;
+}
+
+// The time course tab: the followed voxel's signal, and how to pick another.
+QWidget* TimeCourseTab(TimeCoursePlot* course, QWidget* parent)
+{
+  auto* tab = new QWidget(parent);
+  auto* layout = new QVBoxLayout(tab);
+  layout->setContentsMargins(0, 0, 0, 0);
+  layout->addWidget(course, 1);
+  layout->addWidget(
+    new QLabel(SessionPanel::tr("Click a voxel in the slices to follow it (else: the most active)."), tab));
+  return tab;
+}
 } // namespace
 
 SessionPanel::SessionPanel(QWidget* parent)
@@ -78,11 +101,46 @@ SessionPanel::SessionPanel(QWidget* parent)
   , Log(new QPlainTextEdit(this))
 {
   this->setObjectName("NeuroGlowSessionPanel");
+  // The panel from top to bottom: what to run, Start, how it goes, the plots, the subject's
+  // display, the log.
   auto* layout = new QVBoxLayout(this);
   auto* title = new QLabel(tr("<b>NeuroGlow real-time fMRI</b>"), this);
   title->setObjectName("TitleLabel");
   layout->addWidget(title);
 
+  this->SetUpSessionFields();
+  auto* form = new QFormLayout();
+  form->addRow(tr("Source"), this->SourceEdit);
+  form->addRow(tr("T1"), WithBrowse(this->T1Edit, false, this));
+  form->addRow(tr("Session folder"), WithBrowse(this->OutputEdit, true, this));
+  form->addRow(tr("Period (task + rest)"), this->PeriodBox);
+  form->addRow(tr("Window"), this->WindowBox);
+  form->addRow(tr("Method"), this->MethodBox);
+  form->addRow(QString(), this->TaskFirstBox);
+  form->addRow(QString(), this->ResumeBox);
+  layout->addLayout(form);
+
+  this->StartButton->setObjectName("StartButton");
+  layout->addWidget(this->StartButton);
+  connect(this->StartButton, &QPushButton::clicked, this, &SessionPanel::OnStartStop);
+
+  this->SetUpStatusLines();
+  layout->addWidget(this->StatusLabel);
+  layout->addWidget(this->StepBar);
+  layout->addWidget(this->CountsLabel);
+  layout->addWidget(this->LegendLabel);
+  layout->addWidget(this->MakeViewTabs(), 2);
+  layout->addWidget(this->MakeSubjectControls());
+  this->Log->setObjectName("LogView");
+  this->Log->setReadOnly(true);
+  this->Log->setMaximumBlockCount(200);
+  layout->addWidget(this->Log, 1);
+  this->SetStatus(tr("No session running"));
+}
+
+void SessionPanel::SetUpSessionFields()
+{
+  // The object names are the paths GUI test scripts find the fields by.
   this->SourceEdit->setObjectName("SourceEdit");
   this->SourceEdit->setPlaceholderText("igtl://127.0.0.1:18944, folder:/path, replay:run.nii.gz");
   this->SourceEdit->setText("igtl://127.0.0.1:18944");
@@ -100,43 +158,29 @@ SessionPanel::SessionPanel(QWidget* parent)
   this->MethodBox->addItems({ "CCA", "GLM" });
   this->TaskFirstBox->setObjectName("TaskFirstBox");
   this->TaskFirstBox->setChecked(true);
-  auto* form = new QFormLayout();
-  form->addRow(tr("Source"), this->SourceEdit);
-  form->addRow(tr("T1"), WithBrowse(this->T1Edit, false, this));
-  form->addRow(tr("Session folder"), WithBrowse(this->OutputEdit, true, this));
-  form->addRow(tr("Period (task + rest)"), this->PeriodBox);
-  form->addRow(tr("Window"), this->WindowBox);
-  form->addRow(tr("Method"), this->MethodBox);
-  form->addRow(QString(), this->TaskFirstBox);
   this->ResumeBox->setObjectName("ResumeBox");
   this->ResumeBox->setToolTip(tr("The session folder is then the folder of that session (session-...): "
                                  "its recorded volumes refill the window, and the source goes on."));
-  form->addRow(QString(), this->ResumeBox);
-  layout->addLayout(form);
+}
 
-  this->StartButton->setObjectName("StartButton");
-  layout->addWidget(this->StartButton);
-  connect(this->StartButton, &QPushButton::clicked, this, &SessionPanel::OnStartStop);
-
+void SessionPanel::SetUpStatusLines()
+{
   this->StatusLabel->setObjectName("StatusLabel");
   this->StatusLabel->setWordWrap(true);
   this->CountsLabel->setObjectName("CountsLabel");
   this->CountsLabel->setWordWrap(true);
   this->LegendLabel->setObjectName("GlowLegendLabel");
   this->LegendLabel->setWordWrap(true);
+  // The step under way before the live phase, or the ambient light being recomputed.
   this->StepBar->setObjectName("StepBar");
   this->StepBar->setRange(0, 100);
   this->StepBar->setVisible(false);
-  layout->addWidget(this->StatusLabel);
-  layout->addWidget(this->StepBar);
-  layout->addWidget(this->CountsLabel);
-  layout->addWidget(this->LegendLabel);
+}
+
+QWidget* SessionPanel::MakeViewTabs()
+{
   // The plots and the 2D display share one place: the operator looks at one at a time.
-  auto* motion = new QWidget(this);
-  auto* motionLayout = new QVBoxLayout(motion);
-  motionLayout->setContentsMargins(0, 0, 0, 0);
-  motionLayout->addWidget(new QLabel(tr("translation (mm), rotation (°), FD (mm)"), motion));
-  motionLayout->addWidget(this->Plot, 1);
+  QWidget* motion = MotionTab(this->Plot, this);
   auto* slices = new QWidget(this);
   auto* slicesLayout = new QVBoxLayout(slices);
   slicesLayout->setContentsMargins(0, 0, 0, 0);
@@ -152,23 +196,13 @@ SessionPanel::SessionPanel(QWidget* parent)
       this->SaveMosaic(path);
     }
   });
-  auto* course = new QWidget(this);
-  auto* courseLayout = new QVBoxLayout(course);
-  courseLayout->setContentsMargins(0, 0, 0, 0);
-  courseLayout->addWidget(this->Course, 1);
-  courseLayout->addWidget(new QLabel(tr("Click a voxel in the slices to follow it (else: the most active)."), course));
+  QWidget* course = TimeCourseTab(this->Course, this);
   this->Views->setObjectName("ViewTabs");
   this->Views->addTab(motion, tr("Motion"));
   this->Views->addTab(course, tr("Time course"));
   this->Views->addTab(slices, tr("Slices"));
-  layout->addWidget(this->Views, 2);
   connect(this->Mosaic, &SliceMosaicView::PixelPicked, this, &SessionPanel::VoxelPicked);
-  layout->addWidget(this->MakeSubjectControls());
-  this->Log->setObjectName("LogView");
-  this->Log->setReadOnly(true);
-  this->Log->setMaximumBlockCount(200);
-  layout->addWidget(this->Log, 1);
-  this->SetStatus(tr("No session running"));
+  return this->Views;
 }
 
 SessionPanel::~SessionPanel() = default;

@@ -128,6 +128,9 @@ Q_SIGNALS:
 
 private:
   void OnStartStop();
+  void SetUpSessionFields();
+  void SetUpStatusLines();
+  QWidget* MakeViewTabs();
   QWidget* MakeSubjectControls();
 
   QLineEdit *SourceEdit, *T1Edit, *OutputEdit;

@@ -69,6 +69,80 @@ void ApplyPreset(vtkSMProxy* lut, vtkSMProxy* opacity, const char* file, const c
     vtkSMTransferFunctionProxy::ApplyPreset(opacity, preset, false);
   }
 }
+
+// The representations (in any view) that glow with `session`'s map: its Activity.
+std::vector<pqDataRepresentation*> LitBy(pqPipelineSource* session)
+{
+  std::vector<pqDataRepresentation*> lit;
+  auto* model = pqApplicationCore::instance()->getServerManagerModel();
+  for (pqDataRepresentation* rep : model->findItems<pqDataRepresentation*>())
+  {
+    vtkSMProxy* repProxy = rep->getProxy();
+    if (session && repProxy->GetProperty("Activity") &&
+      vtkSMPropertyHelper(repProxy, "Activity").GetAsProxy() == session->getProxy())
+    {
+      lit.push_back(rep);
+    }
+  }
+  return lit;
+}
+
+// Where a start records: the session folder holds one session, so each start records into
+// a new subfolder, and a resume continues the session folder it is given.
+QString RecordingFolder(const neuroglow::SessionRequest& r)
+{
+  return r.resume
+    ? r.outputFolder
+    : QDir(r.outputFolder)
+        .filePath(QStringLiteral("session-%1").arg(QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss")));
+}
+
+// The request as the NeuroGlowSession's properties, recording into `folder`.
+void SetSessionProperties(vtkSMProxy* proxy, const neuroglow::SessionRequest& r, const QString& folder)
+{
+  vtkSMPropertyHelper(proxy, "Source").Set(r.source.toUtf8().constData());
+  vtkSMPropertyHelper(proxy, "T1FileName").Set(r.t1.toUtf8().constData());
+  vtkSMPropertyHelper(proxy, "OutputFolder").Set(folder.toUtf8().constData());
+  vtkSMPropertyHelper(proxy, "Resume").Set(r.resume ? 1 : 0);
+  vtkSMPropertyHelper(proxy, "Period").Set(r.periodS);
+  vtkSMPropertyHelper(proxy, "Window").Set(r.windowS);
+  vtkSMPropertyHelper(proxy, "Method").Set(r.glm ? 1 : 0);
+  vtkSMPropertyHelper(proxy, "TaskFirst").Set(r.taskFirst ? 1 : 0);
+  proxy->UpdateVTKObjects();
+}
+
+// What a NeuroGlowSession (one a script made, say) was asked for, as the panel shows it.
+neuroglow::SessionRequest RequestOf(vtkSMProxy* proxy)
+{
+  neuroglow::SessionRequest shown;
+  shown.source = QString::fromUtf8(vtkSMPropertyHelper(proxy, "Source").GetAsString());
+  shown.t1 = QString::fromUtf8(vtkSMPropertyHelper(proxy, "T1FileName").GetAsString());
+  shown.outputFolder = QString::fromUtf8(vtkSMPropertyHelper(proxy, "OutputFolder").GetAsString());
+  shown.periodS = vtkSMPropertyHelper(proxy, "Period").GetAsDouble();
+  shown.windowS = vtkSMPropertyHelper(proxy, "Window").GetAsDouble();
+  shown.glm = vtkSMPropertyHelper(proxy, "Method").GetAsInt() == 1;
+  shown.taskFirst = vtkSMPropertyHelper(proxy, "TaskFirst").GetAsInt() != 0;
+  shown.resume = vtkSMPropertyHelper(proxy, "Resume").GetAsInt() != 0;
+  return shown;
+}
+
+// The subject's view: black, without orientation axes, and in no layout (the subject's
+// window is its only place).
+void PrepareSubjectView(vtkSMViewProxy* viewProxy)
+{
+  if (vtkSMViewLayoutProxy* layout = vtkSMViewLayoutProxy::FindLayout(viewProxy))
+  {
+    layout->RemoveView(viewProxy);
+  }
+  if (viewProxy->GetProperty("UseColorPaletteForBackground"))
+  {
+    vtkSMPropertyHelper(viewProxy, "UseColorPaletteForBackground").Set(0);
+  }
+  const double black[3] = { 0.0, 0.0, 0.0 };
+  vtkSMPropertyHelper(viewProxy, "Background").Set(black, 3);
+  vtkSMPropertyHelper(viewProxy, "OrientationAxesVisibility").Set(0);
+  viewProxy->UpdateVTKObjects();
+}
 } // namespace
 
 pqNeuroGlowDockWindow::pqNeuroGlowDockWindow(QWidget* parent)
@@ -130,16 +204,9 @@ pqDataRepresentation* pqNeuroGlowDockWindow::ShowGlowingT1(
 
 pqPipelineSource* pqNeuroGlowDockWindow::LitT1()
 {
-  if (!this->Session)
+  for (pqDataRepresentation* rep : LitBy(this->Session))
   {
-    return nullptr;
-  }
-  auto* model = pqApplicationCore::instance()->getServerManagerModel();
-  for (pqDataRepresentation* rep : model->findItems<pqDataRepresentation*>())
-  {
-    vtkSMProxy* repProxy = rep->getProxy();
-    if (rep->getView() != this->SubjectView && repProxy->GetProperty("Activity") &&
-      vtkSMPropertyHelper(repProxy, "Activity").GetAsProxy() == this->Session->getProxy())
+    if (rep->getView() != this->SubjectView)
     {
       return rep->getInput();
     }
@@ -160,36 +227,9 @@ void pqNeuroGlowDockWindow::ShowSubjectDisplay(const neuroglow::SubjectDisplaySe
     QObject::disconnect(this->Mirror);
     return;
   }
-  pqServer* server = pqActiveObjects::instance().activeServer();
-  if (!this->SubjectView && server)
+  if (!this->SubjectView)
   {
-    // A render view of its own, in no layout: the subject's window is its only place.
-    pqObjectBuilder* builder = pqApplicationCore::instance()->getObjectBuilder();
-    pqView* operatorView = pqActiveObjects::instance().activeView();
-    this->SubjectView = builder->createView(pqRenderView::renderViewType(), server);
-    // A new view becomes the active one; the operator's stays where the operator works.
-    pqActiveObjects::instance().setActiveView(operatorView);
-    if (!this->OperatorView)
-    {
-      this->OperatorView = operatorView;
-    }
-    vtkSMViewProxy* viewProxy = this->SubjectView->getViewProxy();
-    if (vtkSMViewLayoutProxy* layout = vtkSMViewLayoutProxy::FindLayout(viewProxy))
-    {
-      layout->RemoveView(viewProxy);
-    }
-    if (viewProxy->GetProperty("UseColorPaletteForBackground"))
-    {
-      vtkSMPropertyHelper(viewProxy, "UseColorPaletteForBackground").Set(0);
-    }
-    const double black[3] = { 0.0, 0.0, 0.0 };
-    vtkSMPropertyHelper(viewProxy, "Background").Set(black, 3);
-    vtkSMPropertyHelper(viewProxy, "OrientationAxesVisibility").Set(0);
-    viewProxy->UpdateVTKObjects();
-    if (pqPipelineSource* t1 = this->LitT1())
-    {
-      this->ShowGlowingT1(t1, this->Session, this->SubjectView);
-    }
+    this->CreateSubjectView();
   }
   if (!this->SubjectView)
   {
@@ -204,21 +244,50 @@ void pqNeuroGlowDockWindow::ShowSubjectDisplay(const neuroglow::SubjectDisplaySe
   QObject::disconnect(this->Mirror);
   if (settings.camera == Camera::Mirror)
   {
-    if (!this->OperatorView)
-    {
-      this->OperatorView = pqActiveObjects::instance().activeView();
-    }
-    if (this->OperatorView)
-    {
-      this->Mirror = connect(this->OperatorView, &pqView::endRender, this, &pqNeuroGlowDockWindow::MirrorCamera);
-    }
-    this->MirroredValues.clear();
-    this->MirrorCamera();
+    this->MirrorOperatorCamera();
   }
   this->Subject->SetBlank(settings.camera == Camera::Blank);
   this->Subject->ShowOn(settings.screen, settings.fullScreen);
   this->SubjectView->render();
   this->ShowCue();
+}
+
+void pqNeuroGlowDockWindow::CreateSubjectView()
+{
+  pqServer* server = pqActiveObjects::instance().activeServer();
+  if (!server)
+  {
+    return;
+  }
+  // A render view of its own, in no layout: the subject's window is its only place.
+  pqObjectBuilder* builder = pqApplicationCore::instance()->getObjectBuilder();
+  pqView* operatorView = pqActiveObjects::instance().activeView();
+  this->SubjectView = builder->createView(pqRenderView::renderViewType(), server);
+  // A new view becomes the active one; the operator's stays where the operator works.
+  pqActiveObjects::instance().setActiveView(operatorView);
+  if (!this->OperatorView)
+  {
+    this->OperatorView = operatorView;
+  }
+  PrepareSubjectView(this->SubjectView->getViewProxy());
+  if (pqPipelineSource* t1 = this->LitT1())
+  {
+    this->ShowGlowingT1(t1, this->Session, this->SubjectView);
+  }
+}
+
+void pqNeuroGlowDockWindow::MirrorOperatorCamera()
+{
+  if (!this->OperatorView)
+  {
+    this->OperatorView = pqActiveObjects::instance().activeView();
+  }
+  if (this->OperatorView)
+  {
+    this->Mirror = connect(this->OperatorView, &pqView::endRender, this, &pqNeuroGlowDockWindow::MirrorCamera);
+  }
+  this->MirroredValues.clear();
+  this->MirrorCamera();
 }
 
 void pqNeuroGlowDockWindow::MirrorCamera()
@@ -301,17 +370,7 @@ pqPipelineSource* pqNeuroGlowDockWindow::WatchedSession()
     if (auto* s = ClientSide(source); s && s->GetRunning())
     {
       this->Session = source; // one a script started (the live demo): followed, and Stop stops it
-      vtkSMProxy* proxy = source->getProxy();
-      neuroglow::SessionRequest shown;
-      shown.source = QString::fromUtf8(vtkSMPropertyHelper(proxy, "Source").GetAsString());
-      shown.t1 = QString::fromUtf8(vtkSMPropertyHelper(proxy, "T1FileName").GetAsString());
-      shown.outputFolder = QString::fromUtf8(vtkSMPropertyHelper(proxy, "OutputFolder").GetAsString());
-      shown.periodS = vtkSMPropertyHelper(proxy, "Period").GetAsDouble();
-      shown.windowS = vtkSMPropertyHelper(proxy, "Window").GetAsDouble();
-      shown.glm = vtkSMPropertyHelper(proxy, "Method").GetAsInt() == 1;
-      shown.taskFirst = vtkSMPropertyHelper(proxy, "TaskFirst").GetAsInt() != 0;
-      shown.resume = vtkSMPropertyHelper(proxy, "Resume").GetAsInt() != 0;
-      this->Panel->ShowRequest(shown);
+      this->Panel->ShowRequest(RequestOf(source->getProxy()));
       this->Panel->SetRunning(true);
       return source;
     }
@@ -337,54 +396,68 @@ void pqNeuroGlowDockWindow::Start(const neuroglow::SessionRequest& r)
     this->Panel->ShowError(tr("Not started: cannot create the session folder %1.").arg(r.outputFolder));
     return;
   }
+  pqPipelineSource* t1 = this->ReadT1(r.t1, server);
+  if (!t1)
+  {
+    return;
+  }
+  const QString folder = RecordingFolder(r);
+  pqPipelineSource* session = this->StartSession(r, folder, server);
+  if (!session)
+  {
+    pqApplicationCore::instance()->getObjectBuilder()->destroy(t1);
+    return;
+  }
+  this->ShowScene(t1, session, view);
+  this->Session = session;
+  std::fill(std::begin(this->LastMatrix), std::end(this->LastMatrix), 0.0);
+  this->LastMaps = -1;
+  this->LastMosaic = nullptr;
+  this->Panel->SetRunning(true);
+  this->Panel->SetStatus(tr("Session starting: recording into %1").arg(folder));
+}
+
+pqPipelineSource* pqNeuroGlowDockWindow::ReadT1(const QString& path, pqServer* server)
+{
   pqObjectBuilder* builder = pqApplicationCore::instance()->getObjectBuilder();
-  pqPipelineSource* t1 = builder->createReader("sources", "NeuroGlowReader", { r.t1 }, server);
+  pqPipelineSource* t1 = builder->createReader("sources", "NeuroGlowReader", { path }, server);
   vtkSMSourceProxy::SafeDownCast(t1->getProxy())->UpdatePipeline();
   if (t1->getSourceProxy()->GetDataInformation()->GetNumberOfPoints() == 0)
   {
     builder->destroy(t1);
-    this->Panel->ShowError(tr("Not started: %1 is not a readable T1 (see the output messages).").arg(r.t1));
-    return;
+    this->Panel->ShowError(tr("Not started: %1 is not a readable T1 (see the output messages).").arg(path));
+    return nullptr;
   }
+  return t1;
+}
+
+pqPipelineSource* pqNeuroGlowDockWindow::StartSession(
+  const neuroglow::SessionRequest& r, const QString& folder, pqServer* server)
+{
+  pqObjectBuilder* builder = pqApplicationCore::instance()->getObjectBuilder();
   pqPipelineSource* session = builder->createSource("sources", "NeuroGlowSession", server);
   vtkSMProxy* proxy = session->getProxy();
-  vtkSMPropertyHelper(proxy, "Source").Set(r.source.toUtf8().constData());
-  vtkSMPropertyHelper(proxy, "T1FileName").Set(r.t1.toUtf8().constData());
-  // The session folder holds one session: each start records into a new subfolder, and a
-  // resume continues the session folder it is given.
-  const QString folder = r.resume
-    ? r.outputFolder
-    : QDir(r.outputFolder)
-        .filePath(QStringLiteral("session-%1").arg(QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss")));
-  vtkSMPropertyHelper(proxy, "OutputFolder").Set(folder.toUtf8().constData());
-  vtkSMPropertyHelper(proxy, "Resume").Set(r.resume ? 1 : 0);
-  vtkSMPropertyHelper(proxy, "Period").Set(r.periodS);
-  vtkSMPropertyHelper(proxy, "Window").Set(r.windowS);
-  vtkSMPropertyHelper(proxy, "Method").Set(r.glm ? 1 : 0);
-  vtkSMPropertyHelper(proxy, "TaskFirst").Set(r.taskFirst ? 1 : 0);
-  proxy->UpdateVTKObjects();
+  SetSessionProperties(proxy, r, folder);
   vtkSMPropertyHelper(proxy, "Running").Set(1);
   proxy->UpdateVTKObjects();
   if (auto* s = ClientSide(session); !s || !s->GetRunning())
   {
     this->Panel->ShowError(tr("Not started: %1").arg(s ? s->GetLastError() : "no session source"));
     builder->destroy(session);
-    builder->destroy(t1);
-    return;
+    return nullptr;
   }
+  return session;
+}
 
-  // The scene: the T1 as a NeuroGlow Volume, the session's map glowing in it; the previous
-  // session's scene hidden (kept in the pipeline browser, with its exports on disk).
-  auto* model = pqApplicationCore::instance()->getServerManagerModel();
-  for (pqDataRepresentation* old : model->findItems<pqDataRepresentation*>())
+void pqNeuroGlowDockWindow::ShowScene(pqPipelineSource* t1, pqPipelineSource* session, pqView* view)
+{
+  // The T1 as a NeuroGlow Volume, the session's map glowing in it; the previous session's
+  // scene hidden (kept in the pipeline browser, with its exports on disk).
+  for (pqDataRepresentation* old : LitBy(this->Session))
   {
     vtkSMProxy* oldProxy = old->getProxy();
-    if (this->Session && oldProxy->GetProperty("Activity") &&
-      vtkSMPropertyHelper(oldProxy, "Activity").GetAsProxy() == this->Session->getProxy())
-    {
-      vtkSMPropertyHelper(oldProxy, "Visibility").Set(0);
-      oldProxy->UpdateVTKObjects();
-    }
+    vtkSMPropertyHelper(oldProxy, "Visibility").Set(0);
+    oldProxy->UpdateVTKObjects();
   }
   this->ShowGlowingT1(t1, session, view);
   if (this->SubjectView)
@@ -396,12 +469,6 @@ void pqNeuroGlowDockWindow::Start(const neuroglow::SessionRequest& r)
   this->OperatorView = view;
   view->resetDisplay();
   view->render();
-  this->Session = session;
-  std::fill(std::begin(this->LastMatrix), std::end(this->LastMatrix), 0.0);
-  this->LastMaps = -1;
-  this->LastMosaic = nullptr;
-  this->Panel->SetRunning(true);
-  this->Panel->SetStatus(tr("Session starting: recording into %1").arg(folder));
 }
 
 void pqNeuroGlowDockWindow::Stop()
@@ -598,16 +665,11 @@ void pqNeuroGlowDockWindow::TakeLighting(const neuroglow::SessionStatus& status,
   this->LastPhase = static_cast<int>(status.phase);
   if (matrixChanged)
   {
-    auto* model = pqApplicationCore::instance()->getServerManagerModel();
-    for (pqDataRepresentation* rep : model->findItems<pqDataRepresentation*>())
+    for (pqDataRepresentation* rep : LitBy(session))
     {
       vtkSMProxy* repProxy = rep->getProxy();
-      if (repProxy->GetProperty("Activity") &&
-        vtkSMPropertyHelper(repProxy, "Activity").GetAsProxy() == session->getProxy())
-      {
-        vtkSMPropertyHelper(repProxy, "FmriToT1Matrix").Set(matrix, 16);
-        repProxy->UpdateVTKObjects();
-      }
+      vtkSMPropertyHelper(repProxy, "FmriToT1Matrix").Set(matrix, 16);
+      repProxy->UpdateVTKObjects();
     }
   }
   this->RenderPending = this->RenderPending || newMap || newLight || matrixChanged;
@@ -626,15 +688,9 @@ void pqNeuroGlowDockWindow::RenderSessionViews(pqPipelineSource* session)
   }
   this->RenderPending = false;
   QSet<pqView*> views;
-  auto* model = pqApplicationCore::instance()->getServerManagerModel();
-  for (pqDataRepresentation* rep : model->findItems<pqDataRepresentation*>())
+  for (pqDataRepresentation* rep : LitBy(session))
   {
-    vtkSMProxy* repProxy = rep->getProxy();
-    if (repProxy->GetProperty("Activity") &&
-      vtkSMPropertyHelper(repProxy, "Activity").GetAsProxy() == session->getProxy())
-    {
-      views.insert(rep->getView());
-    }
+    views.insert(rep->getView());
   }
   // The source's output changed without a property change: tell the server manager, so
   // that its consumers re-execute (MarkDirtyFromProducer) and the views update, then draw now.

@@ -23,6 +23,7 @@
 class QTimer;
 class pqDataRepresentation;
 class pqPipelineSource;
+class pqServer;
 class pqView;
 
 namespace neuroglow
@@ -46,6 +47,13 @@ public:
 
 private:
   void Start(const neuroglow::SessionRequest& request);
+  /// The T1 through the NeuroGlow reader, or null (and the panel says why) when it has no voxels.
+  pqPipelineSource* ReadT1(const QString& path, pqServer* server);
+  /// A NeuroGlowSession recording into `folder`, running, or null (and the panel says why).
+  pqPipelineSource* StartSession(const neuroglow::SessionRequest& request, const QString& folder, pqServer* server);
+  /// The T1 glowing with the session's map in the operator's `view` (and the subject's), the
+  /// previous session's scene hidden.
+  void ShowScene(pqPipelineSource* t1, pqPipelineSource* session, pqView* view);
   void Stop();
   void Poll();
   void ShowInPanel(const neuroglow::SessionStatus& status);
@@ -59,6 +67,10 @@ private:
   void ShowCue();
   void FollowVoxel(QPoint mosaicPixel);
   void ShowSubjectDisplay(const neuroglow::SubjectDisplaySettings& settings);
+  /// The subject's render view (when ParaView has a server), showing the lit T1 if there is one.
+  void CreateSubjectView();
+  /// From now on the subject's camera follows the operator's view.
+  void MirrorOperatorCamera();
   void MirrorCamera();
   pqPipelineSource* WatchedSession();
   /// The T1 `t1` as a NeuroGlow Volume in `view`, glowing with `session`'s map.

@@ -12,7 +12,9 @@ Live demo (GUI):      NEUROGLOW_LIVE=1 paraview --script=Testing/Scripts/neurogl
 Environment: NEUROGLOW_SOURCE_DIR (the source tree, needed in the GUI), NEUROGLOW_T1 (default: the cached Colin27),
 NEUROGLOW_CLI (the neuroglow command, default: on PATH; without it no glow), NEUROGLOW_PLUGIN (the plugin .so,
 loaded when the plugin is not already loaded, as in pvbatch), NEUROGLOW_SCENE_REPORT (a file
-that gets the status line too: in the GUI, print() goes to ParaView's own output window).
+that gets the status line too: in the GUI, print() goes to ParaView's own output window),
+NEUROGLOW_LIVE_FOLDER (the live demo's simulated run and session folder, default: a new
+temporary folder).
 """
 import os
 import sys
@@ -59,7 +61,9 @@ def live_session(data, t1):
     cli = os.environ.get("NEUROGLOW_CLI") or shutil.which("neuroglow")
     if not cli:
         sys.exit("neuroglow_scene: the live demo needs NEUROGLOW_CLI (it simulates the run)")
-    work = tempfile.mkdtemp(prefix="neuroglow-live-")
+    # NEUROGLOW_LIVE_FOLDER: where the simulated run and the session go (a test knows them then).
+    work = os.environ.get("NEUROGLOW_LIVE_FOLDER") or tempfile.mkdtemp(prefix="neuroglow-live-")
+    os.makedirs(work, exist_ok=True)
     subprocess.run([cli, "simulate", "--t1", os.path.join(data, "ch2.nii.gz"), "--atlas",
                     os.path.join(data, "aal.nii.gz"), "--labels", "Precentral_L,Precentral_R", "--volumes", "120",
                     "--cnr", "2", "--out", os.path.join(work, "sim"), "--quiet"], check=True)
