@@ -78,6 +78,13 @@ SlidingWindowActivity::SlidingWindowActivity(const Geometry& grid, const Activit
       this->GlmContrast[c * perCondition] = this->Weights[c];
     }
   }
+  this->K = settings.motionRegressors ? (settings.motionDerivatives ? 12 : 6) : 0;
+  if (this->Q + this->K > SlidingWindowMoments::MaxSize)
+  {
+    throw InputError("activity: at most " + std::to_string(SlidingWindowMoments::MaxSize) +
+      " regressors with the nuisance, and this design has " + std::to_string(this->Q) + " and " +
+      std::to_string(this->K) + " nuisance: use fewer conditions or no motion derivatives");
+  }
 }
 
 SlidingWindowActivity::~SlidingWindowActivity() = default;
@@ -119,6 +126,22 @@ Eigen::VectorXd SlidingWindowActivity::Regressors(double t) const
     }
   }
   z[TemporalBasis] = design.ContrastResponse(this->Weights, t);
+  return z;
+}
+
+Eigen::VectorXd SlidingWindowActivity::RegressorsWithNuisance(double t, const RealignmentParameters& motion)
+{
+  Eigen::VectorXd z(this->Q + this->K);
+  z.head(this->Q) = this->Regressors(t);
+  for (int a = 0; a < 6 && this->K > 0; ++a)
+  {
+    z[this->Q + a] = motion[a];
+    if (this->K == 12)
+    {
+      z[this->Q + 6 + a] = this->Window.empty() ? 0.0 : motion[a] - this->PreviousMotion[a];
+    }
+  }
+  this->PreviousMotion = motion;
   return z;
 }
 
@@ -197,7 +220,7 @@ void SlidingWindowActivity::StartMask(const Volume& first)
     this->NoiseVoxels.push_back(this->MaskVoxels[c]);
     this->NoiseMaskIndex.push_back(c);
   }
-  this->Moments = std::make_unique<SlidingWindowMoments>(this->MaskVoxels.size(), this->P, this->Q);
+  this->Moments = std::make_unique<SlidingWindowMoments>(this->MaskVoxels.size(), this->P, this->Q, this->K);
   const TaskDesign& design = this->Settings.design;
   if (design.IsPeriodic() && this->Settings.noiseModel == ActivitySettings::NoiseModel::OffTaskNull &&
     this->NoiseVoxels.size() >= OffTaskNull::MinimumSample)
@@ -217,7 +240,7 @@ void SlidingWindowActivity::StartMask(const Volume& first)
   }
 }
 
-void SlidingWindowActivity::AddVolume(const Volume& volume, double t)
+void SlidingWindowActivity::AddVolume(const Volume& volume, double t, const RealignmentParameters& motion)
 {
   if (!volume.GetGeometry().SameGrid(this->Grid, 1e-3) || volume.GetComponents() != 1)
   {
@@ -227,7 +250,7 @@ void SlidingWindowActivity::AddVolume(const Volume& volume, double t)
   {
     this->StartMask(volume);
   }
-  Sample sample{ t, this->Settings.wholeRun ? Volume() : volume, this->Regressors(t), {} };
+  Sample sample{ t, this->Settings.wholeRun ? Volume() : volume, this->RegressorsWithNuisance(t, motion), {} };
   for (std::size_t v : this->NoiseVoxels)
   {
     sample.noiseSample.push_back(volume.Data()[v]);
@@ -301,44 +324,54 @@ std::vector<std::pair<double, float>> SlidingWindowActivity::TimeCourse(int i, i
 
 bool SlidingWindowActivity::Ready() const
 {
-  return this->Samples() >= this->P + this->Temporal + 2;
+  return this->Samples() >= this->P + this->Temporal + 2 + this->K;
 }
 
 double SlidingWindowActivity::EstimateNoiseAr1() const
 {
-  // Median lag-1 autocorrelation of the detrended raw series over an even sample of the
-  // mask (each window volume keeps its values at the sampled voxels: Sample::noiseSample).
+  // Median lag-1 autocorrelation of the raw series over an even sample of the mask (each
+  // window volume keeps its values at the sampled voxels: Sample::noiseSample), after the
+  // least-squares fit on [1, t] and the nuisance (what the statistic removes too: motion's
+  // slow residue would otherwise pass for autocorrelated noise).
   const int n = this->Samples();
   if (n < 4)
   {
     return 0.0;
   }
-  // Least squares on [1, t]: the coefficients are rows of (D'D)^-1 D' applied to y.
-  Eigen::MatrixXd drift(n, 2);
+  const int d = 2 + this->K;
+  Eigen::MatrixXd drift(n, d);
   for (int s = 0; s < n; ++s)
   {
     drift(s, 0) = 1.0;
     drift(s, 1) = this->Window[s].t - this->Window.front().t;
+    drift.row(s).tail(this->K) = this->Window[s].z.tail(this->K).transpose();
   }
-  const Eigen::MatrixXd projector = (drift.transpose() * drift).inverse() * drift.transpose(); // 2 x n
+  // The coefficients are rows of pinv(D) applied to y (minimum norm where the nuisance is
+  // rank deficient; the residual is the same).
+  const Eigen::MatrixXd projector = drift.completeOrthogonalDecomposition().pseudoInverse(); // d x n
   const std::size_t m = this->NoiseVoxels.size();
-  std::vector<double> a(m, 0.0), b(m, 0.0), previous(m), lagged(m, 0.0), squares(m, 0.0);
+  std::vector<double> coefficients(m * d, 0.0), previous(m), lagged(m, 0.0), squares(m, 0.0);
   for (int s = 0; s < n; ++s)
   {
     const float* y = this->Window[s].noiseSample.data();
     for (std::size_t v = 0; v < m; ++v)
     {
-      a[v] += projector(0, s) * y[v];
-      b[v] += projector(1, s) * y[v];
+      for (int c = 0; c < d; ++c)
+      {
+        coefficients[v * d + c] += projector(c, s) * y[v];
+      }
     }
   }
   for (int s = 0; s < n; ++s)
   {
     const float* y = this->Window[s].noiseSample.data();
-    const double t = drift(s, 1);
     for (std::size_t v = 0; v < m; ++v)
     {
-      const double e = y[v] - a[v] - b[v] * t;
+      double e = y[v];
+      for (int c = 0; c < d; ++c)
+      {
+        e -= drift(s, c) * coefficients[v * d + c];
+      }
       lagged[v] += s > 0 ? previous[v] * e : 0.0;
       squares[v] += e * e;
       previous[v] = e;
@@ -411,6 +444,7 @@ ActivityMap SlidingWindowActivity::Compute(const MapRequest& request) const
   {
     return map;
   }
+  map.nuisanceRank = this->K > 0 ? this->Moments->PrepareDetrend().rank : 0;
   if (this->Settings.method == ActivityMethod::Cca)
   {
     this->ComputeCca(request, map);
@@ -488,7 +522,8 @@ void SlidingWindowActivity::ComputeCca(const MapRequest& request, ActivityMap& m
   if (request.exactBelowP < 1.0)
   {
     exact.exactFrom = std::min(request.exactFrom,
-      CcaRhoReaching(request.exactBelowP, 1, static_cast<int>(columns.size()), map.effectiveSamples));
+      CcaRhoReaching(
+        request.exactBelowP, 1, static_cast<int>(columns.size()), map.effectiveSamples - map.nuisanceRank));
   }
   map.exactFrom = exact.exactFrom;
   CcaBlockTask task{ exact, this->Moments->PrepareDetrend(), {}, static_cast<int>(columns.size()), map };
@@ -590,8 +625,8 @@ void SlidingWindowActivity::Store(
   task.map.value.Data()[voxel] = static_cast<float>(towardTask >= 0.0 ? s.rho : -s.rho);
   if (task.request.pvalues)
   {
-    task.map.pvalue.Data()[voxel] =
-      static_cast<float>(CcaPValue(s.rho, FiltersUsed(s), task.temporalColumns, task.map.effectiveSamples));
+    task.map.pvalue.Data()[voxel] = static_cast<float>(
+      CcaPValue(s.rho, FiltersUsed(s), task.temporalColumns, task.map.effectiveSamples - task.map.nuisanceRank));
   }
 }
 
@@ -622,9 +657,10 @@ void SlidingWindowActivity::ComputeGlm(bool pvalues, ActivityMap& map) const
 {
   // With the detrended covariances (divided by N): beta = Czz^+ Czy, the contrast's effect
   // c' beta, its variance sigma^2 c' Czz^+ c / N, sigma^2 the residual variance over
-  // N - 2 - rank degrees of freedom (constant, drift and the regressors).
+  // N - 2 - rank degrees of freedom (constant, drift and the regressors), less the nuisance's.
   int rank = 0;
   const Eigen::MatrixXd czzInverse = PseudoInverse(this->Moments->RegressorCovariance(), rank);
+  rank += map.nuisanceRank;
   const Eigen::VectorXd g = czzInverse * this->GlmContrast;
   const double cvc = this->GlmContrast.dot(g);
   const double n = map.samples, neff = map.effectiveSamples, residualDof = n - 2.0 - rank;
@@ -672,7 +708,8 @@ namespace
 {
 // The reference's steps, straight from the definitions on the window's own series.
 
-// Removes the least-squares fit on the window's [1, t] from series (columns of n rows).
+// Removes the least-squares fit on the window's [1, t] and nuisance from series (columns of
+// n rows); Rank() counts the independent columns of that fit.
 class DriftResidualiser
 {
 public:
@@ -682,6 +719,7 @@ public:
   {
   }
   Eigen::MatrixXd operator()(const Eigen::MatrixXd& m) const { return m - this->Drift * this->Qr.solve(m); }
+  int Rank() const { return static_cast<int>(this->Qr.rank()); }
 
 private:
   const Eigen::MatrixXd& Drift;
@@ -734,14 +772,14 @@ std::optional<VoxelStatistic> CcaOfVoxel(const Eigen::MatrixXd& x, const Eigen::
 std::optional<VoxelStatistic> GlmOfVoxel(const Eigen::MatrixXd& drift, const Eigen::MatrixXd& z,
   const Eigen::VectorXd& y, const Eigen::VectorXd& contrastOverZ, double effectiveSamples)
 {
-  const int n = static_cast<int>(z.rows()), q = static_cast<int>(z.cols());
-  Eigen::MatrixXd design(n, 2 + q);
+  const int n = static_cast<int>(z.rows()), q = static_cast<int>(z.cols()), d = static_cast<int>(drift.cols());
+  Eigen::MatrixXd design(n, d + q);
   design << drift, z;
   const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> fit(design);
   const Eigen::VectorXd coefficients = fit.solve(y);
   const Eigen::VectorXd residual = y - design * coefficients;
   const double dof = n - fit.rank();
-  Eigen::VectorXd contrast = Eigen::VectorXd::Zero(2 + q);
+  Eigen::VectorXd contrast = Eigen::VectorXd::Zero(d + q);
   contrast.tail(q) = contrastOverZ;
   const Eigen::MatrixXd gram = (design.transpose() * design).completeOrthogonalDecomposition().pseudoInverse();
   const double varEffect = residual.squaredNorm() / dof * contrast.dot(gram * contrast);
@@ -767,17 +805,20 @@ ActivityMap SlidingWindowActivity::ComputeReference() const
   }
   const int n = map.samples, p = this->P, q = this->Q;
   const bool cca = this->Settings.method == ActivityMethod::Cca;
-  // Direct: residualise every series on [1, t] in the window, then covariances / N.
-  Eigen::MatrixXd drift(n, 2), z(n, q);
+  // Direct: residualise every series on [1, t] and the nuisance in the window, then
+  // covariances / N.
+  Eigen::MatrixXd drift(n, 2 + this->K), z(n, q);
   std::vector<std::vector<float>> signals(this->Window.size());
   for (int s = 0; s < n; ++s)
   {
     drift(s, 0) = 1.0;
     drift(s, 1) = this->Window[s].t;
-    z.row(s) = this->Window[s].z.transpose();
+    drift.row(s).tail(this->K) = this->Window[s].z.tail(this->K).transpose();
+    z.row(s) = this->Window[s].z.head(q).transpose();
     this->Signals(this->Window[s].volume, signals[s]);
   }
   const DriftResidualiser residualise(drift);
+  const double ccaSamples = map.effectiveSamples - (residualise.Rank() - 2);
   const Eigen::MatrixXd zr = residualise(z);
   // CCA: the temporal columns that vary in the window.
   const std::vector<int> columns = VaryingColumns(zr, this->Temporal);
@@ -795,7 +836,7 @@ ActivityMap SlidingWindowActivity::ComputeReference() const
     std::optional<VoxelStatistic> statistic;
     if (cca && !columns.empty())
     {
-      statistic = CcaOfVoxel(x, residualise(y), zr.col(TemporalBasis), this->Settings.restricted, map.effectiveSamples);
+      statistic = CcaOfVoxel(x, residualise(y), zr.col(TemporalBasis), this->Settings.restricted, ccaSamples);
     }
     else if (!cca)
     {

@@ -34,6 +34,7 @@
 #include "TaskDesign.h"
 #include "Volume.h"
 
+#include <array>
 #include <deque>
 #include <memory>
 #include <utility>
@@ -48,13 +49,17 @@ enum class ActivityMethod
   Glm
 };
 
+/// The default sliding window, s: 40 volumes at a TR of 2 s, where the default show
+/// threshold (rho 0.9) was calibrated.
+inline constexpr double DefaultWindowS = 80.0;
+
 struct ActivitySettings
 {
   ActivityMethod method = ActivityMethod::Cca;
   double trS = 2.0;
-  double windowS = 80.0;
+  double windowS = DefaultWindowS;
   bool wholeRun = false;            // the window is the whole run so far (windowS unused)
-  TaskDesign design;                // default: blocks of period 40 s, task first
+  TaskDesign design;                // default: BlockParadigm's (equal blocks, task first)
   std::vector<double> contrast;     // weights per condition of the design; empty: all +1
   bool temporalDerivatives = false; // also each condition's d/dt response (non-periodic designs)
   /// How the p-values' effective sample size is found for periodic designs: from the noise's
@@ -69,6 +74,13 @@ struct ActivitySettings
     Ar1,
     OffTaskNull
   } noiseModel = NoiseModel::Ar1;
+  /// Nuisance regressors partialled out of both sides of the statistic besides the window's
+  /// linear drift (SlidingWindowMoments): each volume's 6 realignment parameters (AddVolume's
+  /// `motion`), and with motionDerivatives also their change since the previous volume. The
+  /// residue of head motion that correction leaves (interpolation, spin history) follows
+  /// them. They cost their rank (ActivityMap::nuisanceRank) in degrees of freedom.
+  bool motionRegressors = false;
+  bool motionDerivatives = false;
   bool spatialFilters = true; // CCA: the five filters; false: the voxel alone
   bool restricted = true;     // CCA: non-negative spatial weights
   int refreshEvery = 256;     // rebuild the running sums from the window every N updates
@@ -83,6 +95,7 @@ struct ActivityMap
   double effectiveSamples = 0.0;  // after the AR(1) correction
   double noiseAr1 = 0.0;          // estimated AR(1) coefficient of the noise
   bool offTaskCalibrated = false; // effectiveSamples from the off-task null (else the AR(1))
+  int nuisanceRank = 0;           // independent nuisance regressors in the window (taken off the degrees of freedom)
   /// CCA: the map is exact where |value| can reach this (MapRequest::exactFrom). Voxels
   /// whose upper bound on rho is below it were not computed exactly: they cannot reach
   /// exactFrom, and hold value 0 and p = 1.
@@ -109,6 +122,9 @@ struct MapRequest
   double exactBelowP = 1.0;
 };
 
+/// A volume's realignment parameters: translations (mm), then rotations (radians).
+using RealignmentParameters = std::array<double, 6>;
+
 class SlidingWindowActivity
 {
 public:
@@ -118,12 +134,13 @@ public:
   SlidingWindowActivity& operator=(const SlidingWindowActivity&) = delete;
 
   /// Adds the volume acquired at time t (s); the oldest leaves once the window is full.
-  /// Throws InputError when the volume is not on the grid.
+  /// `motion`: its realignment parameters, for the motion nuisance regressors (unused
+  /// without them). Throws InputError when the volume is not on the grid.
   /// (The constructor throws InputError for a design the method cannot take: CCA with more
   /// than four temporal columns, a contrast that does not fit the design.)
-  void AddVolume(const Volume& volume, double t);
+  void AddVolume(const Volume& volume, double t, const RealignmentParameters& motion = {});
 
-  /// True once the window holds enough volumes for the method (p + q + 2).
+  /// True once the window holds enough volumes for the method (p + q + 2, plus the nuisance).
   bool Ready() const;
   int Samples() const { return static_cast<int>(this->Window.size()); }
   int WindowVolumes() const { return this->Capacity; }
@@ -157,6 +174,7 @@ private:
   ActivitySettings Settings;
   int Capacity;
   int P, Q;
+  int K = 0;                   // nuisance regressors, after the Q in every sample's z
   int Temporal;                // CCA: temporal columns (z's first ones, <= 4); GLM: Q
   std::vector<double> Weights; // the contrast over the design's conditions
   Eigen::VectorXd GlmContrast; // GLM: the contrast over z (0 on derivatives)
@@ -179,6 +197,9 @@ private:
 
   void StartMask(const Volume& first);
   Eigen::VectorXd Regressors(double t) const;
+  /// z at t with the nuisance of `motion` after the Q regressors.
+  Eigen::VectorXd RegressorsWithNuisance(double t, const RealignmentParameters& motion);
+  RealignmentParameters PreviousMotion{}; // for the derivatives (0 before the first volume)
   /// The p filtered values of brain voxel c (MaskVoxels[c]) in `v`.
   void Filter(const Volume& v, std::size_t c, double out[5]) const;
   /// The sampled voxels' signals out of a whole signal vector, in the null's layout.

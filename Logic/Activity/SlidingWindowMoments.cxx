@@ -1,9 +1,14 @@
 #include "SlidingWindowMoments.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <vtkSMPTools.h>
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace neuroglow
 {
@@ -70,16 +75,18 @@ void UpdateBlock(double* s, int p, int q, const Sample& a, const Sample& b)
 }
 } // namespace
 
-SlidingWindowMoments::SlidingWindowMoments(std::size_t voxels, int signals, int regressors)
+SlidingWindowMoments::SlidingWindowMoments(std::size_t voxels, int signals, int regressors, int nuisance)
   : VoxelCount(voxels)
   , BlockCount((voxels + Lanes - 1) / Lanes)
   , P(signals)
   , Q(regressors)
-  , Stride(2 * signals + signals * (signals + 1) / 2 + signals * regressors)
+  , K(nuisance)
+  , Stride(2 * signals + signals * (signals + 1) / 2 + signals * (regressors + nuisance))
 {
-  if (signals < 1 || regressors < 1 || signals > MaxSize || regressors > MaxSize)
+  if (signals < 1 || regressors < 1 || nuisance < 0 || signals > MaxSize || regressors + nuisance > MaxSize)
   {
-    throw std::invalid_argument("SlidingWindowMoments: 1 to 8 signals and regressors");
+    throw std::invalid_argument(
+      "SlidingWindowMoments: 1 to " + std::to_string(MaxSize) + " signals, and regressors with the nuisance");
   }
   this->Clear();
 }
@@ -89,9 +96,9 @@ void SlidingWindowMoments::Clear()
   this->HaveOrigin = false;
   this->Sums.assign(this->BlockCount * this->Stride * Lanes, 0.0);
   this->N = this->St = this->Stt = 0.0;
-  this->Sz = Eigen::VectorXd::Zero(this->Q);
-  this->Stz = Eigen::VectorXd::Zero(this->Q);
-  this->Szz = Eigen::MatrixXd::Zero(this->Q, this->Q);
+  this->Sz = Eigen::VectorXd::Zero(this->Q + this->K);
+  this->Stz = Eigen::VectorXd::Zero(this->Q + this->K);
+  this->Szz = Eigen::MatrixXd::Zero(this->Q + this->K, this->Q + this->K);
 }
 
 void SlidingWindowMoments::AddShared(double t, const Eigen::VectorXd& z, double weight)
@@ -119,7 +126,8 @@ void SlidingWindowMoments::Accumulate(double t, const std::vector<float>& y, con
     {
       Sample a = in;
       a.y = &y[static_cast<std::size_t>(b) * this->P * Lanes];
-      UpdateBlock<false>(&this->Sums[static_cast<std::size_t>(b) * this->Stride * Lanes], this->P, this->Q, a, a);
+      UpdateBlock<false>(
+        &this->Sums[static_cast<std::size_t>(b) * this->Stride * Lanes], this->P, this->Q + this->K, a, a);
     }
   });
 }
@@ -138,7 +146,8 @@ void SlidingWindowMoments::Slide(double tIn, const std::vector<float>& yIn, cons
       Sample a = in, c = out;
       a.y = &yIn[offset];
       c.y = &yOut[offset];
-      UpdateBlock<true>(&this->Sums[static_cast<std::size_t>(b) * this->Stride * Lanes], this->P, this->Q, a, c);
+      UpdateBlock<true>(
+        &this->Sums[static_cast<std::size_t>(b) * this->Stride * Lanes], this->P, this->Q + this->K, a, c);
     }
   });
 }
@@ -149,23 +158,121 @@ SlidingWindowMoments::Detrend SlidingWindowMoments::PrepareDetrend() const
   Eigen::Matrix2d m;
   m << this->N, this->St, this->St, this->Stt;
   d.minv = m.inverse();
-  d.dz.resize(2, this->Q);
+  d.dz.resize(2, this->Q + this->K);
   d.dz.row(0) = this->Sz.transpose();
   d.dz.row(1) = this->Stz.transpose();
   d.n = this->N;
+  if (this->K == 0)
+  {
+    return d;
+  }
+  // W from the eigenvectors of the nuisance's correlation matrix (scale-free: translations
+  // in mm and rotations in radians differ by 1e3), dropping directions below 1e-8 of the
+  // largest and columns without variance.
+  const Matrix all = this->DetrendedRegressorCovariance(d);
+  const Matrix cnn = all.bottomRightCorner(this->K, this->K);
+  Eigen::VectorXd scale = Eigen::VectorXd::Zero(this->K);
+  for (int j = 0; j < this->K; ++j)
+  {
+    scale[j] = cnn(j, j) > 0.0 ? 1.0 / std::sqrt(cnn(j, j)) : 0.0;
+  }
+  const Eigen::SelfAdjointEigenSolver<Matrix> eigen(scale.asDiagonal() * cnn * scale.asDiagonal());
+  const Eigen::VectorXd& lambda = eigen.eigenvalues();
+  const double top = lambda.maxCoeff();
+  std::vector<int> kept;
+  for (int m = 0; m < this->K; ++m)
+  {
+    if (top > 0.0 && lambda[m] > 1e-8 * top)
+    {
+      kept.push_back(m);
+    }
+  }
+  d.rank = static_cast<int>(kept.size());
+  d.whiten.setZero(this->K, d.rank);
+  for (int r = 0; r < d.rank; ++r)
+  {
+    d.whiten.col(r) = scale.asDiagonal() * eigen.eigenvectors().col(kept[r]) / std::sqrt(lambda[kept[r]]);
+  }
+  d.task = d.whiten.transpose() * all.bottomLeftCorner(this->K, this->Q);
   return d;
+}
+
+SlidingWindowMoments::Matrix SlidingWindowMoments::DetrendedRegressorCovariance(const Detrend& d) const
+{
+  return (this->Szz - d.dz.transpose() * d.minv * d.dz) / this->N;
 }
 
 SlidingWindowMoments::Matrix SlidingWindowMoments::RegressorCovariance() const
 {
   const Detrend d = this->PrepareDetrend();
-  return (this->Szz - d.dz.transpose() * d.minv * d.dz) / this->N;
+  const Matrix all = this->DetrendedRegressorCovariance(d);
+  if (d.rank == 0)
+  {
+    return all.topLeftCorner(this->Q, this->Q);
+  }
+  return all.topLeftCorner(this->Q, this->Q) - d.task.transpose() * d.task;
+}
+
+void SlidingWindowMoments::PartialOutNuisance(const Detrend& d, const double* yzAll, double* cyy, double* cyz) const
+{
+  // yhat = C_yN W per signal (p x rank); C_yy -= yhat yhat', C_yz -= yhat (W' C_Nz).
+  const int p = this->P, q = this->Q, all = this->Q + this->K;
+  double yhat[MaxSize][MaxSize][L];
+  for (int a = 0; a < p; ++a)
+  {
+    for (int r = 0; r < d.rank; ++r)
+    {
+      double* out = yhat[a][r];
+      std::fill(out, out + L, 0.0);
+      for (int j = 0; j < this->K; ++j)
+      {
+        const double w = d.whiten(j, r);
+        const double* yn = yzAll + (a * all + q + j) * L;
+        for (int l = 0; l < L; ++l)
+        {
+          out[l] += yn[l] * w;
+        }
+      }
+    }
+  }
+  for (int a = 0, idx = 0; a < p; ++a)
+  {
+    for (int b = a; b < p; ++b, ++idx)
+    {
+      for (int r = 0; r < d.rank; ++r)
+      {
+        for (int l = 0; l < L; ++l)
+        {
+          cyy[idx * L + l] -= yhat[a][r][l] * yhat[b][r][l];
+        }
+      }
+    }
+  }
+  for (int a = 0; a < p; ++a)
+  {
+    for (int c = 0; c < q; ++c)
+    {
+      double* out = cyz + (a * q + c) * L;
+      std::copy(yzAll + (a * all + c) * L, yzAll + (a * all + c + 1) * L, out);
+      for (int r = 0; r < d.rank; ++r)
+      {
+        const double g = d.task(r, c);
+        for (int l = 0; l < L; ++l)
+        {
+          out[l] -= yhat[a][r][l] * g;
+        }
+      }
+    }
+  }
 }
 
 void SlidingWindowMoments::BlockCovariance(std::size_t block, const Detrend& detrend, double* cyy, double* cyz) const
 {
-  // Detrended: C = (S_yy - [Sy St_y] Minv [Sy St_y]') / N, and likewise against z.
-  const int p = this->P, q = this->Q;
+  // Detrended: C = (S_yy - [Sy St_y] Minv [Sy St_y]') / N, and likewise against z; then the
+  // nuisance partialled out of both (PartialOutNuisance).
+  const int p = this->P, q = this->Q + this->K;
+  double yzAll[MaxSize * MaxSize * L];
+  double* yz = this->K > 0 ? yzAll : cyz;
   const double* s = &this->Sums[block * this->Stride * Lanes];
   const double m00 = detrend.minv(0, 0), m01 = detrend.minv(0, 1), m11 = detrend.minv(1, 1);
   const double inverseN = 1.0 / detrend.n;
@@ -201,9 +308,13 @@ void SlidingWindowMoments::BlockCovariance(std::size_t block, const Detrend& det
       const int idx = a * q + c;
       for (int l = 0; l < L; ++l)
       {
-        cyz[idx * L + l] = (syz[idx * L + l] - u[a][l] * sz - v[a][l] * stz) * inverseN;
+        yz[idx * L + l] = (syz[idx * L + l] - u[a][l] * sz - v[a][l] * stz) * inverseN;
       }
     }
+  }
+  if (this->K > 0)
+  {
+    this->PartialOutNuisance(detrend, yzAll, cyy, cyz);
   }
 }
 

@@ -4,11 +4,14 @@
 // leaves the window costs O(voxels), independent of the window length.
 //
 // Per voxel, p signals y (e.g. the 5 spatially filtered time series); shared by all voxels,
-// q regressors z(t) (e.g. the CCA's temporal basis and the expected response). Kept: sums of
-// y, t*y, y*y', y*z'; shared: N, sums of t, t^2, z, t*z, z*z'. Time is taken relative to the
-// first sample. Pass y relative to a per-voxel baseline (SlidingWindowActivity passes the
-// difference to the first volume): that leaves the detrended covariances unchanged and
-// keeps the sums small (less cancellation).
+// q regressors z(t) (e.g. the CCA's temporal basis and the expected response) followed by k
+// nuisance regressors (e.g. the 6 realignment parameters), which are partialled out of both
+// sides after the drift: C_yy|N = C_yy - C_yN C_NN^+ C_Ny, C_yz|N likewise, with the
+// pseudo-inverse, so a constant or collinear nuisance column (no motion yet) costs nothing
+// and is not counted. Kept: sums of y, t*y, y*y', y*z'; shared: N, sums of t, t^2, z, t*z,
+// z*z'. Time is taken relative to the first sample. Pass y relative to a per-voxel baseline (SlidingWindowActivity
+// passes the difference to the first volume): that leaves the detrended covariances unchanged and keeps the sums small
+// (less cancellation).
 //
 // Layout: voxels are taken in blocks of `Lanes`, and within a block every quantity is stored
 // component-major (all lanes of one sum side by side), so that the per-voxel arithmetic runs
@@ -27,8 +30,10 @@ class SlidingWindowMoments
 {
 public:
   using Matrix = Eigen::MatrixXd;
-  static constexpr int MaxSize = 8; // signals and regressors per voxel, at most
-  static constexpr int Lanes = 8;   // voxels per block
+  /// Signals, and regressors with the nuisance, per voxel, at most: the CCA's 5 columns or a
+  /// GLM of 4 conditions with derivatives, plus 6 motion parameters and their derivatives.
+  static constexpr int MaxSize = 20;
+  static constexpr int Lanes = 8; // voxels per block
   /// Small matrices on the stack (no allocation per voxel).
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxSize, MaxSize>;
 
@@ -36,16 +41,23 @@ public:
   struct Detrend
   {
     Eigen::Matrix2d minv; // [N, sum t; sum t, sum t^2]^-1
-    Small dz;             // [sum z; sum t z] (2 x q)
+    Small dz;             // [sum z; sum t z] (2 x (q + k))
     double n = 0.0;
+    /// The nuisance's detrended covariance C_NN = W^-T W^-1 on its range: `whiten` (k x rank)
+    /// is W, so C_yN C_NN^+ C_Ny = (C_yN W)(C_yN W)'; `task` (rank x q) is W' C_N,z.
+    int rank = 0; // independent nuisance columns: what they cost in degrees of freedom
+    Small whiten, task;
   };
 
-  SlidingWindowMoments(std::size_t voxels, int signals, int regressors);
+  /// `nuisance` regressors follow the `regressors` in every z passed in; covariances and
+  /// Regressors() are of the first `regressors` only, with the nuisance partialled out.
+  SlidingWindowMoments(std::size_t voxels, int signals, int regressors, int nuisance = 0);
 
   std::size_t Voxels() const { return this->VoxelCount; }
   std::size_t Blocks() const { return this->BlockCount; }
   int Signals() const { return this->P; }
   int Regressors() const { return this->Q; }
+  int Nuisance() const { return this->K; }
   double Count() const { return this->N; }
 
   /// Where signal a of voxel v goes in a signal vector (of SignalSize() floats).
@@ -61,7 +73,8 @@ public:
     const std::vector<float>& yOut, const Eigen::VectorXd& zOut);
   void Clear();
 
-  /// Shared detrended covariance of the regressors (q x q), sums divided by N.
+  /// Shared detrended covariance of the regressors (q x q), sums divided by N, the nuisance
+  /// partialled out.
   Matrix RegressorCovariance() const;
   Detrend PrepareDetrend() const;
   /// Detrended covariances (divided by N) of the voxels of one block, component-major:
@@ -76,8 +89,8 @@ public:
 
 private:
   std::size_t VoxelCount, BlockCount;
-  int P, Q;
-  int Stride; // sums per voxel: Sy[p], Sty[p], Syy[p(p+1)/2], Syz[p*q]
+  int P, Q, K; // signals, regressors, nuisance regressors
+  int Stride;  // sums per voxel: Sy[p], Sty[p], Syy[p(p+1)/2], Syz[p*(q+k)]
   bool HaveOrigin = false;
   double T0 = 0.0;
   std::vector<double> Sums; // per block: Stride x Lanes
@@ -86,6 +99,9 @@ private:
   Eigen::MatrixXd Szz;
 
   void AddShared(double t, const Eigen::VectorXd& z, double weight);
+  /// All regressors' detrended covariance ((q + k) x (q + k)), divided by N.
+  Matrix DetrendedRegressorCovariance(const Detrend& d) const;
+  void PartialOutNuisance(const Detrend& d, const double* yzAll, double* cyy, double* cyz) const;
 };
 
 } // namespace neuroglow

@@ -1,6 +1,7 @@
 #include "CcaBlockSolver.h"
 #include "CcaBound.h"
 #include "InputError.h"
+#include "MathConstants.h"
 #include "NiftiIO.h"
 #include "RestrictedCca.h"
 #include "Significance.h"
@@ -23,7 +24,6 @@ using neuroglow::testing::DataFile;
 
 namespace
 {
-constexpr double Pi = 3.14159265358979323846;
 
 Geometry SmallGrid()
 {
@@ -207,6 +207,65 @@ TEST(SlidingWindowMoments, DetrendedCovariancesEqualTheDirectOnesAfterSliding)
     EXPECT_LT((cyz - yr.transpose() * zr / window).norm(), 1e-8);
   }
   EXPECT_EQ(moments.Count(), window);
+}
+
+TEST(SlidingWindowMoments, PartialsOutTheNuisanceAsARegressionOnItWould)
+{
+  // Nuisance like realignment parameters: a drifting translation (mm), a rotation (radians,
+  // 1e3 smaller), an axis that never moved (all 0) and a copy of the first (collinear): the
+  // pseudo-inverse keeps 2 of the 4 columns.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  const int voxels = SlidingWindowMoments::Lanes + 3, p = 3, q = 2, k = 4, n = 40, window = 16;
+  SlidingWindowMoments moments(voxels, p, q, k);
+  std::vector<std::vector<float>> ys;
+  std::vector<Eigen::VectorXd> zs;
+  std::vector<double> ts;
+  double walk = 0.0;
+  for (int s = 0; s < n; ++s)
+  {
+    walk += 0.1 * gauss(rng);
+    const double rotation = 1e-3 * gauss(rng);
+    Eigen::VectorXd z(q + k);
+    z << std::sin(0.3 * s), gauss(rng), walk, rotation, 0.0, 2.0 * walk;
+    std::vector<float> y(moments.SignalSize());
+    for (int v = 0; v < voxels; ++v)
+      for (int a = 0; a < p; ++a)
+        y[moments.SignalIndex(v, a)] =
+          static_cast<float>(500.0 + 0.3 * s + 4.0 * walk + 800.0 * rotation + z[0] * (a + 1) + gauss(rng));
+    ys.push_back(y);
+    zs.push_back(z);
+    ts.push_back(1.0 * s);
+    if (s < window)
+      moments.Accumulate(ts[s], y, z, +1.0);
+    else
+      moments.Slide(ts[s], y, z, ts[s - window], ys[s - window], zs[s - window]);
+  }
+  // Direct: residuals of a least-squares fit on [1, t, nuisance] over the window.
+  Eigen::MatrixXd d(window, 2 + k), z(window, q);
+  for (int s = 0; s < window; ++s)
+  {
+    const int at = n - window + s;
+    d.row(s) << 1.0, ts[at], zs[at].tail(k).transpose();
+    z.row(s) = zs[at].head(q).transpose();
+  }
+  const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> fit(d);
+  const Eigen::MatrixXd zr = z - d * fit.solve(z);
+  const SlidingWindowMoments::Detrend detrend = moments.PrepareDetrend();
+  EXPECT_EQ(detrend.rank, 2) << "the constant and the copied columns are not counted";
+  EXPECT_LT((moments.RegressorCovariance() - zr.transpose() * zr / window).norm(), 1e-9);
+  for (int v = 0; v < voxels; ++v)
+  {
+    Eigen::MatrixXd y(window, p);
+    for (int s = 0; s < window; ++s)
+      for (int a = 0; a < p; ++a)
+        y(s, a) = ys[n - window + s][moments.SignalIndex(v, a)];
+    const Eigen::MatrixXd yr = y - d * fit.solve(y);
+    SlidingWindowMoments::Small cyy, cyz;
+    moments.VoxelCovariance(v, detrend, cyy, cyz);
+    EXPECT_LT((cyy - yr.transpose() * yr / window).norm(), 1e-6) << "voxel " << v;
+    EXPECT_LT((cyz - yr.transpose() * zr / window).norm(), 1e-6) << "voxel " << v;
+  }
 }
 
 TEST(RestrictedCca, FastSolverAgreesWithTheGeneralEigenproblemOnEverySubset)
@@ -516,6 +575,86 @@ TEST(SlidingWindowActivity, EventDesignsOfBothMethodsEqualTheReference)
       }
 }
 
+namespace
+{
+// Head motion partly locked to the task: x translation = 0.3 mm x the expected response
+// plus a random walk (0.04 mm steps), y a random walk, one rotation jitter (radians), three
+// axes still. Rows j >= 7 carry an artefact of 100 per mm of x translation (10 x the noise's
+// sigma), as the interpolation and spin history that realignment leaves behind would.
+struct MovingRun
+{
+  std::vector<Volume> volumes;
+  std::vector<RealignmentParameters> motion;
+};
+
+MovingRun StimulusCorrelatedMotion(const ActivitySettings& s, int volumes, unsigned seed)
+{
+  MovingRun run{ SyntheticRun(volumes, s.trS, s.design, 5.0, 0.2, seed), {} };
+  std::mt19937 rng(seed + 1);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  double walkX = 0.0, walkY = 0.0;
+  for (int a = 0; a < volumes; ++a)
+  {
+    walkX += 0.04 * gauss(rng);
+    walkY += 0.04 * gauss(rng);
+    const double tx = 0.3 * s.design.ContrastResponse({}, a * s.trS) + walkX;
+    run.motion.push_back({ tx, walkY, 0.0, 0.0, 0.002 * gauss(rng), 0.0 });
+    Volume& v = run.volumes[a];
+    const auto& d = v.GetGeometry().dims;
+    for (int k = 0; k < d[2]; ++k)
+      for (int j = 7; j < d[1]; ++j)
+        for (int i = 0; i < d[0]; ++i)
+          v.At(i, j, k) += static_cast<float>(100.0 * tx);
+  }
+  return run;
+}
+
+// Outside the activated columns (i = 0, 1, 11): the mean |statistic| of the rows with the
+// artefact (j >= 7) over that of the rows without (j < 7): about 1 where the artefact is
+// gone, several times that where it passes for activation.
+double ArtefactOverNoise(const ActivityMap& map)
+{
+  double artefact = 0.0, noise = 0.0;
+  const auto& d = map.value.GetGeometry().dims;
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < d[1]; ++j)
+      for (int i : { 0, 1, 11 })
+      {
+        (j >= 7 ? artefact : noise) += std::abs(map.value.At(i, j, k)) / (j >= 7 ? d[1] - 7 : 7);
+      }
+  return artefact / noise;
+}
+} // namespace
+
+TEST(SlidingWindowActivity, MotionRegressorsEqualTheReferenceAndRemoveTaskLockedMotion)
+{
+  for (ActivityMethod method : { ActivityMethod::Cca, ActivityMethod::Glm })
+    for (bool derivatives : { false, true })
+    {
+      ActivitySettings plain = Settings(method);
+      plain.windowS = 160.0; // the whole run of 80 volumes
+      ActivitySettings s = plain;
+      s.motionRegressors = true;
+      s.motionDerivatives = derivatives;
+      const std::string what =
+        std::string(method == ActivityMethod::Cca ? "CCA" : "GLM") + (derivatives ? " with derivatives" : "");
+      const MovingRun run = StimulusCorrelatedMotion(s, 80, 41);
+      SlidingWindowActivity with(SmallGrid(), s), without(SmallGrid(), plain);
+      for (std::size_t a = 0; a < run.volumes.size(); ++a)
+      {
+        with.AddVolume(run.volumes[a], a * s.trS, run.motion[a]);
+        without.AddVolume(run.volumes[a], a * s.trS);
+      }
+      const ActivityMap fast = with.Compute(), slow = with.ComputeReference(), uncorrected = without.Compute();
+      EXPECT_LT(MaxDifference(fast.value, slow.value), 1e-5) << what;
+      EXPECT_LT(MaxDifference(fast.pvalue, slow.pvalue), 1e-5) << what;
+      EXPECT_EQ(fast.nuisanceRank, derivatives ? 6 : 3) << what << ": three axes never moved";
+      EXPECT_GT(ArtefactOverNoise(uncorrected), 2.0) << what << ": the artefact passes for activation";
+      EXPECT_LT(ArtefactOverNoise(fast), 1.4) << what << ": the motion regressors take it out";
+      EXPECT_LT(fast.pvalue.At(4, 2, 1), 1e-3) << what << ": the activation stays";
+    }
+}
+
 TEST(SlidingWindowActivity, AContrastBetweenConditionsSignsTheVoxelsThatPreferEach)
 {
   const TaskDesign design = TwoConditionEvents(240.0, 5);
@@ -752,7 +891,7 @@ TEST(Significance, TheOffTaskNullFindsTheNoisesEffectiveSamples)
         activity.AddVolume(run[a], a * s.trS);
       const ActivityMap map = activity.Compute();
       ASSERT_TRUE(map.offTaskCalibrated);
-      const double expected = EffectiveSamples(120, ar, std::cos(2.0 * 3.14159265358979 * 2.0 / 30.0));
+      const double expected = EffectiveSamples(120, ar, std::cos(2.0 * Pi * 2.0 / 30.0));
       if (ar == 0.0)
       {
         EXPECT_NEAR(map.effectiveSamples / 120.0, 1.0, 0.15) << "Neff " << map.effectiveSamples;
