@@ -4,6 +4,7 @@ add_executable(neuroglow
   InfoCommand.cxx
   SimulateCommand.cxx
   ActivityCommand.cxx
+  AnalysisFlags.cxx
   LaoCommand.cxx
   RenderCommand.cxx
   RegistrationCommands.cxx

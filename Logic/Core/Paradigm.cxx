@@ -1,7 +1,8 @@
 #include "Paradigm.h"
 
-#include <algorithm>
+#include "MathConstants.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace neuroglow
@@ -21,6 +22,16 @@ constexpr double IntegrationStepS = 0.02;
 double CanonicalHrf(double t)
 {
   return GammaDensity(t, 6.0) - GammaDensity(t, 16.0) / 6.0;
+}
+
+BlockParadigm BlockParadigm::EqualBlocks(double periodS, bool taskFirst)
+{
+  return { periodS, 0.5 * periodS, taskFirst };
+}
+
+double BlockParadigm::AngularFrequency() const
+{
+  return 2.0 * Pi / this->periodS;
 }
 
 bool BlockParadigm::IsTask(double t) const

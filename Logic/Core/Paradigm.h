@@ -18,11 +18,21 @@ struct ParadigmBlock
   bool task = false;
 };
 
+/// The default block design (TaskDesign's, the session's, the simulator's): 40 s periods of
+/// equal task and rest blocks, task first.
 struct BlockParadigm
 {
-  double periodS = 40.0; // one task block plus one rest block
-  double taskS = 20.0;   // task block length (the rest block fills the period)
-  bool taskFirst = true; // the run starts with a task block
+  static constexpr double DefaultPeriodS = 40.0;
+
+  double periodS = DefaultPeriodS;     // one task block plus one rest block
+  double taskS = 0.5 * DefaultPeriodS; // task block length (the rest block fills the period)
+  bool taskFirst = true;               // the run starts with a task block
+
+  /// Equal task and rest blocks of `periodS` (the usual block design and the default's shape).
+  static BlockParadigm EqualBlocks(double periodS, bool taskFirst = true);
+
+  /// The paradigm's angular frequency, radians per s (2 Pi / period).
+  double AngularFrequency() const;
 
   /// True during a task block.
   bool IsTask(double tSeconds) const;

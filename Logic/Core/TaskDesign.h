@@ -27,7 +27,7 @@ struct DesignEvent
 class TaskDesign
 {
 public:
-  /// The default block paradigm: period 40 s, 20 s task first.
+  /// The default block paradigm (BlockParadigm's: equal blocks of its DefaultPeriodS, task first).
   TaskDesign();
   static TaskDesign Periodic(const BlockParadigm& blocks);
   /// Throws InputError when there is no condition, an event names no condition, or an onset

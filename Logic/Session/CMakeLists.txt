@@ -6,12 +6,15 @@ add_library(NeuroGlowSession STATIC
   SliceMosaic.cxx
   TimingsLog.cxx
   RunQuality.cxx
-  LiveSession.cxx)
+  LiveSession.cxx
+  SessionOptions.cxx)
 target_include_directories(NeuroGlowSession PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(NeuroGlowSession PRIVATE ${NEUROGLOW_WARNINGS})
 target_link_libraries(NeuroGlowSession
   PUBLIC NeuroGlowIntake NeuroGlowRegistration NeuroGlowActivity NeuroGlowIllumination
   PRIVATE nlohmann_json::nlohmann_json VTK::IOImage)
+# The presets SessionOptions default to (NEUROGLOW_PRESETS: the source tree, or share/neuroglow in a package).
+target_compile_definitions(NeuroGlowSession PRIVATE NEUROGLOW_PRESET_DIR="${NEUROGLOW_PRESETS}")
 
 if(NEUROGLOW_BUILD_TESTING)
   add_subdirectory(Testing)

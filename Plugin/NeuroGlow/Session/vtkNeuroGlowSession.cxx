@@ -1,10 +1,9 @@
 #include "vtkNeuroGlowSession.h"
 
-#include "DesignFiles.h"
 #include "GlowLight.h"
-#include "InputError.h"
 #include "LiveSession.h"
 #include "ParallelBackend.h"
+#include "SessionOptions.h"
 #include "VolumeImageData.h"
 #include "vtkNeuroGlowMap.h"
 
@@ -23,7 +22,43 @@
 
 vtkStandardNewMacro(vtkNeuroGlowSession);
 
+namespace
+{
+// Sets an option from its property; a change modifies the source (the next start uses it).
+template <typename Option, typename Value>
+void SetOption(vtkObject* source, Option& option, const Value& value)
+{
+  if (!(option == static_cast<Option>(value)))
+  {
+    option = static_cast<Option>(value);
+    source->Modified();
+  }
+}
+
+std::string TextOf(const char* property)
+{
+  return property ? property : "";
+}
+
+// The property names, for the refusals to name what the operator set.
+neuroglow::OptionNames PropertyNames()
+{
+  neuroglow::OptionNames names;
+  names.period = "Period";
+  names.window = "Window";
+  names.source = "Source";
+  names.t1 = "T1FileName";
+  names.outputFolder = "OutputFolder";
+  names.showAbove = "ShowAbove";
+  names.pBelow = "PBelow";
+  names.fdrQ = "Fdr";
+  names.censorFd = "CensorFd";
+  return names;
+}
+} // namespace
+
 vtkNeuroGlowSession::vtkNeuroGlowSession()
+  : Options(std::make_unique<neuroglow::SessionOptions>())
 {
   neuroglow::EnableParallelBackend(); // ParaView's VTK runs vtkSMPTools on one core by default
   this->SetNumberOfInputPorts(0);
@@ -38,7 +73,178 @@ vtkNeuroGlowSession::~vtkNeuroGlowSession()
 void vtkNeuroGlowSession::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
-  os << indent << "Source: " << this->Source << "\n" << indent << "Running: " << this->Running << "\n";
+  os << indent << "Source: " << this->Options->source << "\n" << indent << "Running: " << this->Running << "\n";
+}
+
+void vtkNeuroGlowSession::SetSource(const char* uri)
+{
+  SetOption(this, this->Options->source, TextOf(uri));
+}
+
+const char* vtkNeuroGlowSession::GetSource()
+{
+  return this->Options->source.c_str();
+}
+
+void vtkNeuroGlowSession::SetT1FileName(const char* path)
+{
+  SetOption(this, this->Options->t1Path, TextOf(path));
+}
+
+const char* vtkNeuroGlowSession::GetT1FileName()
+{
+  return this->Options->t1Path.c_str();
+}
+
+void vtkNeuroGlowSession::SetOutputFolder(const char* path)
+{
+  SetOption(this, this->Options->outputFolder, TextOf(path));
+}
+
+const char* vtkNeuroGlowSession::GetOutputFolder()
+{
+  return this->Options->outputFolder.c_str();
+}
+
+void vtkNeuroGlowSession::SetEventsFile(const char* path)
+{
+  SetOption(this, this->Options->analysis.eventsFile, TextOf(path));
+}
+
+const char* vtkNeuroGlowSession::GetEventsFile()
+{
+  return this->Options->analysis.eventsFile.c_str();
+}
+
+void vtkNeuroGlowSession::SetContrast(const char* contrast)
+{
+  SetOption(this, this->Options->analysis.contrast, TextOf(contrast));
+}
+
+const char* vtkNeuroGlowSession::GetContrast()
+{
+  return this->Options->analysis.contrast.c_str();
+}
+
+void vtkNeuroGlowSession::SetPeriod(double periodS)
+{
+  SetOption(this, this->Options->analysis.periodS, periodS);
+}
+
+double vtkNeuroGlowSession::GetPeriod()
+{
+  return this->Options->analysis.periodS;
+}
+
+void vtkNeuroGlowSession::SetWindow(double windowS)
+{
+  SetOption(this, this->Options->analysis.windowS, windowS);
+}
+
+double vtkNeuroGlowSession::GetWindow()
+{
+  return this->Options->analysis.windowS;
+}
+
+void vtkNeuroGlowSession::SetMethod(int method)
+{
+  SetOption(this, this->Options->analysis.method,
+    method == 1 ? neuroglow::ActivityMethod::Glm : neuroglow::ActivityMethod::Cca);
+}
+
+int vtkNeuroGlowSession::GetMethod()
+{
+  return this->Options->analysis.method == neuroglow::ActivityMethod::Glm ? 1 : 0;
+}
+
+void vtkNeuroGlowSession::SetTaskFirst(int taskFirst)
+{
+  SetOption(this, this->Options->analysis.taskFirst, taskFirst != 0);
+}
+
+int vtkNeuroGlowSession::GetTaskFirst()
+{
+  return this->Options->analysis.taskFirst ? 1 : 0;
+}
+
+void vtkNeuroGlowSession::SetRunStart(int index)
+{
+  SetOption(this, this->Options->runStart, index);
+}
+
+int vtkNeuroGlowSession::GetRunStart()
+{
+  return static_cast<int>(this->Options->runStart);
+}
+
+void vtkNeuroGlowSession::SetTriggerOffset(double offsetS)
+{
+  SetOption(this, this->Options->triggerOffsetS, offsetS);
+}
+
+double vtkNeuroGlowSession::GetTriggerOffset()
+{
+  return this->Options->triggerOffsetS;
+}
+
+void vtkNeuroGlowSession::SetFdr(double q)
+{
+  SetOption(this, this->Options->fdrQ, q);
+}
+
+double vtkNeuroGlowSession::GetFdr()
+{
+  return this->Options->fdrQ;
+}
+
+void vtkNeuroGlowSession::SetPBelow(double p)
+{
+  SetOption(this, this->Options->pBelow, p);
+}
+
+double vtkNeuroGlowSession::GetPBelow()
+{
+  return this->Options->pBelow;
+}
+
+void vtkNeuroGlowSession::SetShowAbove(double statistic)
+{
+  SetOption(this, this->Options->showAbove, statistic);
+}
+
+double vtkNeuroGlowSession::GetShowAbove()
+{
+  return this->Options->showAbove;
+}
+
+void vtkNeuroGlowSession::SetCensorFd(double fdMm)
+{
+  SetOption(this, this->Options->censorFdMm, fdMm);
+}
+
+double vtkNeuroGlowSession::GetCensorFd()
+{
+  return this->Options->censorFdMm;
+}
+
+void vtkNeuroGlowSession::SetIllumination(int illumination)
+{
+  SetOption(this, this->Options->illumination, illumination != 0);
+}
+
+int vtkNeuroGlowSession::GetIllumination()
+{
+  return this->Options->illumination ? 1 : 0;
+}
+
+void vtkNeuroGlowSession::SetResume(int resume)
+{
+  SetOption(this, this->Options->resume, resume != 0);
+}
+
+int vtkNeuroGlowSession::GetResume()
+{
+  return this->Options->resume ? 1 : 0;
 }
 
 int vtkNeuroGlowSession::FillOutputPortInformation(int port, vtkInformation* info)
@@ -66,37 +272,11 @@ void vtkNeuroGlowSession::SetRunning(int running)
   }
   try
   {
-    neuroglow::SessionSettings s;
-    s.t1Path = this->T1FileName;
-    s.t1TransferFunction = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json";
-    s.emissionTransferFunction = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
-    s.illumination = this->Illumination != 0;
-    s.glowThreshold = neuroglow::ChooseGlowThreshold(this->ShowAbove, this->PBelow, this->Fdr);
-    if (this->CensorFd > 0.0)
-    {
-      s.censorHighMotion = true;
-      s.motion.fdThresholdMm = this->CensorFd;
-    }
-    s.activity.method = this->Method == 1 ? neuroglow::ActivityMethod::Glm : neuroglow::ActivityMethod::Cca;
-    s.activity.windowS = this->Window;
-    s.activity.trS = 0.0;
-    s.runStartIndex = this->RunStart;
-    s.triggerOffsetS = this->TriggerOffset;
-    if (!(this->Period > 0.0) || !(this->Window > 0.0))
-    {
-      throw neuroglow::InputError("Period and Window must be positive seconds");
-    }
-    s.activity.design = this->EventsFile.empty()
-      ? neuroglow::TaskDesign::Periodic({ this->Period, 0.5 * this->Period, this->TaskFirst != 0 })
-      : neuroglow::ReadDesign(this->EventsFile, 0.0);
-    s.activity.contrast = s.activity.design.Contrast(this->Contrast);
-    if (this->OutputFolder.empty())
-    {
-      throw neuroglow::InputError("no output folder for the session");
-    }
+    const neuroglow::SessionSettings settings = neuroglow::SessionSettingsFrom(*this->Options, PropertyNames());
     this->Session.reset(); // a stopped session's snapshot goes with it
-    this->Session = std::make_unique<neuroglow::LiveSession>(s, this->Source, this->OutputFolder,
-      this->Resume ? neuroglow::RecordingStart::Resume : neuroglow::RecordingStart::New);
+    this->Session =
+      std::make_unique<neuroglow::LiveSession>(settings, this->Options->source, this->Options->outputFolder,
+        this->Options->resume ? neuroglow::RecordingStart::Resume : neuroglow::RecordingStart::New);
     this->Session->Start();
     this->LastError.clear();
     this->Running = 1;
@@ -191,6 +371,124 @@ vtkTypeBool vtkNeuroGlowSession::ProcessRequest(
   return this->Superclass::ProcessRequest(request, inputs, outputs);
 }
 
+namespace
+{
+// Output 0: the map as shown ("activity", with "pvalue"), fMRI world -> T1 world as field
+// data "fmri_to_t1" (row-major, for the representation), and the session's lighting.
+void FillMap(vtkNeuroGlowMap* image, const neuroglow::SessionStatus* status)
+{
+  if (status && status->shown)
+  {
+    neuroglow::ToImageData(*status->shown, "activity", image);
+    if (status->map)
+    {
+      vtkSmartPointer<vtkImageData> p = neuroglow::ToImageData(status->map->pvalue, "pvalue");
+      image->GetPointData()->AddArray(p->GetPointData()->GetArray("pvalue"));
+    }
+    image->GetPointData()->SetActiveScalars("activity");
+    vtkNew<vtkDoubleArray> matrix;
+    matrix->SetName("fmri_to_t1");
+    for (int r = 0; r < 4; ++r)
+    {
+      for (int c = 0; c < 4; ++c)
+      {
+        matrix->InsertNextValue(status->fmriToT1(r, c));
+      }
+    }
+    image->GetFieldData()->AddArray(matrix);
+  }
+  if (status)
+  {
+    image->SetLight(status->light); // the views draw the session's lighting, not their own
+  }
+}
+
+// Output 1: one row per processed volume (translations mm, rotations radians, FD mm, flags).
+void FillMotionTable(vtkTable* motion, const neuroglow::SessionStatus* status)
+{
+  const char* names[] = { "acquisition", "volumes_since_first", "tx_mm", "ty_mm", "tz_mm", "rx_rad", "ry_rad", "rz_rad",
+    "fd_mm" };
+  std::vector<vtkSmartPointer<vtkDoubleArray>> columns;
+  for (const char* name : names)
+  {
+    columns.push_back(vtkSmartPointer<vtkDoubleArray>::New());
+    columns.back()->SetName(name);
+    motion->AddColumn(columns.back());
+  }
+  vtkNew<vtkStringArray> flags;
+  flags->SetName("flags");
+  motion->AddColumn(flags);
+  if (!status)
+  {
+    return;
+  }
+  for (const auto& [index, e] : status->motion)
+  {
+    const auto& r = e.parameters;
+    const double values[] = { double(index), double(index - status->motion.front().first), r.translationMm[0],
+      r.translationMm[1], r.translationMm[2], r.rotationRad[0], r.rotationRad[1], r.rotationRad[2], e.fdMm };
+    for (std::size_t c = 0; c < columns.size(); ++c)
+    {
+      columns[c]->InsertNextValue(values[c]);
+    }
+    flags->InsertNextValue(neuroglow::MotionFlagNames(e.flags));
+  }
+}
+
+// The one-row status table's columns, added in order.
+class StatusRow
+{
+public:
+  explicit StatusRow(vtkTable* table)
+    : Table(table)
+  {
+  }
+  void Number(const char* name, double value)
+  {
+    vtkNew<vtkDoubleArray> a;
+    a->SetName(name);
+    a->InsertNextValue(value);
+    this->Table->AddColumn(a);
+  }
+  void Text(const char* name, const std::string& value)
+  {
+    vtkNew<vtkStringArray> a;
+    a->SetName(name);
+    a->InsertNextValue(value);
+    this->Table->AddColumn(a);
+  }
+
+private:
+  vtkTable* Table;
+};
+
+// Output 2: the running session's phase, counts, times (ms) and last log line.
+void FillStatusTable(vtkTable* table, const neuroglow::SessionStatus& status, bool drained)
+{
+  StatusRow row(table);
+  row.Text("phase", neuroglow::PhaseName(status.phase));
+  row.Text("step", status.step);
+  row.Number("step_fraction", status.stepFraction);
+  row.Number("received", status.received);
+  row.Number("recorded", status.recorded);
+  row.Number("not_recorded", status.notRecorded);
+  row.Number("processed", status.processed);
+  row.Number("skipped", status.skipped);
+  row.Number("flagged", status.flagged);
+  row.Number("maps", status.maps);
+  row.Number("queued", status.queued);
+  row.Number("refilled", status.refilled);
+  row.Number("processing_ms", status.lastProcessingMs);
+  row.Number("latency_ms", status.lastLatencyMs); // arrival -> displayed, the last map shown
+  row.Number("shown_map", status.lastShownMap);
+  row.Number("lit_map", status.light ? status.light->mapId : -1);
+  row.Number("light_version", status.light ? status.light->lightVersion + status.light->glowVersion : 0);
+  row.Number("light_fraction", status.lightFraction);
+  row.Number("drained", drained ? 1 : 0);
+  row.Text("last_log", status.log.empty() ? std::string() : status.log.back());
+}
+} // namespace
+
 int vtkNeuroGlowSession::RequestData(vtkInformationVector* outputs)
 {
   const auto status = this->Seen;
@@ -205,96 +503,15 @@ int vtkNeuroGlowSession::RequestData(vtkInformationVector* outputs)
   image->Initialize();
   motion->Initialize();
   table->Initialize();
-  if (status && status->shown)
-  {
-    neuroglow::ToImageData(*status->shown, "activity", image);
-    if (status->map)
-    {
-      vtkSmartPointer<vtkImageData> p = neuroglow::ToImageData(status->map->pvalue, "pvalue");
-      image->GetPointData()->AddArray(p->GetPointData()->GetArray("pvalue"));
-    }
-    image->GetPointData()->SetActiveScalars("activity");
-    vtkNew<vtkDoubleArray> matrix; // fMRI world -> T1 world, row-major, for the representation
-    matrix->SetName("fmri_to_t1");
-    for (int r = 0; r < 4; ++r)
-    {
-      for (int c = 0; c < 4; ++c)
-      {
-        matrix->InsertNextValue(status->fmriToT1(r, c));
-      }
-    }
-    image->GetFieldData()->AddArray(matrix);
-  }
-  if (status && image)
-  {
-    image->SetLight(status->light); // the views draw the session's lighting, not their own
-  }
-  // Motion table, one row per processed volume.
-  const char* names[] = { "acquisition", "volumes_since_first", "tx_mm", "ty_mm", "tz_mm", "rx_rad", "ry_rad", "rz_rad",
-    "fd_mm" };
-  std::vector<vtkSmartPointer<vtkDoubleArray>> columns;
-  for (const char* name : names)
-  {
-    columns.push_back(vtkSmartPointer<vtkDoubleArray>::New());
-    columns.back()->SetName(name);
-    motion->AddColumn(columns.back());
-  }
-  vtkNew<vtkStringArray> flags;
-  flags->SetName("flags");
-  motion->AddColumn(flags);
-  if (status)
-  {
-    for (const auto& [index, e] : status->motion)
-    {
-      const auto& r = e.parameters;
-      const double values[] = { double(index), double(index - status->motion.front().first), r.translationMm[0],
-        r.translationMm[1], r.translationMm[2], r.rotationRad[0], r.rotationRad[1], r.rotationRad[2], e.fdMm };
-      for (std::size_t c = 0; c < columns.size(); ++c)
-      {
-        columns[c]->InsertNextValue(values[c]);
-      }
-      flags->InsertNextValue(neuroglow::MotionFlagNames(e.flags));
-    }
-  }
-  // Status, one row.
-  auto addNumber = [&](const char* name, double value) {
-    vtkNew<vtkDoubleArray> a;
-    a->SetName(name);
-    a->InsertNextValue(value);
-    table->AddColumn(a);
-  };
-  auto addText = [&](const char* name, const std::string& value) {
-    vtkNew<vtkStringArray> a;
-    a->SetName(name);
-    a->InsertNextValue(value);
-    table->AddColumn(a);
-  };
+  FillMap(image, status.get());
+  FillMotionTable(motion, status.get());
   if (status && this->Session)
   {
-    addText("phase", neuroglow::PhaseName(status->phase));
-    addText("step", status->step);
-    addNumber("step_fraction", status->stepFraction);
-    addNumber("received", status->received);
-    addNumber("recorded", status->recorded);
-    addNumber("not_recorded", status->notRecorded);
-    addNumber("processed", status->processed);
-    addNumber("skipped", status->skipped);
-    addNumber("flagged", status->flagged);
-    addNumber("maps", status->maps);
-    addNumber("queued", status->queued);
-    addNumber("refilled", status->refilled);
-    addNumber("processing_ms", status->lastProcessingMs);
-    addNumber("latency_ms", status->lastLatencyMs); // arrival -> displayed, the last map shown
-    addNumber("shown_map", status->lastShownMap);
-    addNumber("lit_map", status->light ? status->light->mapId : -1);
-    addNumber("light_version", status->light ? status->light->lightVersion + status->light->glowVersion : 0);
-    addNumber("light_fraction", status->lightFraction);
-    addNumber("drained", this->SeenDrained ? 1 : 0);
-    addText("last_log", status->log.empty() ? std::string() : status->log.back());
+    FillStatusTable(table, *status, this->SeenDrained);
   }
   else
   {
-    addText("phase", this->LastError.empty() ? "not started" : "failed: " + this->LastError);
+    StatusRow(table).Text("phase", this->LastError.empty() ? "not started" : "failed: " + this->LastError);
   }
   return 1;
 }

@@ -1,7 +1,8 @@
 #ifndef vtkNeuroGlowSession_h
 #define vtkNeuroGlowSession_h
 // ParaView-facing live session (glue over Logic/Session's LiveSession). Its properties map
-// onto the session's settings; `Running` starts (1) and stops (0) it. Each update hands out
+// onto neuroglow::SessionOptions, which build the session's settings as the CLI's do;
+// `Running` starts (1) and stops (0) it. Each update hands out
 // the latest immutable snapshot and never waits for processing:
 //   output 0: the activity map as shown (where significant), fMRI grid, RAS world, array
 //             "activity", with "pvalue"; empty before the first map
@@ -20,6 +21,7 @@
 namespace neuroglow
 {
 class LiveSession;
+struct SessionOptions;
 struct SessionStatus;
 } // namespace neuroglow
 
@@ -30,41 +32,43 @@ public:
   vtkTypeMacro(vtkNeuroGlowSession, vtkAlgorithm);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
-  vtkSetStdStringFromCharMacro(Source); // replay:..., folder:..., igtl://...
-  vtkGetCharFromStdStringMacro(Source);
-  vtkSetStdStringFromCharMacro(T1FileName);
-  vtkGetCharFromStdStringMacro(T1FileName);
-  vtkSetStdStringFromCharMacro(OutputFolder); // session folder (recording, exports)
-  vtkGetCharFromStdStringMacro(OutputFolder);
-  vtkSetStdStringFromCharMacro(EventsFile); // task design: events.tsv or .prt ("": the blocks of Period)
-  vtkGetCharFromStdStringMacro(EventsFile);
-  vtkSetStdStringFromCharMacro(Contrast); // e.g. "finger-foot" ("": every condition +1)
-  vtkGetCharFromStdStringMacro(Contrast);
-  vtkSetMacro(Period, double); // task + rest, s
-  vtkGetMacro(Period, double);
-  vtkSetMacro(Window, double); // s
-  vtkGetMacro(Window, double);
-  vtkSetMacro(Method, int); // 0 CCA, 1 GLM
-  vtkGetMacro(Method, int);
-  vtkSetMacro(TaskFirst, int);
-  vtkGetMacro(TaskFirst, int);
-  vtkSetMacro(RunStart, int); // the run's first acquisition number (-1: the source's)
-  vtkGetMacro(RunStart, int);
-  vtkSetMacro(TriggerOffset, double); // s from the paradigm's start to that acquisition
-  vtkGetMacro(TriggerOffset, double);
-  // Where the glow shows (neuroglow::ChooseGlowThreshold): FDR q, else an uncorrected p, else a statistic.
-  vtkSetMacro(Fdr, double); // q (0: not by FDR)
-  vtkGetMacro(Fdr, double);
-  vtkSetMacro(PBelow, double); // uncorrected p (0: not by p)
-  vtkGetMacro(PBelow, double);
-  vtkSetMacro(CensorFd, double); // mm: volumes moving more are left out of the maps (0: off)
-  vtkGetMacro(CensorFd, double);
-  vtkSetMacro(ShowAbove, double); // rho or t (0: the method's default when neither above)
-  vtkGetMacro(ShowAbove, double);
-  vtkSetMacro(Illumination, int); // AL and AE (the glow)
-  vtkGetMacro(Illumination, int);
-  vtkSetMacro(Resume, int); // 1: continue the session recorded in OutputFolder
-  vtkGetMacro(Resume, int); //    (after a crash) instead of starting one there
+  // The properties (NeuroGlowSession.xml), each setting one neuroglow::SessionOptions field;
+  // their defaults are the options'.
+  void SetSource(const char* uri); // replay:..., folder:..., igtl://...
+  const char* GetSource();
+  void SetT1FileName(const char* path);
+  const char* GetT1FileName();
+  void SetOutputFolder(const char* path); // session folder (recording, exports)
+  const char* GetOutputFolder();
+  void SetEventsFile(const char* path); // task design: events.tsv or .prt ("": the blocks of Period)
+  const char* GetEventsFile();
+  void SetContrast(const char* contrast); // e.g. "finger-foot" ("": every condition +1)
+  const char* GetContrast();
+  void SetPeriod(double periodS); // task + rest, s
+  double GetPeriod();
+  void SetWindow(double windowS); // s
+  double GetWindow();
+  void SetMethod(int method); // 0 CCA, 1 GLM
+  int GetMethod();
+  void SetTaskFirst(int taskFirst);
+  int GetTaskFirst();
+  void SetRunStart(int index); // the run's first acquisition number (-1: the source's)
+  int GetRunStart();
+  void SetTriggerOffset(double offsetS); // s from the paradigm's start to that acquisition
+  double GetTriggerOffset();
+  // Where the glow shows (neuroglow::ChooseGlowThreshold): a statistic, else an uncorrected p, else FDR q.
+  void SetFdr(double q); // 0: not by FDR
+  double GetFdr();
+  void SetPBelow(double p); // 0: not by p
+  double GetPBelow();
+  void SetShowAbove(double statistic); // rho or t (0: the method's default when neither above)
+  double GetShowAbove();
+  void SetCensorFd(double fdMm); // volumes moving more are left out of the maps (0: off)
+  double GetCensorFd();
+  void SetIllumination(int illumination); // AL and AE (the glow)
+  int GetIllumination();
+  void SetResume(int resume); // 1: continue the session recorded in OutputFolder
+  int GetResume();            //    (after a crash) instead of starting one there
 
   /// 1 starts the session with the current properties, 0 stops it (the exports are written).
   void SetRunning(int running);
@@ -99,9 +103,9 @@ private:
   void operator=(const vtkNeuroGlowSession&) = delete;
   int RequestData(vtkInformationVector* outputs);
 
-  std::string Source, T1FileName, OutputFolder, EventsFile, Contrast, LastError;
-  double Period = 40.0, Window = 80.0, ShowAbove = 0.0, Fdr = 0.0, PBelow = 0.0, CensorFd = 0.0, TriggerOffset = 0.0;
-  int Method = 0, TaskFirst = 1, Illumination = 1, Resume = 0, Running = 0, RunStart = -1;
+  std::unique_ptr<neuroglow::SessionOptions> Options; // what the properties set
+  std::string LastError;
+  int Running = 0;
   std::unique_ptr<neuroglow::LiveSession> Session;
   std::shared_ptr<const neuroglow::SessionStatus> Seen; // the snapshot the outputs show
   bool SeenDrained = false;                             // and whether the source had ended
