@@ -143,21 +143,17 @@ void SessionPanel::SetUpSessionFields()
   // The object names are the paths GUI test scripts find the fields by.
   this->SourceEdit->setObjectName("SourceEdit");
   this->SourceEdit->setPlaceholderText("igtl://127.0.0.1:18944, folder:/path, replay:run.nii.gz");
-  this->SourceEdit->setText("igtl://127.0.0.1:18944");
   this->T1Edit->setObjectName("T1Edit");
   this->OutputEdit->setObjectName("OutputEdit");
   this->PeriodBox->setObjectName("PeriodBox");
   this->PeriodBox->setRange(2.0, 600.0);
-  this->PeriodBox->setValue(40.0);
   this->PeriodBox->setSuffix(" s");
   this->WindowBox->setObjectName("WindowBox");
   this->WindowBox->setRange(10.0, 1200.0);
-  this->WindowBox->setValue(80.0);
   this->WindowBox->setSuffix(" s");
   this->MethodBox->setObjectName("MethodBox");
   this->MethodBox->addItems({ "CCA", "GLM" });
   this->TaskFirstBox->setObjectName("TaskFirstBox");
-  this->TaskFirstBox->setChecked(true);
   this->ResumeBox->setObjectName("ResumeBox");
   this->ResumeBox->setToolTip(tr("The session folder is then the folder of that session (session-...): "
                                  "its recorded volumes refill the window, and the source goes on."));

@@ -31,13 +31,14 @@ namespace neuroglow
 class MotionPlot;
 class SliceMosaicView;
 
-/// What the operator asked for.
+/// What the operator asked for. The panel has no defaults of its own: its host shows it the
+/// session's (ShowRequest), which are written once, in Logic (SessionOptions).
 struct SessionRequest
 {
   QString source;       // replay:..., folder:..., igtl://HOST:PORT
   QString t1;           // T1 NIfTI
   QString outputFolder; // the session folder (recording, exports)
-  double periodS = 40.0, windowS = 80.0;
+  double periodS = 0.0, windowS = 0.0;
   bool glm = false, taskFirst = true;
   bool resume = false; // continue the session recorded in outputFolder itself (after a crash)
 };

@@ -29,7 +29,7 @@ struct SimulateOptions
   std::vector<double> offset{ 0, 0, 0, 0, 0, 0 };
   bool restFirst = false;
   // Task + rest period of the blocks, s.
-  double periodS = 40.0;
+  double periodS = BlockParadigm::DefaultPeriodS;
   // A task design file instead of the blocks (BIDS events.tsv or BrainVoyager .prt).
   std::string events;
   bool quiet = false;
@@ -40,11 +40,8 @@ struct SimulateOptions
 SimulationSettings SettingsOf(const SimulateOptions& o)
 {
   SimulationSettings s = o.settings;
-  BlockParadigm blocks;
-  blocks.periodS = o.periodS;
-  blocks.taskS = 0.5 * o.periodS;
-  blocks.taskFirst = !o.restFirst;
-  s.design = o.events.empty() ? TaskDesign::Periodic(blocks) : ReadDesign(o.events, s.trS);
+  s.design = o.events.empty() ? TaskDesign::Periodic(BlockParadigm::EqualBlocks(o.periodS, !o.restFirst))
+                              : ReadDesign(o.events, s.trS);
   for (int a = 0; a < 3; ++a)
   {
     s.matrix[a] = o.matrix[a];

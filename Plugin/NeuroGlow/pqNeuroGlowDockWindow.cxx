@@ -1,6 +1,7 @@
 #include "pqNeuroGlowDockWindow.h"
 
 #include "LiveSession.h"
+#include "SessionOptions.h"
 #include "SessionPanel.h"
 #include "SubjectDisplay.h"
 #include "vtkNeuroGlowSession.h"
@@ -111,6 +112,20 @@ void SetSessionProperties(vtkSMProxy* proxy, const neuroglow::SessionRequest& r,
   proxy->UpdateVTKObjects();
 }
 
+// The session's defaults (SessionOptions, their one source), as the panel first shows them.
+neuroglow::SessionRequest DefaultRequest()
+{
+  const neuroglow::SessionOptions defaults;
+  neuroglow::SessionRequest r;
+  r.source = QString::fromStdString(defaults.source);
+  r.periodS = defaults.analysis.periodS;
+  r.windowS = defaults.analysis.windowS;
+  r.glm = defaults.analysis.method == neuroglow::ActivityMethod::Glm;
+  r.taskFirst = defaults.analysis.taskFirst;
+  r.resume = defaults.resume;
+  return r;
+}
+
 // What a NeuroGlowSession (one a script made, say) was asked for, as the panel shows it.
 neuroglow::SessionRequest RequestOf(vtkSMProxy* proxy)
 {
@@ -153,6 +168,7 @@ pqNeuroGlowDockWindow::pqNeuroGlowDockWindow(QWidget* parent)
 {
   this->setWindowTitle(tr("Real-time fMRI"));
   this->setWidget(this->Panel);
+  this->Panel->ShowRequest(DefaultRequest());
   connect(this->Panel, &neuroglow::SessionPanel::StartRequested, this, &pqNeuroGlowDockWindow::Start);
   connect(this->Panel, &neuroglow::SessionPanel::StopRequested, this, &pqNeuroGlowDockWindow::Stop);
   connect(this->Panel, &neuroglow::SessionPanel::VoxelPicked, this, &pqNeuroGlowDockWindow::FollowVoxel);

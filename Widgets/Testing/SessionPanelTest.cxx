@@ -16,6 +16,19 @@
 #include <QPushButton>
 #include <QtTest/QTest>
 
+namespace
+{
+// What a host shows a new panel first (the plugin: the session's defaults).
+void ShowHostDefaults(neuroglow::SessionPanel& panel)
+{
+  neuroglow::SessionRequest defaults;
+  defaults.source = "igtl://127.0.0.1:18944";
+  defaults.periodS = 40.0;
+  defaults.windowS = 80.0;
+  panel.ShowRequest(defaults);
+}
+} // namespace
+
 TEST(SessionPanel, ShowsItsStatusInTheNamedLabel)
 {
   neuroglow::SessionPanel panel;
@@ -31,6 +44,7 @@ TEST(SessionPanel, ShowsItsStatusInTheNamedLabel)
 TEST(SessionPanel, AsksForASessionWithWhatTheOperatorEntered)
 {
   neuroglow::SessionPanel panel;
+  ShowHostDefaults(panel);
   QVector<neuroglow::SessionRequest> asked;
   QObject::connect(
     &panel, &neuroglow::SessionPanel::StartRequested, [&](const neuroglow::SessionRequest& r) { asked.push_back(r); });
@@ -87,6 +101,7 @@ TEST(SessionPanel, ShowsTheSettingsOfASessionItFollows)
 TEST(SessionPanel, AsksToContinueARecordedSessionOnlyWhenTold)
 {
   neuroglow::SessionPanel panel;
+  ShowHostDefaults(panel);
   QVector<neuroglow::SessionRequest> asked;
   QObject::connect(
     &panel, &neuroglow::SessionPanel::StartRequested, [&](const neuroglow::SessionRequest& r) { asked.push_back(r); });
@@ -109,6 +124,7 @@ TEST(SessionPanel, AsksToContinueARecordedSessionOnlyWhenTold)
 TEST(SessionPanel, RefusesToStartWithoutAT1AndSaysWhatIsMissing)
 {
   neuroglow::SessionPanel panel;
+  ShowHostDefaults(panel);
   int asked = 0;
   QObject::connect(&panel, &neuroglow::SessionPanel::StartRequested, [&] { ++asked; });
   panel.findChild<QLineEdit*>("OutputEdit")->setText("/data/session1");
