@@ -4,6 +4,10 @@ set(python /usr/bin/python3) # Debian's python with numpy, scipy, nibabel
 set(plugin_dir "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/paraview-5.11/plugins/NeuroGlow")
 set(data "${NEUROGLOW_DATA_DIR}")
 
+# The code's layout (.clang-format) and the 80-line limit on functions (docs/conventions.md).
+add_test(NAME Conventions.SourcesFollowTheLayoutAndNoFunctionIsOver80Lines
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/check_conventions.sh ${PROJECT_SOURCE_DIR})
+
 add_test(NAME CLI.BadInputGivesOneClearLineAndExitCode2
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/CLI/bad_input_test.sh $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.InfoAgreesWithNibabelOnRealFiles

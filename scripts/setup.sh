@@ -24,6 +24,8 @@ packages=(
   python3-sklearn python3-pil
   # the fuzz targets (Testing/Fuzz): clang with libFuzzer and the sanitizer runtimes
   clang libclang-rt-14-dev
+  # the conventions test: layout and function lengths (Testing/Scripts/check_conventions.sh)
+  clang-format universal-ctags
   # peers the benchmarks run side by side (registration; DICOM conversion), DICOM fixtures
   elastix mrtrix3 dcm2niix python3-pydicom
 )

@@ -635,15 +635,7 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue, bool ref
   const bool usable = !volume.late && (this->Pipeline.Prepared() || this->PrepareOn(volume));
   if (!usable)
   {
-    if (volume.late)
-    {
-      this->Report(LogLevel::Warning,
-        "acquisition " + std::to_string(volume.index) +
-          " came late: recorded, not processed (the window has moved on)");
-    }
-    line["skipped"] = volume.late ? "late" : "not a usable reference";
-    this->Publish([](SessionStatus& s) { ++s.skipped; });
-    this->TimingLines->Processed(volume.index, std::move(line), volume.arrival, false);
+    this->SkipUnusable(volume, std::move(line));
     return;
   }
   const VolumeProcessing p = this->Pipeline.Process(volume, newestInQueue);
@@ -655,33 +647,8 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue, bool ref
     this->MotionByAcquisition.emplace_back(volume.index, p.motion);
   }
   const bool catchingUp = p.processed && !newestInQueue;
-  const auto map = this->Pipeline.LatestMap();
-  const auto shown = this->Pipeline.LatestShown();
-  const std::string legend = p.mapComputed ? this->Pipeline.GlowLegend(p) : std::string();
   const double totalMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count();
-  this->Publish([&](SessionStatus& s) {
-    if (p.processed)
-    {
-      ++s.processed;
-      s.motion.emplace_back(volume.index, p.motion);
-      s.quality.push_back(p.quality);
-      s.flagged += p.motion.flags != MotionOk ? 1 : 0;
-    }
-    else
-    {
-      ++s.skipped;
-    }
-    s.mapsSkipped += catchingUp ? 1 : 0;
-    if (p.mapComputed)
-    {
-      ++s.maps;
-      s.map = map;
-      s.shown = shown;
-      s.glowLegend = legend;
-      s.mosaic = mosaic ? mosaic : s.mosaic;
-    }
-    s.lastProcessingMs = totalMs;
-  });
+  this->PublishProcessed(volume.index, p, mosaic, catchingUp, totalMs);
   if (p.processed)
   {
     this->UpdateProbe();
@@ -702,6 +669,49 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue, bool ref
   this->PublishLatency(
     this->TimingLines->Processed(volume.index, std::move(line), volume.arrival, p.mapComputed && this->Lighting),
     volume.index);
+}
+
+void LiveSession::SkipUnusable(const AcquiredVolume& volume, nlohmann::json line)
+{
+  if (volume.late)
+  {
+    this->Report(LogLevel::Warning,
+      "acquisition " + std::to_string(volume.index) + " came late: recorded, not processed (the window has moved on)");
+  }
+  line["skipped"] = volume.late ? "late" : "not a usable reference";
+  this->Publish([](SessionStatus& s) { ++s.skipped; });
+  this->TimingLines->Processed(volume.index, std::move(line), volume.arrival, false);
+}
+
+void LiveSession::PublishProcessed(
+  long index, const VolumeProcessing& p, std::shared_ptr<const MosaicImage> mosaic, bool catchingUp, double totalMs)
+{
+  const auto map = this->Pipeline.LatestMap();
+  const auto shown = this->Pipeline.LatestShown();
+  const std::string legend = p.mapComputed ? this->Pipeline.GlowLegend(p) : std::string();
+  this->Publish([&](SessionStatus& s) {
+    if (p.processed)
+    {
+      ++s.processed;
+      s.motion.emplace_back(index, p.motion);
+      s.quality.push_back(p.quality);
+      s.flagged += p.motion.flags != MotionOk ? 1 : 0;
+    }
+    else
+    {
+      ++s.skipped;
+    }
+    s.mapsSkipped += catchingUp ? 1 : 0;
+    if (p.mapComputed)
+    {
+      ++s.maps;
+      s.map = map;
+      s.shown = shown;
+      s.glowLegend = legend;
+      s.mosaic = mosaic ? mosaic : s.mosaic;
+    }
+    s.lastProcessingMs = totalMs;
+  });
 }
 
 std::shared_ptr<const MosaicImage> LiveSession::ShowMap(long index)

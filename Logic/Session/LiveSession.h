@@ -147,6 +147,11 @@ public:
 private:
   void Work();
   void ProcessOne(AcquiredVolume volume, bool newestInQueue, bool refill);
+  /// A late volume, or one before the pipeline could be prepared: recorded, counted, not processed.
+  void SkipUnusable(const AcquiredVolume& volume, nlohmann::json line);
+  /// The status after a processed volume (counts, motion, QA, the newest map and legend).
+  void PublishProcessed(
+    long index, const VolumeProcessing& p, std::shared_ptr<const MosaicImage> mosaic, bool catchingUp, double totalMs);
   /// The pre-live step on `volume`; false (reported) when it cannot be the motion reference.
   bool PrepareOn(const AcquiredVolume& volume);
   /// Stage times, motion and the window's news into the volume's timings line and the log.
