@@ -192,15 +192,23 @@ void ConfigureGlowMapper(vtkNeuroGlowVolumeMapper& mapper, const RenderOptions& 
 std::shared_ptr<GlowLightingWorker> StartLighting(
   const Volume& t1, const RenderOptions& o, vtkNeuroGlowVolumeMapper& mapper)
 {
-  std::shared_ptr<GlowLightingWorker> lighting = GlowLightingWorker::Start();
-  lighting->SetAnatomy(std::make_shared<const Volume>(t1));
+  // Every input is read before the lighting's thread starts: a bad file fails here, with
+  // nothing running yet (tearing down a worker in the middle of its first AL could abort).
+  std::shared_ptr<const Volume> activity;
+  Eigen::Matrix4d xfm = Eigen::Matrix4d::Identity();
   if (!o.activity.empty())
   {
     const TransferFunction etf = TransferFunction::ReadPreset(o.emissionTf);
     mapper.SetEmissionColor(etf.GetColorFunction());
     mapper.SetEmissionOpacity(etf.GetOpacityFunction());
-    const Eigen::Matrix4d xfm = o.xfm.empty() ? Eigen::Matrix4d::Identity() : ReadMatrixFile(o.xfm);
-    lighting->SetActivity(std::make_shared<const Volume>(ReadNiftiVolume(o.activity)), xfm, 0);
+    xfm = o.xfm.empty() ? Eigen::Matrix4d::Identity() : ReadMatrixFile(o.xfm);
+    activity = std::make_shared<const Volume>(ReadNiftiVolume(o.activity));
+  }
+  std::shared_ptr<GlowLightingWorker> lighting = GlowLightingWorker::Start();
+  lighting->SetAnatomy(std::make_shared<const Volume>(t1));
+  if (activity)
+  {
+    lighting->SetActivity(activity, xfm, 0);
   }
   return lighting;
 }
