@@ -250,7 +250,7 @@ void SlidingWindowActivity::AddVolume(const Volume& volume, double t, const Real
   {
     this->StartMask(volume);
   }
-  Sample sample{ t, this->Settings.wholeRun ? Volume() : volume, this->RegressorsWithNuisance(t, motion), {} };
+  Sample sample{ t, this->Settings.wholeRun ? Volume() : volume, this->RegressorsWithNuisance(t, motion), {}, {} };
   for (std::size_t v : this->NoiseVoxels)
   {
     sample.noiseSample.push_back(volume.Data()[v]);

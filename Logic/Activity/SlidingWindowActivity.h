@@ -28,6 +28,7 @@
 // costs the sums, not 1.3 GB of volumes. There is then no time course and no reference
 // recomputation; a sliding window at least as long as the run gives the same map.
 
+#include "RigidTransform.h"
 #include "RestrictedCca.h"
 #include "OffTaskNull.h"
 #include "SlidingWindowMoments.h"
@@ -124,6 +125,11 @@ struct MapRequest
 
 /// A volume's realignment parameters: translations (mm), then rotations (radians).
 using RealignmentParameters = std::array<double, 6>;
+inline RealignmentParameters RealignmentOf(const RigidParameters& r)
+{
+  return { r.translationMm[0], r.translationMm[1], r.translationMm[2], r.rotationRad[0], r.rotationRad[1],
+    r.rotationRad[2] };
+}
 
 class SlidingWindowActivity
 {

@@ -5,6 +5,7 @@
 #include "AnalysisFlags.h"
 
 #include "InputError.h"
+#include "MotionMeasures.h"
 #include "NiftiIO.h"
 #include "Resample.h"
 #include "Significance.h"
@@ -97,12 +98,19 @@ MappedRun MapVolumeByVolume(const ActivityCommandLine& c, VolumeSeries& run, con
   SlidingWindowActivity& activity, double trS)
 {
   MappedRun mapped;
+  const auto& d = run.geometry.dims;
+  const Eigen::Vector3d centre = run.geometry.IndexToWorld(Eigen::Vector3d(d[0] - 1, d[1] - 1, d[2] - 1) / 2.0);
   for (std::size_t a = 0; a < run.volumes.size(); ++a)
   {
     const Volume volume =
       motion.empty() ? std::move(run.volumes[a]) : ResampleToGrid(run.volumes[a], run.geometry, motion[a]);
+    RealignmentParameters parameters{}; // about the grid's centre, as the session's estimates
+    if (!motion.empty())
+    {
+      parameters = RealignmentOf(ParametersFromMatrix(motion[a], centre));
+    }
     const auto start = std::chrono::steady_clock::now();
-    activity.AddVolume(volume, a * trS);
+    activity.AddVolume(volume, a * trS, parameters);
     // p-values only where they are written: the final map.
     const bool last = a + 1 == run.volumes.size();
     mapped.map = activity.Compute(MapRequest{ last && (!c.pvalue.empty() || c.q > 0.0), c.exactFrom });
@@ -181,6 +189,10 @@ void RunActivity(const ActivityCommandLine& c)
   VolumeSeries& run = file.series;
   const ActivitySettings s = SettingsFor(c, run.trSeconds);
   const std::vector<Eigen::Matrix4d> motion = MotionFor(c, run.volumes.size());
+  if (s.motionRegressors && motion.empty())
+  {
+    throw InputError("activity: --nuisance motion needs the run's realignment, --motion MOTION.tsv");
+  }
   if (!c.everyVolume.empty())
   {
     CreateFolder(c.everyVolume);

@@ -25,6 +25,20 @@ std::vector<CLI::Option*> AddAnalysisFlags(CLI::App& command, AnalysisOptions& o
     command.add_flag_callback(
       "--rest-first", [&options] { options.taskFirst = false; }, "the run starts with a rest block"),
     command.add_option("--tr", options.trS, trHelp),
+    command
+      .add_option_function<std::vector<std::string>>(
+        "--nuisance",
+        [&options](const std::vector<std::string>& kinds) {
+          for (const std::string& kind : kinds)
+          {
+            options.motionRegressors = options.motionRegressors || kind == "motion";
+            options.motionDerivatives = options.motionDerivatives || kind == "motion-derivatives";
+          }
+        },
+        "regressed out besides the linear drift: motion (the 6 realignment parameters), motion-derivatives "
+        "(and their change per volume), comma-separated")
+      ->delimiter(',')
+      ->check(CLI::IsMember({ "motion", "motion-derivatives" })),
   };
 }
 

@@ -13,8 +13,8 @@
 namespace neuroglow::cli
 {
 
-/// Registers --period, --events, --contrast, --derivatives, --window, --method, --rest-first
-/// and --tr (described by `trHelp`) onto `options`, and returns them. The command line states
+/// Registers --period, --events, --contrast, --derivatives, --window, --method, --rest-first,
+/// --tr (described by `trHelp`) and --nuisance onto `options`, and returns them. The command line states
 /// its design: --period has no default here (RequireOneDesign).
 std::vector<CLI::Option*> AddAnalysisFlags(CLI::App& command, AnalysisOptions& options, const std::string& trHelp);
 

@@ -98,6 +98,8 @@ void ReadLaterKeys(const nlohmann::json& j, SessionOptions& o)
   o.analysis.eventsFile = j.value("events", o.analysis.eventsFile); // before designs came from files
   o.analysis.contrast = j.value("contrast", o.analysis.contrast);
   o.analysis.derivatives = j.value("derivatives", o.analysis.derivatives);
+  o.analysis.motionRegressors = j.value("motion_regressors", o.analysis.motionRegressors); // before nuisance
+  o.analysis.motionDerivatives = j.value("motion_derivatives", o.analysis.motionDerivatives);
 }
 } // namespace
 
@@ -125,6 +127,8 @@ ActivitySettings ActivitySettingsFrom(const AnalysisOptions& o, const OptionName
   s.contrast = s.design.Contrast(o.contrast);
   s.temporalDerivatives = o.derivatives;
   s.noiseModel = o.noiseModel;
+  s.motionRegressors = o.motionRegressors || o.motionDerivatives;
+  s.motionDerivatives = o.motionDerivatives;
   return s;
 }
 
@@ -180,7 +184,8 @@ std::string SessionOptionsJson(const SessionOptions& o)
     { "frames", o.framesFolder }, { "each_map", o.exportEachMap }, { "no_illumination", !o.illumination },
     { "tf", o.t1TransferFunction }, { "emission_tf", o.emissionTransferFunction }, { "run_start", o.runStart },
     { "trigger_offset_s", o.triggerOffsetS }, { "events", a.eventsFile }, { "contrast", a.contrast },
-    { "derivatives", a.derivatives } };
+    { "derivatives", a.derivatives }, { "motion_regressors", a.motionRegressors },
+    { "motion_derivatives", a.motionDerivatives } };
   return ToJsonText(j, 2);
 }
 

@@ -68,6 +68,31 @@ void SessionPipeline::Prepare(const AcquiredVolume& first, const Progress& progr
   this->WholeRun = std::make_unique<SlidingWindowActivity>(this->Grid, wholeRun);
 }
 
+MapRequest SessionPipeline::LiveRequest(bool windowFull) const
+{
+  // The live map is exact where it can be shown: a voxel whose bound on rho gives a p (or
+  // a rho) that cannot pass is not solved and holds 0, p = 1 (ActivityMap::exactFrom).
+  // Benjamini-Hochberg's threshold is never above q, and such voxels, above it, cannot
+  // change it. The exports ask for the exact map everywhere (Map()).
+  const GlowThreshold& threshold = this->Settings.glowThreshold;
+  MapRequest request;
+  request.pvalues = threshold.kind != ThresholdKind::Statistic;
+  request.exactFrom = std::numeric_limits<double>::infinity();
+  if (!windowFull)
+  {
+    request.pvalues = false; // bounds only: nothing is shown yet
+  }
+  else if (threshold.kind == ThresholdKind::Statistic)
+  {
+    request.exactFrom = this->StatisticThreshold();
+  }
+  else
+  {
+    request.exactBelowP = threshold.value;
+  }
+  return request;
+}
+
 VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool computeMap)
 {
   if (!this->Prepared())
@@ -90,8 +115,9 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
     p.censored = this->Settings.censorHighMotion && p.quality.highMotion;
     if (!p.censored)
     {
-      this->Window->AddVolume(corrected, p.acquisitionS);
-      this->WholeRun->AddVolume(corrected, p.acquisitionS);
+      const RealignmentParameters motion = RealignmentOf(p.motion.parameters);
+      this->Window->AddVolume(corrected, p.acquisitionS, motion);
+      this->WholeRun->AddVolume(corrected, p.acquisitionS, motion);
     }
     p.windowMs = MsSince(start);
     p.processed = true;
@@ -111,27 +137,7 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
     // mostly false positives (at 18 volumes 104 wrong voxels and no right one, at 27, 521 and
     // 22) while with it full 91 right and 218 wrong ones, so an early glow would mislead.
     p.windowFull = this->Window->Samples() >= this->Window->WindowVolumes();
-    // The live map is exact where it can be shown: a voxel whose bound on rho gives a p (or
-    // a rho) that cannot pass is not solved and holds 0, p = 1 (ActivityMap::exactFrom).
-    // Benjamini-Hochberg's threshold is never above q, and such voxels, above it, cannot
-    // change it. The exports ask for the exact map everywhere (Map()).
-    const GlowThreshold& threshold = this->Settings.glowThreshold;
-    MapRequest request;
-    request.pvalues = threshold.kind != ThresholdKind::Statistic;
-    request.exactFrom = std::numeric_limits<double>::infinity();
-    if (!p.windowFull)
-    {
-      request.pvalues = false; // bounds only: nothing is shown yet
-    }
-    else if (threshold.kind == ThresholdKind::Statistic)
-    {
-      request.exactFrom = this->StatisticThreshold();
-    }
-    else
-    {
-      request.exactBelowP = threshold.value;
-    }
-    auto map = std::make_shared<ActivityMap>(this->Window->Compute(request));
+    auto map = std::make_shared<ActivityMap>(this->Window->Compute(this->LiveRequest(p.windowFull)));
     auto shown = std::make_shared<Volume>(map->value.GetGeometry());
     if (p.windowFull)
     {

@@ -182,6 +182,8 @@ private:
 
   /// Where the live map glows, and how brightly: fills p's threshold fields and `shown`.
   void Grade(const ActivityMap& map, VolumeProcessing& p, Volume& shown) const;
+  /// What the live map must be exact for (the glow's threshold), once the window is full.
+  MapRequest LiveRequest(bool windowFull) const;
   /// The raw-statistic threshold (Statistic kind), the method's default for value <= 0.
   double StatisticThreshold() const;
   RunQuality QualityOfRun;

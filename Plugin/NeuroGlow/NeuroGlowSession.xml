@@ -63,6 +63,15 @@
         <Documentation>Volumes whose framewise displacement is above this (mm) are recorded and
           corrected but left out of the window and the whole-run map (0: none).</Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="MotionRegressors" command="SetMotionRegressors" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Regress each volume's 6 realignment parameters out of the statistic (the residue of
+          head motion that correction leaves); they cost their rank in degrees of freedom.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="MotionDerivatives" command="SetMotionDerivatives" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Also their change per volume (12 regressors in all).</Documentation>
+      </IntVectorProperty>
       <DoubleVectorProperty name="PBelow" command="SetPBelow" number_of_elements="1" default_values="0">
         <DoubleRangeDomain name="range" min="0" max="1"/>
         <Documentation>Instead: where the uncorrected p is at most this (0: not by p).</Documentation>

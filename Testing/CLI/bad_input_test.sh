@@ -64,6 +64,8 @@ expect_refusal "activity: no period" "give the design as --period (blocks) or --
 expect_refusal "activity: unknown method" "--method" "$ng" activity "$data/fmri1.nii.gz" --period 40 --method svm --out "$work/map.nii.gz"
 printf 'volume\tm00\n0\t1\n' > "$work/motion.tsv"
 expect_refusal "activity: malformed motion file" "not 13 numbers" "$ng" activity "$data/fmri1.nii.gz" --period 40 --motion "$work/motion.tsv" --out "$work/map.nii.gz"
+expect_refusal "activity: motion regressors without the motion" "--nuisance motion needs the run's realignment" "$ng" activity "$data/fmri1.nii.gz" --period 40 --nuisance motion --out "$work/map.nii.gz"
+expect_refusal "activity: an unknown nuisance" "--nuisance" "$ng" activity "$data/fmri1.nii.gz" --period 40 --nuisance heartbeat --out "$work/map.nii.gz"
 expect_refusal "activity: negative window" "positive" "$ng" activity "$data/fmri1.nii.gz" --period 40 --window -5 --out "$work/map.nii.gz"
 echo '{"Name": "broken", "RGBPoints": [0, 1, 1]' > "$work/broken.json"
 echo "1 0 0" > "$work/short.txt"

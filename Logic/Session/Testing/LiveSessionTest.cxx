@@ -742,6 +742,47 @@ TEST(SessionPipeline, GlowsWhereFdrPassesGradedByTheStatisticAndExportsTheWholeR
 
 // Censoring: two sudden 3 mm moves (FD far above 0.9 mm) are corrected and in the QA but left
 // out of the window and the whole-run map; without censoring they are in.
+TEST(SessionPipeline, RegressesItsOwnMotionEstimatesOutOfTheWindowAndTheWholeRun)
+{
+  NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
+  NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
+  const SimulationSettings sim = SteadyMotorSettings(44, 3.0); // moves on all six axes
+  const SimulatedRun run = MotorRun(sim);
+  SessionSettings settings = Settings(false);
+  settings.activity.windowS = 80.0;
+  settings.activity.design = sim.design;
+  settings.activity.motionRegressors = true;
+  SessionPipeline pipeline(settings);
+  int maps = 0;
+  ProcessEveryVolume(pipeline, run, [&](int, const VolumeProcessing& p) { maps += p.mapComputed; });
+  EXPECT_GT(maps, 0);
+  ASSERT_NE(pipeline.LatestMap(), nullptr);
+  EXPECT_EQ(pipeline.LatestMap()->nuisanceRank, 6) << "the estimates of all six axes, in the window";
+  const auto wholeRun = pipeline.WholeRunMap(false);
+  ASSERT_TRUE(wholeRun.has_value());
+  EXPECT_EQ(wholeRun->nuisanceRank, 6) << "and in the whole run";
+  // The activation stands out of the brain's noise in the whole-run map (the simulator's
+  // slow motion shares the task's band, so regressing it costs some of the activation).
+  double active = 0.0, noise = 0.0;
+  long activeCount = 0, noiseCount = 0;
+  for (std::size_t n = 0; n < wholeRun->value.Data().size(); ++n)
+  {
+    const float truth = run.activation.Data()[n];
+    if (truth > 0.5f)
+    {
+      active += wholeRun->value.Data()[n];
+      ++activeCount;
+    }
+    else if (truth == 0.0f && pipeline.BrainMask()[n])
+    {
+      noise += std::abs(wholeRun->value.Data()[n]);
+      ++noiseCount;
+    }
+  }
+  EXPECT_GT(active / activeCount, 1.2 * noise / noiseCount)
+    << "mean rho of the activation " << active / activeCount << ", mean |rho| of the rest " << noise / noiseCount;
+}
+
 TEST(SessionPipeline, CensoringLeavesSuddenMovesOutOfTheMaps)
 {
   NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));

@@ -48,7 +48,8 @@ std::map<std::string, ExpectedDefault> OptionDefaults()
     { "TaskFirst", Number(a.taskFirst) }, { "RunStart", Number(static_cast<double>(d.runStart)) },
     { "TriggerOffset", Number(d.triggerOffsetS) }, { "Fdr", Number(d.fdrQ) }, { "CensorFd", Number(d.censorFdMm) },
     { "PBelow", Number(d.pBelow) }, { "ShowAbove", Number(d.showAbove) }, { "Illumination", Number(d.illumination) },
-    { "Resume", Number(d.resume) }, { "Running", Number(0) } };
+    { "Resume", Number(d.resume) }, { "MotionRegressors", Number(a.motionRegressors) },
+    { "MotionDerivatives", Number(a.motionDerivatives) }, { "Running", Number(0) } };
 }
 
 std::string Attribute(const std::string& attributes, const std::string& name)

@@ -227,6 +227,26 @@ double vtkNeuroGlowSession::GetCensorFd()
   return this->Options->censorFdMm;
 }
 
+void vtkNeuroGlowSession::SetMotionRegressors(int on)
+{
+  SetOption(this, this->Options->analysis.motionRegressors, on != 0);
+}
+
+int vtkNeuroGlowSession::GetMotionRegressors()
+{
+  return this->Options->analysis.motionRegressors ? 1 : 0;
+}
+
+void vtkNeuroGlowSession::SetMotionDerivatives(int on)
+{
+  SetOption(this, this->Options->analysis.motionDerivatives, on != 0);
+}
+
+int vtkNeuroGlowSession::GetMotionDerivatives()
+{
+  return this->Options->analysis.motionDerivatives ? 1 : 0;
+}
+
 void vtkNeuroGlowSession::SetIllumination(int illumination)
 {
   SetOption(this, this->Options->illumination, illumination != 0);

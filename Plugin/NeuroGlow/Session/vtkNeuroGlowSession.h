@@ -65,6 +65,10 @@ public:
   double GetShowAbove();
   void SetCensorFd(double fdMm); // volumes moving more are left out of the maps (0: off)
   double GetCensorFd();
+  void SetMotionRegressors(int on); // the 6 realignment parameters regressed out of the statistic
+  int GetMotionRegressors();
+  void SetMotionDerivatives(int on); // and their change per volume
+  int GetMotionDerivatives();
   void SetIllumination(int illumination); // AL and AE (the glow)
   int GetIllumination();
   void SetResume(int resume); // 1: continue the session recorded in OutputFolder
