@@ -331,23 +331,23 @@ double SlidingWindowActivity::EstimateNoiseAr1() const
 {
   // Median lag-1 autocorrelation of the raw series over an even sample of the mask (each
   // window volume keeps its values at the sampled voxels: Sample::noiseSample), after the
-  // least-squares fit on [1, t] and the nuisance (what the statistic removes too: motion's
-  // slow residue would otherwise pass for autocorrelated noise).
+  // least-squares fit on [1, t]. Not after the nuisance: residuals of a fit on smooth
+  // regressors (slow head motion) have a lag-1 autocorrelation biased low, and measured
+  // (Testing/Benchmarks/activity/motion_nuisance.md) that made Neff 2.5x larger and the
+  // null's false-positive rate 6-7x nominal.
   const int n = this->Samples();
   if (n < 4)
   {
     return 0.0;
   }
-  const int d = 2 + this->K;
+  const int d = 2;
   Eigen::MatrixXd drift(n, d);
   for (int s = 0; s < n; ++s)
   {
     drift(s, 0) = 1.0;
     drift(s, 1) = this->Window[s].t - this->Window.front().t;
-    drift.row(s).tail(this->K) = this->Window[s].z.tail(this->K).transpose();
   }
-  // The coefficients are rows of pinv(D) applied to y (minimum norm where the nuisance is
-  // rank deficient; the residual is the same).
+  // The coefficients are rows of pinv(D) applied to y.
   const Eigen::MatrixXd projector = drift.completeOrthogonalDecomposition().pseudoInverse(); // d x n
   const std::size_t m = this->NoiseVoxels.size();
   std::vector<double> coefficients(m * d, 0.0), previous(m), lagged(m, 0.0), squares(m, 0.0);

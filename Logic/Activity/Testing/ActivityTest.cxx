@@ -624,6 +624,23 @@ double ArtefactOverNoise(const ActivityMap& map)
       }
   return artefact / noise;
 }
+
+// Rows without the artefact (j < 7): the mean statistic of the activated columns (i 3-5) over
+// the mean |statistic| of the quiet ones (i = 0, 1, 11).
+double ActivationOverNoise(const ActivityMap& map)
+{
+  double active = 0.0, noise = 0.0;
+  const auto& d = map.value.GetGeometry().dims;
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < 7; ++j)
+    {
+      for (int i : { 3, 4, 5 })
+        active += map.value.At(i, j, k);
+      for (int i : { 0, 1, 11 })
+        noise += std::abs(map.value.At(i, j, k));
+    }
+  return active / noise;
+}
 } // namespace
 
 TEST(SlidingWindowActivity, MotionRegressorsEqualTheReferenceAndRemoveTaskLockedMotion)
@@ -651,7 +668,9 @@ TEST(SlidingWindowActivity, MotionRegressorsEqualTheReferenceAndRemoveTaskLocked
       EXPECT_EQ(fast.nuisanceRank, derivatives ? 6 : 3) << what << ": three axes never moved";
       EXPECT_GT(ArtefactOverNoise(uncorrected), 2.0) << what << ": the artefact passes for activation";
       EXPECT_LT(ArtefactOverNoise(fast), 1.4) << what << ": the motion regressors take it out";
-      EXPECT_LT(fast.pvalue.At(4, 2, 1), 1e-3) << what << ": the activation stays";
+      EXPECT_GT(ActivationOverNoise(fast), 2.0)
+        << what << ": the activation stays (" << ActivationOverNoise(fast) << " over the noise; "
+        << ActivationOverNoise(uncorrected) << " without)";
     }
 }
 
