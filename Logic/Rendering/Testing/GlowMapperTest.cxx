@@ -4,6 +4,7 @@
 // NEUROGLOW_WRITE_BASELINES=1 after a deliberate change and look at them).
 #include "AtlasLabels.h"
 #include "GlowLightingWorker.h"
+#include "LaoReference.h"
 #include "NiftiIO.h"
 #include "TestData.h"
 #include "TransferFunction.h"
@@ -341,10 +342,12 @@ Eigen::Vector3d CompositeRay(const std::function<double(const Eigen::Vector3d&)>
 
 } // namespace
 
-TEST(GlowMapper, MatchesTheReferenceCompositingThroughAUniformSlabWithAnEmittingLayer)
+namespace
 {
-  // 41 mm of uniform tissue (alpha 0.05 per mm, grey 0.6) and an emitting layer
-  // |z| <= 5.5 mm (cE = (0.1, 0.03, 0) per mm), looked through along -z.
+// The uniform slab with the emitting layer of the test above, and its reference ray's
+// pieces: alpha per step, the grey, cE per mm (|z| <= 5.5 mm).
+Scene EmittingSlab()
+{
   Scene scene;
   scene.t1 = Phantom(CentredGrid(41, 41, 41, 1.0), [](const Eigen::Vector3d&) { return 100.0f; });
   scene.tf = Tf({ { 0.0, 0.6, 0.6, 0.6, 0.05 }, { 200.0, 0.6, 0.6, 0.6, 0.05 } });
@@ -353,24 +356,39 @@ TEST(GlowMapper, MatchesTheReferenceCompositingThroughAUniformSlabWithAnEmitting
   fov.origin[2] = -5.5;
   scene.activity = Phantom(fov, [](const Eigen::Vector3d&) { return 1.0f; });
   scene.emissionTf = Tf({ { 0.0, 1.0, 0.3, 0.0, 0.1 }, { 1.0, 1.0, 0.3, 0.0, 0.1 } });
+  return scene;
+}
+
+Eigen::Vector3d SlabEmission(const Eigen::Vector3d& x)
+{
+  return std::abs(x[2]) <= 5.5 ? Eigen::Vector3d(0.1, 0.03, 0.0) : Eigen::Vector3d::Zero();
+}
+
+void ExpectPixel(const Eigen::Vector3d& seen, const Eigen::Vector3d& expected, const char* what)
+{
+  for (int c = 0; c < 3; ++c)
+  {
+    EXPECT_NEAR(seen[c], expected[c], 0.015)
+      << what << ", channel " << c << ": expected " << expected.transpose() << ", seen " << seen.transpose();
+  }
+}
+} // namespace
+
+TEST(GlowMapper, MatchesTheReferenceCompositingThroughAUniformSlabWithAnEmittingLayer)
+{
+  // 41 mm of uniform tissue (alpha 0.05 per mm, grey 0.6) and an emitting layer
+  // |z| <= 5.5 mm (cE = (0.1, 0.03, 0) per mm), looked through along -z.
+  Scene scene = EmittingSlab();
   scene.configure = [](vtkNeuroGlowVolumeMapper* m) { m->AmbientOcclusionOff(); };
   const Picture picture = Render(scene);
 
   const auto alpha = [](const Eigen::Vector3d&) { return 0.05; };
   const auto grey = [](const Eigen::Vector3d&) { return Eigen::Vector3d(0.6, 0.6, 0.6); };
-  const auto emission = [](const Eigen::Vector3d& x) {
-    return std::abs(x[2]) <= 5.5 ? Eigen::Vector3d(0.1, 0.03, 0.0) : Eigen::Vector3d::Zero();
-  };
   // VTK's ray caster takes its first sample one step inside the box of the voxel centres
   // (z = 20 mm here), then one every step to the far side.
   const Eigen::Vector3d expected =
-    CompositeRay(alpha, grey, emission, Eigen::Vector3d(0, 0, 19), Eigen::Vector3d(0, 0, -1), 39.0, 1.0);
-  const Eigen::Vector3d seen = picture.AtWorld(Eigen::Vector3d::Zero(), 2);
-  for (int c = 0; c < 3; ++c)
-  {
-    EXPECT_NEAR(seen[c], expected[c], 0.015)
-      << "channel " << c << ": expected " << expected.transpose() << ", seen " << seen.transpose();
-  }
+    CompositeRay(alpha, grey, SlabEmission, Eigen::Vector3d(0, 0, 19), Eigen::Vector3d(0, 0, -1), 39.0, 1.0);
+  ExpectPixel(picture.AtWorld(Eigen::Vector3d::Zero(), 2), expected, "no LAO");
   // Without the activity the same ray shows the tissue alone.
   scene.activity.reset();
   const Eigen::Vector3d plain = Render(scene).AtWorld(Eigen::Vector3d::Zero(), 2);
@@ -380,6 +398,63 @@ TEST(GlowMapper, MatchesTheReferenceCompositingThroughAUniformSlabWithAnEmitting
   EXPECT_NEAR(plain[0], tissue[0], 0.015);
   EXPECT_NEAR(plain[2], tissue[2], 0.015);
   CompareWithBaseline(picture, "uniform_slab_emitting_layer");
+}
+
+TEST(GlowMapper, ShadesWithAmbientLightAndGlowAsTheBruteForceLaoPredicts)
+{
+  // (AL + AE) c checked against LaoReference, which shares no code with the fast LAO, the
+  // upload or the shader: AL and AE at each sample of the ray through the centre (voxel
+  // centres, so no interpolation), composited as the shader's rule says.
+  Scene scene = EmittingSlab();
+  scene.configure = [](vtkNeuroGlowVolumeMapper* m) { m->SetLaoEmissionGrid(1); };
+  const Eigen::Vector3d seen = Render(scene).AtWorld(Eigen::Vector3d::Zero(), 2);
+
+  LaoSettings lao; // as Render sets the mapper
+  lao.rays = 16;
+  lao.radiusMm = 8.0;
+  lao.steps = 16;
+  const RayDirections rays = FibonacciDirections(lao.rays);
+  const Volume tau = ExtinctionField(scene.t1, scene.tf);
+  const Volume ce = ComputeEmission(*scene.activity, scene.emissionTf, scene.fmriToT1, scene.t1.GetGeometry());
+  const auto shaded = [&](const Eigen::Vector3d& x) {
+    const Eigen::Vector3i voxel =
+      (scene.t1.GetGeometry().WorldToIndex() * x.homogeneous()).head<3>().array().round().cast<int>();
+    const double al = AmbientLightAt(tau, lao, rays, voxel);
+    const Eigen::Vector3d ae = AmbientEmissionAt(tau, ce, lao, rays, voxel);
+    return Eigen::Vector3d((Eigen::Vector3d::Constant(al) + ae) * 0.6);
+  };
+  const Eigen::Vector3d expected = CompositeRay([](const Eigen::Vector3d&) { return 0.05; }, shaded, SlabEmission,
+    Eigen::Vector3d(0, 0, 19), Eigen::Vector3d(0, 0, -1), 39.0, 1.0);
+  ExpectPixel(seen, expected, "LAO with AE");
+  // The check has teeth: without LAO (c unlit) the same ray is far from it.
+  const Eigen::Vector3d unlit = CompositeRay([](const Eigen::Vector3d&) { return 0.05; },
+    [](const Eigen::Vector3d&) { return Eigen::Vector3d(0.6, 0.6, 0.6); }, SlabEmission, Eigen::Vector3d(0, 0, 19),
+    Eigen::Vector3d(0, 0, -1), 39.0, 1.0);
+  EXPECT_GT((unlit - expected).cwiseAbs().maxCoeff(), 0.05) << "AL and AE must change the pixel";
+}
+
+TEST(GlowMapper, VisibilityEnhancementThinsTheTissueByTheFormula)
+{
+  // alpha' = alpha clamp(e / e_thr, alpha_min, 1) inside the fMRI field of view (the box of
+  // its voxel centres, here the emitting layer): e = 0.1 per mm, e_thr 1 leaves a tenth of alpha.
+  Scene scene = EmittingSlab();
+  scene.configure = [](vtkNeuroGlowVolumeMapper* m) {
+    m->AmbientOcclusionOff();
+    m->VisibilityEnhancementOn();
+    m->SetAlphaMin(0.02);
+    m->SetEmissionThreshold(1.0);
+  };
+  const Eigen::Vector3d seen = Render(scene).AtWorld(Eigen::Vector3d::Zero(), 2);
+  const auto alpha = [](const Eigen::Vector3d& x) {
+    return std::abs(x[2]) <= 5.5 ? 0.05 * std::clamp(0.1 / 1.0, 0.02, 1.0) : 0.05;
+  };
+  const auto grey = [](const Eigen::Vector3d&) { return Eigen::Vector3d(0.6, 0.6, 0.6); };
+  const Eigen::Vector3d expected =
+    CompositeRay(alpha, grey, SlabEmission, Eigen::Vector3d(0, 0, 19), Eigen::Vector3d(0, 0, -1), 39.0, 1.0);
+  ExpectPixel(seen, expected, "visibility enhancement");
+  const Eigen::Vector3d plain = CompositeRay([](const Eigen::Vector3d&) { return 0.05; }, grey, SlabEmission,
+    Eigen::Vector3d(0, 0, 19), Eigen::Vector3d(0, 0, -1), 39.0, 1.0);
+  EXPECT_GT((plain - expected).cwiseAbs().maxCoeff(), 0.04) << "the enhancement must change the pixel";
 }
 
 TEST(GlowMapper, VisibilityEnhancementRevealsAGlowInsideAnOpaqueShell)
