@@ -329,49 +329,43 @@ bool SlidingWindowActivity::Ready() const
 
 double SlidingWindowActivity::EstimateNoiseAr1() const
 {
-  // Median lag-1 autocorrelation of the raw series over an even sample of the mask (each
-  // window volume keeps its values at the sampled voxels: Sample::noiseSample), after the
-  // least-squares fit on [1, t]. Not after the nuisance: residuals of a fit on smooth
-  // regressors (slow head motion) have a lag-1 autocorrelation biased low, and measured
-  // (Testing/Benchmarks/activity/motion_nuisance.md) that made Neff 2.5x larger and the
-  // null's false-positive rate 6-7x nominal.
+  // Median lag-1 autocorrelation of the detrended raw series over an even sample of the
+  // mask (each window volume keeps its values at the sampled voxels: Sample::noiseSample).
+  // Detrended on [1, t] only, not on the nuisance: residuals of a fit on smooth regressors
+  // (slow head motion) have a lag-1 autocorrelation biased low, and measured
+  // (Testing/Benchmarks/activity/README.md) that made Neff 2.5x larger and the null's
+  // false-positive rate 6-7x nominal.
   const int n = this->Samples();
   if (n < 4)
   {
     return 0.0;
   }
-  const int d = 2;
-  Eigen::MatrixXd drift(n, d);
+  // Least squares on [1, t]: the coefficients are rows of (D'D)^-1 D' applied to y.
+  Eigen::MatrixXd drift(n, 2);
   for (int s = 0; s < n; ++s)
   {
     drift(s, 0) = 1.0;
     drift(s, 1) = this->Window[s].t - this->Window.front().t;
   }
-  // The coefficients are rows of pinv(D) applied to y.
-  const Eigen::MatrixXd projector = drift.completeOrthogonalDecomposition().pseudoInverse(); // d x n
+  const Eigen::MatrixXd projector = (drift.transpose() * drift).inverse() * drift.transpose(); // 2 x n
   const std::size_t m = this->NoiseVoxels.size();
-  std::vector<double> coefficients(m * d, 0.0), previous(m), lagged(m, 0.0), squares(m, 0.0);
+  std::vector<double> a(m, 0.0), b(m, 0.0), previous(m), lagged(m, 0.0), squares(m, 0.0);
   for (int s = 0; s < n; ++s)
   {
     const float* y = this->Window[s].noiseSample.data();
     for (std::size_t v = 0; v < m; ++v)
     {
-      for (int c = 0; c < d; ++c)
-      {
-        coefficients[v * d + c] += projector(c, s) * y[v];
-      }
+      a[v] += projector(0, s) * y[v];
+      b[v] += projector(1, s) * y[v];
     }
   }
   for (int s = 0; s < n; ++s)
   {
     const float* y = this->Window[s].noiseSample.data();
+    const double t = drift(s, 1);
     for (std::size_t v = 0; v < m; ++v)
     {
-      double e = y[v];
-      for (int c = 0; c < d; ++c)
-      {
-        e -= drift(s, c) * coefficients[v * d + c];
-      }
+      const double e = y[v] - a[v] - b[v] * t;
       lagged[v] += s > 0 ? previous[v] * e : 0.0;
       squares[v] += e * e;
       previous[v] = e;
