@@ -219,7 +219,10 @@ const Volume& GlowLighting::TissueExtinction()
   {
     return this->Occlusion->Extinction();
   }
-  this->UpdateOwnTissue(this->Wanted->t1);
+  if (this->TissueTau.Empty()) // Apply keeps it up to date; SetAnatomy drops it
+  {
+    this->UpdateOwnTissue(this->Wanted->t1);
+  }
   return this->TissueTau;
 }
 

@@ -64,7 +64,8 @@ private:
   void ResetOcclusion();
   void ClearGlow();
   /// The T1's extinction for KeepEmissionInTissue: AO's when LAO is on, else one of its own,
-  /// recomputed only when the T1's opacity table changes (true: it changed).
+  /// which Apply recomputes when the T1's opacity table changes (UpdateOwnTissue, true: it
+  /// changed) and a new anatomy drops; not tabulated again for every map.
   const Volume& TissueExtinction();
   bool UpdateOwnTissue(const TransferFunction& t1);
 
