@@ -303,29 +303,9 @@ TEST(DicomFile, ReadsInItsWorkerProcessExactlyWhatTheDecodeGivesInThisProcess)
     SCOPED_TRACE(path);
     const DicomImage worker = ReadDicom(path);
     const DicomImage here = ReadDicomInThisProcess(path);
-    EXPECT_EQ(worker.layout, here.layout);
-    EXPECT_EQ(worker.seriesUid, here.seriesUid);
     EXPECT_FALSE(here.seriesUid.empty());
-    EXPECT_EQ(worker.acquisitionNumber, here.acquisitionNumber);
-    EXPECT_EQ(worker.instanceNumber, here.instanceNumber);
-    EXPECT_EQ(worker.temporalPosition, here.temporalPosition);
-    EXPECT_EQ(worker.imagesInAcquisition, here.imagesInAcquisition);
-    EXPECT_EQ(worker.trSeconds, here.trSeconds);
-    EXPECT_EQ(worker.storedType, here.storedType);
-    EXPECT_EQ(worker.temporalIndices, here.temporalIndices);
-    ASSERT_EQ(worker.volumes.size(), here.volumes.size());
     ASSERT_FALSE(here.volumes.empty());
-    for (std::size_t n = 0; n < here.volumes.size(); ++n)
-    {
-      const Geometry& a = worker.volumes[n].GetGeometry();
-      const Geometry& b = here.volumes[n].GetGeometry();
-      EXPECT_EQ(a.dims, b.dims);
-      EXPECT_EQ(a.spacing, b.spacing);
-      EXPECT_EQ(a.origin, b.origin);
-      EXPECT_EQ(a.direction, b.direction);
-      EXPECT_EQ(worker.volumes[n].GetComponents(), here.volumes[n].GetComponents());
-      EXPECT_EQ(worker.volumes[n].Data(), here.volumes[n].Data());
-    }
+    ASSERT_NO_FATAL_FAILURE(ExpectSameDicomImage(worker, here));
   }
 }
 

@@ -4,6 +4,7 @@
 #include "DicomTags.h"
 #include "DicomValues.h"
 #include "DicomWorkerWire.h"
+#include "IntakeFixtures.h"
 
 #include <gtest/gtest.h>
 
@@ -53,21 +54,7 @@ TEST(DicomWorkerWire, CarriesAnImageBackBitForBit)
 {
   const DicomImage sent = TwoVolumeImage();
   const DicomImage got = DicomImageFromWire(DicomImageToWire(sent));
-  EXPECT_EQ(got.layout, sent.layout);
-  EXPECT_EQ(got.seriesUid, sent.seriesUid);
-  EXPECT_EQ(got.acquisitionNumber, sent.acquisitionNumber);
-  EXPECT_EQ(got.instanceNumber, sent.instanceNumber);
-  EXPECT_EQ(got.temporalPosition, sent.temporalPosition);
-  EXPECT_EQ(got.imagesInAcquisition, sent.imagesInAcquisition);
-  EXPECT_EQ(got.trSeconds, sent.trSeconds);
-  EXPECT_EQ(got.storedType, sent.storedType);
-  EXPECT_EQ(got.temporalIndices, sent.temporalIndices);
-  ASSERT_EQ(got.volumes.size(), sent.volumes.size());
-  for (std::size_t n = 0; n < sent.volumes.size(); ++n)
-  {
-    EXPECT_TRUE(got.volumes[n].GetGeometry().SameGrid(sent.volumes[n].GetGeometry(), 0.0));
-    EXPECT_EQ(got.volumes[n].Data(), sent.volumes[n].Data());
-  }
+  ASSERT_NO_FATAL_FAILURE(neuroglow::testing::ExpectSameDicomImage(got, sent));
 }
 
 TEST(DicomWorkerWire, CallsAShortOrOverlongReplyOurFaultNotTheFiles)

@@ -3,6 +3,8 @@
 #include "DicomFile.h"
 #include "TestData.h"
 
+#include <gtest/gtest.h>
+
 #include <gdcmReader.h>
 #include <gdcmWriter.h>
 #include <zlib.h>
@@ -16,6 +18,31 @@
 
 namespace neuroglow::testing
 {
+
+void ExpectSameDicomImage(const DicomImage& got, const DicomImage& expected)
+{
+  EXPECT_EQ(got.layout, expected.layout);
+  EXPECT_EQ(got.seriesUid, expected.seriesUid);
+  EXPECT_EQ(got.acquisitionNumber, expected.acquisitionNumber);
+  EXPECT_EQ(got.instanceNumber, expected.instanceNumber);
+  EXPECT_EQ(got.temporalPosition, expected.temporalPosition);
+  EXPECT_EQ(got.imagesInAcquisition, expected.imagesInAcquisition);
+  EXPECT_EQ(got.trSeconds, expected.trSeconds);
+  EXPECT_EQ(got.storedType, expected.storedType);
+  EXPECT_EQ(got.temporalIndices, expected.temporalIndices);
+  ASSERT_EQ(got.volumes.size(), expected.volumes.size());
+  for (std::size_t n = 0; n < expected.volumes.size(); ++n)
+  {
+    const Geometry& a = got.volumes[n].GetGeometry();
+    const Geometry& b = expected.volumes[n].GetGeometry();
+    EXPECT_EQ(a.dims, b.dims);
+    EXPECT_EQ(a.spacing, b.spacing);
+    EXPECT_EQ(a.origin, b.origin);
+    EXPECT_EQ(a.direction, b.direction);
+    EXPECT_EQ(got.volumes[n].GetComponents(), expected.volumes[n].GetComponents());
+    EXPECT_EQ(got.volumes[n].Data(), expected.volumes[n].Data());
+  }
+}
 
 std::string MosaicTemplate()
 {

@@ -4,6 +4,7 @@
 // collects what a source delivers.
 
 #include "AcquiredVolume.h"
+#include "DicomFile.h"
 
 #include <condition_variable>
 #include <mutex>
@@ -12,6 +13,10 @@
 
 namespace neuroglow::testing
 {
+
+/// Expects `got` to be `expected` field by field, every volume's grid and voxels exactly
+/// (GoogleTest failures; call through ASSERT_NO_FATAL_FAILURE: a count that differs stops).
+void ExpectSameDicomImage(const DicomImage& got, const DicomImage& expected);
 
 /// The heudiconv mosaic (axasc35.dcm: 64x64x35) from the data cache.
 std::string MosaicTemplate();
