@@ -268,11 +268,27 @@ void SlidingWindowMoments::PartialOutNuisance(const Detrend& d, const double* yz
 
 void SlidingWindowMoments::BlockCovariance(std::size_t block, const Detrend& detrend, double* cyy, double* cyz) const
 {
-  // Detrended: C = (S_yy - [Sy St_y] Minv [Sy St_y]') / N, and likewise against z; then the
-  // nuisance partialled out of both (PartialOutNuisance).
+  if (this->K == 0)
+  {
+    this->DetrendedBlock(block, detrend, cyy, cyz);
+  }
+  else
+  {
+    this->NuisanceBlock(block, detrend, cyy, cyz);
+  }
+}
+
+void SlidingWindowMoments::NuisanceBlock(std::size_t block, const Detrend& detrend, double* cyy, double* cyz) const
+{
+  double yzAll[MaxSize * MaxSize * L]; // the regressors' and the nuisance's columns
+  this->DetrendedBlock(block, detrend, cyy, yzAll);
+  this->PartialOutNuisance(detrend, yzAll, cyy, cyz);
+}
+
+void SlidingWindowMoments::DetrendedBlock(std::size_t block, const Detrend& detrend, double* cyy, double* yz) const
+{
+  // Detrended: C = (S_yy - [Sy St_y] Minv [Sy St_y]') / N, and likewise against all of z.
   const int p = this->P, q = this->Q + this->K;
-  double yzAll[MaxSize * MaxSize * L];
-  double* yz = this->K > 0 ? yzAll : cyz;
   const double* s = &this->Sums[block * this->Stride * Lanes];
   const double m00 = detrend.minv(0, 0), m01 = detrend.minv(0, 1), m11 = detrend.minv(1, 1);
   const double inverseN = 1.0 / detrend.n;
@@ -311,10 +327,6 @@ void SlidingWindowMoments::BlockCovariance(std::size_t block, const Detrend& det
         yz[idx * L + l] = (syz[idx * L + l] - u[a][l] * sz - v[a][l] * stz) * inverseN;
       }
     }
-  }
-  if (this->K > 0)
-  {
-    this->PartialOutNuisance(detrend, yzAll, cyy, cyz);
   }
 }
 

@@ -102,6 +102,12 @@ private:
   /// All regressors' detrended covariance ((q + k) x (q + k)), divided by N.
   Matrix DetrendedRegressorCovariance(const Detrend& d) const;
   void PartialOutNuisance(const Detrend& d, const double* yzAll, double* cyy, double* cyz) const;
+  /// BlockCovariance's parts: the drift removed from every column of z into `yz` (p x (q + k)),
+  /// and with a nuisance, that then partialled out. Apart so that the nuisance's scratch
+  /// (25 KB on the stack) is not in the frame of every block without one (the GLM's update
+  /// measured 20% slower on a whole-brain grid with it there).
+  void DetrendedBlock(std::size_t block, const Detrend& detrend, double* cyy, double* yz) const;
+  [[gnu::noinline]] void NuisanceBlock(std::size_t block, const Detrend& detrend, double* cyy, double* cyz) const;
 };
 
 } // namespace neuroglow
