@@ -16,10 +16,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 namespace neuroglow::cli
 {
@@ -30,8 +32,8 @@ struct ActivityCommandLine
 {
   AnalysisOptions analysis;
   std::string run, out, pvalue, everyVolume, motion, timings;
-  double q = 0.0, exactFrom = 0.0;
-  bool unrestricted = false, noFilters = false;
+  double q = 0.0, exactFrom = 0.0, censorFdMm = 0.0;
+  bool unrestricted = false, noFilters = false, censor = false;
 };
 
 // The analysis the options ask for; `fileTrS` is the run's own TR (0: unknown).
@@ -76,6 +78,53 @@ std::vector<Eigen::Matrix4d> MotionFor(const ActivityCommandLine& c, std::size_t
   return motion;
 }
 
+// The grid's centre (world mm): the session's motion parameters are about it (MotionCorrector).
+Eigen::Vector3d GridCentre(const Geometry& grid)
+{
+  const auto& d = grid.dims;
+  return grid.IndexToWorld(Eigen::Vector3d(d[0] - 1, d[1] - 1, d[2] - 1) / 2.0);
+}
+
+// Refuses --censor-fd without the motion it is computed from, or with a threshold that is not
+// a positive number of mm.
+void RequireCensoring(const ActivityCommandLine& c)
+{
+  if (!c.censor)
+  {
+    return;
+  }
+  if (c.motion.empty())
+  {
+    throw InputError("activity: --censor-fd needs the run's realignment to compute FD from, --motion MOTION.tsv");
+  }
+  if (!(c.censorFdMm > 0.0) || !std::isfinite(c.censorFdMm))
+  {
+    std::ostringstream why;
+    why << "activity: --censor-fd must be a positive framewise displacement in mm, not " << c.censorFdMm;
+    throw InputError(why.str());
+  }
+}
+
+// Per volume, whether --censor-fd leaves it out: FD (Power's, as the session's motion
+// correction computes it from consecutive estimates about the grid's centre) above the
+// threshold, as RunQuality marks a volume to censor. Volume 0 has FD 0.
+std::vector<bool> CensoredVolumes(const ActivityCommandLine& c, std::size_t volumes,
+  const std::vector<Eigen::Matrix4d>& motion, const Eigen::Vector3d& centre)
+{
+  std::vector<bool> censored(volumes, false);
+  if (!c.censor)
+  {
+    return censored;
+  }
+  for (std::size_t a = 1; a < motion.size(); ++a)
+  {
+    const double fd =
+      FramewiseDisplacement(ParametersFromMatrix(motion[a - 1], centre), ParametersFromMatrix(motion[a], centre));
+    censored[a] = fd > c.censorFdMm;
+  }
+  return censored;
+}
+
 void CreateFolder(const std::string& folder)
 {
   std::error_code error;
@@ -94,23 +143,28 @@ struct MappedRun
 };
 
 // Adds the run volume by volume, as the live display would; writes each map with --every-volume.
+// A censored volume is left out of the window (the others keep their times, a x TR); the map
+// after it is computed from the window as it was, as in the session.
 MappedRun MapVolumeByVolume(const ActivityCommandLine& c, VolumeSeries& run, const std::vector<Eigen::Matrix4d>& motion,
-  SlidingWindowActivity& activity, double trS)
+  const std::vector<bool>& censored, SlidingWindowActivity& activity, double trS)
 {
   MappedRun mapped;
-  const auto& d = run.geometry.dims;
-  const Eigen::Vector3d centre = run.geometry.IndexToWorld(Eigen::Vector3d(d[0] - 1, d[1] - 1, d[2] - 1) / 2.0);
+  const Eigen::Vector3d centre = GridCentre(run.geometry);
   for (std::size_t a = 0; a < run.volumes.size(); ++a)
   {
-    const Volume volume =
-      motion.empty() ? std::move(run.volumes[a]) : ResampleToGrid(run.volumes[a], run.geometry, motion[a]);
-    RealignmentParameters parameters{}; // about the grid's centre, as the session's estimates
-    if (!motion.empty())
+    auto start = std::chrono::steady_clock::now();
+    if (!censored[a])
     {
-      parameters = RealignmentOf(ParametersFromMatrix(motion[a], centre));
+      const Volume volume =
+        motion.empty() ? std::move(run.volumes[a]) : ResampleToGrid(run.volumes[a], run.geometry, motion[a]);
+      RealignmentParameters parameters{}; // about the grid's centre, as the session's estimates
+      if (!motion.empty())
+      {
+        parameters = RealignmentOf(ParametersFromMatrix(motion[a], centre));
+      }
+      start = std::chrono::steady_clock::now(); // the update: new volume in, map out
+      activity.AddVolume(volume, a * trS, parameters);
     }
-    const auto start = std::chrono::steady_clock::now();
-    activity.AddVolume(volume, a * trS, parameters);
     // p-values only where they are written: the final map.
     const bool last = a + 1 == run.volumes.size();
     mapped.map = activity.Compute(MapRequest{ last && (!c.pvalue.empty() || c.q > 0.0), c.exactFrom });
@@ -183,12 +237,34 @@ void PrintSummary(const ActivityCommandLine& c, std::size_t volumes, const Slidi
   std::cout << "\n";
 }
 
+// With --censor-fd: how many volumes were left out, and which (acquisition indices).
+void PrintCensored(const ActivityCommandLine& c, const std::vector<bool>& censored)
+{
+  if (!c.censor)
+  {
+    return;
+  }
+  std::ostringstream indices;
+  for (std::size_t a = 0; a < censored.size(); ++a)
+  {
+    if (censored[a])
+    {
+      indices << " " << a;
+    }
+  }
+  const auto count = std::count(censored.begin(), censored.end(), true);
+  std::cout << "activity: censored " << count << " of " << censored.size() << " volumes over FD " << c.censorFdMm
+            << " mm" << (count > 0 ? ":" : "") << indices.str() << "\n";
+}
+
 void RunActivity(const ActivityCommandLine& c)
 {
+  RequireCensoring(c);
   NiftiFile file = ReadRun(c.run);
   VolumeSeries& run = file.series;
   const ActivitySettings s = SettingsFor(c, run.trSeconds);
   const std::vector<Eigen::Matrix4d> motion = MotionFor(c, run.volumes.size());
+  const std::vector<bool> censored = CensoredVolumes(c, run.volumes.size(), motion, GridCentre(run.geometry));
   if (s.motionRegressors && motion.empty())
   {
     throw InputError("activity: --nuisance motion needs the run's realignment, --motion MOTION.tsv");
@@ -199,7 +275,7 @@ void RunActivity(const ActivityCommandLine& c)
   }
   SlidingWindowActivity activity(run.geometry, s);
   const std::size_t volumes = run.volumes.size();
-  const MappedRun mapped = MapVolumeByVolume(c, run, motion, activity, s.trS);
+  const MappedRun mapped = MapVolumeByVolume(c, run, motion, censored, activity, s.trS);
   WriteNifti(c.out, mapped.map.value);
   if (!c.pvalue.empty())
   {
@@ -215,6 +291,7 @@ void RunActivity(const ActivityCommandLine& c)
     ReportFdr(c.q, mapped.map, activity.Mask());
   }
   PrintSummary(c, volumes, activity, mapped.map, cost);
+  PrintCensored(c, censored);
 }
 } // namespace
 
@@ -247,6 +324,14 @@ void AddActivityCommand(CLI::App& app)
     ->check(CLI::NonNegativeNumber)
     ->capture_default_str();
   cmd->add_option("--motion", c->motion, "motion.tsv: realign each volume to volume 0 first");
+  cmd->add_option_function<double>(
+    "--censor-fd",
+    [c](double mm) {
+      c->censorFdMm = mm;
+      c->censor = true;
+    },
+    "leave volumes whose framewise displacement (Power's, from --motion) is above this (mm) out of the window "
+    "and the map, as the session does");
   cmd->add_option("--out", c->out, "map NIfTI: signed rho (CCA) or t (GLM)")->required();
   cmd->add_option("--pvalue", c->pvalue, "p-value NIfTI");
   cmd->add_option("--every-volume", c->everyVolume, "folder: the map after each volume");
