@@ -1,5 +1,6 @@
 #include "SessionPanel.h"
 
+#include "DesignPlot.h"
 #include "MotionPlot.h"
 #include "SliceMosaicView.h"
 
@@ -21,28 +22,55 @@
 #include <QVBoxLayout>
 
 #include <algorithm>
+#include <functional>
+#include <utility>
 
 namespace neuroglow
 {
 namespace
 {
-// A line edit with a browse button beside it; `folder` picks a folder instead of a file.
-QWidget* WithBrowse(QLineEdit* edit, bool folder, QWidget* parent)
+// What a browse button asks for: a folder (empty filter), or a file of the filter's kinds.
+struct BrowseFor
+{
+  BrowseFor(
+    QString title, QString filter, QString button = "…", int maxWidthPx = 28, std::function<void()> picked = nullptr)
+    : title(std::move(title))
+    , filter(std::move(filter))
+    , button(std::move(button))
+    , maxWidthPx(maxWidthPx)
+    , picked(std::move(picked))
+  {
+  }
+  QString title, filter;
+  QString button;
+  int maxWidthPx;               // 0: as wide as its text
+  std::function<void()> picked; // after the edit took the pick
+};
+
+// A line edit with a browse button beside it.
+QWidget* WithBrowse(QLineEdit* edit, const BrowseFor& what, QWidget* parent)
 {
   auto* row = new QWidget(parent);
   row->setObjectName(edit->objectName() + "Row"); // a stable path for GUI test scripts
   auto* layout = new QHBoxLayout(row);
   layout->setContentsMargins(0, 0, 0, 0);
-  auto* browse = new QPushButton("…", row);
+  auto* browse = new QPushButton(what.button, row);
   browse->setObjectName(edit->objectName() + "Browse");
-  browse->setMaximumWidth(28);
-  QObject::connect(browse, &QPushButton::clicked, row, [edit, folder, row] {
-    const QString picked = folder
-      ? QFileDialog::getExistingDirectory(row, QObject::tr("Session folder"))
-      : QFileDialog::getOpenFileName(row, QObject::tr("T1 image"), QString(), QObject::tr("NIfTI (*.nii *.nii.gz)"));
+  if (what.maxWidthPx > 0)
+  {
+    browse->setMaximumWidth(what.maxWidthPx);
+  }
+  QObject::connect(browse, &QPushButton::clicked, row, [edit, what, row] {
+    const QString picked = what.filter.isEmpty()
+      ? QFileDialog::getExistingDirectory(row, what.title, edit->text())
+      : QFileDialog::getOpenFileName(row, what.title, edit->text(), what.filter);
     if (!picked.isEmpty())
     {
       edit->setText(picked);
+      if (what.picked)
+      {
+        what.picked();
+      }
     }
   });
   layout->addWidget(edit, 1);
@@ -79,6 +107,9 @@ SessionPanel::SessionPanel(QWidget* parent)
   , SourceEdit(new QLineEdit(this))
   , T1Edit(new QLineEdit(this))
   , OutputEdit(new QLineEdit(this))
+  , EventsEdit(new QLineEdit(this))
+  , ContrastEdit(new QLineEdit(this))
+  , EventsRow(nullptr)
   , PeriodBox(new QDoubleSpinBox(this))
   , WindowBox(new QDoubleSpinBox(this))
   , MethodBox(new QComboBox(this))
@@ -88,6 +119,8 @@ SessionPanel::SessionPanel(QWidget* parent)
   , StatusLabel(new QLabel(this))
   , CountsLabel(new QLabel(this))
   , LegendLabel(new QLabel(this))
+  , Design(new DesignPlot(this))
+  , DesignError(new QLabel(this))
   , StepBar(new QProgressBar(this))
   , Plot(new MotionPlot(this))
   , Course(new TimeCoursePlot(this))
@@ -108,17 +141,7 @@ SessionPanel::SessionPanel(QWidget* parent)
   title->setObjectName("TitleLabel");
   layout->addWidget(title);
 
-  this->SetUpSessionFields();
-  auto* form = new QFormLayout();
-  form->addRow(tr("Source"), this->SourceEdit);
-  form->addRow(tr("T1"), WithBrowse(this->T1Edit, false, this));
-  form->addRow(tr("Session folder"), WithBrowse(this->OutputEdit, true, this));
-  form->addRow(tr("Period (task + rest)"), this->PeriodBox);
-  form->addRow(tr("Window"), this->WindowBox);
-  form->addRow(tr("Method"), this->MethodBox);
-  form->addRow(QString(), this->TaskFirstBox);
-  form->addRow(QString(), this->ResumeBox);
-  layout->addLayout(form);
+  layout->addLayout(this->MakeSessionForm());
 
   this->StartButton->setObjectName("StartButton");
   layout->addWidget(this->StartButton);
@@ -136,6 +159,84 @@ SessionPanel::SessionPanel(QWidget* parent)
   this->Log->setMaximumBlockCount(200);
   layout->addWidget(this->Log, 1);
   this->SetStatus(tr("No session running"));
+}
+
+QLayout* SessionPanel::MakeSessionForm()
+{
+  this->SetUpSessionFields();
+  this->SetUpDesignFields();
+  auto* form = new QFormLayout();
+  form->addRow(tr("Source"), this->SourceEdit);
+  form->addRow(tr("T1"), WithBrowse(this->T1Edit, { tr("T1 image"), tr("NIfTI (*.nii *.nii.gz)") }, this));
+  form->addRow(tr("Session folder"), WithBrowse(this->OutputEdit, { tr("Session folder"), QString() }, this));
+  BrowseFor events{ tr("Task design"), tr("BIDS events (*.tsv);;BrainVoyager protocol (*.prt);;All files (*)"),
+    tr("Browse…"), 0, [this] { this->ShowChosenDesign(); } };
+  this->EventsRow = WithBrowse(this->EventsEdit, events, this);
+  form->addRow(tr("Events file"), this->EventsRow);
+  form->addRow(tr("Contrast"), this->ContrastEdit);
+  form->addRow(this->DesignError);
+  form->addRow(this->Design);
+  form->addRow(tr("Period (task + rest)"), this->PeriodBox);
+  form->addRow(tr("Window"), this->WindowBox);
+  form->addRow(tr("Method"), this->MethodBox);
+  form->addRow(QString(), this->TaskFirstBox);
+  form->addRow(QString(), this->ResumeBox);
+  this->EnableDesignFields();
+  return form;
+}
+
+void SessionPanel::SetUpDesignFields()
+{
+  this->EventsEdit->setObjectName("EventsFileEdit");
+  this->EventsEdit->setPlaceholderText(tr("none: blocks of the period"));
+  this->EventsEdit->setToolTip(tr("The task design: a BIDS events.tsv (onset, duration, trial_type) or a "
+                                  "BrainVoyager .prt; rest, baseline, fixation and null rows are the baseline."));
+  this->ContrastEdit->setObjectName("ContrastEdit");
+  this->ContrastEdit->setPlaceholderText(tr("e.g. A-B; empty: every condition +1"));
+  this->DesignError->setObjectName("DesignErrorLabel");
+  this->DesignError->setWordWrap(true);
+  QPalette red = this->DesignError->palette();
+  red.setColor(QPalette::WindowText, Qt::red);
+  this->DesignError->setPalette(red);
+  this->DesignError->setVisible(false);
+  this->Design->setVisible(false);
+  connect(this->EventsEdit, &QLineEdit::textChanged, this, &SessionPanel::EnableDesignFields);
+  // Read when the operator is done with a field, not at every key.
+  connect(this->EventsEdit, &QLineEdit::editingFinished, this, &SessionPanel::ShowChosenDesign);
+  connect(this->ContrastEdit, &QLineEdit::editingFinished, this, &SessionPanel::ShowChosenDesign);
+}
+
+void SessionPanel::SetDesignReader(DesignReader reader)
+{
+  this->DesignFileReader = std::move(reader);
+  this->ShowChosenDesign();
+}
+
+void SessionPanel::EnableDesignFields()
+{
+  const bool file = !this->EventsEdit->text().trimmed().isEmpty();
+  this->EventsRow->setEnabled(!this->Running);
+  this->ContrastEdit->setEnabled(!this->Running && file);
+  this->PeriodBox->setEnabled(!this->Running && !file); // the block shortcut is for runs without a file
+  this->TaskFirstBox->setEnabled(!this->Running && !file);
+}
+
+bool SessionPanel::ShowChosenDesign()
+{
+  const QString file = this->EventsEdit->text().trimmed();
+  if (file.isEmpty() || !this->DesignFileReader)
+  {
+    this->DesignError->setVisible(false);
+    this->Design->setVisible(false);
+    return true;
+  }
+  const DesignReading reading = this->DesignFileReader(file, this->ContrastEdit->text().trimmed());
+  const bool usable = reading.error.isEmpty();
+  this->DesignError->setText(reading.error);
+  this->DesignError->setVisible(!usable);
+  this->Design->SetDesign(usable ? reading.design : DesignView{});
+  this->Design->setVisible(usable);
+  return usable;
 }
 
 void SessionPanel::SetUpSessionFields()
@@ -218,10 +319,13 @@ void SessionPanel::SetRequest(const SessionRequest& r)
   this->SourceEdit->setText(r.source);
   this->T1Edit->setText(r.t1);
   this->OutputEdit->setText(r.outputFolder);
+  this->EventsEdit->setText(r.eventsFile);
+  this->ContrastEdit->setText(r.contrast);
   this->PeriodBox->setValue(r.periodS);
   this->WindowBox->setValue(r.windowS);
   this->MethodBox->setCurrentIndex(r.glm ? 1 : 0);
   this->TaskFirstBox->setChecked(r.taskFirst);
+  this->ShowChosenDesign();
 }
 
 SessionRequest SessionPanel::Request() const
@@ -230,6 +334,8 @@ SessionRequest SessionPanel::Request() const
   r.source = this->SourceEdit->text().trimmed();
   r.t1 = this->T1Edit->text().trimmed();
   r.outputFolder = this->OutputEdit->text().trimmed();
+  r.eventsFile = this->EventsEdit->text().trimmed();
+  r.contrast = r.eventsFile.isEmpty() ? QString() : this->ContrastEdit->text().trimmed();
   r.periodS = this->PeriodBox->value();
   r.windowS = this->WindowBox->value();
   r.glm = this->MethodBox->currentIndex() == 1;
@@ -243,11 +349,14 @@ void SessionPanel::ShowRequest(const SessionRequest& r)
   this->SourceEdit->setText(r.source);
   this->T1Edit->setText(r.t1);
   this->OutputEdit->setText(r.outputFolder);
+  this->EventsEdit->setText(r.eventsFile);
+  this->ContrastEdit->setText(r.contrast);
   this->PeriodBox->setValue(r.periodS);
   this->WindowBox->setValue(r.windowS);
   this->MethodBox->setCurrentIndex(r.glm ? 1 : 0);
   this->TaskFirstBox->setChecked(r.taskFirst);
   this->ResumeBox->setChecked(r.resume);
+  this->ShowChosenDesign();
 }
 
 void SessionPanel::SetRunning(bool running)
@@ -255,12 +364,12 @@ void SessionPanel::SetRunning(bool running)
   this->Running = running;
   this->StartButton->setText(running ? tr("Stop") : tr("Start"));
   for (QWidget* w : { static_cast<QWidget*>(this->SourceEdit), static_cast<QWidget*>(this->T1Edit),
-         static_cast<QWidget*>(this->OutputEdit), static_cast<QWidget*>(this->PeriodBox),
-         static_cast<QWidget*>(this->WindowBox), static_cast<QWidget*>(this->MethodBox),
-         static_cast<QWidget*>(this->TaskFirstBox), static_cast<QWidget*>(this->ResumeBox) })
+         static_cast<QWidget*>(this->OutputEdit), static_cast<QWidget*>(this->WindowBox),
+         static_cast<QWidget*>(this->MethodBox), static_cast<QWidget*>(this->ResumeBox) })
   {
     w->setEnabled(!running);
   }
+  this->EnableDesignFields(); // the design's fields also depend on whether a file is chosen
 }
 
 void SessionPanel::OnStartStop()
@@ -287,6 +396,11 @@ void SessionPanel::OnStartStop()
   if (!missing.isEmpty())
   {
     this->ShowError(tr("Not started: give %1.").arg(missing));
+    return;
+  }
+  if (!this->ShowChosenDesign()) // read again: the file may have changed since it was chosen
+  {
+    this->ShowError(tr("Not started: %1").arg(this->DesignError->text()));
     return;
   }
   this->Log->clear();

@@ -3,8 +3,12 @@
 // up, started and watched. It knows nothing of the pipeline: Start asks for a session with
 // a SessionRequest (signal), and the host shows what the session reports through
 // ShowStatus() and ShowMotion(). Inputs are checked here first, with a message naming what
-// is missing, so the operator never starts a session that cannot run.
+// is missing, so the operator never starts a session that cannot run. The task design is the
+// block shortcut (period, block order) or an events file with a contrast; the host reads that
+// file (SetDesignReader: Widgets know no file format) and the panel plots it under the picker,
+// or says in red why it cannot be used, and then does not start.
 
+#include "DesignPlot.h"
 #include "TimeCoursePlot.h"
 
 #include <QImage>
@@ -13,6 +17,7 @@
 #include <QVector>
 #include <QWidget>
 
+#include <functional>
 #include <optional>
 
 class QCheckBox;
@@ -38,10 +43,21 @@ struct SessionRequest
   QString source;       // replay:..., folder:..., igtl://HOST:PORT
   QString t1;           // T1 NIfTI
   QString outputFolder; // the session folder (recording, exports)
+  QString eventsFile;   // BIDS events.tsv or BrainVoyager .prt; empty: blocks of periodS
+  QString contrast;     // e.g. "A-B"; empty: every condition +1 (always empty without eventsFile)
   double periodS = 0.0, windowS = 0.0;
-  bool glm = false, taskFirst = true;
-  bool resume = false; // continue the session recorded in outputFolder itself (after a crash)
+  bool glm = false, taskFirst = true; // taskFirst: the blocks' order (unused with eventsFile)
+  bool resume = false;                // continue the session recorded in outputFolder itself (after a crash)
 };
+
+/// The host's reading of an events file weighed by a contrast: the design to plot, or the one
+/// line (naming the file and line) saying why the file or the contrast cannot be used.
+struct DesignReading
+{
+  DesignView design;
+  QString error; // empty: the design is usable
+};
+using DesignReader = std::function<DesignReading(const QString& eventsFile, const QString& contrast)>;
 
 /// What the session says, for the panel to show.
 struct SessionView
@@ -98,6 +114,9 @@ public:
   void SetStatus(const QString& status);
   QString Status() const;
 
+  /// How the panel reads a chosen events file (the host's Logic). Without one an events file
+  /// is passed on unread: not plotted, and checked only by the session.
+  void SetDesignReader(DesignReader reader);
   /// Fills the form (the demo, or the last session's settings).
   void SetRequest(const SessionRequest& request);
   SessionRequest Request() const;
@@ -129,18 +148,29 @@ Q_SIGNALS:
 
 private:
   void OnStartStop();
+  QLayout* MakeSessionForm();
   void SetUpSessionFields();
+  void SetUpDesignFields();
+  /// Period and block order only without an events file, the contrast only with one.
+  void EnableDesignFields();
+  /// Reads the chosen events file through the host and shows its plot, or why not in red;
+  /// false when a file is chosen that cannot be used.
+  bool ShowChosenDesign();
   void SetUpStatusLines();
   QWidget* MakeViewTabs();
   QWidget* MakeSubjectControls();
 
-  QLineEdit *SourceEdit, *T1Edit, *OutputEdit;
+  QLineEdit *SourceEdit, *T1Edit, *OutputEdit, *EventsEdit, *ContrastEdit;
+  QWidget* EventsRow; // the events file's edit and its Browse button
   QDoubleSpinBox *PeriodBox, *WindowBox;
   QComboBox* MethodBox;
   QCheckBox* TaskFirstBox;
   QCheckBox* ResumeBox;
   QPushButton* StartButton;
   QLabel *StatusLabel, *CountsLabel, *LegendLabel;
+  DesignPlot* Design;
+  QLabel* DesignError; // why the events file or the contrast cannot be used (red)
+  DesignReader DesignFileReader;
   QProgressBar* StepBar;
   MotionPlot* Plot;
   TimeCoursePlot* Course;

@@ -1,4 +1,11 @@
 set(CMAKE_AUTOMOC ON)
+# The panel's events file read through Logic into the panel's plain design (the dock's glue,
+# a library of its own so that its test needs no ParaView).
+add_library(NeuroGlowPanelDesign STATIC PanelDesign.cxx PanelDesign.h)
+target_include_directories(NeuroGlowPanelDesign PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(NeuroGlowPanelDesign PRIVATE ${NEUROGLOW_WARNINGS})
+target_link_libraries(NeuroGlowPanelDesign PUBLIC NeuroGlowWidgets NeuroGlowCore)
+
 paraview_plugin_add_dock_window(
   CLASS_NAME pqNeuroGlowDockWindow
   DOCK_AREA Right
@@ -14,8 +21,18 @@ paraview_add_plugin(NeuroGlow
   UI_INTERFACES ${dock_interfaces}
   SOURCES ${dock_sources} pqNeuroGlowDockWindow.cxx pqNeuroGlowDockWindow.h
   XML_DOCUMENTATION ON)
-target_link_libraries(NeuroGlow PRIVATE NeuroGlowWidgets NeuroGlowSession NeuroGlow::Session NeuroGlow::Representation
-  ParaView::pqApplicationComponents ParaView::RemotingViews)
+target_link_libraries(NeuroGlow PRIVATE NeuroGlowWidgets NeuroGlowPanelDesign NeuroGlowSession NeuroGlow::Session
+  NeuroGlow::Representation ParaView::pqApplicationComponents ParaView::RemotingViews)
 # QT_NO_KEYWORDS: the Logic headers use `signals` as a name (Qt code says Q_SIGNALS)
 target_compile_definitions(NeuroGlow PRIVATE QT_NO_KEYWORDS NEUROGLOW_PRESET_DIR="${NEUROGLOW_PRESETS}")
 target_compile_options(NeuroGlow PRIVATE ${NEUROGLOW_WARNINGS})
+
+if(NEUROGLOW_BUILD_TESTING)
+  find_package(Qt5 REQUIRED COMPONENTS Test)
+  add_executable(NeuroGlowPanelDesignTests Testing/PanelDesignTest.cxx)
+  target_include_directories(NeuroGlowPanelDesignTests PRIVATE ${PROJECT_SOURCE_DIR}/Logic/Core/Testing)
+  target_compile_definitions(NeuroGlowPanelDesignTests PRIVATE NEUROGLOW_DATA_DIR="${NEUROGLOW_DATA_DIR}")
+  target_compile_options(NeuroGlowPanelDesignTests PRIVATE ${NEUROGLOW_WARNINGS})
+  target_link_libraries(NeuroGlowPanelDesignTests PRIVATE NeuroGlowPanelDesign Qt5::Test GTest::gtest)
+  gtest_discover_tests(NeuroGlowPanelDesignTests DISCOVERY_TIMEOUT 60)
+endif()

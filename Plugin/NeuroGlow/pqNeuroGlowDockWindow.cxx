@@ -1,6 +1,7 @@
 #include "pqNeuroGlowDockWindow.h"
 
 #include "LiveSession.h"
+#include "PanelDesign.h"
 #include "SessionOptions.h"
 #include "SessionPanel.h"
 #include "SubjectDisplay.h"
@@ -105,6 +106,8 @@ void SetSessionProperties(vtkSMProxy* proxy, const neuroglow::SessionRequest& r,
   vtkSMPropertyHelper(proxy, "T1FileName").Set(r.t1.toUtf8().constData());
   vtkSMPropertyHelper(proxy, "OutputFolder").Set(folder.toUtf8().constData());
   vtkSMPropertyHelper(proxy, "Resume").Set(r.resume ? 1 : 0);
+  vtkSMPropertyHelper(proxy, "EventsFile").Set(r.eventsFile.toUtf8().constData());
+  vtkSMPropertyHelper(proxy, "Contrast").Set(r.contrast.toUtf8().constData());
   vtkSMPropertyHelper(proxy, "Period").Set(r.periodS);
   vtkSMPropertyHelper(proxy, "Window").Set(r.windowS);
   vtkSMPropertyHelper(proxy, "Method").Set(r.glm ? 1 : 0);
@@ -118,6 +121,8 @@ neuroglow::SessionRequest DefaultRequest()
   const neuroglow::SessionOptions defaults;
   neuroglow::SessionRequest r;
   r.source = QString::fromStdString(defaults.source);
+  r.eventsFile = QString::fromStdString(defaults.analysis.eventsFile);
+  r.contrast = QString::fromStdString(defaults.analysis.contrast);
   r.periodS = defaults.analysis.periodS;
   r.windowS = defaults.analysis.windowS;
   r.glm = defaults.analysis.method == neuroglow::ActivityMethod::Glm;
@@ -133,6 +138,8 @@ neuroglow::SessionRequest RequestOf(vtkSMProxy* proxy)
   shown.source = QString::fromUtf8(vtkSMPropertyHelper(proxy, "Source").GetAsString());
   shown.t1 = QString::fromUtf8(vtkSMPropertyHelper(proxy, "T1FileName").GetAsString());
   shown.outputFolder = QString::fromUtf8(vtkSMPropertyHelper(proxy, "OutputFolder").GetAsString());
+  shown.eventsFile = QString::fromUtf8(vtkSMPropertyHelper(proxy, "EventsFile").GetAsString());
+  shown.contrast = QString::fromUtf8(vtkSMPropertyHelper(proxy, "Contrast").GetAsString());
   shown.periodS = vtkSMPropertyHelper(proxy, "Period").GetAsDouble();
   shown.windowS = vtkSMPropertyHelper(proxy, "Window").GetAsDouble();
   shown.glm = vtkSMPropertyHelper(proxy, "Method").GetAsInt() == 1;
@@ -168,6 +175,10 @@ pqNeuroGlowDockWindow::pqNeuroGlowDockWindow(QWidget* parent)
 {
   this->setWindowTitle(tr("Real-time fMRI"));
   this->setWidget(this->Panel);
+  // The panel plots the events file the operator picks, read as the session will read it
+  // (before the session, no TR is known: the session's default, 0).
+  this->Panel->SetDesignReader([trS = neuroglow::SessionOptions().analysis.trS](const QString& file,
+                                 const QString& contrast) { return neuroglow::ReadPanelDesign(file, contrast, trS); });
   this->Panel->ShowRequest(DefaultRequest());
   connect(this->Panel, &neuroglow::SessionPanel::StartRequested, this, &pqNeuroGlowDockWindow::Start);
   connect(this->Panel, &neuroglow::SessionPanel::StopRequested, this, &pqNeuroGlowDockWindow::Stop);
