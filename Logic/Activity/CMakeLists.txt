@@ -8,7 +8,8 @@ add_library(NeuroGlowActivity STATIC
   RestrictedCca.cxx
   Significance.cxx
   SlidingWindowActivity.cxx
-  OffTaskNull.cxx)
+  OffTaskNull.cxx
+  NoiseAutocorrelation.cxx)
 target_include_directories(NeuroGlowActivity PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The per-block kernels: square roots without errno (so that they vectorise: vsqrtpd), and
 # no note about the ABI of the 32-byte vector type they use internally (never passed across

@@ -7,10 +7,11 @@
 // five filters for every voxel the restricted CCA is far too conservative (no false
 // positives at p < 0.05 on null data); with the filters used it is calibrated (the test
 // Significance.FalsePositiveRateOnNullDataIsNearTheNominalLevel measures about 5%).
-// GLM: Student's t with Neff - 3 degrees of freedom (constant, drift, regressor).
-// Neff corrects for AR(1) noise with coefficient a against a regressor whose lag-1
-// autocorrelation is r1: Neff = N (1 - a r1) / (1 + a r1) (Bartlett's variance formula for a
-// correlation of two AR(1) series).
+// GLM: Student's t with the degrees of freedom the caller gives.
+// Neff for the noise's autocorrelation comes from NoiseAutocorrelation (the maps); the AR(1)
+// form below, Neff = N (1 - a r1) / (1 + a r1) for AR(1) noise a against a regressor of lag-1
+// autocorrelation r1 (Bartlett's variance formula for a correlation of two AR(1) series),
+// is what the off-task null is compared with in its test.
 
 #include <vector>
 

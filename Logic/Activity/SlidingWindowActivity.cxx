@@ -4,6 +4,7 @@
 #include "CcaBlockSolver.h"
 #include "CcaBound.h"
 #include "InputError.h"
+#include "NoiseAutocorrelation.h"
 #include "RestrictedCca.h"
 #include "Significance.h"
 #include "SpatialFilterBank.h"
@@ -26,7 +27,9 @@ namespace neuroglow
 namespace
 {
 constexpr int TemporalBasis = 4;
-constexpr std::size_t Ar1VoxelSample = 2000;
+constexpr std::size_t Ar1VoxelSample = 2000; // voxels sampled for the noise's autocorrelation
+constexpr int NoiseEstimationSamples = 256;  // the newest window volumes it is estimated from
+constexpr int NoiseLags = 32;                // its largest lag (volumes)
 
 int FiltersUsed(const CcaSolution& s)
 {
@@ -327,81 +330,94 @@ bool SlidingWindowActivity::Ready() const
   return this->Samples() >= this->P + this->Temporal + 2 + this->K;
 }
 
-double SlidingWindowActivity::EstimateNoiseAr1() const
+SlidingWindowActivity::WindowDesign SlidingWindowActivity::DesignInWindow() const
 {
-  // Median lag-1 autocorrelation of the detrended raw series over an even sample of the
-  // mask (each window volume keeps its values at the sampled voxels: Sample::noiseSample).
-  // Detrended on [1, t] only, not on the nuisance: residuals of a fit on smooth regressors
-  // (slow head motion) have a lag-1 autocorrelation biased low, and measured
-  // (Testing/Benchmarks/activity/README.md) that made Neff 2.5x larger and the null's
-  // false-positive rate 6-7x nominal.
   const int n = this->Samples();
-  if (n < 4)
-  {
-    return 0.0;
-  }
-  // Least squares on [1, t]: the coefficients are rows of (D'D)^-1 D' applied to y.
-  Eigen::MatrixXd drift(n, 2);
+  WindowDesign d{ Eigen::MatrixXd(n, 2 + this->K), Eigen::MatrixXd(n, this->Q) };
   for (int s = 0; s < n; ++s)
   {
-    drift(s, 0) = 1.0;
-    drift(s, 1) = this->Window[s].t - this->Window.front().t;
+    d.nuisance(s, 0) = 1.0;
+    d.nuisance(s, 1) = this->Window[s].t - this->Window.front().t;
+    d.nuisance.row(s).tail(this->K) = this->Window[s].z.tail(this->K).transpose();
+    d.task.row(s) = this->Window[s].z.head(this->Q).transpose();
   }
-  const Eigen::MatrixXd projector = (drift.transpose() * drift).inverse() * drift.transpose(); // 2 x n
-  const std::size_t m = this->NoiseVoxels.size();
-  std::vector<double> a(m, 0.0), b(m, 0.0), previous(m), lagged(m, 0.0), squares(m, 0.0);
-  for (int s = 0; s < n; ++s)
-  {
-    const float* y = this->Window[s].noiseSample.data();
-    for (std::size_t v = 0; v < m; ++v)
-    {
-      a[v] += projector(0, s) * y[v];
-      b[v] += projector(1, s) * y[v];
-    }
-  }
-  for (int s = 0; s < n; ++s)
-  {
-    const float* y = this->Window[s].noiseSample.data();
-    const double t = drift(s, 1);
-    for (std::size_t v = 0; v < m; ++v)
-    {
-      const double e = y[v] - a[v] - b[v] * t;
-      lagged[v] += s > 0 ? previous[v] * e : 0.0;
-      squares[v] += e * e;
-      previous[v] = e;
-    }
-  }
-  std::vector<double> r1;
-  for (std::size_t v = 0; v < m; ++v)
-  {
-    if (squares[v] > 0.0)
-    {
-      r1.push_back(lagged[v] / squares[v]);
-    }
-  }
-  if (r1.empty())
-  {
-    return 0.0;
-  }
-  std::nth_element(r1.begin(), r1.begin() + r1.size() / 2, r1.end());
-  return std::clamp(r1[r1.size() / 2], 0.0, 0.95);
+  return d;
 }
 
-double SlidingWindowActivity::ResponseLag1() const
+NoiseAutocorrelation SlidingWindowActivity::EstimateNoise(const WindowDesign& d) const
 {
-  const int n = this->Samples();
-  Eigen::VectorXd r(n), t(n);
-  for (int s = 0; s < n; ++s)
+  // From the last NoiseEstimationSamples of the window (a whole run's noise is taken as
+  // stationary: its estimate then costs the same at every length), residuals of the whole
+  // model (drift, nuisance and the task, so that activation in the sampled voxels is not
+  // taken for noise), to lag a quarter of those samples, at most NoiseLags.
+  const int n = this->Samples(), used = std::min(n, NoiseEstimationSamples), first = n - used;
+  const std::size_t m = this->NoiseVoxels.size();
+  Eigen::MatrixXd series(used, m), design(used, d.nuisance.cols() + d.task.cols());
+  for (int s = 0; s < used; ++s)
   {
-    const Eigen::VectorXd& z = this->Window[s].z;
-    r[s] = this->Settings.method == ActivityMethod::Cca ? z[TemporalBasis] : this->GlmContrast.dot(z);
-    t[s] = this->Window[s].t - this->Window.front().t;
+    const std::vector<float>& y = this->Window[first + s].noiseSample;
+    for (std::size_t v = 0; v < m; ++v)
+    {
+      series(s, static_cast<Eigen::Index>(v)) = y[v];
+    }
   }
-  Eigen::MatrixXd drift(n, 2);
-  drift << Eigen::VectorXd::Ones(n), t;
-  const Eigen::VectorXd e = r - drift * drift.colPivHouseholderQr().solve(r);
-  const double squares = e.squaredNorm();
-  return squares > 0.0 ? std::clamp(e.head(n - 1).dot(e.tail(n - 1)) / squares, -0.99, 0.99) : 0.0;
+  design << d.nuisance.bottomRows(used), d.task.bottomRows(used);
+  return NoiseAutocorrelation::FromResiduals(series, design, std::min(NoiseLags, used / 4));
+}
+
+namespace
+{
+// The first `temporal` columns of the residualised regressors that vary in the window.
+std::vector<int> VaryingColumns(const Eigen::MatrixXd& zr, int temporal)
+{
+  std::vector<int> columns;
+  const double largest = zr.leftCols(temporal).colwise().squaredNorm().maxCoeff();
+  for (int c = 0; c < temporal; ++c)
+  {
+    if (zr.col(c).squaredNorm() > RestrictedCca::RelativeVarianceFloor * largest)
+    {
+      columns.push_back(c);
+    }
+  }
+  return columns;
+}
+} // namespace
+
+void SlidingWindowActivity::CorrectForNoise(const NoiseAutocorrelation& noise, ActivityMap& map) const
+{
+  // CCA: a correlation with the temporal columns x (residualised on drift and nuisance, R_N)
+  // has variance inflation(x) / tr(R_N V) under the noise: Bartlett's test gets that many
+  // effective samples, plus the 2 of the drift its N counts (white noise: N - nuisance).
+  // GLM: the contrast's estimate is w'y; var = sigma^2 w'Vw, and the residual sum of squares
+  // has expectation sigma^2 tr(R V) (R: the whole design's residual-forming matrix), so the
+  // OLS t is scaled by sqrt(w'w tr(R V) / ((n - rank) w'Vw)) and has Satterthwaite's dof.
+  const WindowDesign d = this->DesignInWindow();
+  const Eigen::MatrixXd nuisanceBasis = ColumnBasis(d.nuisance);
+  const Eigen::MatrixXd taskResidual = d.task - nuisanceBasis * (nuisanceBasis.transpose() * d.task);
+  const double nuisanceTrace = noise.ResidualTrace(nuisanceBasis);
+  map.noiseAr1 = noise.MaxLag() > 0 ? noise.Lags()[1] : 0.0;
+  if (this->Settings.method == ActivityMethod::Cca)
+  {
+    const std::vector<int> columns = VaryingColumns(taskResidual, this->Temporal);
+    const double inflation = columns.empty() ? 1.0 : noise.VarianceInflation(taskResidual(Eigen::all, columns));
+    map.effectiveSamples = nuisanceTrace / inflation + 2.0;
+    return;
+  }
+  Eigen::MatrixXd design(map.samples, d.nuisance.cols() + d.task.cols());
+  design << d.nuisance, d.task;
+  Eigen::VectorXd contrast = Eigen::VectorXd::Zero(design.cols());
+  contrast.tail(this->Q) = this->GlmContrast;
+  const Eigen::VectorXd w = design.completeOrthogonalDecomposition().pseudoInverse().transpose() * contrast;
+  const Eigen::MatrixXd basis = ColumnBasis(design);
+  const double ww = w.squaredNorm(), wvw = w.dot(noise.Apply(w).col(0));
+  const double residualTrace = noise.ResidualTrace(basis), residualDof = map.samples - basis.cols();
+  if (!(ww > 0.0) || !(wvw > 0.0) || !(residualDof > 0.0))
+  {
+    return; // not estimable: ComputeGlm leaves the map at 0
+  }
+  map.effectiveSamples = nuisanceTrace * ww / wvw + 2.0;
+  map.tScale = std::sqrt(ww * residualTrace / (residualDof * wvw));
+  map.tDof = residualTrace * residualTrace / noise.ResidualTraceOfSquare(basis);
 }
 
 ActivityMap SlidingWindowActivity::StartMap(bool pvalues) const
@@ -411,23 +427,23 @@ ActivityMap SlidingWindowActivity::StartMap(bool pvalues) const
   map.pvalue = Volume(this->Grid);
   std::fill(map.pvalue.Data().begin(), map.pvalue.Data().end(), 1.0f);
   map.samples = this->Samples();
-  if (this->Ready())
+  if (!this->Ready())
   {
-    map.noiseAr1 = this->EstimateNoiseAr1();
-    const TaskDesign& design = this->Settings.design;
-    const double calibrated = this->Null && pvalues ? this->Null->EffectiveSamples() : 0.0;
-    if (calibrated > 0.0)
-    {
-      map.effectiveSamples = calibrated;
-      map.offTaskCalibrated = true;
-    }
-    else
-    {
-      const double lag1 = design.IsPeriodic() ? std::cos(2.0 * Pi * this->Settings.trS / design.Paradigm()->periodS)
-                                              : this->ResponseLag1();
-      map.effectiveSamples = EffectiveSamples(map.samples, map.noiseAr1, lag1);
-    }
+    return map;
   }
+  const double calibrated = this->Null && pvalues ? this->Null->EffectiveSamples() : 0.0;
+  if (calibrated > 0.0)
+  {
+    // The off-task null's samples, taken as Bartlett's N less the nuisance (as before the
+    // sandwich), for both methods.
+    const int nuisance = static_cast<int>(ColumnBasis(this->DesignInWindow().nuisance).cols()) - 2;
+    map.offTaskCalibrated = true;
+    map.effectiveSamples = calibrated - nuisance;
+    map.tScale = std::sqrt(calibrated / map.samples);
+    map.tDof = calibrated - 2.0 - this->Q - nuisance;
+    return map;
+  }
+  this->CorrectForNoise(this->EstimateNoise(this->DesignInWindow()), map);
   return map;
 }
 
@@ -516,8 +532,7 @@ void SlidingWindowActivity::ComputeCca(const MapRequest& request, ActivityMap& m
   if (request.exactBelowP < 1.0)
   {
     exact.exactFrom = std::min(request.exactFrom,
-      CcaRhoReaching(
-        request.exactBelowP, 1, static_cast<int>(columns.size()), map.effectiveSamples - map.nuisanceRank));
+      CcaRhoReaching(request.exactBelowP, 1, static_cast<int>(columns.size()), map.effectiveSamples));
   }
   map.exactFrom = exact.exactFrom;
   CcaBlockTask task{ exact, this->Moments->PrepareDetrend(), {}, static_cast<int>(columns.size()), map };
@@ -619,8 +634,8 @@ void SlidingWindowActivity::Store(
   task.map.value.Data()[voxel] = static_cast<float>(towardTask >= 0.0 ? s.rho : -s.rho);
   if (task.request.pvalues)
   {
-    task.map.pvalue.Data()[voxel] = static_cast<float>(
-      CcaPValue(s.rho, FiltersUsed(s), task.temporalColumns, task.map.effectiveSamples - task.map.nuisanceRank));
+    task.map.pvalue.Data()[voxel] =
+      static_cast<float>(CcaPValue(s.rho, FiltersUsed(s), task.temporalColumns, task.map.effectiveSamples));
   }
 }
 
@@ -657,7 +672,7 @@ void SlidingWindowActivity::ComputeGlm(bool pvalues, ActivityMap& map) const
   rank += map.nuisanceRank;
   const Eigen::VectorXd g = czzInverse * this->GlmContrast;
   const double cvc = this->GlmContrast.dot(g);
-  const double n = map.samples, neff = map.effectiveSamples, residualDof = n - 2.0 - rank;
+  const double n = map.samples, residualDof = n - 2.0 - rank;
   if (!(cvc > 0.0) || !(residualDof > 0.0))
   {
     return; // the contrast is not estimable in this window (no event of its conditions)
@@ -686,12 +701,12 @@ void SlidingWindowActivity::ComputeGlm(bool pvalues, ActivityMap& map) const
         const double effect = g.dot(covariance);
         const double explained = covariance.dot(czzInverse * covariance);
         const double residual = std::max(var - explained, 1e-300 * var) * n / residualDof;
-        const double t = effect / std::sqrt(residual * cvc / n) * std::sqrt(neff / n);
+        const double t = effect / std::sqrt(residual * cvc / n) * map.tScale;
         const std::size_t voxel = this->MaskVoxels[c];
         map.value.Data()[voxel] = static_cast<float>(t);
         if (pvalues)
         {
-          map.pvalue.Data()[voxel] = static_cast<float>(TPValue(t, neff - 2.0 - rank));
+          map.pvalue.Data()[voxel] = static_cast<float>(TPValue(t, map.tDof));
         }
       }
     }
@@ -719,21 +734,6 @@ private:
   const Eigen::MatrixXd& Drift;
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> Qr;
 };
-
-// The first `temporal` columns of the residualised regressors that vary in the window.
-std::vector<int> VaryingColumns(const Eigen::MatrixXd& zr, int temporal)
-{
-  std::vector<int> columns;
-  const double largest = zr.leftCols(temporal).colwise().squaredNorm().maxCoeff();
-  for (int c = 0; c < temporal; ++c)
-  {
-    if (zr.col(c).squaredNorm() > RestrictedCca::RelativeVarianceFloor * largest)
-    {
-      columns.push_back(c);
-    }
-  }
-  return columns;
-}
 
 // One voxel's value and p-value in the map.
 struct VoxelStatistic
@@ -764,7 +764,7 @@ std::optional<VoxelStatistic> CcaOfVoxel(const Eigen::MatrixXd& x, const Eigen::
 // deficient); the t of the contrast (over z), corrected to the effective samples. Nothing
 // where the contrast is not estimable.
 std::optional<VoxelStatistic> GlmOfVoxel(const Eigen::MatrixXd& drift, const Eigen::MatrixXd& z,
-  const Eigen::VectorXd& y, const Eigen::VectorXd& contrastOverZ, double effectiveSamples)
+  const Eigen::VectorXd& y, const Eigen::VectorXd& contrastOverZ, const ActivityMap& noise)
 {
   const int n = static_cast<int>(z.rows()), q = static_cast<int>(z.cols()), d = static_cast<int>(drift.cols());
   Eigen::MatrixXd design(n, d + q);
@@ -781,8 +781,8 @@ std::optional<VoxelStatistic> GlmOfVoxel(const Eigen::MatrixXd& drift, const Eig
   {
     return std::nullopt;
   }
-  const double t = contrast.dot(coefficients) / std::sqrt(varEffect) * std::sqrt(effectiveSamples / n);
-  return VoxelStatistic{ static_cast<float>(t), static_cast<float>(TPValue(t, effectiveSamples - fit.rank())) };
+  const double t = contrast.dot(coefficients) / std::sqrt(varEffect) * noise.tScale;
+  return VoxelStatistic{ static_cast<float>(t), static_cast<float>(TPValue(t, noise.tDof)) };
 }
 } // namespace
 
@@ -812,7 +812,6 @@ ActivityMap SlidingWindowActivity::ComputeReference() const
     this->Signals(this->Window[s].volume, signals[s]);
   }
   const DriftResidualiser residualise(drift);
-  const double ccaSamples = map.effectiveSamples - (residualise.Rank() - 2);
   const Eigen::MatrixXd zr = residualise(z);
   // CCA: the temporal columns that vary in the window.
   const std::vector<int> columns = VaryingColumns(zr, this->Temporal);
@@ -830,11 +829,11 @@ ActivityMap SlidingWindowActivity::ComputeReference() const
     std::optional<VoxelStatistic> statistic;
     if (cca && !columns.empty())
     {
-      statistic = CcaOfVoxel(x, residualise(y), zr.col(TemporalBasis), this->Settings.restricted, ccaSamples);
+      statistic = CcaOfVoxel(x, residualise(y), zr.col(TemporalBasis), this->Settings.restricted, map.effectiveSamples);
     }
     else if (!cca)
     {
-      statistic = GlmOfVoxel(drift, z, y.col(0), this->GlmContrast, map.effectiveSamples);
+      statistic = GlmOfVoxel(drift, z, y.col(0), this->GlmContrast, map);
     }
     if (statistic)
     {

@@ -11,7 +11,8 @@
 // The map is signed: +rho where the voxel's canonical signal (a non-negative sum of low-pass
 // filters of the data) rises with the contrast's expected response, -rho where it falls.
 // GLM: the raw voxel against every condition's response (and derivatives), constant and
-// drift, the t statistic of the contrast corrected for AR(1) noise.
+// drift, the t statistic of the contrast corrected for the noise's autocorrelation
+// (NoiseAutocorrelation: pooled over a sample of the brain, to lag 32, the fit's bias removed).
 // Updates are incremental (SlidingWindowMoments): O(voxels) per volume. Voxels outside the
 // brain mask (from the first volume) or with no variance are 0 with p = 1.
 // Time t of a volume: its acquisition time in seconds on the run's clock (index * TR).
@@ -30,6 +31,7 @@
 
 #include "RigidTransform.h"
 #include "RestrictedCca.h"
+#include "NoiseAutocorrelation.h"
 #include "OffTaskNull.h"
 #include "SlidingWindowMoments.h"
 #include "TaskDesign.h"
@@ -63,23 +65,24 @@ struct ActivitySettings
   TaskDesign design;                // default: BlockParadigm's (equal blocks, task first)
   std::vector<double> contrast;     // weights per condition of the design; empty: all +1
   bool temporalDerivatives = false; // also each condition's d/dt response (non-periodic designs)
-  /// How the p-values' effective sample size is found for periodic designs: from the noise's
-  /// AR(1) (Bartlett's formula; the default, and always for other designs) or from the same
-  /// statistic at off-task frequencies (OffTaskNull). Measured (Testing/Benchmarks/
-  /// calibration, quick form): the off-task null is closer on the real resting runs (CCA
-  /// 1.43x nominal at p 0.05 against 2.21x, GLM 1.14x against 1.29x) but much worse on
-  /// simulated red noise (AR(2): CCA 3.0x against 1.5x; 1/f: 3.4x against 0.47x), whose power
-  /// falls across the task band, so it is not the default.
+  /// How the p-values account for the noise's autocorrelation: from its estimate to lag 32
+  /// and the exact least-squares variances under it (NoiseAutocorrelation; the default, and
+  /// always for non-periodic designs), or, for periodic designs, from the same statistic at
+  /// off-task frequencies (OffTaskNull). Measured against the AR(1) correction this
+  /// replaced (Testing/Benchmarks/calibration, quick form): the off-task null was closer on
+  /// the real resting runs but much worse on simulated red noise (AR(2): CCA 3.0x nominal
+  /// against 1.5x; 1/f: 3.4x against 0.47x), whose power falls across the task band.
   enum class NoiseModel
   {
-    Ar1,
+    Autocorrelation,
     OffTaskNull
-  } noiseModel = NoiseModel::Ar1;
+  } noiseModel = NoiseModel::Autocorrelation;
   /// Nuisance regressors partialled out of both sides of the statistic besides the window's
   /// linear drift (SlidingWindowMoments): each volume's 6 realignment parameters (AddVolume's
   /// `motion`), and with motionDerivatives also their change since the previous volume. The
   /// residue of head motion that correction leaves (interpolation, spin history) follows
-  /// them. They cost their rank (ActivityMap::nuisanceRank) in degrees of freedom.
+  /// them. They cost degrees of freedom: their rank for white noise, more when they are as slow as
+  /// the noise (NoiseAutocorrelation::ResidualTrace).
   bool motionRegressors = false;
   bool motionDerivatives = false;
   bool spatialFilters = true; // CCA: the five filters; false: the voxel alone
@@ -90,12 +93,17 @@ struct ActivitySettings
 
 struct ActivityMap
 {
-  Volume value;                   // signed rho (CCA) or corrected t (GLM)
-  Volume pvalue;                  // two-sided, 1 outside the mask
-  int samples = 0;                // volumes in the window
-  double effectiveSamples = 0.0;  // after the AR(1) correction
-  double noiseAr1 = 0.0;          // estimated AR(1) coefficient of the noise
-  bool offTaskCalibrated = false; // effectiveSamples from the off-task null (else the AR(1))
+  Volume value;    // signed rho (CCA) or corrected t (GLM)
+  Volume pvalue;   // two-sided, 1 outside the mask
+  int samples = 0; // volumes in the window
+  /// Bartlett's N for the CCA's test, after the noise's autocorrelation and the nuisance
+  /// (NoiseAutocorrelation; white noise: samples - nuisanceRank); for the GLM the same for
+  /// its contrast (reported only).
+  double effectiveSamples = 0.0;
+  double noiseAr1 = 0.0;          // the noise's estimated lag-1 autocorrelation (bias-corrected)
+  double tScale = 1.0;            // GLM: the least-squares t times this is the t under the noise
+  double tDof = 0.0;              // GLM: its degrees of freedom (Satterthwaite)
+  bool offTaskCalibrated = false; // effectiveSamples from the off-task null (else NoiseAutocorrelation)
   int nuisanceRank = 0;           // independent nuisance regressors in the window (taken off the degrees of freedom)
   /// CCA: the map is exact where |value| can reach this (MapRequest::exactFrom). Voxels
   /// whose upper bound on rho is below it were not computed exactly: they cannot reach
@@ -187,7 +195,7 @@ private:
   std::deque<Sample> Window;
   std::vector<unsigned char> BrainMask;
   std::vector<std::size_t> MaskVoxels;     // grid offsets of the brain voxels, in grid order
-  std::vector<std::size_t> NoiseVoxels;    // an even sample of them, for the noise AR(1)
+  std::vector<std::size_t> NoiseVoxels;    // an even sample of them, for the noise's autocorrelation
   std::vector<std::size_t> NoiseMaskIndex; // their indices into MaskVoxels
   std::unique_ptr<OffTaskNull> Null;       // the off-task calibration over NoiseVoxels (periodic designs)
   std::vector<float> NullIn, NullOut;
@@ -212,10 +220,17 @@ private:
   void GatherNull(const std::vector<float>& y, std::vector<float>& out) const;
   /// Filtered minus ReferenceSignals, into y (resized to the moments' signal layout).
   void Signals(const Volume& v, std::vector<float>& y) const;
-  double EstimateNoiseAr1() const;
-  /// Lag-1 autocorrelation of the contrast's response in the window (for Neff).
-  double ResponseLag1() const;
-  /// Zeros with p = 1, and the noise AR(1) and Neff once the window is Ready().
+  /// The window's columns: [1, t - t_first, nuisance] and the Q task regressors.
+  struct WindowDesign
+  {
+    Eigen::MatrixXd nuisance, task;
+  };
+  WindowDesign DesignInWindow() const;
+  /// The noise's autocorrelation from the residuals at NoiseVoxels (pooled).
+  NoiseAutocorrelation EstimateNoise(const WindowDesign& design) const;
+  /// effectiveSamples (CCA), tScale and tDof (GLM) of the map under that noise.
+  void CorrectForNoise(const NoiseAutocorrelation& noise, ActivityMap& map) const;
+  /// Zeros with p = 1, and the noise's correction once the window is Ready().
   /// `pvalues`: the map needs them (the off-task calibration, some ms, runs only then).
   ActivityMap StartMap(bool pvalues) const;
   struct CcaBlockTask

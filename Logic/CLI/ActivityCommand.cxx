@@ -307,13 +307,14 @@ void AddActivityCommand(CLI::App& app)
     ->add_option_function<std::string>(
       "--noise-model",
       [&a](const std::string& name) {
-        a.noiseModel =
-          name == "off-task" ? ActivitySettings::NoiseModel::OffTaskNull : ActivitySettings::NoiseModel::Ar1;
+        a.noiseModel = name == "off-task" ? ActivitySettings::NoiseModel::OffTaskNull
+                                          : ActivitySettings::NoiseModel::Autocorrelation;
       },
-      "p-values' effective samples (block designs): ar1 (the noise's AR(1)) or off-task (the same statistic "
-      "at 1.5 and 2.5 x the task frequency, over a brain sample; see Testing/Benchmarks/calibration)")
-    ->check(CLI::IsMember({ "off-task", "ar1" }))
-    ->default_str("ar1");
+      "how the p-values allow for the noise's autocorrelation: autocorrelation (estimated to lag 32 over a brain "
+      "sample, with the least-squares variances under it) or, for block designs, off-task (the same statistic at "
+      "1.5 and 2.5 x the task frequency; see Testing/Benchmarks/calibration)")
+    ->check(CLI::IsMember({ "off-task", "autocorrelation" }))
+    ->default_str("autocorrelation");
   cmd->add_flag("--whole-run", a.wholeRun, "the window is the whole run so far (growing; --window unused)");
   cmd->add_flag("--unrestricted", c->unrestricted, "CCA without the non-negative weight restriction");
   cmd->add_flag("--no-spatial-filters", c->noFilters, "CCA on the voxel alone (no 3x3 filters)");

@@ -29,7 +29,7 @@ struct AnalysisOptions
   double windowS = DefaultWindowS;
   bool wholeRun = false; // the window is the whole run so far (windowS unused)
   double trS = 0.0;      // 0: the source's (an events file in volumes needs it first)
-  ActivitySettings::NoiseModel noiseModel = ActivitySettings::NoiseModel::Ar1;
+  ActivitySettings::NoiseModel noiseModel = ActivitySettings::NoiseModel::Autocorrelation;
   /// Nuisance regressors (ActivitySettings): the 6 realignment parameters, and with
   /// motionDerivatives (which implies them) their change per volume. Off by default.
   bool motionRegressors = false;

@@ -1,5 +1,5 @@
 neuroglow_add_logic_test(NeuroGlowActivityTests
-  SOURCES ActivityTest.cxx
+  SOURCES ActivityTest.cxx NoiseAutocorrelationTest.cxx
   LIBS NeuroGlowActivity)
 target_include_directories(NeuroGlowActivityTests PRIVATE ${PROJECT_SOURCE_DIR}/Logic/Core/Testing)
 # Against independent implementations (scikit-learn, an SVD reference), through the CLI.
