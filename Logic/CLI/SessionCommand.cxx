@@ -187,8 +187,8 @@ std::vector<CLI::Option*> AddSessionFlags(CLI::App& c, SessionOptions& o)
     c.add_option("--t1", o.t1Path, "the subject's T1 (NIfTI)"),
     c.add_option("--out", o.outputFolder, "session folder: recording/, timings.jsonl, exports"),
     c.add_option("--fdr", o.fdrQ,
-       "the glow shows task activation significant at this false-discovery rate q, graded by the statistic "
-       "(0: by the statistic alone, rho 0.9 or t 5)")
+       "the glow shows task activation significant at this false-discovery rate q (Benjamini-Hochberg over the "
+       "brain), graded by the statistic (0, with no --p-below or --show-above: rho 0.9 or t 5)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str(),
     c.add_option("--censor-fd", o.censorFdMm,

@@ -45,8 +45,8 @@ struct SessionOptions
   bool resume = false;                           // continue the session recorded in outputFolder
   AnalysisOptions analysis;
   /// Where the glow shows (ChooseGlowThreshold): the statistic when showAbove > 0, else an
-  /// uncorrected p when pBelow > 0, else FDR at fdrQ; all 0: rho 0.9 or t 5.
-  double showAbove = 0.0, pBelow = 0.0, fdrQ = 0.0;
+  /// uncorrected p when pBelow > 0, else FDR at fdrQ (default q 0.05); all 0: rho 0.9 or t 5.
+  double showAbove = 0.0, pBelow = 0.0, fdrQ = DefaultFdrQ;
   double censorFdMm = 0.0;     // volumes moving more are left out of the maps (0: none)
   long runStart = -1;          // the run's first acquisition number (-1: the source's)
   double triggerOffsetS = 0.0; // from the paradigm's start to that acquisition

@@ -31,14 +31,17 @@ enum class ThresholdKind
   Statistic // the raw statistic (value: rho for CCA, t for GLM; <= 0: rho 0.9, t 5)
 };
 
-/// Default: the raw statistic (rho 0.9, t 5), graded. FDR q is the statement of error rate
-/// to default to once the p-values are calibrated; measured (Testing/Benchmarks/calibration)
-/// they are not: anti-conservative on real resting data, and under 1.5 mm of simulated head
-/// motion so conservative that q 0.05 shows 1-9% of an activation rho 0.9 shows 15-50% of.
+/// Default: Benjamini-Hochberg at q 0.05 over the brain, graded by the statistic: a statement
+/// of error rate whose meaning does not change with the window, as a raw rho's does. The
+/// p-values under it are measured calibrated (Testing/Benchmarks/calibration: within about 25%
+/// of nominal at p 0.05 on the real resting runs and on simulated white, AR and 1/f noise).
+/// Under strong head motion the noise's autocorrelation rises and q shows less: honestly, as
+/// the data then support less (measured in Testing/Benchmarks/activity/motion_nuisance.md).
+inline constexpr double DefaultFdrQ = 0.05;
 struct GlowThreshold
 {
-  ThresholdKind kind = ThresholdKind::Statistic;
-  double value = 0.0;
+  ThresholdKind kind = ThresholdKind::Fdr;
+  double value = DefaultFdrQ;
 };
 
 /// The glow is graded: a shown voxel's glow level (the shown map's value, what the emission
@@ -49,8 +52,8 @@ struct GlowThreshold
 constexpr double GlowFloor = 0.4;
 
 /// The threshold the operator's options give (CLI and plugin alike): a statistic when
-/// showAbove > 0, else an uncorrected p when pBelow > 0, else FDR at fdrQ; fdrQ 0 too: the
-/// method's default statistic (rho 0.9, t 5).
+/// showAbove > 0, else an uncorrected p when pBelow > 0, else FDR at fdrQ (by default
+/// DefaultFdrQ); fdrQ 0 too: the method's default statistic (rho 0.9, t 5).
 GlowThreshold ChooseGlowThreshold(double showAbove, double pBelow, double fdrQ);
 
 struct SessionSettings
@@ -68,7 +71,7 @@ struct SessionSettings
   /// activation only: positive values), graded above it (GlowFloor). A raw statistic's
   /// meaning depends on the window: noise rho of a windowed CCA grows as the window shrinks
   /// (at 40 volumes the 90th percentile in the brain is about 0.7, at 20 most of it passes
-  /// 0.9); FDR q would not, once calibrated (see GlowThreshold).
+  /// 0.9); FDR q does not (see GlowThreshold), hence the default.
   GlowThreshold glowThreshold;
   /// Censoring: a volume whose FD is above motion.fdThresholdMm is recorded, corrected and in
   /// the QA, but left out of the window and the whole-run map (spin history and interpolation

@@ -53,10 +53,10 @@
       <DoubleVectorProperty name="TriggerOffset" command="SetTriggerOffset" number_of_elements="1" default_values="0">
         <Documentation>Seconds from the paradigm's start to the run's first acquisition.</Documentation>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="Fdr" command="SetFdr" number_of_elements="1" default_values="0">
+      <DoubleVectorProperty name="Fdr" command="SetFdr" number_of_elements="1" default_values="0.05">
         <DoubleRangeDomain name="range" min="0" max="1"/>
-        <Documentation>The glow shows task activation significant at this false-discovery rate q,
-          graded by the statistic (0: not by FDR).</Documentation>
+        <Documentation>The glow shows task activation significant at this false-discovery rate q
+          (Benjamini-Hochberg over the brain), graded by the statistic (0: not by FDR).</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="CensorFd" command="SetCensorFd" number_of_elements="1" default_values="0">
         <DoubleRangeDomain name="range" min="0"/>

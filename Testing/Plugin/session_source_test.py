@@ -44,8 +44,8 @@ def status_of(session):
 sim = os.path.join(work, "sim")
 volumes = 60
 subprocess.run([neuroglow, "simulate", "--t1", "%s/ch2.nii.gz" % data, "--atlas", "%s/aal.nii.gz" % data,
-                "--labels", "Precentral_L,Precentral_R", "--out", sim, "--volumes", str(volumes), "--cnr", "2",
-                "--quiet"], check=True)
+                "--labels", "Precentral_L,Precentral_R", "--out", sim, "--volumes", str(volumes), "--cnr", "3",
+                "--motion-mm", "0.5", "--motion-deg", "0.5", "--quiet"], check=True)  # as the live demo's subject
 out = os.path.join(work, "session")
 session = NeuroGlowSession(Source="replay:%s?speed=10" % os.path.join(sim, "run.nii.gz"),
                            T1FileName="%s/ch2.nii.gz" % data, OutputFolder=out, Period=40, Window=80)

@@ -64,9 +64,14 @@ def live_session(data, t1):
     # NEUROGLOW_LIVE_FOLDER: where the simulated run and the session go (a test knows them then).
     work = os.environ.get("NEUROGLOW_LIVE_FOLDER") or tempfile.mkdtemp(prefix="neuroglow-live-")
     os.makedirs(work, exist_ok=True)
+    # A cooperative subject (0.5 mm, 0.5 degrees of head motion at most) with a clear motor
+    # response (CNR 3): the glow's default threshold is FDR q 0.05, and under the simulator's
+    # default 1.5 mm the noise's autocorrelation leaves q 0.05 little to show in an 80 s
+    # window (Testing/Benchmarks/activity/motion_nuisance.md).
     subprocess.run([cli, "simulate", "--t1", os.path.join(data, "ch2.nii.gz"), "--atlas",
                     os.path.join(data, "aal.nii.gz"), "--labels", "Precentral_L,Precentral_R", "--volumes", "120",
-                    "--cnr", "2", "--out", os.path.join(work, "sim"), "--quiet"], check=True)
+                    "--cnr", "3", "--motion-mm", "0.5", "--motion-deg", "0.5", "--out", os.path.join(work, "sim"),
+                    "--quiet"], check=True)
     session = NeuroGlowSession(registrationName="live session",
                                Source="replay:%s?speed=4" % os.path.join(work, "sim", "run.nii.gz"),
                                T1FileName=t1, OutputFolder=os.path.join(work, "session"), Period=40, Window=80)

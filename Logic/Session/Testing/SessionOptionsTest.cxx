@@ -126,7 +126,8 @@ TEST(SessionOptions, DefaultToEqualBlocksOfTheDefaultPeriodTaskFirst)
   EXPECT_TRUE(s.activity.design.Paradigm()->taskFirst);
   EXPECT_EQ(s.activity.windowS, DefaultWindowS);
   EXPECT_EQ(s.activity.method, ActivityMethod::Cca);
-  EXPECT_EQ(s.glowThreshold.kind, ThresholdKind::Statistic);
+  EXPECT_EQ(s.glowThreshold.kind, ThresholdKind::Fdr);
+  EXPECT_EQ(s.glowThreshold.value, 0.05);
   EXPECT_FALSE(s.censorHighMotion);
   EXPECT_EQ(s.t1TransferFunction, std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json");
   EXPECT_EQ(s.emissionTransferFunction, std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json");
