@@ -37,6 +37,15 @@ int FiltersUsed(const CcaSolution& s)
 }
 } // namespace
 
+int DriftDegree(const ActivitySettings& settings)
+{
+  if (!settings.polynomialDrift)
+  {
+    return 1;
+  }
+  return settings.wholeRun ? 3 : std::min(3, 1 + static_cast<int>(std::floor(settings.windowS / 150.0)));
+}
+
 SlidingWindowActivity::SlidingWindowActivity(const Geometry& grid, const ActivitySettings& settings)
   : Grid(grid)
   , Settings(settings)
@@ -81,7 +90,8 @@ SlidingWindowActivity::SlidingWindowActivity(const Geometry& grid, const Activit
       this->GlmContrast[c * perCondition] = this->Weights[c];
     }
   }
-  this->K = settings.motionRegressors ? (settings.motionDerivatives ? 12 : 6) : 0;
+  this->MotionColumns = settings.motionRegressors ? (settings.motionDerivatives ? 12 : 6) : 0;
+  this->K = this->MotionColumns + DriftDegree(settings) - 1;
   if (this->Q + this->K > SlidingWindowMoments::MaxSize)
   {
     throw InputError("activity: at most " + std::to_string(SlidingWindowMoments::MaxSize) +
@@ -136,15 +146,22 @@ Eigen::VectorXd SlidingWindowActivity::RegressorsWithNuisance(double t, const Re
 {
   Eigen::VectorXd z(this->Q + this->K);
   z.head(this->Q) = this->Regressors(t);
-  for (int a = 0; a < 6 && this->K > 0; ++a)
+  for (int a = 0; a < 6 && this->MotionColumns > 0; ++a)
   {
     z[this->Q + a] = motion[a];
-    if (this->K == 12)
+    if (this->MotionColumns == 12)
     {
       z[this->Q + 6 + a] = this->Window.empty() ? 0.0 : motion[a] - this->PreviousMotion[a];
     }
   }
   this->PreviousMotion = motion;
+  // Powers of the run's time in units of 100 s: any origin spans the same polynomials, and
+  // this scale keeps a 20 min run's cube near 1.7e3 (the sums stay far from rounding).
+  const double u = t / 100.0;
+  for (int d = 2; this->MotionColumns + d - 2 < this->K; ++d)
+  {
+    z[this->Q + this->MotionColumns + d - 2] = std::pow(u, d);
+  }
   return z;
 }
 

@@ -85,11 +85,20 @@ struct ActivitySettings
   /// the noise (NoiseAutocorrelation::ResidualTrace).
   bool motionRegressors = false;
   bool motionDerivatives = false;
+  /// Slow drift beyond the linear: powers (t / 100 s)^2 .. ^d of the run's time as nuisance,
+  /// d = DriftDegree(): AFNI's rule 1 + floor(span / 150 s) for a sliding window (so the 80 s
+  /// live window keeps its linear drift alone: a quadratic over 80 s would take a share of a
+  /// 40 s task period), and 3 for the whole run, whose length is not known in advance (a 5 min
+  /// run's degree by the same rule; a shorter run pays 2 degrees of freedom too many).
+  bool polynomialDrift = false;
   bool spatialFilters = true; // CCA: the five filters; false: the voxel alone
   bool restricted = true;     // CCA: non-negative spatial weights
   int refreshEvery = 256;     // rebuild the running sums from the window every N updates
   double maskFraction = 0.15; // brain mask: first volume above this x its 98th percentile
 };
+
+/// The polynomial degree of the drift in `settings`' window (1: linear only).
+int DriftDegree(const ActivitySettings& settings);
 
 struct ActivityMap
 {
@@ -189,6 +198,7 @@ private:
   int Capacity;
   int P, Q;
   int K = 0;                   // nuisance regressors, after the Q in every sample's z
+  int MotionColumns = 0;       // the first of them: realignment (0, 6 or 12), then drift powers
   int Temporal;                // CCA: temporal columns (z's first ones, <= 4); GLM: Q
   std::vector<double> Weights; // the contrast over the design's conditions
   Eigen::VectorXd GlmContrast; // GLM: the contrast over z (0 on derivatives)

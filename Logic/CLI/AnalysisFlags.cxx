@@ -33,12 +33,14 @@ std::vector<CLI::Option*> AddAnalysisFlags(CLI::App& command, AnalysisOptions& o
           {
             options.motionRegressors = options.motionRegressors || kind == "motion";
             options.motionDerivatives = options.motionDerivatives || kind == "motion-derivatives";
+            options.polynomialDrift = options.polynomialDrift || kind == "drift";
           }
         },
         "regressed out besides the linear drift: motion (the 6 realignment parameters), motion-derivatives "
-        "(and their change per volume), comma-separated")
+        "(and their change per volume), drift (polynomial: degree 1 + window / 150 s, 3 for the whole run), "
+        "comma-separated")
       ->delimiter(',')
-      ->check(CLI::IsMember({ "motion", "motion-derivatives" })),
+      ->check(CLI::IsMember({ "motion", "motion-derivatives", "drift" })),
   };
 }
 

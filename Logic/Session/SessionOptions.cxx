@@ -100,6 +100,7 @@ void ReadLaterKeys(const nlohmann::json& j, SessionOptions& o)
   o.analysis.derivatives = j.value("derivatives", o.analysis.derivatives);
   o.analysis.motionRegressors = j.value("motion_regressors", o.analysis.motionRegressors); // before nuisance
   o.analysis.motionDerivatives = j.value("motion_derivatives", o.analysis.motionDerivatives);
+  o.analysis.polynomialDrift = j.value("polynomial_drift", o.analysis.polynomialDrift);
 }
 } // namespace
 
@@ -129,6 +130,7 @@ ActivitySettings ActivitySettingsFrom(const AnalysisOptions& o, const OptionName
   s.noiseModel = o.noiseModel;
   s.motionRegressors = o.motionRegressors || o.motionDerivatives;
   s.motionDerivatives = o.motionDerivatives;
+  s.polynomialDrift = o.polynomialDrift;
   return s;
 }
 
@@ -185,7 +187,7 @@ std::string SessionOptionsJson(const SessionOptions& o)
     { "tf", o.t1TransferFunction }, { "emission_tf", o.emissionTransferFunction }, { "run_start", o.runStart },
     { "trigger_offset_s", o.triggerOffsetS }, { "events", a.eventsFile }, { "contrast", a.contrast },
     { "derivatives", a.derivatives }, { "motion_regressors", a.motionRegressors },
-    { "motion_derivatives", a.motionDerivatives } };
+    { "motion_derivatives", a.motionDerivatives }, { "polynomial_drift", a.polynomialDrift } };
   return ToJsonText(j, 2);
 }
 

@@ -34,6 +34,7 @@ struct AnalysisOptions
   /// motionDerivatives (which implies them) their change per volume. Off by default.
   bool motionRegressors = false;
   bool motionDerivatives = false;
+  bool polynomialDrift = false; // drift beyond the linear (ActivitySettings::polynomialDrift)
 };
 
 struct SessionOptions

@@ -72,6 +72,11 @@
         <BooleanDomain name="bool"/>
         <Documentation>Also their change per volume (12 regressors in all).</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="PolynomialDrift" command="SetPolynomialDrift" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Regress slow drift beyond the linear: a polynomial of the run's time of degree
+          1 + window / 150 s (the 80 s window keeps the linear alone), and 3 for the whole-run map.</Documentation>
+      </IntVectorProperty>
       <DoubleVectorProperty name="PBelow" command="SetPBelow" number_of_elements="1" default_values="0">
         <DoubleRangeDomain name="range" min="0" max="1"/>
         <Documentation>Instead: where the uncorrected p is at most this (0: not by p).</Documentation>

@@ -674,6 +674,54 @@ TEST(SlidingWindowActivity, MotionRegressorsEqualTheReferenceAndRemoveTaskLocked
     }
 }
 
+TEST(SlidingWindowActivity, PolynomialDriftTakesOutACubicTrendAndEqualsTheReference)
+{
+  // AFNI's degree rule: the 80 s window keeps its linear drift, 300 s gets a cubic, the
+  // whole run a cubic.
+  ActivitySettings rule = Settings(ActivityMethod::Cca);
+  rule.polynomialDrift = true;
+  rule.windowS = 80.0;
+  EXPECT_EQ(DriftDegree(rule), 1);
+  rule.windowS = 160.0;
+  EXPECT_EQ(DriftDegree(rule), 2);
+  rule.wholeRun = true;
+  EXPECT_EQ(DriftDegree(rule), 3);
+  rule.polynomialDrift = false;
+  EXPECT_EQ(DriftDegree(rule), 1);
+  // A cubic of the run's time added to every voxel (10 sigma over the run) is in the
+  // nuisance's span: with the drift regressed the map does not see it; without, it does.
+  for (ActivityMethod method : { ActivityMethod::Cca, ActivityMethod::Glm })
+  {
+    ActivitySettings s = Settings(method);
+    s.windowS = 300.0;
+    s.polynomialDrift = true;
+    ActivitySettings linear = s;
+    linear.polynomialDrift = false;
+    const auto run = SyntheticRun(100, s.trS, s.design, 1.0, 0.3, 17);
+    SlidingWindowActivity clean(SmallGrid(), s), drifting(SmallGrid(), s), linearOnly(SmallGrid(), linear),
+      linearClean(SmallGrid(), linear);
+    for (std::size_t a = 0; a < run.size(); ++a)
+    {
+      const double u = (a * s.trS - 100.0) / 100.0;
+      Volume moved = run[a];
+      for (float& v : moved.Data())
+        v += static_cast<float>(100.0 * (u * u * u - 0.5 * u * u));
+      clean.AddVolume(run[a], a * s.trS);
+      linearClean.AddVolume(run[a], a * s.trS);
+      drifting.AddVolume(moved, a * s.trS);
+      linearOnly.AddVolume(moved, a * s.trS);
+    }
+    const ActivityMap fast = drifting.Compute(), slow = drifting.ComputeReference();
+    const std::string what = method == ActivityMethod::Cca ? "CCA" : "GLM";
+    EXPECT_EQ(fast.nuisanceRank, 2) << what;
+    EXPECT_LT(MaxDifference(fast.value, slow.value), 1e-5) << what;
+    EXPECT_LT(MaxDifference(fast.pvalue, slow.pvalue), 1e-5) << what;
+    EXPECT_LT(MaxDifference(fast.value, clean.Compute().value), 1e-3) << what << ": the cubic is gone";
+    EXPECT_GT(MaxDifference(linearOnly.Compute().value, linearClean.Compute().value), 0.1)
+      << what << ": a linear drift alone leaves it";
+  }
+}
+
 TEST(SlidingWindowActivity, AContrastBetweenConditionsSignsTheVoxelsThatPreferEach)
 {
   const TaskDesign design = TwoConditionEvents(240.0, 5);

@@ -49,7 +49,8 @@ std::map<std::string, ExpectedDefault> OptionDefaults()
     { "TriggerOffset", Number(d.triggerOffsetS) }, { "Fdr", Number(d.fdrQ) }, { "CensorFd", Number(d.censorFdMm) },
     { "PBelow", Number(d.pBelow) }, { "ShowAbove", Number(d.showAbove) }, { "Illumination", Number(d.illumination) },
     { "Resume", Number(d.resume) }, { "MotionRegressors", Number(a.motionRegressors) },
-    { "MotionDerivatives", Number(a.motionDerivatives) }, { "Running", Number(0) } };
+    { "MotionDerivatives", Number(a.motionDerivatives) }, { "PolynomialDrift", Number(a.polynomialDrift) },
+    { "Running", Number(0) } };
 }
 
 std::string Attribute(const std::string& attributes, const std::string& name)

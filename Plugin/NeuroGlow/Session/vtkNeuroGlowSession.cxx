@@ -247,6 +247,16 @@ int vtkNeuroGlowSession::GetMotionDerivatives()
   return this->Options->analysis.motionDerivatives ? 1 : 0;
 }
 
+void vtkNeuroGlowSession::SetPolynomialDrift(int on)
+{
+  SetOption(this, this->Options->analysis.polynomialDrift, on != 0);
+}
+
+int vtkNeuroGlowSession::GetPolynomialDrift()
+{
+  return this->Options->analysis.polynomialDrift ? 1 : 0;
+}
+
 void vtkNeuroGlowSession::SetIllumination(int illumination)
 {
   SetOption(this, this->Options->illumination, illumination != 0);

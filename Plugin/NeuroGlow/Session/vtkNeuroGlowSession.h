@@ -69,6 +69,8 @@ public:
   int GetMotionRegressors();
   void SetMotionDerivatives(int on); // and their change per volume
   int GetMotionDerivatives();
+  void SetPolynomialDrift(int on); // drift beyond the linear (ActivitySettings::polynomialDrift)
+  int GetPolynomialDrift();
   void SetIllumination(int illumination); // AL and AE (the glow)
   int GetIllumination();
   void SetResume(int resume); // 1: continue the session recorded in OutputFolder
