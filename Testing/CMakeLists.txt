@@ -30,6 +30,8 @@ add_test(NAME CLI.ActivityMapsFindTheSimulatedActivation
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/activity_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.ActivityCensorsHighFdVolumesOutOfTheMap
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/activity_censor_test.py $<TARGET_FILE:neuroglow> ${data})
+add_test(NAME CLI.MotionRegressorsKeepTheNoiseModelAndTheNullFalsePositiveRate
+  COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/null_motion_nuisance_test.py $<TARGET_FILE:neuroglow> ${data})
 
 # Reliability and security (issue #9; Testing/Reliability/RESULTS.md): a session killed at
 # random moments leaves an intact recording; no process is started from the product's code.

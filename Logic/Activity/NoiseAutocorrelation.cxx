@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 
 namespace neuroglow
 {
@@ -74,28 +76,62 @@ Eigen::MatrixXd ExpectedLagSums(const Eigen::MatrixXd& basis, int lags)
   return a;
 }
 
-// Shrinks v_1.. toward 0 just enough that the spectrum v_0 + 2 sum v_k cos(wk) stays at or
-// above 5% of its mean (v_0 = 1) at every frequency: a Toeplitz V with a spectrum that dips
-// below zero is not a covariance.
-Eigen::VectorXd KeepSpectrumPositive(Eigen::VectorXd v)
+constexpr double SpectrumFloor = 0.05; // of the spectrum's mean (v_0 = 1)
+
+// The lowest value of the spectrum v_0 + 2 sum v_k cos(wk) over w in [0, pi].
+double LowestSpectrum(const Eigen::VectorXd& v)
 {
   const int lags = static_cast<int>(v.size()) - 1, points = 64 * (lags + 1);
-  constexpr double Pi = 3.14159265358979323846, Floor = 0.05;
-  double lowest = 1.0;
+  constexpr double Pi = 3.14159265358979323846;
+  double lowest = std::numeric_limits<double>::infinity();
   for (int i = 0; i <= points; ++i)
   {
-    double s = 1.0;
+    double s = v[0];
     for (int k = 1; k <= lags; ++k)
     {
       s += 2.0 * v[k] * std::cos(Pi * i / points * k);
     }
     lowest = std::min(lowest, s);
   }
-  if (lowest < Floor)
+  return lowest;
+}
+
+// Shrinks v_1.. toward 0 just enough that the spectrum stays at or above SpectrumFloor at
+// every frequency: a Toeplitz V with a spectrum that dips below zero is not a covariance.
+Eigen::VectorXd KeepSpectrumPositive(Eigen::VectorXd v)
+{
+  const double lowest = LowestSpectrum(v);
+  if (lowest < SpectrumFloor)
   {
-    v.tail(lags) *= (1.0 - Floor) / (1.0 - lowest);
+    v.tail(v.size() - 1) *= (1.0 - SpectrumFloor) / (1.0 - lowest);
   }
   return v;
+}
+
+// v to lag l from the observed ratios: ratio_k = sum_j v_j A(k, j) / sum_j v_j A(0, j),
+// k = 1..l, with v_0 = 1, is linear in v. Nothing when the equations are ill-conditioned
+// (reciprocal condition below 1e-3) or the solution is not finite.
+std::optional<Eigen::VectorXd> SolveLags(const Eigen::MatrixXd& a, const Eigen::VectorXd& observed, int l)
+{
+  Eigen::MatrixXd m(l, l);
+  Eigen::VectorXd rhs(l);
+  for (int k = 1; k <= l; ++k)
+  {
+    for (int j = 1; j <= l; ++j)
+    {
+      m(k - 1, j - 1) = a(k, j) - observed[k] * a(0, j);
+    }
+    rhs[k - 1] = -(a(k, 0) - observed[k] * a(0, 0));
+  }
+  const Eigen::FullPivLU<Eigen::MatrixXd> solve(m);
+  if (!solve.isInvertible() || solve.rcond() < 1e-3)
+  {
+    return std::nullopt;
+  }
+  Eigen::VectorXd v(l + 1);
+  v[0] = 1.0;
+  v.tail(l) = solve.solve(rhs);
+  return v.allFinite() ? std::optional<Eigen::VectorXd>(v) : std::nullopt;
 }
 } // namespace
 
@@ -137,31 +173,21 @@ NoiseAutocorrelation NoiseAutocorrelation::FromResiduals(
   {
     return NoiseAutocorrelation();
   }
-  // ratio_k = sum_j v_j A(k, j) / sum_j v_j A(0, j), k = 1..L, with v_0 = 1: linear in v.
+  // With many regressors the equations for the highest lags are nearly singular (the
+  // projection leaves little of them to see): measured on a 100-volume whole run with 14
+  // columns (drift, task, motion), lag 25 gave rcond 2e-5 and a nonsense v whose spectrum had
+  // to be shrunk to white. So the largest lag whose equations are well conditioned and whose
+  // spectrum is a covariance's is taken; only lag 1 is ever shrunk.
   const Eigen::MatrixXd a = ExpectedLagSums(basis, lags);
-  Eigen::MatrixXd m(lags, lags);
-  Eigen::VectorXd rhs(lags);
-  for (int k = 1; k <= lags; ++k)
+  for (int l = lags; l >= 1; l -= std::max(1, l / 4))
   {
-    for (int j = 1; j <= lags; ++j)
+    std::optional<Eigen::VectorXd> v = SolveLags(a, observed, l);
+    if (v && (l == 1 || LowestSpectrum(*v) >= SpectrumFloor))
     {
-      m(k - 1, j - 1) = a(k, j) - observed[k] * a(0, j);
+      return NoiseAutocorrelation(KeepSpectrumPositive(*v));
     }
-    rhs[k - 1] = -(a(k, 0) - observed[k] * a(0, 0));
   }
-  const Eigen::FullPivLU<Eigen::MatrixXd> solve(m);
-  if (!solve.isInvertible())
-  {
-    return NoiseAutocorrelation();
-  }
-  Eigen::VectorXd v(lags + 1);
-  v[0] = 1.0;
-  v.tail(lags) = solve.solve(rhs);
-  if (!v.allFinite())
-  {
-    return NoiseAutocorrelation();
-  }
-  return NoiseAutocorrelation(KeepSpectrumPositive(v));
+  return NoiseAutocorrelation();
 }
 
 Eigen::MatrixXd NoiseAutocorrelation::Apply(const Eigen::MatrixXd& x) const
