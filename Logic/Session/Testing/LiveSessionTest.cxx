@@ -594,10 +594,10 @@ TEST(SessionPipeline, GlowsOnceTheWindowIsFullWhereTheActivationIs)
 {
   NEUROGLOW_REQUIRE_DATA(DataFile("ch2.nii.gz"));
   NEUROGLOW_REQUIRE_DATA(DataFile("aal.nii.gz"));
-  const SimulationSettings sim = SteadyMotorSettings(44, 2.0); // 40 s period, TR 2 s
+  const SimulationSettings sim = SteadyMotorSettings(44, 3.0); // 40 s period, TR 2 s
   const SimulatedRun run = MotorRun(sim);
-  SessionSettings settings = Settings(false);
-  settings.activity.windowS = 80.0; // 40 volumes: the default show threshold's calibration
+  SessionSettings settings = Settings(false); // the default threshold: FDR q 0.05
+  settings.activity.windowS = 80.0;           // 40 volumes
   settings.activity.design = sim.design;
   SessionPipeline pipeline(settings);
   int firstGlow = -1;
@@ -629,8 +629,8 @@ TEST(SessionPipeline, GlowsOnceTheWindowIsFullWhereTheActivationIs)
     {
       EXPECT_EQ(p.shownVoxels, 0) << "volume " << t << ": a glow before the window is full";
     }
-    // rho 0.9 (the default) shows over 10% of this partly covered activation at 40 volumes
-    // (FDR q 0.05 about 9%: 88 of 1015 voxels, 7 noise voxels).
+    // At CNR 3, q 0.05 shows over 10% of this partly covered activation at 40 volumes (at
+    // CNR 2 about 9%, where rho 0.9, the default before FDR, showed more than 10%).
     if (activeShown > 0.1 * active && firstGlow < 0)
     {
       firstGlow = t;
