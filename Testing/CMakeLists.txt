@@ -12,6 +12,8 @@ add_test(NAME CLI.BadInputGivesOneClearLineAndExitCode2
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/CLI/bad_input_test.sh $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.InfoAgreesWithNibabelOnRealFiles
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/info_vs_nibabel.py $<TARGET_FILE:neuroglow> ${data})
+add_test(NAME CLI.T1FromObliqueAndEnhancedDicomHasDcm2niixGeometryAndVoxels
+  COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/t1_dicom_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.SimulatedMotorRunFollowsTheParadigmInItsTruthOnly
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/simulate_truth_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.LaoAgreesWithAnIndependentNumpyImplementation

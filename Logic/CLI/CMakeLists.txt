@@ -2,6 +2,7 @@
 add_executable(neuroglow
   main.cxx
   InfoCommand.cxx
+  T1Command.cxx
   SimulateCommand.cxx
   ActivityCommand.cxx
   AnalysisFlags.cxx

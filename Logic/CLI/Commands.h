@@ -9,6 +9,7 @@ namespace neuroglow::cli
 {
 
 void AddInfoCommand(CLI::App& app);
+void AddT1Command(CLI::App& app);
 void AddSimulateCommand(CLI::App& app);
 void AddActivityCommand(CLI::App& app);
 void AddLaoCommand(CLI::App& app);

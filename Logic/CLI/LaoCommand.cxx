@@ -3,6 +3,7 @@
 #include "Commands.h"
 
 #include "AmbientOcclusionVolume.h"
+#include "AnatomyReader.h"
 #include "GridCoarsening.h"
 #include "InputError.h"
 #include "JsonText.h"
@@ -274,7 +275,7 @@ void RunLao(const LaoOptions& o)
 {
   CheckOptions(o);
   const auto start = std::chrono::steady_clock::now();
-  const Volume t1 = ReadNiftiVolume(o.volume);
+  const Volume t1 = ReadAnatomy(o.volume);
   const TransferFunction tf = TransferFunction::ReadPreset(o.tf);
   nlohmann::json report = StartReport(o, SecondsSince(start));
   const ActivityInput activity = ReadActivityInput(o);
@@ -295,7 +296,7 @@ void AddLaoCommand(CLI::App& app)
   auto* cmd = app.add_subcommand(
     "lao", "Local ambient occlusion of a T1 (AL) and of an activity map's emission (AE), on the T1 grid");
   auto o = std::make_shared<LaoOptions>();
-  cmd->add_option("--volume", o->volume, "T1 NIfTI")->required();
+  cmd->add_option("--volume", o->volume, "the subject's T1: NIfTI, or a DICOM series folder")->required();
   cmd->add_option("--tf", o->tf, "T1 transfer function (ParaView preset JSON)")->capture_default_str();
   cmd->add_option("--unit-mm", o->unitMm, "opacity unit distance, mm (default: the preset's, else 1)");
   cmd->add_option("--rays", o->settings.rays, "ray directions K")->capture_default_str();

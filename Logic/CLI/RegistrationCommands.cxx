@@ -1,6 +1,7 @@
 // neuroglow motion-correct and neuroglow coregister: the registration library on files.
 #include "Commands.h"
 
+#include "AnatomyReader.h"
 #include "Coregistration.h"
 #include "InputError.h"
 #include "JsonText.h"
@@ -208,7 +209,7 @@ void RunCoregistration(const CoregisterOptions& o)
   {
     throw InputError(movingPath + ": has volumes 0.." + std::to_string(n - 1) + ", not " + std::to_string(index));
   }
-  const Volume t1 = ReadNiftiVolume(o.fixed);
+  const Volume t1 = ReadAnatomy(o.fixed);
   CoregistrationSettings s = o.settings;
   s.start = ParseCoregistrationStart(o.start);
   const CoregistrationResult r = Coregister(epiFile.series.volumes[index], t1, s);
@@ -263,7 +264,7 @@ void AddCoregisterCommand(CLI::App& app)
   auto o = std::make_shared<CoregisterOptions>();
   CoregistrationSettings& s = o->settings;
   cmd->add_option("--moving", o->moving, "EPI NIfTI, optionally FILE,INDEX for a volume of a 4D run")->required();
-  cmd->add_option("--fixed", o->fixed, "T1 NIfTI (3D)")->required();
+  cmd->add_option("--fixed", o->fixed, "the subject's T1: NIfTI, or a DICOM series folder")->required();
   cmd->add_option("--out", o->out, "matrix file: 4 lines of 4 numbers (fMRI world -> T1 world, RAS mm)")->required();
   cmd->add_flag("--affine", s.affine, "12-parameter affine instead of rigid");
   cmd->add_option("--levels", s.levels, "pyramid levels (1-5)")->capture_default_str();

@@ -3,6 +3,7 @@
 #include "Commands.h"
 #include "GlowLightingWorker.h"
 
+#include "AnatomyReader.h"
 #include "InputError.h"
 #include "JsonText.h"
 #include "LaoSettings.h"
@@ -411,7 +412,7 @@ void RunRender(const RenderOptions& o)
   const auto size = ParseSize(o.size);
   CheckOptions(o);
   const auto start = std::chrono::steady_clock::now();
-  const Volume t1 = ReadNiftiVolume(o.t1);
+  const Volume t1 = ReadAnatomy(o.t1);
   const TransferFunction tf = TransferFunction::ReadPreset(o.tf);
   vtkSmartPointer<vtkImageData> image = ToImageData(t1, "T1");
   const vtkSmartPointer<vtkVolumeProperty> property = MakeVolumeProperty(tf, o);
@@ -438,7 +439,7 @@ void AddRenderCommand(CLI::App& app)
 {
   auto* cmd = app.add_subcommand("render", "Render the T1 with LAO and the activity's glow, offscreen, to a PNG");
   auto o = std::make_shared<RenderOptions>();
-  cmd->add_option("--t1", o->t1, "T1 NIfTI")->required();
+  cmd->add_option("--t1", o->t1, "the subject's T1: NIfTI, or a DICOM series folder")->required();
   cmd->add_option("--tf", o->tf, "T1 transfer function (ParaView preset JSON)")->capture_default_str();
   cmd->add_option("--activity", o->activity, "activity map NIfTI (fMRI grid)");
   cmd->add_option("--xfm", o->xfm, "fMRI-to-T1 world matrix file (4 lines of 4 numbers; default identity)");

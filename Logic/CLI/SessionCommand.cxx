@@ -184,7 +184,7 @@ std::vector<CLI::Option*> AddSessionFlags(CLI::App& c, SessionOptions& o)
 {
   return {
     c.add_option("--source", o.source, "replay:..., folder:... or igtl://... (see receive)"),
-    c.add_option("--t1", o.t1Path, "the subject's T1 (NIfTI)"),
+    c.add_option("--t1", o.t1Path, "the subject's T1: NIfTI, or a DICOM series folder"),
     c.add_option("--out", o.outputFolder, "session folder: recording/, timings.jsonl, exports"),
     c.add_option("--fdr", o.fdrQ,
        "the glow shows task activation significant at this false-discovery rate q (Benjamini-Hochberg over the "

@@ -1,6 +1,7 @@
 // neuroglow simulate: a realistic task-fMRI run from a real T1 and atlas, with ground truth.
 #include "Commands.h"
 
+#include "AnatomyReader.h"
 #include "AtlasLabels.h"
 #include "DesignFiles.h"
 #include "InputError.h"
@@ -76,7 +77,7 @@ std::function<void(int, int)> VolumeProgress(bool quiet)
 void RunSimulate(const SimulateOptions& o)
 {
   const SimulationSettings s = SettingsOf(o);
-  const Volume t1 = ReadNiftiVolume(o.t1);
+  const Volume t1 = ReadAnatomy(o.t1);
   const Volume atlas = ReadNiftiVolume(o.atlas);
   const std::vector<int> labels = ResolveLabels(o.labels, o.atlas, LabelsPresent(atlas));
   const Volume mask = LabelMask(atlas, labels);
@@ -103,7 +104,7 @@ void AddSimulateCommand(CLI::App& app)
     "simulate", "Make a realistic EPI run from a real T1 with activation in atlas labels, plus ground truth");
   auto o = std::make_shared<SimulateOptions>();
   SimulationSettings& s = o->settings;
-  cmd->add_option("--t1", o->t1, "T1 NIfTI (3D)")->required();
+  cmd->add_option("--t1", o->t1, "the subject's T1: NIfTI, or a DICOM series folder")->required();
   cmd->add_option("--atlas", o->atlas, "label atlas NIfTI (3D), e.g. aal.nii.gz")->required();
   cmd->add_option("--labels", o->labels,
     "activated labels: numbers or names from the atlas's .txt sidecar, comma-separated "

@@ -14,6 +14,7 @@ int main(int argc, char** argv)
   app.set_version_flag("--version", std::string("neuroglow 0.1.0"));
   neuroglow::EnableParallelBackend();
   neuroglow::cli::AddInfoCommand(app);
+  neuroglow::cli::AddT1Command(app);
   neuroglow::cli::AddSimulateCommand(app);
   neuroglow::cli::AddActivityCommand(app);
   neuroglow::cli::AddLaoCommand(app);

@@ -15,6 +15,7 @@ add_library(NeuroGlowIntake STATIC
   DicomDecode.cxx
   DicomWorkerWire.cxx
   DicomFile.cxx
+  AnatomyReader.cxx
   ChildProcessWorker.cxx
   SiemensCsaHeader.cxx
   SliceAssembler.cxx

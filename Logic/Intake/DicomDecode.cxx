@@ -220,10 +220,11 @@ DicomPixels DecodePixels(const gdcm::Image& image, const std::string& path)
 
 // ----------------------------------------------------------------------------- header
 
-// Series, acquisition, instance and temporal numbers, and the TR (s).
+// Series (UID and description), acquisition, instance and temporal numbers, and the TR (s).
 void ReadHeaderFields(const gdcm::DataSet& ds, DicomImage& out)
 {
   out.seriesUid = TextValue(ds, Tags::SeriesInstanceUID);
+  out.seriesDescription = TextValue(ds, Tags::SeriesDescription);
   out.acquisitionNumber = IntegerValue(ds, Tags::AcquisitionNumber);
   out.instanceNumber = IntegerValue(ds, Tags::InstanceNumber);
   out.temporalPosition = IntegerValue(ds, Tags::TemporalPositionIdentifier);

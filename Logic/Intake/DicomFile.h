@@ -33,7 +33,8 @@ struct DicomImage
   };
   Layout layout = Layout::Slice;
   std::string seriesUid;
-  long acquisitionNumber = -1; // -1: absent
+  std::string seriesDescription; // SeriesDescription; empty when absent
+  long acquisitionNumber = -1;   // -1: absent
   long instanceNumber = -1;
   long temporalPosition = -1;   // TemporalPositionIdentifier (classic slices)
   long imagesInAcquisition = 0; // slices per volume if the file says (classic slices); 0 unknown

@@ -37,6 +37,7 @@ constexpr DicomTag SpacingBetweenSlices{ 0x0018, 0x0088 };
 constexpr DicomTag MRTimingAndRelatedParametersSequence{ 0x0018, 0x9112 };
 
 // Identification and image plane.
+constexpr DicomTag SeriesDescription{ 0x0008, 0x103E };
 constexpr DicomTag SeriesInstanceUID{ 0x0020, 0x000E };
 constexpr DicomTag AcquisitionNumber{ 0x0020, 0x0012 };
 constexpr DicomTag InstanceNumber{ 0x0020, 0x0013 };

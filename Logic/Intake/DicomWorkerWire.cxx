@@ -104,6 +104,7 @@ std::vector<char> DicomImageToWire(const DicomImage& image)
   w.Bytes.reserve(voxels * sizeof(float) + image.volumes.size() * 128 + 256); // one allocation
   w.Put(static_cast<std::int32_t>(image.layout));
   w.PutText(image.seriesUid);
+  w.PutText(image.seriesDescription);
   for (const long n :
     { image.acquisitionNumber, image.instanceNumber, image.temporalPosition, image.imagesInAcquisition })
   {
@@ -137,6 +138,7 @@ DicomImage DicomImageFromWire(const std::vector<char>& bytes)
   DicomImage image;
   image.layout = static_cast<DicomImage::Layout>(r.Get<std::int32_t>());
   image.seriesUid = r.GetText();
+  image.seriesDescription = r.GetText();
   for (long* n :
     { &image.acquisitionNumber, &image.instanceNumber, &image.temporalPosition, &image.imagesInAcquisition })
   {

@@ -41,7 +41,7 @@ struct SessionOptions
 {
   /// OpenIGTLink's port on this machine, where a scanner's bridge sends its images.
   std::string source = "igtl://127.0.0.1:18944"; // or replay:FILE, folder:DIR
-  std::string t1Path;                            // the subject's T1 (NIfTI)
+  std::string t1Path;                            // the subject's T1 (NIfTI, or a DICOM series folder)
   std::string outputFolder;                      // the session folder: recording, exports
   bool resume = false;                           // continue the session recorded in outputFolder
   AnalysisOptions analysis;

@@ -1,5 +1,6 @@
 #include "SessionPipeline.h"
 
+#include "AnatomyReader.h"
 #include "InputError.h"
 #include "NiftiIO.h"
 #include "Significance.h"
@@ -41,7 +42,7 @@ double RunTrS(double firstVolumeTrS, const SessionSettings& settings)
 
 SessionPipeline::SessionPipeline(const SessionSettings& settings)
   : Settings(settings)
-  , Anatomy(std::make_shared<const Volume>(ReadNiftiVolume(settings.t1Path)))
+  , Anatomy(std::make_shared<const Volume>(ReadAnatomy(settings.t1Path)))
   , QualityOfRun(settings.motion.fdThresholdMm)
 {
 }

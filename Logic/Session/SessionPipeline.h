@@ -63,7 +63,7 @@ struct SessionSettings
   MotionCorrectionSettings motion;
   CoregistrationSettings coregistration;
   LaoSettings lao;
-  std::string t1Path;                   // the subject's T1 (NIfTI)
+  std::string t1Path;                   // the subject's T1: NIfTI, or a DICOM series folder (ReadAnatomy)
   std::string t1TransferFunction;       // ParaView preset for the T1 (AL)
   std::string emissionTransferFunction; // ParaView preset for the activity's emission (AE)
   bool illumination = true;             // light the shown map: AL, and cE and AE per map (GlowLightingWorker)

@@ -23,6 +23,7 @@ void ExpectSameDicomImage(const DicomImage& got, const DicomImage& expected)
 {
   EXPECT_EQ(got.layout, expected.layout);
   EXPECT_EQ(got.seriesUid, expected.seriesUid);
+  EXPECT_EQ(got.seriesDescription, expected.seriesDescription);
   EXPECT_EQ(got.acquisitionNumber, expected.acquisitionNumber);
   EXPECT_EQ(got.instanceNumber, expected.instanceNumber);
   EXPECT_EQ(got.temporalPosition, expected.temporalPosition);
