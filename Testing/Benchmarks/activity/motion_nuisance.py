@@ -115,6 +115,7 @@ def write(rows, out):
                     mean("neff", active=False, **m), 100 * mean("tpr_fdr", active=True, **m),
                     100 * mean("false_share_fdr", active=True, **m)))
     text = "\n".join(lines) + "\n"
+    os.makedirs(out, exist_ok=True)
     with open(os.path.join(out, "motion_nuisance.md"), "w") as f:
         f.write(text)
     with open(os.path.join(out, "motion_nuisance.json"), "w") as f:
