@@ -400,7 +400,8 @@ std::vector<int> VaryingColumns(const Eigen::MatrixXd& zr, int temporal)
 }
 } // namespace
 
-void SlidingWindowActivity::CorrectForNoise(const NoiseAutocorrelation& noise, ActivityMap& map) const
+void SlidingWindowActivity::CorrectForNoise(
+  const WindowDesign& d, const NoiseAutocorrelation& noise, ActivityMap& map) const
 {
   // CCA: a correlation with the temporal columns x (residualised on drift and nuisance, R_N)
   // has variance inflation(x) / tr(R_N V) under the noise: Bartlett's test gets that many
@@ -408,7 +409,6 @@ void SlidingWindowActivity::CorrectForNoise(const NoiseAutocorrelation& noise, A
   // GLM: the contrast's estimate is w'y; var = sigma^2 w'Vw, and the residual sum of squares
   // has expectation sigma^2 tr(R V) (R: the whole design's residual-forming matrix), so the
   // OLS t is scaled by sqrt(w'w tr(R V) / ((n - rank) w'Vw)) and has Satterthwaite's dof.
-  const WindowDesign d = this->DesignInWindow();
   const Eigen::MatrixXd nuisanceBasis = ColumnBasis(d.nuisance);
   const Eigen::MatrixXd taskResidual = d.task - nuisanceBasis * (nuisanceBasis.transpose() * d.task);
   const double nuisanceTrace = noise.ResidualTrace(nuisanceBasis);
@@ -460,7 +460,8 @@ ActivityMap SlidingWindowActivity::StartMap(bool pvalues) const
     map.tDof = calibrated - 2.0 - this->Q - nuisance;
     return map;
   }
-  this->CorrectForNoise(this->EstimateNoise(this->DesignInWindow()), map);
+  const WindowDesign design = this->DesignInWindow();
+  this->CorrectForNoise(design, this->EstimateNoise(design), map);
   return map;
 }
 

@@ -239,7 +239,7 @@ private:
   /// The noise's autocorrelation from the residuals at NoiseVoxels (pooled).
   NoiseAutocorrelation EstimateNoise(const WindowDesign& design) const;
   /// effectiveSamples (CCA), tScale and tDof (GLM) of the map under that noise.
-  void CorrectForNoise(const NoiseAutocorrelation& noise, ActivityMap& map) const;
+  void CorrectForNoise(const WindowDesign& design, const NoiseAutocorrelation& noise, ActivityMap& map) const;
   /// Zeros with p = 1, and the noise's correction once the window is Ready().
   /// `pvalues`: the map needs them (the off-task calibration, some ms, runs only then).
   ActivityMap StartMap(bool pvalues) const;
