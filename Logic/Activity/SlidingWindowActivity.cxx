@@ -815,18 +815,15 @@ ActivityMap SlidingWindowActivity::ComputeReference() const
   {
     return map;
   }
-  const int n = map.samples, p = this->P, q = this->Q;
+  const int n = map.samples, p = this->P;
   const bool cca = this->Settings.method == ActivityMethod::Cca;
   // Direct: residualise every series on [1, t] and the nuisance in the window, then
   // covariances / N.
-  Eigen::MatrixXd drift(n, 2 + this->K), z(n, q);
+  const WindowDesign design = this->DesignInWindow();
+  const Eigen::MatrixXd &drift = design.nuisance, &z = design.task;
   std::vector<std::vector<float>> signals(this->Window.size());
   for (int s = 0; s < n; ++s)
   {
-    drift(s, 0) = 1.0;
-    drift(s, 1) = this->Window[s].t;
-    drift.row(s).tail(this->K) = this->Window[s].z.tail(this->K).transpose();
-    z.row(s) = this->Window[s].z.head(q).transpose();
     this->Signals(this->Window[s].volume, signals[s]);
   }
   const DriftResidualiser residualise(drift);
