@@ -2,6 +2,7 @@
 
 #include "IgtlImageCodec.h"
 #include "InputError.h"
+#include "NetworkEndpoint.h"
 #include "SeriesGuard.h"
 
 #include <arpa/inet.h>
@@ -82,28 +83,9 @@ IgtlServerSource::IgtlServerSource(const SourceUri& uri)
   : Guard(std::make_unique<SeriesGuard>())
 {
   uri.RequireOnly({ "max_mb", "allow" });
-  const auto colon = uri.target.rfind(':');
-  this->Host = colon == std::string::npos ? uri.target : uri.target.substr(0, colon);
-  if (this->Host.empty() || this->Host == "localhost")
-  {
-    this->Host = "127.0.0.1";
-  }
-  in_addr address{};
-  if (inet_pton(AF_INET, this->Host.c_str(), &address) != 1)
-  {
-    throw InputError("igtl://" + uri.target + ": HOST must be an IPv4 address to bind (127.0.0.1, 0.0.0.0, ...)");
-  }
-  if (colon != std::string::npos)
-  {
-    const std::string port = uri.target.substr(colon + 1);
-    char* end = nullptr;
-    const long p = std::strtol(port.c_str(), &end, 10);
-    if (port.empty() || *end != '\0' || p < 0 || p > 65535)
-    {
-      throw InputError("igtl://" + uri.target + ": port '" + port + "' is not 0-65535");
-    }
-    this->RequestedPort = static_cast<int>(p);
-  }
+  const NetworkEndpoint endpoint = ParseEndpoint(uri.target, this->RequestedPort, "igtl://" + uri.target);
+  this->Host = endpoint.host;
+  this->RequestedPort = endpoint.port;
   const double maxMb = uri.Number("max_mb", 256.0);
   if (!(maxMb > 0.0) || maxMb > 4096.0)
   {
@@ -113,17 +95,7 @@ IgtlServerSource::IgtlServerSource(const SourceUri& uri)
   const auto allow = uri.options.find("allow");
   if (allow != uri.options.end())
   {
-    std::stringstream list(allow->second);
-    std::string ip;
-    while (std::getline(list, ip, ','))
-    {
-      in_addr a{};
-      if (inet_pton(AF_INET, ip.c_str(), &a) != 1)
-      {
-        throw InputError("igtl://" + uri.target + ": allow list entry '" + ip + "' is not an IPv4 address");
-      }
-      this->Allowed.insert(ip);
-    }
+    this->Allowed = ParseAllowList(allow->second, "igtl://" + uri.target);
   }
 }
 

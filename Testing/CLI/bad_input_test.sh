@@ -108,7 +108,7 @@ expect_refusal "receive: unknown folder option" "unknown option 'colour'" "$ng" 
 expect_refusal "receive: option not a number" "is not a number" "$ng" receive --source "folder:$work?gap_wait=soon" --record "$work/rx4"
 expect_refusal "receive: replay of a missing file" "no such file" "$ng" receive --source "replay:$work/absent.nii.gz" --record "$work/rx5"
 expect_refusal "receive: replay of a truncated file" "truncated" "$ng" receive --source "replay:$work/truncated.nii.gz" --record "$work/rx6"
-expect_refusal "receive: IGTL host that is not an address" "IPv4 address to bind" "$ng" receive --source igtl://scanner.example:18944 --record "$work/rx7"
+expect_refusal "receive: IGTL host that is not an address" "must be an IPv4 address" "$ng" receive --source igtl://scanner.example:18944 --record "$work/rx7"
 expect_refusal "receive: IGTL port out of range" "is not 0-65535" "$ng" receive --source igtl://127.0.0.1:70000 --record "$work/rx8"
 expect_refusal "receive: a session folder that holds a session" "already holds a recorded session" "$ng" receive --source "replay:$data/fmri1.nii.gz" --record "$work/existing-session"
 expect_refusal "send-igtl: nobody listening" "cannot connect" "$ng" send-igtl "$data/fmri1.nii.gz" --host 127.0.0.1 --port 9
