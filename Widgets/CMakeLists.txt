@@ -11,7 +11,7 @@ target_compile_definitions(NeuroGlowWidgets PUBLIC QT_NO_KEYWORDS) # Q_SIGNALS, 
 if(NEUROGLOW_BUILD_TESTING)
   find_package(Qt5 REQUIRED COMPONENTS Test)
   add_executable(NeuroGlowWidgetsTests Testing/SessionPanelTest.cxx Testing/SessionViewsTest.cxx
-    Testing/DesignPlotTest.cxx)
+    Testing/DesignPlotTest.cxx Testing/SubjectFeedbackTest.cxx)
   target_compile_options(NeuroGlowWidgetsTests PRIVATE ${NEUROGLOW_WARNINGS})
   target_link_libraries(NeuroGlowWidgetsTests PRIVATE NeuroGlowWidgets Qt5::Test GTest::gtest)
   gtest_discover_tests(NeuroGlowWidgetsTests DISCOVERY_TIMEOUT 60)
