@@ -14,6 +14,8 @@ add_test(NAME CLI.InfoAgreesWithNibabelOnRealFiles
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/info_vs_nibabel.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.T1FromObliqueAndEnhancedDicomHasDcm2niixGeometryAndVoxels
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/t1_dicom_test.py $<TARGET_FILE:neuroglow> ${data})
+add_test(NAME CLI.SessionTakesTheEpiSeriesNotTheScannersOwnAndWarnsOfAnotherPatient
+  COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/dicom_session_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.SimulatedMotorRunFollowsTheParadigmInItsTruthOnly
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/simulate_truth_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.LaoAgreesWithAnIndependentNumpyImplementation
@@ -62,6 +64,9 @@ if(NEUROGLOW_BUILD_PLUGIN)
   add_test(NAME Plugin.PvbatchReaderMatchesInfo
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/reader_test.py
       ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data})
+  add_test(NAME Plugin.PvbatchReaderReadsADicomT1AtDcm2niixsPositionWithItsPatient
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/dicom_t1_reader_test.py
+      ${plugin_dir}/NeuroGlow.so ${data})
   add_test(NAME Plugin.PvbatchSessionReplayFindsTheActivationAndRecordsEverything
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/session_source_test.py
       ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data})
@@ -85,7 +90,8 @@ if(NEUROGLOW_BUILD_PLUGIN)
   set_tests_properties(Plugin.GuiWindowShowsDockPanelAndScene PROPERTIES
     ENVIRONMENT "NEUROGLOW_CLI=$<TARGET_FILE:neuroglow>")
   # Each has an Xvfb of its own (with-xvfb.sh), but llvmpipe takes both cores: one at a time.
-  set_tests_properties(Plugin.PvbatchReaderMatchesInfo Plugin.PvbatchSessionReplayFindsTheActivationAndRecordsEverything
+  set_tests_properties(Plugin.PvbatchReaderMatchesInfo Plugin.PvbatchReaderReadsADicomT1AtDcm2niixsPositionWithItsPatient
+    Plugin.PvbatchSessionReplayFindsTheActivationAndRecordsEverything
     Plugin.GlowRepresentationLightsThePrecentralGyri
     Plugin.GuiWindowShowsDockPanelAndScene Plugin.GuiPanelRunsSessionsWithTheSubjectDisplayAndSurvivesASourceFault
     Plugin.HeadlessDemoRendersColin27 PROPERTIES RESOURCE_LOCK xvfb)

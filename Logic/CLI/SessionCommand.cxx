@@ -164,7 +164,7 @@ void PrintSummary(const SessionOptions& o, const std::string& stopped, const Ses
 void RunSession(const SessionCommandLine& c)
 {
   const SessionOptions o = OptionsToRun(c);
-  LiveSession session(SessionSettingsFrom(o, FlagNames("session")), o.source, o.outputFolder,
+  LiveSession session(SessionSettingsFrom(o, FlagNames("session")), SessionSourceUri(o), o.outputFolder,
     o.resume ? RecordingStart::Resume : RecordingStart::New);
   if (!o.resume)
   {
@@ -184,7 +184,10 @@ std::vector<CLI::Option*> AddSessionFlags(CLI::App& c, SessionOptions& o)
 {
   return {
     c.add_option("--source", o.source, "replay:..., folder:... or igtl://... (see receive)"),
-    c.add_option("--t1", o.t1Path, "the subject's T1: NIfTI, or a DICOM series folder"),
+    c.add_option("--series", o.series,
+      "folder: the DICOM series to take, by number (12) or description (ep2d_bold); default: the acquisition, "
+      "not the scanner's motion-corrected, phase or localiser series"),
+    c.add_option("--t1", o.t1Path, "the subject's T1: NIfTI, a DICOM series folder or file of it, or a DICOMDIR"),
     c.add_option("--out", o.outputFolder, "session folder: recording/, timings.jsonl, exports"),
     c.add_option("--fdr", o.fdrQ,
        "the glow shows task activation significant at this false-discovery rate q (Benjamini-Hochberg over the "

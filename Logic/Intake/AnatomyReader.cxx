@@ -1,5 +1,7 @@
 #include "AnatomyReader.h"
 
+#include "AnatomySeries.h"
+#include "DicomDirectory.h"
 #include "DicomFile.h"
 #include "InputError.h"
 #include "NiftiIO.h"
@@ -8,7 +10,6 @@
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
-#include <map>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -19,71 +20,17 @@ namespace
 {
 namespace fs = std::filesystem;
 
-struct SeriesFiles
-{
-  std::string description;
-  std::vector<std::pair<std::string, DicomImage>> images; // file path, its image
-};
+using DecodedFiles = std::vector<std::pair<std::string, DicomImage>>; // file path, its image
 
-// The DICOM files directly in `folder` (not DICOMDIR, which only indexes files), sorted by
-// name so that every message is the same whatever order the folder lists them in.
-std::vector<std::string> DicomFilesIn(const std::string& folder)
+DecodedFiles Decode(const AnatomySeries& series)
 {
-  std::vector<std::string> files;
-  std::error_code ec;
-  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec))
+  DecodedFiles images;
+  images.reserve(series.files.size());
+  for (const std::string& file : series.files)
   {
-    std::error_code kind;
-    if (it->is_regular_file(kind) && it->path().filename() != "DICOMDIR" && LooksLikeDicom(it->path().string()))
-    {
-      files.push_back(it->path().string());
-    }
+    images.emplace_back(file, ReadDicom(file));
   }
-  if (ec)
-  {
-    throw InputError(folder + ": the folder cannot be listed (" + ec.message() + ")");
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
-// Every DICOM file of `folder` decoded, by Series Instance UID (only `onlySeriesUid`'s when
-// it is not empty).
-std::map<std::string, SeriesFiles> ReadSeriesFiles(const std::string& folder, const std::string& onlySeriesUid)
-{
-  std::map<std::string, SeriesFiles> series;
-  for (const std::string& file : DicomFilesIn(folder))
-  {
-    DicomImage image = ReadDicom(file);
-    if (!onlySeriesUid.empty() && image.seriesUid != onlySeriesUid)
-    {
-      continue;
-    }
-    SeriesFiles& s = series[image.seriesUid];
-    if (s.description.empty())
-    {
-      s.description = image.seriesDescription;
-    }
-    s.images.emplace_back(file, std::move(image));
-  }
-  return series;
-}
-
-// `1.2.3 "T1 MPRAGE" (176 files), 1.2.4 "localizer" (3 files)`: what an operator needs to pick
-// the series out of the folder.
-std::string SeriesList(const std::map<std::string, SeriesFiles>& series)
-{
-  std::string list;
-  for (const auto& [uid, files] : series)
-  {
-    list += (list.empty() ? "" : ", ") + (uid.empty() ? std::string("(no UID)") : uid);
-    if (!files.description.empty())
-    {
-      list += " \"" + files.description + "\"";
-    }
-    list += " (" + std::to_string(files.images.size()) + (files.images.size() == 1 ? " file)" : " files)");
-  }
-  return list;
+  return images;
 }
 
 // The one 3D volume of a mosaic or enhanced multi-frame image.
@@ -112,7 +59,7 @@ std::string InPlaneGrid(const Geometry& g)
 
 // Refuses, naming the file, a slice that is not on the first slice's in-plane grid (the
 // tolerances of StackSlices, which would refuse it without saying which file).
-void RequireOneGrid(const std::vector<std::pair<std::string, DicomImage>>& files, const std::string& folder)
+void RequireOneGrid(const DecodedFiles& files, const std::string& folder)
 {
   const Geometry& g0 = files.front().second.volumes.front().GetGeometry();
   for (const auto& [file, image] : files)
@@ -132,7 +79,7 @@ void RequireOneGrid(const std::vector<std::pair<std::string, DicomImage>>& files
 }
 
 // The series' volume: its one enhanced (multi-frame) file, or its classic slices stacked.
-Volume SeriesVolume(std::vector<std::pair<std::string, DicomImage>> files, const std::string& folder)
+Volume SeriesVolume(DecodedFiles files, const std::string& folder)
 {
   const bool allSlices =
     std::all_of(files.begin(), files.end(), [](const auto& f) { return f.second.layout == DicomImage::Layout::Slice; });
@@ -161,43 +108,29 @@ Volume SeriesVolume(std::vector<std::pair<std::string, DicomImage>> files, const
   return StackSlices(std::move(slices), folder);
 }
 
-// The T1 of the one series in `folder` (of `onlySeriesUid` when it is not empty).
-Volume ReadSeriesFolder(const std::string& folder, const std::string& onlySeriesUid)
-{
-  std::map<std::string, SeriesFiles> series = ReadSeriesFiles(folder, onlySeriesUid);
-  if (series.empty())
-  {
-    throw InputError(
-      folder + ": no DICOM files in this folder (the T1 is a NIfTI file or a folder holding its DICOM series)");
-  }
-  if (series.size() > 1)
-  {
-    throw InputError(folder + ": " + std::to_string(series.size()) +
-      " DICOM series in this folder: " + SeriesList(series) + "; give a folder holding one series");
-  }
-  return SeriesVolume(std::move(series.begin()->second.images), folder);
-}
 } // namespace
 
 Volume ReadAnatomy(const std::string& path)
 {
   std::error_code ec;
-  if (fs::is_directory(path, ec))
-  {
-    return ReadSeriesFolder(path, "");
-  }
-  if (LooksLikeDicom(path))
+  if (!fs::is_directory(path, ec) && !IsDicomDirectoryName(path) && LooksLikeDicom(path))
   {
     DicomImage image = ReadDicom(path);
     if (image.layout == DicomImage::Layout::Slice)
     {
       // One file of a classic series stands for its series: the rest is in its folder.
       const fs::path parent = fs::path(path).parent_path();
-      return ReadSeriesFolder(parent.empty() ? std::string(".") : parent.string(), image.seriesUid);
+      const std::string folder = parent.empty() ? std::string(".") : parent.string();
+      return SeriesVolume(Decode(FindSeriesInFolder(folder, image.seriesUid)), folder);
     }
     return OneVolume(std::move(image), path);
   }
-  return ReadNiftiVolume(path);
+  const AnatomySeries series = FindAnatomySeries(path); // a folder or a DICOMDIR
+  if (series.files.empty())
+  {
+    return ReadNiftiVolume(path);
+  }
+  return SeriesVolume(Decode(series), series.where);
 }
 
 } // namespace neuroglow

@@ -15,6 +15,9 @@ add_library(NeuroGlowIntake STATIC
   DicomDecode.cxx
   DicomWorkerWire.cxx
   DicomFile.cxx
+  DicomIdentity.cxx
+  DicomDirectory.cxx
+  AnatomySeries.cxx
   AnatomyReader.cxx
   ChildProcessWorker.cxx
   SiemensCsaHeader.cxx

@@ -36,6 +36,30 @@ constexpr DicomTag RepetitionTime{ 0x0018, 0x0080 }; // ms
 constexpr DicomTag SpacingBetweenSlices{ 0x0018, 0x0088 };
 constexpr DicomTag MRTimingAndRelatedParametersSequence{ 0x0018, 0x9112 };
 
+// Patient, study and series identification (DicomIdentity.h).
+constexpr DicomTag ImageType{ 0x0008, 0x0008 };
+constexpr DicomTag StudyDate{ 0x0008, 0x0020 };
+constexpr DicomTag StudyTime{ 0x0008, 0x0030 };
+constexpr DicomTag AccessionNumber{ 0x0008, 0x0050 };
+constexpr DicomTag Modality{ 0x0008, 0x0060 };
+constexpr DicomTag Manufacturer{ 0x0008, 0x0070 };
+constexpr DicomTag InstitutionName{ 0x0008, 0x0080 };
+constexpr DicomTag ReferringPhysicianName{ 0x0008, 0x0090 };
+constexpr DicomTag StudyDescription{ 0x0008, 0x1030 };
+constexpr DicomTag PatientName{ 0x0010, 0x0010 };
+constexpr DicomTag PatientID{ 0x0010, 0x0020 };
+constexpr DicomTag PatientBirthDate{ 0x0010, 0x0030 };
+constexpr DicomTag PatientSex{ 0x0010, 0x0040 };
+constexpr DicomTag StudyInstanceUID{ 0x0020, 0x000D };
+constexpr DicomTag StudyID{ 0x0020, 0x0010 };
+constexpr DicomTag SeriesNumber{ 0x0020, 0x0011 };
+constexpr DicomTag FrameOfReferenceUID{ 0x0020, 0x0052 };
+
+// Media storage directory (DICOMDIR, PS3.3 F.5).
+constexpr DicomTag DirectoryRecordSequence{ 0x0004, 0x1220 };
+constexpr DicomTag DirectoryRecordType{ 0x0004, 0x1430 };
+constexpr DicomTag ReferencedFileID{ 0x0004, 0x1500 };
+
 // Identification and image plane.
 constexpr DicomTag SeriesDescription{ 0x0008, 0x103E };
 constexpr DicomTag SeriesInstanceUID{ 0x0020, 0x000E };

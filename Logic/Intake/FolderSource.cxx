@@ -2,6 +2,7 @@
 
 #include "AcquisitionOrder.h"
 #include "DicomFile.h"
+#include "DicomIdentity.h"
 #include "FolderWatcher.h"
 #include "InputError.h"
 #include "NiftiIO.h"
@@ -11,6 +12,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <set>
 
 namespace neuroglow
 {
@@ -73,7 +75,9 @@ long IndexFromFileName(const std::string& name)
 FolderSource::FolderSource(const SourceUri& uri)
   : Folder(uri.target)
 {
-  uri.RequireOnly({ "poll", "gap_wait", "settle", "slices", "interval" });
+  uri.RequireOnly({ "poll", "gap_wait", "settle", "slices", "interval", "series" });
+  const auto series = uri.options.find("series");
+  this->Series = series == uri.options.end() ? std::string() : series->second;
   this->Poll = uri.Number("poll", 0.0) != 0.0;
   this->GapWait = uri.Number("gap_wait", 2.0);
   this->Settle = uri.Number("settle", 2.0);
@@ -83,6 +87,19 @@ FolderSource::FolderSource(const SourceUri& uri)
   {
     throw InputError("folder:" + this->Folder + ": gap_wait, settle, slices and interval must not be negative");
   }
+}
+
+std::string ChooseSeriesInUri(const std::string& uri, const std::string& series)
+{
+  if (series.empty() || uri.rfind("folder:", 0) != 0)
+  {
+    return uri;
+  }
+  if (series.find('&') != std::string::npos)
+  {
+    throw InputError("series \"" + series + "\": a series named with '&' cannot be chosen; give its number");
+  }
+  return uri + (uri.find('?') == std::string::npos ? "?" : "&") + "series=" + series;
 }
 
 FolderSource::~FolderSource()
@@ -136,14 +153,15 @@ AcquiredVolume DicomVolume(DicomImage& image, std::size_t n, const std::string& 
 class FolderWatch
 {
 public:
-  FolderWatch(
-    const std::string& folder, bool poll, double gapWait, double settle, double interval, long slices, VolumeSink& sink)
+  FolderWatch(const std::string& folder, bool poll, double gapWait, double settle, double interval, long slices,
+    const std::string& series, VolumeSink& sink)
     : Folder(folder)
     , Watcher(folder, poll)
     , Interval(interval > 0 ? interval : (this->Watcher.Polling() ? 0.1 : 0.25))
     , Settle(settle)
     , Order(gapWait)
     , Slices(slices, gapWait)
+    , Choice(series)
     , Sink(sink)
   {
     if (!poll && this->Watcher.Polling())
@@ -177,6 +195,7 @@ private:
   bool Read(const std::string& name, FileState& state);
   void ReadNiftiFile(const std::string& name, const std::string& path);
   void ReadDicomFile(const std::string& path);
+  bool IsChosen(const std::string& path);
   std::string PathOf(const std::string& name) const { return (fs::path(this->Folder) / name).string(); }
 
   const std::string Folder;
@@ -186,6 +205,8 @@ private:
   AcquisitionOrder Order;
   SliceAssembler Slices;
   SeriesGuard Guard;
+  SeriesChoice Choice;
+  std::set<std::string> IgnoredSeries; // UIDs of the series left out (said once each)
   VolumeSink& Sink;
   std::map<std::string, FileState> Files;
   long Arrivals = 0;
@@ -419,6 +440,10 @@ void FolderWatch::ReadNiftiFile(const std::string& name, const std::string& path
 // the rest of its acquisition.
 void FolderWatch::ReadDicomFile(const std::string& path)
 {
+  if (!this->IsChosen(path))
+  {
+    return;
+  }
   DicomImage image = ReadDicom(path);
   const SteadyTime now = std::chrono::steady_clock::now();
   ++this->Arrivals;
@@ -439,6 +464,25 @@ void FolderWatch::ReadDicomFile(const std::string& path)
         path, "a second slice at the same position of acquisition " + std::to_string(image.Index()) + "; ignored");
     }
   }
+}
+
+// False, saying so once per series, for a file of a series SeriesChoice leaves out; its
+// header alone is read (no decode).
+bool FolderWatch::IsChosen(const std::string& path)
+{
+  const DicomIdentity identity = ReadDicomIdentity(path);
+  const std::string refusal = this->Choice.Refusal(identity);
+  if (refusal.empty())
+  {
+    return true;
+  }
+  if (this->IgnoredSeries.insert(identity.seriesInstanceUid).second)
+  {
+    this->Sink.Report(LogLevel::Warning,
+      "folder:" + this->Folder + ": series " + SeriesName(identity) + " ignored: " + refusal + " (" +
+        fs::path(path).filename().string() + " and the series' other files)");
+  }
+  return false;
 }
 
 void FolderWatch::OfferAssembledSlices()
@@ -485,7 +529,8 @@ void FolderWatch::Flush()
 
 void FolderSource::Run(VolumeSink& sink)
 {
-  FolderWatch watch(this->Folder, this->Poll, this->GapWait, this->Settle, this->Interval, this->Slices, sink);
+  FolderWatch watch(
+    this->Folder, this->Poll, this->GapWait, this->Settle, this->Interval, this->Slices, this->Series, sink);
   while (this->KeepRunning())
   {
     watch.WaitForFiles();

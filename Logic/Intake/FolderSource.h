@@ -6,11 +6,14 @@
 // polling fallback), and it parses; a file that still does not parse once it has been stable
 // for `settle` seconds is refused with its reason. Hidden and temporary names (.x, *.tmp,
 // *.part, *~) are left alone until renamed. Volumes come out in acquisition order (see
-// AcquisitionOrder), one series and one grid per run (see SeriesGuard).
+// AcquisitionOrder), one series and one grid per run (see SeriesGuard). DICOM series the
+// scanner derived (motion-corrected copies, phase images, localisers) are left out, each said
+// once in the log, unless chosen (SeriesChoice).
 //
 // Options: poll=1 (no inotify), gap_wait=S (default 2 s), settle=S (default 2 s),
 // slices=N (classic slice series without Images in Acquisition), interval=S (rescan period,
-// default 0.1 s when polling, 0.25 s with inotify).
+// default 0.1 s when polling, 0.25 s with inotify), series=N|TEXT (the DICOM series to take, by
+// Series Number or Series Description, spaces allowed, no '&').
 
 #include "Source.h"
 
@@ -34,7 +37,13 @@ private:
   bool Poll = false;
   double GapWait = 2.0, Settle = 2.0, Interval = 0.0;
   long Slices = 0;
+  std::string Series; // the chosen series (SeriesChoice); empty: none chosen
 };
+
+/// `uri` with the folder source's series=`series` option added (unchanged when `series` is
+/// empty or `uri` is not a folder: source; InputError for a series holding '&'), for hosts whose operator chooses the
+/// series apart from the source (the CLI's --series, the panel's Series field).
+std::string ChooseSeriesInUri(const std::string& uri, const std::string& series);
 
 /// True for the names of NIfTI files (.nii, .nii.gz).
 bool IsNiftiFileName(const std::string& name);

@@ -1,5 +1,7 @@
 #include "SeriesGuard.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 
 namespace neuroglow
@@ -13,7 +15,88 @@ std::string Size(const Geometry& g)
     g.spacing[1], g.spacing[2]);
   return text;
 }
+std::string Lower(std::string text)
+{
+  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return text;
+}
+
+std::string Trim(const std::string& text)
+{
+  const auto first = text.find_first_not_of(" \t");
+  const auto last = text.find_last_not_of(" \t");
+  return first == std::string::npos ? std::string() : text.substr(first, last - first + 1);
+}
+
+bool HasValue(const std::vector<std::string>& values, std::initializer_list<const char*> wanted)
+{
+  return std::any_of(values.begin(), values.end(), [&](const std::string& v) {
+    return std::any_of(wanted.begin(), wanted.end(), [&](const char* w) { return Lower(v) == Lower(w); });
+  });
+}
+
+std::string Joined(const std::vector<std::string>& values)
+{
+  std::string text;
+  for (const std::string& v : values)
+  {
+    text += (text.empty() ? "" : "\\") + v;
+  }
+  return text;
+}
 } // namespace
+
+std::string DerivedSeriesReason(const DicomIdentity& series)
+{
+  const std::string imageType = " (ImageType " + Joined(series.imageType) + ")";
+  if (HasValue(series.imageType, { "MOCO" }))
+  {
+    return "the scanner's motion-corrected copy" + imageType;
+  }
+  if (HasValue(series.imageType, { "DERIVED" }))
+  {
+    return "a series the scanner derived" + imageType;
+  }
+  if (HasValue(series.imageType, { "P", "PHASE" }))
+  {
+    return "phase images" + imageType;
+  }
+  if (HasValue(series.imageType, { "LOCALIZER" }))
+  {
+    return "a localiser" + imageType;
+  }
+  const std::string description = Lower(series.seriesDescription);
+  for (const char* localiser : { "localizer", "localiser", "scout" }) // "AAHScout", "3-plane localizer"
+  {
+    if (description.find(localiser) != std::string::npos)
+    {
+      return "a localiser (\"" + series.seriesDescription + "\")";
+    }
+  }
+  return {};
+}
+
+SeriesChoice::SeriesChoice(std::string chosen)
+  : Chosen(Trim(chosen))
+{
+  if (!this->Chosen.empty() && this->Chosen.size() <= 9 &&
+    std::all_of(this->Chosen.begin(), this->Chosen.end(), [](unsigned char c) { return std::isdigit(c); }))
+  {
+    this->ChosenNumber = std::stol(this->Chosen);
+  }
+}
+
+std::string SeriesChoice::Refusal(const DicomIdentity& series) const
+{
+  if (this->Chosen.empty())
+  {
+    const std::string derived = DerivedSeriesReason(series);
+    return derived.empty() ? std::string() : derived + ", not an acquisition (choose its series to take it)";
+  }
+  const bool chosen = this->ChosenNumber >= 0 ? series.seriesNumber == this->ChosenNumber
+                                              : Lower(series.seriesDescription) == Lower(this->Chosen);
+  return chosen ? std::string() : "not the chosen series (" + this->Chosen + ")";
+}
 
 std::string SeriesGuard::Refusal(const AcquiredVolume& volume)
 {

@@ -4,6 +4,7 @@
 // refused with the reason, so that motion correction never meets two geometries.
 
 #include "AcquiredVolume.h"
+#include "DicomIdentity.h"
 
 #include <string>
 
@@ -23,5 +24,30 @@ private:
   std::string SeriesName;
   Geometry First;
 };
+
+/// Which of the scanner's series a watched folder takes. A scanner exporting in real time also
+/// writes series of its own making into the same folder: motion-corrected copies (MoCoSeries,
+/// ImageType DERIVED or MOCO), phase images (ImageType P or PHASE) and localisers (ImageType
+/// LOCALIZER, or a description such as "localizer", "scout", "AAHScout"). Without a choice they
+/// are left out and every other series is taken (the first to arrive then makes the run,
+/// SeriesGuard); with a choice, by Series Number ("12") or by Series Description (any case,
+/// "ep2d_bold"), only the chosen series is taken, whatever its kind.
+class SeriesChoice
+{
+public:
+  /// `chosen`: a series number (digits), a series description, or empty for no choice.
+  explicit SeriesChoice(std::string chosen = "");
+  /// Empty when the series' files are taken, else why not ("a motion-corrected copy (ImageType
+  /// ...)", "not the chosen series 12").
+  std::string Refusal(const DicomIdentity& series) const;
+
+private:
+  std::string Chosen; // trimmed
+  long ChosenNumber = -1;
+};
+
+/// Why a series is the scanner's own derived series, phase images or a localiser rather than
+/// an acquisition to analyse; empty when it is none of those.
+std::string DerivedSeriesReason(const DicomIdentity& series);
 
 } // namespace neuroglow

@@ -1,5 +1,6 @@
 #include "LiveSession.h"
 
+#include "DicomStructure.h"
 #include "InputError.h"
 #include "JsonText.h"
 #include "NiftiIO.h"
@@ -104,6 +105,14 @@ LiveSession::LiveSession(
     !std::filesystem::create_directories(std::filesystem::path(outFolder) / "maps", error) && error)
   {
     throw InputError(outFolder + "/maps: cannot make the folder (" + error.message() + ")");
+  }
+  try
+  {
+    this->T1Identity = AnatomyIdentity(settings.t1Path); // read above: only its headers again
+  }
+  catch (const InputError&)
+  {
+    // Nothing to compare the fMRI's patient with; the T1 itself was read.
   }
   auto first = std::make_shared<SessionStatus>();
   first->design = settings.activity.design;
@@ -338,8 +347,35 @@ double LiveSession::Seconds(SteadyTime t) const
   return std::chrono::duration<double>(t - this->Started).count();
 }
 
+void LiveSession::ComparePatientOnce(const std::string& origin)
+{
+  if (this->PatientCompared)
+  {
+    return;
+  }
+  this->PatientCompared = true;
+  if (!this->T1Identity || !LooksLikeDicom(origin)) // NIfTI, IGTL, a resumed recording
+  {
+    return;
+  }
+  try
+  {
+    const std::string mismatch = PatientMismatch(ReadDicomIdentity(origin), *this->T1Identity);
+    if (!mismatch.empty())
+    {
+      this->Report(LogLevel::Error, mismatch);
+      this->Publish([&](SessionStatus& s) { s.patientMismatch = mismatch; });
+    }
+  }
+  catch (const InputError& e)
+  {
+    this->Report(LogLevel::Warning, std::string("the fMRI's patient not compared with the T1's: ") + e.what());
+  }
+}
+
 void LiveSession::Deliver(AcquiredVolume volume)
 {
+  this->ComparePatientOnce(volume.origin);
   const SteadyTime recorded = std::chrono::steady_clock::now();
   const long index = volume.index;
   const SteadyTime arrival = volume.arrival;

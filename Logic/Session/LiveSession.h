@@ -18,6 +18,7 @@
 // WriteSessionExports) and the last map in the slice mosaic, activity_mosaic.png.
 
 #include "AcquiredVolume.h"
+#include "DicomIdentity.h"
 #include "GlowLightingWorker.h"
 #include "Recorder.h"
 #include "SessionPipeline.h"
@@ -97,6 +98,9 @@ struct SessionStatus
   double clockOffsetS = 0.0;    // the run's first acquisition's time on the paradigm's clock (s)
   long lastIndex = -1;          // and of the newest one received
   SteadyTime lastArrival{};     // when the newest one arrived
+  /// The first fMRI volume's Patient ID differs from the DICOM T1's (PatientMismatch): the
+  /// line to show in red; empty when they agree or there is nothing to compare.
+  std::string patientMismatch;
 };
 
 const char* PhaseName(SessionStatus::Phase phase);
@@ -167,6 +171,9 @@ private:
   std::shared_ptr<const MosaicImage> ShowMap(long index);
   void ExportMap(long index); // OUT/maps/activity_NNNNNN.nii.gz
   double Seconds(SteadyTime t) const;
+  /// On the first volume (the source's thread): its DICOM file's Patient ID against the T1's,
+  /// said loudly and put in the status when they differ.
+  void ComparePatientOnce(const std::string& origin);
 
   SessionSettings Settings;
   std::string OutFolder;
@@ -205,6 +212,8 @@ private:
   std::thread Worker;
   std::shared_ptr<const SliceMosaic> Mosaic;         // when sliceMosaic or framesFolder is set
   bool FrameFailed = false, MapExportFailed = false; // said once each
+  std::optional<DicomIdentity> T1Identity;           // a DICOM T1's (AnatomyIdentity)
+  bool PatientCompared = false;                      // the source thread's
 
   mutable std::mutex StatusMutex;
   std::shared_ptr<const SessionStatus> Current;

@@ -1,6 +1,7 @@
 #include "SessionOptions.h"
 
 #include "DesignFiles.h"
+#include "FolderSource.h"
 #include "InputError.h"
 #include "JsonText.h"
 
@@ -101,6 +102,7 @@ void ReadLaterKeys(const nlohmann::json& j, SessionOptions& o)
   o.analysis.motionRegressors = j.value("motion_regressors", o.analysis.motionRegressors); // before nuisance
   o.analysis.motionDerivatives = j.value("motion_derivatives", o.analysis.motionDerivatives);
   o.analysis.polynomialDrift = j.value("polynomial_drift", o.analysis.polynomialDrift);
+  o.series = j.value("series", o.series);
 }
 } // namespace
 
@@ -160,6 +162,11 @@ SessionSettings SessionSettingsFrom(const SessionOptions& o, const OptionNames& 
   return s;
 }
 
+std::string SessionSourceUri(const SessionOptions& o)
+{
+  return ChooseSeriesInUri(o.source, o.series);
+}
+
 std::string MethodName(ActivityMethod method)
 {
   return method == ActivityMethod::Glm ? "glm" : "cca";
@@ -180,14 +187,15 @@ std::optional<ActivityMethod> MethodNamed(const std::string& name)
 std::string SessionOptionsJson(const SessionOptions& o)
 {
   const AnalysisOptions& a = o.analysis;
-  const nlohmann::json j = { { "source", o.source }, { "t1", o.t1Path }, { "period_s", a.periodS },
-    { "window_s", a.windowS }, { "method", MethodName(a.method) }, { "tr_s", a.trS }, { "show_above", o.showAbove },
-    { "fdr_q", o.fdrQ }, { "p_below", o.pBelow }, { "censor_fd_mm", o.censorFdMm }, { "rest_first", !a.taskFirst },
+  nlohmann::json j = { { "source", o.source }, { "t1", o.t1Path }, { "period_s", a.periodS }, { "window_s", a.windowS },
+    { "method", MethodName(a.method) }, { "tr_s", a.trS }, { "show_above", o.showAbove }, { "fdr_q", o.fdrQ },
+    { "p_below", o.pBelow }, { "censor_fd_mm", o.censorFdMm }, { "rest_first", !a.taskFirst },
     { "frames", o.framesFolder }, { "each_map", o.exportEachMap }, { "no_illumination", !o.illumination },
     { "tf", o.t1TransferFunction }, { "emission_tf", o.emissionTransferFunction }, { "run_start", o.runStart },
     { "trigger_offset_s", o.triggerOffsetS }, { "events", a.eventsFile }, { "contrast", a.contrast },
     { "derivatives", a.derivatives }, { "motion_regressors", a.motionRegressors },
     { "motion_derivatives", a.motionDerivatives }, { "polynomial_drift", a.polynomialDrift } };
+  j["series"] = o.series;
   return ToJsonText(j, 2);
 }
 

@@ -44,6 +44,9 @@ struct SessionOptions
   std::string t1Path;                            // the subject's T1 (NIfTI, or a DICOM series folder)
   std::string outputFolder;                      // the session folder: recording, exports
   bool resume = false;                           // continue the session recorded in outputFolder
+  /// folder: the DICOM series to take, by number or description; "": the acquisition, not the
+  /// scanner's derived series (SeriesChoice). Added to the source's URI by SessionSourceUri.
+  std::string series;
   AnalysisOptions analysis;
   /// Where the glow shows (ChooseGlowThreshold): the statistic when showAbove > 0, else an
   /// uncorrected p when pBelow > 0, else FDR at fdrQ (default q 0.05); all 0: rho 0.9 or t 5.
@@ -61,6 +64,9 @@ struct SessionOptions
   /// A preset that comes with NeuroGlow (Resources/Presets, or the package's share folder).
   static std::string PresetPath(const std::string& name);
 };
+
+/// The source's URI with the chosen series in it (ChooseSeriesInUri), as LiveSession opens it.
+std::string SessionSourceUri(const SessionOptions& options);
 
 /// What a host calls the options in its refusals: its flags or its property names, after a
 /// prefix saying who refuses ("session: ").

@@ -14,9 +14,7 @@
 Usage: t1_dicom_test.py NEUROGLOW DATA_DIR
 """
 import gzip
-import itertools
 import os
-import random
 import shutil
 import subprocess
 import sys
@@ -25,14 +23,15 @@ import tempfile
 import nibabel
 import numpy as np
 import pydicom
-from pydicom.dataset import Dataset, FileDataset, FileMetaDataset
-from pydicom.uid import ExplicitVRLittleEndian, generate_uid
+from pydicom.uid import generate_uid
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "Scripts"))
+import t1_dicom_fixtures  # noqa: E402
+from t1_dicom_fixtures import INTERCEPT, SLOPE, rotation  # noqa: E402
 
 neuroglow, data = sys.argv[1], sys.argv[2]
 work = tempfile.mkdtemp(prefix="neuroglow-t1-dicom-")
 results = []
-MR_IMAGE_STORAGE = "1.2.840.10008.5.1.4.1.1.4"
-SLOPE, INTERCEPT = 0.5, -100.0
 
 
 def check(what, ok, detail=""):
@@ -40,57 +39,9 @@ def check(what, ok, detail=""):
     print("%s: %s %s" % ("ok  " if ok else "FAIL", what, detail))
 
 
-def rotation(ax_deg, ay_deg):
-    a, b = np.radians(ax_deg), np.radians(ay_deg)
-    rx = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
-    ry = np.array([[np.cos(b), 0, np.sin(b)], [0, 1, 0], [-np.sin(b), 0, np.cos(b)]])
-    return ry @ rx
-
-
-def slice_dataset(series_uid, description, number, position, orientation, spacing, thickness, pixels):
-    """One classic MR Image Storage slice; position and orientation in DICOM's LPS mm."""
-    meta = FileMetaDataset()
-    meta.MediaStorageSOPClassUID = MR_IMAGE_STORAGE
-    meta.MediaStorageSOPInstanceUID = generate_uid()
-    meta.TransferSyntaxUID = ExplicitVRLittleEndian
-    ds = FileDataset(None, {}, file_meta=meta, preamble=b"\0" * 128)
-    ds.SOPClassUID, ds.SOPInstanceUID = MR_IMAGE_STORAGE, meta.MediaStorageSOPInstanceUID
-    ds.Modality, ds.PatientName, ds.PatientID = "MR", "Test^T1", "NG0001"
-    ds.StudyInstanceUID, ds.SeriesInstanceUID, ds.FrameOfReferenceUID = STUDY, series_uid, FRAME
-    ds.SeriesDescription, ds.SeriesNumber, ds.InstanceNumber = description, 2, number
-    ds.StudyDate, ds.SeriesTime, ds.AcquisitionTime = "20240101", "120000", "120000"
-    ds.ImageType = ["ORIGINAL", "PRIMARY", "M", "ND"]
-    ds.ImagePositionPatient = ["%.6f" % x for x in position]
-    ds.ImageOrientationPatient = ["%.8f" % x for x in orientation]
-    ds.PixelSpacing = ["%.4f" % spacing[0], "%.4f" % spacing[1]]  # between rows, between columns
-    ds.SliceThickness = "%.4f" % thickness
-    ds.RescaleSlope, ds.RescaleIntercept, ds.RescaleType = SLOPE, INTERCEPT, "US"
-    ds.SamplesPerPixel, ds.PhotometricInterpretation = 1, "MONOCHROME2"
-    ds.Rows, ds.Columns = pixels.shape
-    ds.BitsAllocated, ds.BitsStored, ds.HighBit, ds.PixelRepresentation = 16, 16, 15, 1
-    ds.PixelData = pixels.astype("<i2").tobytes()
-    ds.is_little_endian, ds.is_implicit_VR = True, False
-    return ds
-
-
 def write_oblique_series(folder, values, spacing, turn, origin_ras, uid, description="T1 MPRAGE oblique"):
-    """values[i, j, k] (i along a row, j down a column, k along the slices) on a grid turned by
-    `turn` (RAS), one file per slice; returns the grid's voxel -> RAS affine."""
-    os.makedirs(folder, exist_ok=True)
-    lps = np.diag([-1.0, -1.0, 1.0])
-    axes_ras = turn  # columns: RAS directions of i, j, k
-    affine = np.eye(4)
-    affine[:3, :3] = axes_ras @ np.diag(spacing)
-    affine[:3, 3] = origin_ras
-    row_lps, column_lps = lps @ axes_ras[:, 0], lps @ axes_ras[:, 1]
-    names = ["IM%05d" % n for n in random.Random(7).sample(range(10000, 99999), values.shape[2])]
-    for k in range(values.shape[2]):
-        position_lps = lps @ (affine[:3, :3] @ np.array([0, 0, k]) + affine[:3, 3])
-        stored = np.round((values[:, :, k].T - INTERCEPT) / SLOPE)  # rows = j, columns = i
-        ds = slice_dataset(uid, description, values.shape[2] - k, position_lps,
-                           list(row_lps) + list(column_lps), (spacing[1], spacing[0]), spacing[2], stored)
-        ds.save_as(os.path.join(folder, names[k]), write_like_original=False)
-    return affine
+    return t1_dicom_fixtures.write_oblique_series(folder, values, spacing, turn, origin_ras, uid, description,
+                                                  study=STUDY, frame=FRAME)
 
 
 def run(*args):
@@ -108,24 +59,12 @@ def read_t1(path, name):
 
 def dcm2niix(path, name):
     """dcm2niix's NIfTI of the DICOM at `path` (a folder, or a file: its folder alone)."""
-    out = os.path.join(work, "dcm2niix-" + name)
-    os.makedirs(out)
-    source = path
-    if os.path.isfile(path):
-        source = os.path.join(out, "in")
-        os.makedirs(source)
-        shutil.copy(path, source)
-    subprocess.run(["dcm2niix", "-z", "n", "-b", "n", "-p", "n", "-f", "t1", "-o", out, source],
-                   check=True, capture_output=True)
-    files = sorted(f for f in os.listdir(out) if f.endswith(".nii"))
-    return nibabel.load(os.path.join(out, files[0]))
+    return t1_dicom_fixtures.dcm2niix(path, os.path.join(work, "dcm2niix-" + name))
 
 
 def corners(image):
     """The world (RAS mm) positions of the grid's 8 outer voxel corners, sorted."""
-    shape = np.array(image.shape[:3])
-    points = [image.affine @ np.append(np.array(c) * shape - 0.5, 1.0) for c in itertools.product((0, 1), repeat=3)]
-    return np.array(sorted(tuple(np.round(p[:3], 6)) for p in points))
+    return t1_dicom_fixtures.corners(image.affine, image.shape)
 
 
 def compare_with_dcm2niix(what, ours, theirs, rtol=0.0):

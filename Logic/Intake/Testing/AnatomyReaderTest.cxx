@@ -2,6 +2,7 @@
 // (copies of a real MR slice moved along its normal with GDCM), and the folders refused.
 #include "AnatomyReader.h"
 #include "DicomFile.h"
+#include "DicomIdentity.h"
 #include "InputError.h"
 #include "IntakeFixtures.h"
 #include "NiftiIO.h"
@@ -137,9 +138,69 @@ TEST(ReadAnatomy, RefusesAnEmptyFolderAMissingSliceAndTwoSeriesNamingEach)
   EXPECT_NE(gap.find("the others 2.00 mm apart (a missing slice)"), std::string::npos) << gap;
   ASSERT_NO_FATAL_FAILURE(WriteMovedSlice(scratch.File("other"), 0, 2.0, 1, "1.2.3.5"));
   const std::string two = RefusalOf(scratch.File(""));
-  EXPECT_NE(two.find("2 DICOM series in this folder: 1.2.3.4"), std::string::npos) << two;
-  EXPECT_NE(two.find("(4 files), 1.2.3.5"), std::string::npos) << two;
+  EXPECT_NE(two.find("2 DICOM series in this folder: series "), std::string::npos) << two;
+  EXPECT_NE(two.find("series 1: 1.2.3.4 (4 files)"), std::string::npos) << two;
+  EXPECT_NE(two.find("(4 files), series 1: 1.2.3.5"), std::string::npos) << two;
   EXPECT_NE(two.find("(1 file); give a folder holding one series"), std::string::npos) << two;
   // Named by one of its files, a series is read without the other series in its folder.
   EXPECT_NE(RefusalOf(scratch.File("other")).find("the series has one slice"), std::string::npos);
+}
+
+TEST(ReadAnatomy, ReadsTheOneSeriesADicomdirListsFromItsSubfoldersAsItsFolderReadsIt)
+{
+  const std::string reference = DataFile("MR_small.dcm");
+  NEUROGLOW_REQUIRE_DATA(reference);
+  ScratchDir scratch;
+  // A copied CD: lower-case names on disk, the DICOMDIR's ISO 9660 IDs in upper case.
+  fs::create_directories(scratch.File("images/s0"));
+  std::vector<std::string> ids;
+  for (int k = 0; k < 4; ++k)
+  {
+    ASSERT_NO_FATAL_FAILURE(WriteMovedSlice(scratch.File("images/s0/f" + std::to_string(k)), k, 2.0, k + 1, "1.2.3.4"));
+    ids.push_back("IMAGES\\S0\\F" + std::to_string(k));
+  }
+  WriteDicomDirectory(scratch.File("DICOMDIR"), ids);
+  const Volume expected = ReadAnatomy(scratch.File("images/s0"));
+  for (const std::string& given : { scratch.File("DICOMDIR"), scratch.File("") })
+  {
+    const Volume got = ReadAnatomy(given);
+    EXPECT_TRUE(got.GetGeometry().SameGrid(expected.GetGeometry(), 0.0)) << given;
+    EXPECT_EQ(got.Data(), expected.Data()) << given;
+    const std::optional<DicomIdentity> id = AnatomyIdentity(given);
+    ASSERT_TRUE(id.has_value()) << given;
+    EXPECT_EQ(id->seriesInstanceUid, "1.2.3.4") << given;
+    EXPECT_EQ(id->patientId, "4MR1") << given;
+  }
+}
+
+TEST(ReadAnatomy, RefusesADicomdirOfTwoSeriesNamingEachAndOneWithFilesMissing)
+{
+  const std::string reference = DataFile("MR_small.dcm");
+  NEUROGLOW_REQUIRE_DATA(reference);
+  ScratchDir scratch;
+  fs::create_directories(scratch.File("a"));
+  fs::create_directories(scratch.File("b"));
+  std::vector<std::string> ids;
+  for (int k = 0; k < 3; ++k)
+  {
+    ASSERT_NO_FATAL_FAILURE(WriteMovedSlice(scratch.File("a/" + std::to_string(k)), k, 2.0, k + 1, "1.2.3.4"));
+    ids.push_back("A\\" + std::to_string(k));
+  }
+  ASSERT_NO_FATAL_FAILURE(WriteMovedSlice(scratch.File("b/0"), 0, 2.0, 1, "1.2.3.5"));
+  ids.push_back("B\\0");
+  WriteDicomDirectory(scratch.File("DICOMDIR"), ids);
+  const std::string two = RefusalOf(scratch.File("DICOMDIR"));
+  EXPECT_NE(two.find("2 DICOM series in this DICOMDIR: series 1: 1.2.3.4 (3 files), series 1: 1.2.3.5 (1 file)"),
+    std::string::npos)
+    << two;
+  EXPECT_THROW(AnatomyIdentity(scratch.File("DICOMDIR")), InputError);
+  // Named by one of its files, the second series is the T1 and its identity.
+  EXPECT_EQ(AnatomyIdentity(scratch.File("b/0"))->seriesInstanceUid, "1.2.3.5");
+
+  ids.pop_back();
+  ids.push_back("A\\9"); // not on the medium
+  WriteDicomDirectory(scratch.File("DICOMDIR"), ids);
+  const std::string missing = RefusalOf(scratch.File("DICOMDIR"));
+  EXPECT_NE(missing.find("1 of the 4 image files it lists are missing (the first: "), std::string::npos) << missing;
+  EXPECT_NE(missing.find("9); copy the whole medium"), std::string::npos) << missing;
 }

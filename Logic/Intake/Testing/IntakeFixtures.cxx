@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <gdcmFileMetaInformation.h>
 #include <gdcmReader.h>
+#include <gdcmSequenceOfItems.h>
 #include <gdcmWriter.h>
 #include <zlib.h>
 
@@ -159,6 +161,70 @@ void MosaicWriter::Write(const std::string& path, long acquisition, const Volume
       values[this->PixelOfVoxel[v]] = static_cast<std::uint16_t>(std::clamp(std::lround(volume.Data()[v]), 0L, 65535L));
     }
   });
+}
+
+void RewriteDicom(const std::string& from, const std::string& to, const std::vector<DicomText>& values)
+{
+  gdcm::Reader reader;
+  reader.SetFileName(from.c_str());
+  if (!reader.Read())
+  {
+    throw std::runtime_error("cannot read " + from);
+  }
+  for (const DicomText& v : values)
+  {
+    SetText(
+      reader.GetFile().GetDataSet(), gdcm::Tag(v.tag.group, v.tag.element), gdcm::VR::GetVRType(v.vr.c_str()), v.value);
+  }
+  gdcm::Writer writer;
+  writer.SetFile(reader.GetFile());
+  writer.SetFileName(to.c_str());
+  if (!writer.Write())
+  {
+    throw std::runtime_error("cannot write " + to);
+  }
+}
+
+void WriteDicomDirectory(const std::string& path, const std::vector<std::string>& fileIds)
+{
+  auto sq = gdcm::SequenceOfItems::New();
+  sq->SetLengthToUndefined();
+  auto addRecord = [&](const std::string& type, const std::string& fileId) {
+    gdcm::Item item;
+    item.SetVLToUndefined();
+    SetText(item.GetNestedDataSet(), gdcm::Tag(Tags::DirectoryRecordType.group, Tags::DirectoryRecordType.element),
+      gdcm::VR::CS, type);
+    if (!fileId.empty())
+    {
+      SetText(item.GetNestedDataSet(), gdcm::Tag(Tags::ReferencedFileID.group, Tags::ReferencedFileID.element),
+        gdcm::VR::CS, fileId);
+    }
+    sq->AddItem(item);
+  };
+  for (const char* level : { "PATIENT", "STUDY", "SERIES" })
+  {
+    addRecord(level, "");
+  }
+  for (const std::string& id : fileIds)
+  {
+    addRecord("IMAGE", id);
+  }
+  gdcm::Writer writer;
+  gdcm::File& file = writer.GetFile();
+  gdcm::DataElement records(gdcm::Tag(Tags::DirectoryRecordSequence.group, Tags::DirectoryRecordSequence.element));
+  records.SetVR(gdcm::VR::SQ);
+  records.SetValue(*sq);
+  records.SetVLToUndefined();
+  file.GetDataSet().Insert(records);
+  gdcm::FileMetaInformation& meta = file.GetHeader();
+  meta.SetDataSetTransferSyntax(gdcm::TransferSyntax::ExplicitVRLittleEndian);
+  SetText(meta, gdcm::Tag(0x0002, 0x0002), gdcm::VR::UI, "1.2.840.10008.1.3.10"); // Media Storage Directory
+  SetText(meta, gdcm::Tag(0x0002, 0x0003), gdcm::VR::UI, "1.2.826.0.1.3680043.2.1125.1.99");
+  writer.SetFileName(path.c_str());
+  if (!writer.Write())
+  {
+    throw std::runtime_error("cannot write " + path);
+  }
 }
 
 std::vector<char> FileBytes(const std::string& path)

@@ -5,6 +5,7 @@
 
 #include "AcquiredVolume.h"
 #include "DicomFile.h"
+#include "DicomTags.h"
 
 #include <condition_variable>
 #include <mutex>
@@ -41,6 +42,21 @@ private:
   Geometry Grid;
   std::vector<std::size_t> PixelOfVoxel;
 };
+
+/// A DICOM text element to write: its tag, VR ("LO", "CS", ...) and value (unpadded).
+struct DicomText
+{
+  DicomTag tag;
+  std::string vr;
+  std::string value;
+};
+
+/// Writes a copy of the DICOM file `from` with `values` replacing (or adding) elements.
+void RewriteDicom(const std::string& from, const std::string& to, const std::vector<DicomText>& values);
+
+/// Writes a DICOMDIR at `path` listing `fileIds` (backslash-separated, below its folder) as
+/// IMAGE records under one patient, study and series record, as a CD's index would.
+void WriteDicomDirectory(const std::string& path, const std::vector<std::string>& fileIds);
 
 /// The bytes of a file (to write it in parts, as a slow writer would).
 std::vector<char> FileBytes(const std::string& path);

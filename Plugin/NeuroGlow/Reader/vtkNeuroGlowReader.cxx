@@ -1,25 +1,51 @@
 #include "vtkNeuroGlowReader.h"
 
+#include "AnatomyReader.h"
+#include "DicomIdentity.h"
+#include "DicomStructure.h"
 #include "InputError.h"
 #include "NiftiHeader.h"
 #include "NiftiIO.h"
 #include "VolumeImageData.h"
 
+#include "vtkFieldData.h"
 #include "vtkImageData.h"
+#include "vtkIntArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkObjectFactory.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkStringArray.h"
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 vtkStandardNewMacro(vtkNeuroGlowReader);
+
+namespace
+{
+// A DICOM T1 rather than NIfTI: a folder, a DICOMDIR, or a file starting like DICOM Part 10.
+bool IsDicomT1(const std::string& name)
+{
+  std::error_code ec;
+  return std::filesystem::is_directory(name, ec) || neuroglow::LooksLikeDicom(name);
+}
+
+void AddText(vtkFieldData* fields, const char* name, const std::string& value)
+{
+  vtkNew<vtkStringArray> array;
+  array->SetName(name);
+  array->InsertNextValue(value);
+  fields->AddArray(array);
+}
+} // namespace
 
 struct vtkNeuroGlowReader::Loaded
 {
   std::vector<std::string> names;
-  neuroglow::VolumeSeries series; // one volume per time step
+  neuroglow::VolumeSeries series;    // one volume per time step
+  neuroglow::DicomIdentity identity; // a DICOM T1's; empty for NIfTI
 
   /// Seconds between time steps: the TR, or 1 for a list of 3D files without one.
   double StepSeconds() const { return this->series.trSeconds > 0 ? this->series.trSeconds : 1.0; }
@@ -69,6 +95,10 @@ const char* vtkNeuroGlowReader::GetFileName(int i) const
 
 int vtkNeuroGlowReader::CanReadFile(const char* name)
 {
+  if (name && neuroglow::LooksLikeDicom(name))
+  {
+    return 1;
+  }
   try
   {
     neuroglow::ReadNiftiHeader(name ? name : "");
@@ -102,31 +132,13 @@ bool vtkNeuroGlowReader::Load()
   {
     auto loaded = std::make_unique<Loaded>();
     loaded->names = this->FileNames;
-    for (const std::string& name : this->FileNames)
+    if (IsDicomT1(this->FileNames.front()))
     {
-      neuroglow::NiftiFile file = neuroglow::ReadNifti(name);
-      for (const auto& note : file.notes)
-      {
-        vtkWarningMacro(<< note);
-      }
-      if (this->FileNames.size() == 1)
-      {
-        loaded->series = std::move(file.series);
-        break;
-      }
-      if (file.series.volumes.size() != 1)
-      {
-        throw neuroglow::InputError(name + ": a list of files must hold one 3D volume each");
-      }
-      if (loaded->series.volumes.empty())
-      {
-        loaded->series.geometry = file.series.geometry;
-      }
-      else if (!file.series.geometry.SameGrid(loaded->series.geometry))
-      {
-        throw neuroglow::InputError(name + ": its grid differs from " + this->FileNames.front());
-      }
-      loaded->series.volumes.push_back(std::move(file.series.volumes.front()));
+      this->LoadDicom(*loaded);
+    }
+    else
+    {
+      this->LoadNifti(*loaded);
     }
     this->Cache = std::move(loaded);
     this->LastError.clear();
@@ -139,6 +151,76 @@ bool vtkNeuroGlowReader::Load()
     vtkErrorMacro(<< this->LastError);
     return false;
   }
+}
+
+void vtkNeuroGlowReader::LoadDicom(Loaded& loaded) const
+{
+  // Every name is a file of one series (ReadAnatomy reads the series from the first one's
+  // folder); the T1 is one volume.
+  const std::string& first = this->FileNames.front();
+  loaded.series.volumes.push_back(neuroglow::ReadAnatomy(first));
+  loaded.series.geometry = loaded.series.volumes.front().GetGeometry();
+  loaded.identity = neuroglow::AnatomyIdentity(first).value_or(neuroglow::DicomIdentity());
+  for (const std::string& name : this->FileNames)
+  {
+    if (name != first &&
+      (!neuroglow::LooksLikeDicom(name) ||
+        neuroglow::ReadDicomIdentity(name).seriesInstanceUid != loaded.identity.seriesInstanceUid))
+    {
+      throw neuroglow::InputError(name + ": not a file of the DICOM series of " + first +
+        "; open one file of a series (or its DICOMDIR) to read it as one T1");
+    }
+  }
+}
+
+void vtkNeuroGlowReader::LoadNifti(Loaded& loaded) const
+{
+  for (const std::string& name : this->FileNames)
+  {
+    neuroglow::NiftiFile file = neuroglow::ReadNifti(name);
+    for (const auto& note : file.notes)
+    {
+      vtkWarningMacro(<< note);
+    }
+    if (this->FileNames.size() == 1)
+    {
+      loaded.series = std::move(file.series);
+      break;
+    }
+    if (file.series.volumes.size() != 1)
+    {
+      throw neuroglow::InputError(name + ": a list of files must hold one 3D volume each");
+    }
+    if (loaded.series.volumes.empty())
+    {
+      loaded.series.geometry = file.series.geometry;
+    }
+    else if (!file.series.geometry.SameGrid(loaded.series.geometry))
+    {
+      throw neuroglow::InputError(name + ": its grid differs from " + this->FileNames.front());
+    }
+    loaded.series.volumes.push_back(std::move(file.series.volumes.front()));
+  }
+}
+
+const char* vtkNeuroGlowReader::GetPatientName()
+{
+  return this->Load() ? this->Cache->identity.patientName.c_str() : "";
+}
+
+const char* vtkNeuroGlowReader::GetPatientID()
+{
+  return this->Load() ? this->Cache->identity.patientId.c_str() : "";
+}
+
+const char* vtkNeuroGlowReader::GetSeriesDescription()
+{
+  return this->Load() ? this->Cache->identity.seriesDescription.c_str() : "";
+}
+
+int vtkNeuroGlowReader::GetSeriesNumber()
+{
+  return this->Load() ? static_cast<int>(this->Cache->identity.seriesNumber) : -1;
 }
 
 int vtkNeuroGlowReader::RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
@@ -199,6 +281,18 @@ int vtkNeuroGlowReader::RequestData(vtkInformation*, vtkInformationVector**, vtk
     step = static_cast<std::size_t>(std::clamp(std::lround(t / tr), 0L, static_cast<long>(volumes.size()) - 1));
   }
   neuroglow::ToImageData(volumes[step], "intensity", output);
+  const neuroglow::DicomIdentity& id = this->Cache->identity;
+  if (!id.seriesInstanceUid.empty() || !id.patientId.empty())
+  {
+    vtkFieldData* fields = output->GetFieldData();
+    AddText(fields, "PatientName", id.patientName);
+    AddText(fields, "PatientID", id.patientId);
+    AddText(fields, "SeriesDescription", id.seriesDescription);
+    vtkNew<vtkIntArray> number;
+    number->SetName("SeriesNumber");
+    number->InsertNextValue(static_cast<int>(id.seriesNumber));
+    fields->AddArray(number);
+  }
   if (volumes.size() > 1)
   {
     const double tr = this->Cache->StepSeconds();
