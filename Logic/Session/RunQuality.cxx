@@ -43,7 +43,11 @@ const VolumeQuality& RunQuality::Add(long index, double timeS, const Volume& rea
   {
     throw InputError("quality: acquisition " + std::to_string(index) + " is not on the run's grid");
   }
-  const bool afterSpike = !this->Done.empty() && this->Done.back().spike;
+  // Only the volume right after a fresh spike is judged against the one before it (the
+  // return from a one-volume spike). When that one is still far off, the signal has moved to
+  // a new level (a head that stayed where it jumped): the next is judged against it again,
+  // else every later volume would be measured from the old level and flagged for ever.
+  const bool afterSpike = !this->Done.empty() && this->Done.back().spike && !this->JudgedAfterSpike;
   double sum = 0.0, change = 0.0, changeFromBefore = 0.0;
   ++this->Count;
   for (std::size_t n = 0; n < v.size(); ++n)
@@ -98,6 +102,7 @@ const VolumeQuality& RunQuality::Add(long index, double timeS, const Volume& rea
   {
     this->BeforeSpike = std::move(this->Previous);
   }
+  this->JudgedAfterSpike = afterSpike;
   this->Previous = v;
   this->Done.push_back(q);
   return this->Done.back();

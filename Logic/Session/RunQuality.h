@@ -8,7 +8,8 @@
 //  - a spike flag: DVARS above SpikeFactor x the median DVARS so far (a robust, scale-free
 //    rule: the run's own noise sets the level). A one-volume spike makes two jumps, into it
 //    and back out; the volume after a spike is judged against the one before the spike, so
-//    the return is not taken for a second spike;
+//    the return is not taken for a second spike (a jump to a new level is flagged twice,
+//    into it and the volume after, then the new level is the run's);
 //  - the tSNR map: each voxel's mean over its standard deviation across the run (Welford's
 //    running sums, so nothing but two sums per voxel is kept).
 // The brain is the automatic mask of the run's first volume (Registration/BrainMask).
@@ -62,6 +63,7 @@ private:
   std::size_t BrainVoxels = 0;
   double FirstMean = 0.0;
   std::vector<float> Previous, BeforeSpike; // the last volume, and the last before a spike
+  bool JudgedAfterSpike = false;            // the last volume was judged against BeforeSpike
   std::vector<double> Mean, M2;             // Welford per voxel
   long Count = 0;
   std::vector<VolumeQuality> Done;

@@ -916,6 +916,28 @@ TEST(LiveSession, ReportsAndSkipsAQueuedVolumeWhoseRecordedFileChangedOnDisk)
 
 // The run's quality: DVARS finds a spike the motion estimate cannot see, FD marks the volumes
 // to censor, the global signal follows a drift, and tSNR is the voxels' mean over their noise.
+TEST(RunQuality, AJumpToANewLevelIsFlaggedTwiceNotForEver)
+{
+  Geometry g;
+  g.dims = { 16, 16, 8 };
+  std::mt19937 random(4);
+  std::normal_distribution<float> noise(0.0f, 1.0f);
+  RunQuality quality(0.9);
+  for (int t = 0; t < 30; ++t)
+  {
+    Volume v(g);
+    for (float& x : v.Data())
+    {
+      // From volume 12 on the whole signal sits 5% higher (the head stayed where it jumped).
+      x = (t >= 12 ? 1050.0f : 1000.0f) + 10.0f * noise(random);
+    }
+    const VolumeQuality& q = quality.Add(t, 2.0 * t, v, 0.1);
+    // The jump, and the volume after it (still far from the level before); then no more.
+    EXPECT_EQ(q.spike, t == 12 || t == 13) << "volume " << t << ", DVARS " << q.dvarsPercent;
+  }
+  EXPECT_EQ(quality.Summary()["spikes"], 2);
+}
+
 TEST(RunQuality, FlagsASpikeAndHighMotionAndMeasuresTsnr)
 {
   Geometry g;
