@@ -24,6 +24,12 @@ add_test(NAME CLI.RenderDrawsTheGlowWhereTheActivationIs
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/render_cli_test.py
     $<TARGET_FILE:neuroglow> ${data})
 set_tests_properties(CLI.RenderDrawsTheGlowWhereTheActivationIs PROPERTIES RESOURCE_LOCK xvfb)
+add_test(NAME CLI.RenderWithBrainExtractionShowsTheGlowThatTheScalpHides
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh ${python}
+    ${CMAKE_CURRENT_SOURCE_DIR}/CLI/render_brain_cli_test.py $<TARGET_FILE:neuroglow> ${data})
+set_tests_properties(CLI.RenderWithBrainExtractionShowsTheGlowThatTheScalpHides PROPERTIES RESOURCE_LOCK xvfb)
+add_test(NAME CLI.HeadlessSessionExtractsTheBrainOfItsT1AndExportsItsMask
+  COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/session_brain_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.MotionCorrectionAndCoregistrationRecoverTheSimulatedTruth
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/registration_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.IntakeRecordsFolderAndIgtlInputInOrderBitForBit
@@ -64,6 +70,10 @@ if(NEUROGLOW_BUILD_PLUGIN)
   add_test(NAME Plugin.PvbatchReaderMatchesInfo
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/reader_test.py
       ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data})
+  add_test(NAME Plugin.SessionWithAScalpedT1ShowsTheGlowInItsExtractedBrain
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/session_brain_view_test.py
+      ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data} ${PROJECT_SOURCE_DIR}
+      ${CMAKE_BINARY_DIR}/Testing/Screenshots/session_brain)
   add_test(NAME Plugin.PvbatchReaderReadsADicomT1AtDcm2niixsPositionWithItsPatient
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/dicom_t1_reader_test.py
       ${plugin_dir}/NeuroGlow.so ${data})
@@ -92,6 +102,7 @@ if(NEUROGLOW_BUILD_PLUGIN)
   # Each has an Xvfb of its own (with-xvfb.sh), but llvmpipe takes both cores: one at a time.
   set_tests_properties(Plugin.PvbatchReaderMatchesInfo Plugin.PvbatchReaderReadsADicomT1AtDcm2niixsPositionWithItsPatient
     Plugin.PvbatchSessionReplayFindsTheActivationAndRecordsEverything
+    Plugin.SessionWithAScalpedT1ShowsTheGlowInItsExtractedBrain
     Plugin.GlowRepresentationLightsThePrecentralGyri
     Plugin.GuiWindowShowsDockPanelAndScene Plugin.GuiPanelRunsSessionsWithTheSubjectDisplayAndSurvivesASourceFault
     Plugin.HeadlessDemoRendersColin27 PROPERTIES RESOURCE_LOCK xvfb)

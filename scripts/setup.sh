@@ -26,6 +26,8 @@ packages=(
   clang libclang-rt-14-dev
   # the conventions test: layout and function lengths (Testing/Scripts/check_conventions.sh)
   clang-format universal-ctags
+  # the brain extraction's template at its default place (/usr/share/mricron/templates: ch2, ch2bet)
+  mricron-data
   # peers the benchmarks run side by side (registration; DICOM conversion), DICOM fixtures
   elastix mrtrix3 dcm2niix python3-pydicom
 )

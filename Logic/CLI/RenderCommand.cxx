@@ -4,6 +4,7 @@
 #include "GlowLightingWorker.h"
 
 #include "AnatomyReader.h"
+#include "BrainExtraction.h"
 #include "InputError.h"
 #include "JsonText.h"
 #include "LaoSettings.h"
@@ -66,6 +67,9 @@ struct RenderOptions
   double ambient = 0.3, diffuse = 0.5, specular = 0.2, specularPower = 10.0;
   // Ray step, mm (0: the smallest voxel spacing).
   double sampleMm = 0.0;
+  // The brain alone (auto: extracted with the template in brainTemplate, "" its default) or
+  // the whole T1 (off), as a session shows it.
+  std::string brain = "auto", brainTemplate;
 };
 
 std::array<int, 2> ParseSize(const std::string& text)
@@ -318,7 +322,31 @@ struct RenderTimes
   double firstFrameS = 0.0;   // the first frame, drawn while the lighting starts, s
   double lightingS = 0.0;     // AL, cE and AE after the first frame, s (glow only)
   std::vector<double> frameS; // each orbit frame, s
+  std::string brain = "off";  // the T1 shown: "extracted" (brain only), "off" or "unavailable" (whole)
+  double brainS = 0.0;        // brain extraction, s (within setupS)
+  std::size_t brainVoxels = 0;
 };
+
+// The T1 to draw and light: the brain only with --brain auto (the whole T1, said loudly on
+// stderr, when the template is missing or the T1 does not register to it).
+std::shared_ptr<const Volume> ShownT1(const RenderOptions& o, RenderTimes& times)
+{
+  auto t1 = std::make_shared<const Volume>(ReadAnatomy(o.t1));
+  const auto start = std::chrono::steady_clock::now();
+  const T1ForDisplay shown = ChooseT1ForDisplay(std::move(t1), ParseBrainChoice(o.brain), o.brainTemplate);
+  if (shown.brain)
+  {
+    times.brain = "extracted";
+    times.brainS = SecondsSince(start);
+    times.brainVoxels = shown.brain->voxels;
+  }
+  else if (!shown.note.empty())
+  {
+    times.brain = "unavailable";
+    std::cerr << "render: WARNING: " << shown.note << std::endl;
+  }
+  return shown.t1;
+}
 
 double DrawFirstFrame(OffscreenScene& scene, const RenderFailureWatch& failure)
 {
@@ -399,6 +427,12 @@ nlohmann::json RenderReport(
     report["mean_frame_s"] = sum / times.frameS.size();
     report["median_frame_s"] = sorted[sorted.size() / 2];
   }
+  report["brain"] = times.brain;
+  if (times.brain == "extracted")
+  {
+    report["brain_s"] = times.brainS;
+    report["brain_voxels"] = times.brainVoxels;
+  }
   if (lighting)
   {
     report["lighting_s"] = times.lightingS; // AL, cE and AE, after the first frame was drawn without them
@@ -412,15 +446,15 @@ void RunRender(const RenderOptions& o)
   const auto size = ParseSize(o.size);
   CheckOptions(o);
   const auto start = std::chrono::steady_clock::now();
-  const Volume t1 = ReadAnatomy(o.t1);
   const TransferFunction tf = TransferFunction::ReadPreset(o.tf);
-  vtkSmartPointer<vtkImageData> image = ToImageData(t1, "T1");
+  RenderTimes times;
+  const std::shared_ptr<const Volume> t1 = ShownT1(o, times);
+  vtkSmartPointer<vtkImageData> image = ToImageData(*t1, "T1");
   const vtkSmartPointer<vtkVolumeProperty> property = MakeVolumeProperty(tf, o);
-  ChosenMapper chosen = o.mapper == "glow" ? MakeGlowMapper(t1, o) : MakeVtkMapper(o);
+  ChosenMapper chosen = o.mapper == "glow" ? MakeGlowMapper(*t1, o) : MakeVtkMapper(o);
   SetInputWithFixedStep(*chosen.mapper, image, o.sampleMm);
   OffscreenScene scene(chosen.mapper, property, size);
   scene.PlaceCamera(o.azimuth, o.elevation, o.zoom);
-  RenderTimes times;
   times.setupS = SecondsSince(start);
 
   const RenderFailureWatch failure(chosen.mapper);
@@ -470,6 +504,15 @@ void AddRenderCommand(CLI::App& app)
   cmd->add_option("--specular", o->specular, "specular coefficient ks")->capture_default_str();
   cmd->add_option("--specular-power", o->specularPower, "specular exponent p")->capture_default_str();
   cmd->add_option("--sample-mm", o->sampleMm, "ray step, mm (default: the smallest voxel spacing)");
+  cmd
+    ->add_option("--brain", o->brain,
+      "auto: the brain alone, extracted by registration to the Colin27 template (the scalp would hide the glow); "
+      "off: the whole T1")
+    ->check(CLI::IsMember({ "auto", "off" }))
+    ->capture_default_str();
+  cmd->add_option("--brain-template", o->brainTemplate,
+    "folder with the template ch2.nii.gz and ch2bet.nii.gz (default $NEUROGLOW_BRAIN_TEMPLATE, else "
+    "/usr/share/mricron/templates from Debian's mricron-data)");
   cmd->add_option("--frames", o->frames, "orbit this many frames (azimuth 360/N each) and time them");
   cmd->add_option("--mapper", o->mapper, "glow (NeuroGlow) or vtk (VTK's GPU ray caster, as ParaView uses it)")
     ->check(CLI::IsMember({ "glow", "vtk" }))

@@ -213,6 +213,14 @@ std::vector<CLI::Option*> AddSessionFlags(CLI::App& c, SessionOptions& o)
       "--no-illumination", [&o] { o.illumination = false; }, "skip AL and AE (no T1 glow)"),
     c.add_option("--tf", o.t1TransferFunction, "T1 transfer function (ParaView preset JSON)"),
     c.add_option("--emission-tf", o.emissionTransferFunction, "activity emission transfer function (preset JSON)"),
+    c.add_option("--brain", o.brain,
+       "auto: show and light the brain alone, extracted before the live phase by registration to the Colin27 "
+       "template (the scalp would hide the glow); off: the whole T1")
+      ->check(CLI::IsMember({ "auto", "off" }))
+      ->capture_default_str(),
+    c.add_option("--brain-template", o.brainTemplate,
+      "folder with the template ch2.nii.gz and ch2bet.nii.gz (default $NEUROGLOW_BRAIN_TEMPLATE, else "
+      "/usr/share/mricron/templates from Debian's mricron-data)"),
   };
 }
 } // namespace

@@ -7,7 +7,9 @@ add_library(NeuroGlowRegistration STATIC
   SampledRigidRegistration.cxx
   MotionCorrector.cxx
   Coregistration.cxx
-  TransformVolume.cxx)
+  TransformVolume.cxx
+  MaskMorphology.cxx
+  BrainExtraction.cxx)
 target_include_directories(NeuroGlowRegistration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # All ITK registration templates live in this one object library (see ItkRegistration.h).
 add_library(NeuroGlowItkRegistration OBJECT ItkRegistration.cxx)

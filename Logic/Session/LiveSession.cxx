@@ -119,6 +119,7 @@ LiveSession::LiveSession(
   first->contrast = settings.activity.contrast;
   first->clockOffsetS = settings.triggerOffsetS;
   first->fdThresholdMm = settings.motion.fdThresholdMm;
+  first->t1 = this->Pipeline.DisplayedT1(); // the whole T1 until the brain is extracted (PrepareDisplay)
   if (settings.sliceMosaic || !settings.framesFolder.empty())
   {
     this->Mosaic = std::make_shared<const SliceMosaic>(this->Pipeline.T1());
@@ -159,7 +160,10 @@ void LiveSession::StartLighting()
   told.problem = [this](const std::string& problem) { this->Report(LogLevel::Warning, problem); };
   told.relighting = [this](const std::string& what) { this->Report(LogLevel::Info, what); };
   this->Lighting->SetObserver(std::move(told));
-  this->Lighting->SetAnatomy(this->Pipeline.SharedT1());
+  if (this->Settings.brain == BrainChoice::Off) // else AL waits for the brain (PrepareDisplay)
+  {
+    this->Lighting->SetAnatomy(this->Pipeline.SharedT1());
+  }
   const auto light = this->Lighting->Current();
   this->Publish([&](SessionStatus& s) {
     s.light = light;
@@ -255,6 +259,17 @@ void LiveSession::Start()
         " recorded volume(s) refill the window first (motion-corrected again, mapped at the newest)");
   }
   this->Input->Start(*this->Recording); // may refuse (a missing folder, a port in use)
+  this->BrainWork = std::thread([this] {
+    try
+    {
+      this->PrepareDisplay();
+    }
+    catch (const std::exception& e) // the session goes on with the whole T1 shown
+    {
+      this->Report(LogLevel::Error, std::string("brain extraction failed: ") + e.what() + "; showing the whole T1");
+      this->BrainReady = true;
+    }
+  });
   this->Worker = std::thread([this] { this->Work(); });
   this->Running = true;
 }
@@ -271,7 +286,8 @@ void LiveSession::Stop()
     this->StopWorker = true;
   }
   this->QueueChanged.notify_all();
-  this->Worker.join(); // processes what is queued
+  this->Worker.join();    // processes what is queued
+  this->BrainWork.join(); // its mask is exported
   this->TimingLines->Flush();
   std::vector<std::string> problems;
   const auto& motion = this->MotionByAcquisition;
@@ -332,7 +348,7 @@ bool LiveSession::Drained() const
       return false;
     }
   }
-  return !this->Lighting || this->Lighting->Idle(); // the last map lit too
+  return this->BrainReady && (!this->Lighting || this->Lighting->Idle()); // the last map lit too, on the brain
 }
 
 bool LiveSession::WaitForProcessed(long processed, double seconds)
@@ -447,6 +463,39 @@ void LiveSession::Report(LogLevel level, const std::string& message)
       s.log.erase(s.log.begin());
     }
   });
+}
+
+void LiveSession::PrepareDisplay()
+{
+  const bool extract = this->Settings.brain == BrainChoice::Auto;
+  if (extract)
+  {
+    this->Report(LogLevel::Info, "brain extraction: registering the T1 to the Colin27 template");
+  }
+  const T1ForDisplay& shown = this->Pipeline.PrepareDisplay(
+    [this](const std::string&, double f) { this->Publish([&](SessionStatus& s) { s.brainFraction = f; }); });
+  if (shown.brain)
+  {
+    char line[160];
+    std::snprintf(line, sizeof(line), "brain extraction: %zu voxels (%.0f cm3) shown, %.1f s", shown.brain->voxels,
+      shown.brain->voxels * this->Pipeline.T1().GetGeometry().spacing[0] *
+        this->Pipeline.T1().GetGeometry().spacing[1] * this->Pipeline.T1().GetGeometry().spacing[2] / 1000.0,
+      shown.brain->ms / 1000.0);
+    this->Report(LogLevel::Info, line);
+  }
+  else if (extract)
+  {
+    this->Report(LogLevel::Warning, shown.note);
+  }
+  if (extract && this->Lighting)
+  {
+    this->Lighting->SetAnatomy(shown.t1);
+  }
+  this->Publish([&](SessionStatus& s) {
+    s.t1 = shown.t1;
+    s.brainFraction = 1.0;
+  });
+  this->BrainReady = true;
 }
 
 void LiveSession::Work()

@@ -26,6 +26,7 @@
 #include "Source.h"
 #include "TimingsLog.h"
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
@@ -81,6 +82,10 @@ struct SessionStatus
   std::shared_ptr<const Volume> shown;    // as shown: from the threshold up
   std::string glowLegend;                 // which voxels glow, and the glow's scale
   std::shared_ptr<const GlowLight> light; // its lighting, for the views (null: no illumination)
+  /// The T1 as shown and lit (T1 grid): the brain alone once extracted (SessionSettings::brain),
+  /// the whole T1 before that or without it. What a view should draw the glow in.
+  std::shared_ptr<const Volume> t1;
+  double brainFraction = 1.0; // < 1 while the brain is being extracted (beside the processing)
   Eigen::Matrix4d fmriToT1 = Eigen::Matrix4d::Identity(); // once co-registered (RAS mm)
   std::vector<std::pair<long, MotionEstimate>> motion;    // acquisition index, estimate
   std::vector<VolumeQuality> quality;                     // per processed volume, as `motion`
@@ -158,6 +163,10 @@ private:
     long index, const VolumeProcessing& p, std::shared_ptr<const MosaicImage> mosaic, bool catchingUp, double totalMs);
   /// The pre-live step on `volume`; false (reported) when it cannot be the motion reference.
   bool PrepareOn(const AcquiredVolume& volume);
+  /// The pre-live step on the T1 alone, on a thread of its own from Start() (the worker goes
+  /// on with the first volumes meanwhile): the brain extracted for display, then handed to
+  /// the lighting (AL) and the status.
+  void PrepareDisplay();
   /// Stage times, motion and the window's news into the volume's timings line and the log.
   void Describe(const VolumeProcessing& p, nlohmann::json& line);
   /// The new map to the lighting, the slice mosaic and the exports.
@@ -210,6 +219,8 @@ private:
   std::vector<std::pair<long, MotionEstimate>> MotionByAcquisition; // the worker's
   std::shared_ptr<GlowLightingWorker> Lighting;                     // null without illumination
   std::thread Worker;
+  std::thread BrainWork;                             // PrepareDisplay, from Start() to Stop()
+  std::atomic<bool> BrainReady{ false };             // its T1 is handed out (or the whole T1's, with a warning)
   std::shared_ptr<const SliceMosaic> Mosaic;         // when sliceMosaic or framesFolder is set
   bool FrameFailed = false, MapExportFailed = false; // said once each
   std::optional<DicomIdentity> T1Identity;           // a DICOM T1's (AnatomyIdentity)

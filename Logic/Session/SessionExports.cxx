@@ -175,6 +175,13 @@ std::vector<std::string> WriteSessionExports(const std::string& folder, const Se
   {
     WriteQualityFiles(out, pipeline);
   }
+  if (const auto& brain = pipeline.Brain())
+  {
+    out.Attempt("brain_mask.nii.gz", [&] {
+      WriteNifti(out.Path("brain_mask.nii.gz"), MaskVolume(pipeline.T1().GetGeometry(), brain->mask), "uint8");
+    });
+    out.Attempt("t1_to_template.txt", [&] { WriteMatrixFile(out.Path("t1_to_template.txt"), brain->t1ToTemplate); });
+  }
   return out.TakeWritten();
 }
 

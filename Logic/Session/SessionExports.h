@@ -9,6 +9,9 @@
 //   volumes.tsv                     acquisition index, time, FD, flags of each processed volume
 //   events.tsv                      the task design's events, BIDS style (onset, duration, trial_type)
 //   fmri_to_t1.txt                  the co-registration, fMRI world -> T1 world
+//   brain_mask.nii.gz               the brain shown (brain extraction on): 1 inside, T1 grid (uint8)
+//   t1_to_template.txt              its registration, T1 world -> Colin27 template world (MNI, mm),
+//                                   as fmri_to_t1.txt: the atlas labels' way from the T1
 //   qa.tsv, qa.json, tsnr.nii.gz    the run's quality per volume (FD, DVARS, global signal,
 //                                   spikes, censoring) and in summary; tSNR on the fMRI grid
 // The recording (recording/) and timings.jsonl are written while the session runs.

@@ -102,6 +102,8 @@ void ReadLaterKeys(const nlohmann::json& j, SessionOptions& o)
   o.analysis.motionRegressors = j.value("motion_regressors", o.analysis.motionRegressors); // before nuisance
   o.analysis.motionDerivatives = j.value("motion_derivatives", o.analysis.motionDerivatives);
   o.analysis.polynomialDrift = j.value("polynomial_drift", o.analysis.polynomialDrift);
+  o.brain = j.value("brain", std::string("off")); // folders recorded before brain extraction showed the whole T1
+  o.brainTemplate = j.value("brain_template", o.brainTemplate);
   o.series = j.value("series", o.series);
 }
 } // namespace
@@ -148,6 +150,8 @@ SessionSettings SessionSettingsFrom(const SessionOptions& o, const OptionNames& 
   s.t1TransferFunction = o.t1TransferFunction;
   s.emissionTransferFunction = o.emissionTransferFunction;
   s.illumination = o.illumination;
+  s.brain = ParseBrainChoice(o.brain);
+  s.brainTemplate = o.brainTemplate;
   s.glowThreshold = ChooseGlowThreshold(o.showAbove, o.pBelow, o.fdrQ);
   s.censorHighMotion = o.censorFdMm > 0.0;
   if (s.censorHighMotion)
@@ -195,6 +199,8 @@ std::string SessionOptionsJson(const SessionOptions& o)
     { "trigger_offset_s", o.triggerOffsetS }, { "events", a.eventsFile }, { "contrast", a.contrast },
     { "derivatives", a.derivatives }, { "motion_regressors", a.motionRegressors },
     { "motion_derivatives", a.motionDerivatives }, { "polynomial_drift", a.polynomialDrift } };
+  j["brain"] = o.brain;
+  j["brain_template"] = o.brainTemplate;
   j["series"] = o.series;
   return ToJsonText(j, 2);
 }

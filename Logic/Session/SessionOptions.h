@@ -55,6 +55,10 @@ struct SessionOptions
   long runStart = -1;          // the run's first acquisition number (-1: the source's)
   double triggerOffsetS = 0.0; // from the paradigm's start to that acquisition
   bool illumination = true;    // AL and AE: the T1's light and the activity's glow
+  /// The T1 shown and lit: the brain alone ("auto", extracted before the live phase so the
+  /// scalp does not hide the glow) or the whole T1 ("off"); the template's folder ("": its default).
+  std::string brain = "auto";
+  std::string brainTemplate;
   std::string t1TransferFunction = PresetPath("T1Brain.json");
   std::string emissionTransferFunction = PresetPath("EmissionRamp.json");
   bool sliceMosaic = true;  // the map as a slice mosaic (the GUI's 2D view; frames need it too)

@@ -45,6 +45,27 @@ SessionPipeline::SessionPipeline(const SessionSettings& settings)
   , Anatomy(std::make_shared<const Volume>(ReadAnatomy(settings.t1Path)))
   , QualityOfRun(settings.motion.fdThresholdMm)
 {
+  this->Display.t1 = this->Anatomy;
+}
+
+const T1ForDisplay& SessionPipeline::PrepareDisplay(const Progress& progress)
+{
+  auto report = [&](double fraction) {
+    if (progress)
+    {
+      progress("brain extraction", fraction);
+    }
+  };
+  if (this->Settings.brain == BrainChoice::Auto)
+  {
+    report(0.0);
+  }
+  this->Display = ChooseT1ForDisplay(this->Anatomy, this->Settings.brain, this->Settings.brainTemplate, report);
+  if (this->Settings.brain == BrainChoice::Auto)
+  {
+    report(1.0);
+  }
+  return this->Display;
 }
 
 void SessionPipeline::Prepare(const AcquiredVolume& first, const Progress& progress, long runStartIndex)

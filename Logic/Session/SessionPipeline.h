@@ -1,13 +1,15 @@
 #pragma once
 // The processing of one live run, volume by volume, with no threads of its own (LiveSession
-// runs it on its worker): before the live phase, the T1 is read and the first volume is
-// co-registered to it (Mattes MI); then each volume is motion-corrected to the first (rigid,
+// runs it on its worker): before the live phase, the T1 is read, its brain extracted for
+// display (PrepareDisplay, no volume needed) and the first volume co-registered to the whole
+// T1 (Mattes MI); then each volume is motion-corrected to the first (rigid,
 // warm start), realigned, added to the sliding window, and, when asked, the activity map is
 // computed with the map as shown (from the display threshold up). The shown map's lighting
 // (AL, cE, AE) is not computed here: LiveSession hands it to its GlowLightingWorker.
 // Times are seconds from the run's start (index x TR); stage times in milliseconds.
 
 #include "AcquiredVolume.h"
+#include "BrainExtraction.h"
 #include "Coregistration.h"
 #include "LaoSettings.h"
 #include "MotionCorrector.h"
@@ -67,6 +69,11 @@ struct SessionSettings
   std::string t1TransferFunction;       // ParaView preset for the T1 (AL)
   std::string emissionTransferFunction; // ParaView preset for the activity's emission (AE)
   bool illumination = true;             // light the shown map: AL, and cE and AE per map (GlowLightingWorker)
+  /// The T1 shown and lit (AL): the brain alone (Auto; the scalp would hide the glow) or the
+  /// whole T1; the template's folder ("": DefaultBrainTemplateFolder()). Co-registration and
+  /// the slice mosaic keep the whole T1.
+  BrainChoice brain = BrainChoice::Auto;
+  std::string brainTemplate;
   /// The glow shows the map once the window is full, where it passes this threshold (task
   /// activation only: positive values), graded above it (GlowFloor). A raw statistic's
   /// meaning depends on the window: noise rho of a windowed CCA grows as the window shrinks
@@ -126,6 +133,15 @@ public:
   /// Reads the T1; throws InputError when it is unusable.
   explicit SessionPipeline(const SessionSettings& settings);
 
+  /// The pre-live step on the T1 alone (no volume needed): the T1 to display, the brain
+  /// extracted when the settings ask for it ("brain extraction" progress), else the whole
+  /// T1; never throws for want of a template (the result's note says why then).
+  const T1ForDisplay& PrepareDisplay(const Progress& progress = {});
+  /// The T1 as shown and lit: the brain alone after PrepareDisplay with Auto, else the whole T1.
+  const std::shared_ptr<const Volume>& DisplayedT1() const { return this->Display.t1; }
+  /// The brain mask (T1 grid) and T1 -> template affine, when the brain was extracted.
+  const std::optional<BrainExtractionResult>& Brain() const { return this->Display.brain; }
+
   /// The pre-live step on the run's first usable volume: co-registration. Times
   /// count from acquisition `runStartIndex` (the run's first acquisition, which may not
   /// have come; -1: this one). Throws InputError when it cannot serve as the reference.
@@ -176,6 +192,7 @@ public:
 private:
   SessionSettings Settings;
   std::shared_ptr<const Volume> Anatomy;
+  T1ForDisplay Display; // the whole T1 until PrepareDisplay
   CoregistrationResult Coregistered;
   Geometry Grid;
   long FirstIndex = 0;

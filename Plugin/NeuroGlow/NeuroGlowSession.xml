@@ -5,7 +5,7 @@
         Runs NeuroGlow's live pipeline on a source (replay:FILE, folder:DIR or igtl://HOST:PORT):
         every volume is recorded to the output folder first, motion-corrected, windowed, and
         the activity map computed and lit. Output 0 is the activity map as shown (the glow
-        level, 0 where it does not pass the threshold), output 1 the motion table, output 2 the status. Set
+        level, 0 where it does not pass the threshold), output 1 the motion table, output 2 the status, output 3 the T1 as shown (the brain alone with BrainExtraction). Set
         Running to start; unset it to stop and write the exports.
       </Documentation>
       <StringVectorProperty name="Source" command="SetSource" number_of_elements="1" default_values="igtl://127.0.0.1:18944">
@@ -90,6 +90,16 @@
         <BooleanDomain name="bool"/>
         <Documentation>Compute the T1's ambient light and the activity's glow.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="BrainExtraction" command="SetBrainExtraction" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>Show and light the brain alone: extracted from the T1 before the live phase (affine
+          registration to the Colin27 template, its brain mask refined on the T1), so that the scalp does not
+          hide the glow; output 3 is that T1 and brain_mask.nii.gz is exported. Off: the whole T1.</Documentation>
+      </IntVectorProperty>
+      <StringVectorProperty name="BrainTemplate" command="SetBrainTemplate" number_of_elements="1" default_values="">
+        <Documentation>Folder with the template ch2.nii.gz and ch2bet.nii.gz; empty: $NEUROGLOW_BRAIN_TEMPLATE,
+          else /usr/share/mricron/templates (Debian's mricron-data). Without it the whole T1 is shown.</Documentation>
+      </StringVectorProperty>
       <IntVectorProperty name="Resume" command="SetResume" number_of_elements="1" default_values="0">
         <BooleanDomain name="bool"/>
         <Documentation>Continue the session recorded in OutputFolder (after a crash): its recorded volumes refill the window first, then the source goes on; a volume recorded already is not taken twice.</Documentation>
@@ -101,6 +111,7 @@
       <OutputPort name="Activity" index="0"/>
       <OutputPort name="Motion" index="1"/>
       <OutputPort name="Status" index="2"/>
+      <OutputPort name="T1" index="3"/>
     </SourceProxy>
   </ProxyGroup>
 </ServerManagerConfiguration>

@@ -1,5 +1,5 @@
 neuroglow_add_logic_test(NeuroGlowSessionTests
-  SOURCES LiveSessionTest.cxx SliceMosaicTest.cxx SessionOptionsTest.cxx
+  SOURCES LiveSessionTest.cxx SliceMosaicTest.cxx SessionOptionsTest.cxx SessionBrainTest.cxx
   LIBS NeuroGlowSession NeuroGlowSimulation)
 target_include_directories(NeuroGlowSessionTests PRIVATE ${PROJECT_SOURCE_DIR}/Logic/Core/Testing
   ${PROJECT_SOURCE_DIR}/Logic/Registration/Testing ${PROJECT_SOURCE_DIR}/Logic/Intake/Testing)

@@ -38,6 +38,7 @@ SessionSettings Settings(bool illumination)
   s.t1TransferFunction = std::string(NEUROGLOW_PRESET_DIR) + "/T1Brain.json";
   s.emissionTransferFunction = std::string(NEUROGLOW_PRESET_DIR) + "/EmissionRamp.json";
   s.illumination = illumination;
+  s.brain = BrainChoice::Off; // the whole T1, as these tests were written for (brain extraction: SessionBrainTest)
   s.activity.windowS = 40.0;
   s.activity.design = TaskDesign::Periodic({ 20.0, 10.0 });
   return s;

@@ -50,6 +50,7 @@ std::map<std::string, ExpectedDefault> OptionDefaults()
     { "PBelow", Number(d.pBelow) }, { "ShowAbove", Number(d.showAbove) }, { "Illumination", Number(d.illumination) },
     { "Resume", Number(d.resume) }, { "MotionRegressors", Number(a.motionRegressors) },
     { "MotionDerivatives", Number(a.motionDerivatives) }, { "PolynomialDrift", Number(a.polynomialDrift) },
+    { "BrainExtraction", Number(d.brain == "auto") }, { "BrainTemplate", Text(d.brainTemplate) },
     { "Running", Number(0) } };
 }
 

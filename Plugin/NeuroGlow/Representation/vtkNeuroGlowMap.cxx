@@ -18,11 +18,21 @@ void vtkNeuroGlowMap::SetLight(std::shared_ptr<const neuroglow::GlowLight> light
   }
 }
 
+void vtkNeuroGlowMap::SetShownT1(std::shared_ptr<const neuroglow::Volume> t1)
+{
+  if (t1 != this->ShownT1)
+  {
+    this->ShownT1 = std::move(t1);
+    this->Modified();
+  }
+}
+
 void vtkNeuroGlowMap::ShallowCopy(vtkDataObject* source)
 {
   this->Superclass::ShallowCopy(source);
   auto* map = vtkNeuroGlowMap::SafeDownCast(source);
   this->Light = map ? map->Light : nullptr; // immutable: shared, never copied
+  this->ShownT1 = map ? map->ShownT1 : nullptr;
 }
 
 void vtkNeuroGlowMap::DeepCopy(vtkDataObject* source)
@@ -30,12 +40,14 @@ void vtkNeuroGlowMap::DeepCopy(vtkDataObject* source)
   this->Superclass::DeepCopy(source);
   auto* map = vtkNeuroGlowMap::SafeDownCast(source);
   this->Light = map ? map->Light : nullptr;
+  this->ShownT1 = map ? map->ShownT1 : nullptr;
 }
 
 void vtkNeuroGlowMap::Initialize()
 {
   this->Superclass::Initialize();
   this->Light.reset();
+  this->ShownT1.reset();
 }
 
 void vtkNeuroGlowMap::PrintSelf(ostream& os, vtkIndent indent)

@@ -4,7 +4,9 @@
 // owner computed for it (a live session: AL, cE, AE; Logic/Illumination's GlowLight). The
 // NeuroGlow Volume representation draws that lighting rather than lighting the map again, so
 // the glow has one owner. It passes through ParaView's pipeline like any image (post filters
-// copy a data object with NewInstance and ShallowCopy, which keep the lighting).
+// copy a data object with NewInstance and ShallowCopy, which keep the lighting). It also
+// carries the T1 that lighting was computed on (a session's brain alone, when it extracted the
+// brain): the representation draws that T1, so what is lit is what is shown.
 
 #include "NeuroGlowRepresentationModule.h" // for export macro
 
@@ -15,7 +17,8 @@
 namespace neuroglow
 {
 struct GlowLight;
-}
+class Volume;
+} // namespace neuroglow
 #endif
 
 class NEUROGLOWREPRESENTATION_EXPORT vtkNeuroGlowMap : public vtkImageData
@@ -31,6 +34,12 @@ public:
   const std::shared_ptr<const neuroglow::GlowLight>& GetLight() const
   {
     return this->Light;
+  }
+  /// The T1 (its grid, RAS) the owner lights and shows (null: the representation's own input).
+  void SetShownT1(std::shared_ptr<const neuroglow::Volume> t1);
+  const std::shared_ptr<const neuroglow::Volume>& GetShownT1() const
+  {
+    return this->ShownT1;
   }
 #endif
 
@@ -48,6 +57,7 @@ private:
 
 #ifndef __VTK_WRAP__
   std::shared_ptr<const neuroglow::GlowLight> Light;
+  std::shared_ptr<const neuroglow::Volume> ShownT1;
 #endif
 };
 

@@ -7,6 +7,7 @@
 #include "VolumeImageData.h"
 
 #include <vtkColorTransferFunction.h>
+#include <vtkDataArray.h>
 #include <vtkDiscretizableColorTransferFunction.h>
 #include <vtkImageData.h>
 #include <vtkInformation.h>
@@ -15,6 +16,7 @@
 #include <vtkObjectFactory.h>
 #include <vtkPiecewiseFunction.h>
 #include <vtkPVView.h>
+#include <vtkPointData.h>
 
 #include <cmath>
 
@@ -53,6 +55,7 @@ int vtkNeuroGlowVolumeRepresentation::RequestData(
     inputVector[1]->GetNumberOfInformationObjects() > 0 ? vtkImageData::GetData(inputVector[1], 0) : nullptr;
   auto* map = vtkNeuroGlowMap::SafeDownCast(activity);
   this->SessionLight = map ? map->GetLight() : nullptr;
+  this->SessionT1 = map ? map->GetShownT1() : nullptr;
   if (activity && !this->SessionLight)
   {
     // A copy (the pipeline may reuse its output), taken only when the map is new: the own
@@ -68,7 +71,41 @@ int vtkNeuroGlowVolumeRepresentation::RequestData(
   {
     this->Activity = nullptr;
   }
-  return this->Superclass::RequestData(request, inputVector, outputVector);
+  const int done = this->Superclass::RequestData(request, inputVector, outputVector);
+  this->DrawSessionT1();
+  return done;
+}
+
+void vtkNeuroGlowVolumeRepresentation::DrawSessionT1()
+{
+  auto* input = vtkImageData::SafeDownCast(this->Cache);
+  vtkDataArray* scalars = input ? input->GetPointData()->GetScalars() : nullptr;
+  if (!this->SessionT1 || !scalars || !scalars->GetName())
+  {
+    return;
+  }
+  const auto& g = this->SessionT1->GetGeometry();
+  int dims[3];
+  input->GetDimensions(dims);
+  if (dims[0] != g.dims[0] || dims[1] != g.dims[1] || dims[2] != g.dims[2])
+  {
+    if (this->SessionT1 != this->SessionT1Refused) // said once per T1, not per map
+    {
+      this->SessionT1Refused = this->SessionT1;
+      vtkWarningMacro(<< "NeuroGlow: the session's T1 is not on this T1's grid: the input's voxels are drawn");
+    }
+    return;
+  }
+  if (this->SessionT1 != this->SessionT1Converted) // once per T1: the view keeps its texture between maps
+  {
+    this->SessionT1Converted = this->SessionT1;
+    this->SessionT1Voxels = neuroglow::ToImageData(*this->SessionT1, scalars->GetName())->GetPointData()->GetScalars();
+  }
+  auto shown = vtkSmartPointer<vtkImageData>::New();
+  shown->ShallowCopy(input);
+  shown->GetPointData()->RemoveArray(scalars->GetName());
+  shown->GetPointData()->SetScalars(this->SessionT1Voxels);
+  this->Cache = shown;
 }
 
 std::shared_ptr<const neuroglow::GlowLight> vtkNeuroGlowVolumeRepresentation::LightToDraw()

@@ -7,7 +7,10 @@
 // The lighting (AL, cE, AE) has one owner: a live session's map (vtkNeuroGlowMap) brings
 // the session's; any other activity map (or none) is lit by this representation's own
 // ImageGlowLighting, on a thread of its own. Either way the mapper only uploads and draws,
-// and the previous lighting stays on screen while a new one is computed.
+// and the previous lighting stays on screen while a new one is computed. A session's map also
+// brings the T1 the session lit (the brain alone when it extracted the brain): on the same
+// grid as the first input, that T1's voxels are drawn in place of the input's, so what is
+// lit is what is shown and the scalp does not hide the glow.
 // The activity is taken in this process: builtin sessions (the GUI, pvbatch, pvpython).
 
 #include "NeuroGlowRepresentationModule.h" // for export macro
@@ -17,6 +20,7 @@
 
 #include <memory>
 
+class vtkDataArray;
 class vtkImageData;
 class vtkMatrix4x4;
 class vtkNeuroGlowVolumeMapper;
@@ -25,6 +29,7 @@ namespace neuroglow
 {
 struct GlowLight;
 class ImageGlowLighting;
+class Volume;
 } // namespace neuroglow
 
 class NEUROGLOWREPRESENTATION_EXPORT vtkNeuroGlowVolumeRepresentation : public vtkImageVolumeRepresentation
@@ -92,6 +97,12 @@ private:
   std::shared_ptr<const neuroglow::GlowLight> SessionLight;  // brought by a vtkNeuroGlowMap
   std::unique_ptr<neuroglow::ImageGlowLighting> OwnLighting; // made when there is no session's
   vtkSmartPointer<vtkMatrix4x4> FmriToT1;
+  /// The session's T1 (from its map) drawn in place of the input's voxels: converted once per T1.
+  void DrawSessionT1();
+  std::shared_ptr<const neuroglow::Volume> SessionT1;
+  std::shared_ptr<const neuroglow::Volume> SessionT1Converted;
+  std::shared_ptr<const neuroglow::Volume> SessionT1Refused; // not on the input's grid (warned)
+  vtkSmartPointer<vtkDataArray> SessionT1Voxels;
   bool ClipOn = false;
   double ClipPlane[4] = { 0.0, 0.0, -1.0, 0.0 };
 };

@@ -62,7 +62,7 @@ vtkNeuroGlowSession::vtkNeuroGlowSession()
 {
   neuroglow::EnableParallelBackend(); // ParaView's VTK runs vtkSMPTools on one core by default
   this->SetNumberOfInputPorts(0);
-  this->SetNumberOfOutputPorts(3);
+  this->SetNumberOfOutputPorts(4);
 }
 
 vtkNeuroGlowSession::~vtkNeuroGlowSession()
@@ -277,9 +277,29 @@ int vtkNeuroGlowSession::GetResume()
   return this->Options->resume ? 1 : 0;
 }
 
+void vtkNeuroGlowSession::SetBrainExtraction(int on)
+{
+  SetOption(this, this->Options->brain, std::string(on ? "auto" : "off"));
+}
+
+int vtkNeuroGlowSession::GetBrainExtraction()
+{
+  return this->Options->brain == "auto" ? 1 : 0;
+}
+
+void vtkNeuroGlowSession::SetBrainTemplate(const char* folder)
+{
+  SetOption(this, this->Options->brainTemplate, TextOf(folder));
+}
+
+const char* vtkNeuroGlowSession::GetBrainTemplate()
+{
+  return this->Options->brainTemplate.c_str();
+}
+
 int vtkNeuroGlowSession::FillOutputPortInformation(int port, vtkInformation* info)
 {
-  info->Set(vtkDataObject::DATA_TYPE_NAME(), port == 0 ? "vtkImageData" : "vtkTable");
+  info->Set(vtkDataObject::DATA_TYPE_NAME(), port == 0 || port == 3 ? "vtkImageData" : "vtkTable");
   return 1;
 }
 
@@ -392,6 +412,26 @@ vtkTypeBool vtkNeuroGlowSession::ProcessRequest(
       extent[5] = d[2] - 1;
     }
     outputs->GetInformationObject(0)->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
+    int t1Extent[6] = { 0, -1, 0, -1, 0, -1 };
+    if (this->Seen && this->Seen->t1)
+    {
+      const auto& d = this->Seen->t1->GetGeometry().dims;
+      t1Extent[1] = d[0] - 1;
+      t1Extent[3] = d[1] - 1;
+      t1Extent[5] = d[2] - 1;
+    }
+    outputs->GetInformationObject(3)->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), t1Extent, 6);
+    return 1;
+  }
+  if (request->Has(vtkDemandDrivenPipeline::REQUEST_DATA_NOT_GENERATED()))
+  {
+    // Output 3 keeps its data object while the displayed T1 is the same: a new map does not
+    // make the view take the T1 again.
+    const bool same = this->Seen && this->Seen->t1 == this->ShownT1Source && this->ShownT1;
+    if (same)
+    {
+      outputs->GetInformationObject(3)->Set(vtkDemandDrivenPipeline::DATA_NOT_GENERATED(), 1);
+    }
     return 1;
   }
   if (request->Has(vtkDemandDrivenPipeline::REQUEST_DATA()))
@@ -430,6 +470,7 @@ void FillMap(vtkNeuroGlowMap* image, const neuroglow::SessionStatus* status)
   if (status)
   {
     image->SetLight(status->light); // the views draw the session's lighting, not their own
+    image->SetShownT1(status->t1);  // and in the T1 it was lit on (the brain alone, extracted)
   }
 }
 
@@ -514,6 +555,7 @@ void FillStatusTable(vtkTable* table, const neuroglow::SessionStatus& status, bo
   row.Number("lit_map", status.light ? status.light->mapId : -1);
   row.Number("light_version", status.light ? status.light->lightVersion + status.light->glowVersion : 0);
   row.Number("light_fraction", status.lightFraction);
+  row.Number("brain_fraction", status.brainFraction); // < 1 while the brain is being extracted
   row.Number("drained", drained ? 1 : 0);
   row.Text("last_log", status.log.empty() ? std::string() : status.log.back());
 }
@@ -535,6 +577,10 @@ int vtkNeuroGlowSession::RequestData(vtkInformationVector* outputs)
   table->Initialize();
   FillMap(image, status.get());
   FillMotionTable(motion, status.get());
+  if (!outputs->GetInformationObject(3)->Has(vtkDemandDrivenPipeline::DATA_NOT_GENERATED()))
+  {
+    this->FillShownT1(vtkImageData::GetData(outputs, 3), status.get());
+  }
   if (status && this->Session)
   {
     FillStatusTable(table, *status, this->SeenDrained);
@@ -544,4 +590,23 @@ int vtkNeuroGlowSession::RequestData(vtkInformationVector* outputs)
     StatusRow(table).Text("phase", this->LastError.empty() ? "not started" : "failed: " + this->LastError);
   }
   return 1;
+}
+
+void vtkNeuroGlowSession::FillShownT1(vtkImageData* output, const neuroglow::SessionStatus* status)
+{
+  if (!output)
+  {
+    return;
+  }
+  const std::shared_ptr<const neuroglow::Volume> t1 = status ? status->t1 : nullptr;
+  if (t1 != this->ShownT1Source)
+  {
+    this->ShownT1Source = t1;
+    this->ShownT1 = t1 ? neuroglow::ToImageData(*t1, "intensity") : nullptr;
+  }
+  output->Initialize();
+  if (this->ShownT1)
+  {
+    output->ShallowCopy(this->ShownT1);
+  }
 }

@@ -8,6 +8,9 @@
 //             "activity", with "pvalue"; empty before the first map
 //   output 1: the motion table (acquisition, time_s, tx ty tz mm, rx ry rz rad, fd_mm, flags)
 //   output 2: the status (one row: phase, counts, processing ms, latency ms, last log line)
+//   output 3: the T1 as the session shows and lights it, array "intensity", T1 grid: the brain
+//             alone once extracted (BrainExtraction on), else the whole T1; empty before a
+//             session starts. A view draws the glow in this one (the session's AL is lit on it).
 // With `Resume`, starting continues the session recorded in the output folder: its recorded
 // volumes refill the window first (LiveSession, RecordingStart::Resume).
 // The GUI polls it (the Real-time fMRI panel, or a script calling UpdatePipeline()).
@@ -15,12 +18,17 @@
 #include "NeuroGlowSessionSourceModule.h"
 #include "vtkAlgorithm.h"
 
+#include "vtkSmartPointer.h"
+
+class vtkImageData;
+
 #include <memory>
 #include <string>
 
 namespace neuroglow
 {
 class LiveSession;
+class Volume;
 struct SessionOptions;
 struct SessionStatus;
 } // namespace neuroglow
@@ -73,6 +81,10 @@ public:
   int GetPolynomialDrift();
   void SetIllumination(int illumination); // AL and AE (the glow)
   int GetIllumination();
+  void SetBrainExtraction(int on); // 1: show and light the brain alone (SessionOptions::brain "auto"), 0: the whole T1
+  int GetBrainExtraction();
+  void SetBrainTemplate(const char* folder); // ch2.nii.gz + ch2bet.nii.gz ("": the default folder)
+  const char* GetBrainTemplate();
   void SetResume(int resume); // 1: continue the session recorded in OutputFolder
   int GetResume();            //    (after a crash) instead of starting one there
 
@@ -108,6 +120,8 @@ private:
   vtkNeuroGlowSession(const vtkNeuroGlowSession&) = delete;
   void operator=(const vtkNeuroGlowSession&) = delete;
   int RequestData(vtkInformationVector* outputs);
+  /// Output 3 from the snapshot's displayed T1 (converted once per T1, shared after).
+  void FillShownT1(vtkImageData* output, const neuroglow::SessionStatus* status);
 
   std::unique_ptr<neuroglow::SessionOptions> Options; // what the properties set
   std::string LastError;
@@ -116,6 +130,10 @@ private:
   std::shared_ptr<const neuroglow::SessionStatus> Seen; // the snapshot the outputs show
   bool SeenDrained = false;                             // and whether the source had ended
   vtkTimeStamp SnapshotTime;
+  /// Output 3's image, remade only when the session's displayed T1 changes (not per map), so
+  /// that a view does not upload the T1 again with every map.
+  std::shared_ptr<const neuroglow::Volume> ShownT1Source;
+  vtkSmartPointer<vtkImageData> ShownT1;
 };
 
 #endif
