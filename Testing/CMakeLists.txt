@@ -36,6 +36,12 @@ add_test(NAME CLI.IntakeRecordsFolderAndIgtlInputInOrderBitForBit
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/intake_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.HeadlessSessionRecordsEveryVolumeAndFindsTheActivation
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/session_cli_test.py $<TARGET_FILE:neuroglow> ${data})
+# The session report (issue #20): HTML checked item by item, opened in chromium, and its PDF.
+add_test(NAME CLI.SessionReportHoldsEveryItemOpensInABrowserAndPrintsToPdf
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/report_cli_test.py
+    $<TARGET_FILE:neuroglow> $<TARGET_FILE:neuroglow-report-pdf> ${data})
+set_tests_properties(CLI.SessionReportHoldsEveryItemOpensInABrowserAndPrintsToPdf PROPERTIES RESOURCE_LOCK xvfb
+  ENVIRONMENT "NEUROGLOW_SCREENSHOTS=${CMAKE_BINARY_DIR}/Testing/Screenshots/report")
 add_test(NAME CLI.ActivityMapsFindTheSimulatedActivation
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/activity_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.ActivityCensorsHighFdVolumesOutOfTheMap

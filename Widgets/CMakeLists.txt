@@ -8,6 +8,18 @@ target_compile_options(NeuroGlowWidgets PRIVATE ${NEUROGLOW_WARNINGS})
 target_link_libraries(NeuroGlowWidgets PUBLIC Qt5::Widgets)
 target_compile_definitions(NeuroGlowWidgets PUBLIC QT_NO_KEYWORDS) # Q_SIGNALS, Q_EMIT: Logic headers say `signals`
 
+# The session report as a PDF (Qt's PDF writer; SVG charts drawn by QtSvg): a library the
+# plugin can call in-process, and the tool `neuroglow report` names, installed beside neuroglow.
+find_package(Qt5 REQUIRED COMPONENTS Svg)
+add_library(NeuroGlowReportPdf STATIC ReportPdfWriter.cxx ReportPdfWriter.h)
+target_include_directories(NeuroGlowReportPdf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(NeuroGlowReportPdf PRIVATE ${NEUROGLOW_WARNINGS})
+target_link_libraries(NeuroGlowReportPdf PUBLIC Qt5::Gui Qt5::Svg)
+add_executable(neuroglow-report-pdf ReportPdfTool.cxx)
+target_compile_options(neuroglow-report-pdf PRIVATE ${NEUROGLOW_WARNINGS})
+target_link_libraries(neuroglow-report-pdf PRIVATE NeuroGlowReportPdf)
+install(TARGETS neuroglow-report-pdf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
 if(NEUROGLOW_BUILD_TESTING)
   find_package(Qt5 REQUIRED COMPONENTS Test)
   add_executable(NeuroGlowWidgetsTests Testing/SessionPanelTest.cxx Testing/SessionViewsTest.cxx

@@ -11,9 +11,10 @@ add_executable(neuroglow
   RegistrationCommands.cxx
   IntakeCommands.cxx
   SessionCommand.cxx
+  ReportCommand.cxx
   Interruption.cxx)
 target_compile_options(neuroglow PRIVATE ${NEUROGLOW_WARNINGS})
-target_link_libraries(neuroglow PRIVATE NeuroGlowCore NeuroGlowSimulation NeuroGlowActivity NeuroGlowIllumination NeuroGlowRendering NeuroGlowRegistration NeuroGlowIntake NeuroGlowSession
+target_link_libraries(neuroglow PRIVATE NeuroGlowCore NeuroGlowSimulation NeuroGlowActivity NeuroGlowIllumination NeuroGlowRendering NeuroGlowRegistration NeuroGlowIntake NeuroGlowSession NeuroGlowReport
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 # Presets the commands default to (NEUROGLOW_PRESETS: the source tree, or share/neuroglow in a package).
 target_compile_definitions(neuroglow PRIVATE NEUROGLOW_PRESET_DIR="${NEUROGLOW_PRESETS}")

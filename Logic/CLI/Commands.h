@@ -19,5 +19,6 @@ void AddCoregisterCommand(CLI::App& app);
 void AddReceiveCommand(CLI::App& app);
 void AddSendIgtlCommand(CLI::App& app);
 void AddSessionCommand(CLI::App& app);
+void AddReportCommand(CLI::App& app);
 
 } // namespace neuroglow::cli

@@ -2,6 +2,7 @@
 #include "Commands.h"
 
 #include "AnalysisFlags.h"
+#include "HtmlReportWriter.h"
 #include "InputError.h"
 #include "Interruption.h"
 #include "JsonText.h"
@@ -161,6 +162,21 @@ void PrintSummary(const SessionOptions& o, const std::string& stopped, const Ses
   std::cout << ToJsonText(summary, 2) << "\n";
 }
 
+// The session report (OUT/report.html) once the exports are written; a report that cannot be
+// written costs the report, not the session (its folder is complete either way).
+void WriteReportAtStop(const std::string& folder)
+{
+  try
+  {
+    std::vector<std::string> missing;
+    std::cerr << "neuroglow session: info: report in " << WriteSessionReport(folder, ReportInputs{}, missing) << "\n";
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << "neuroglow session: warning: no report: " << e.what() << "\n";
+  }
+}
+
 void RunSession(const SessionCommandLine& c)
 {
   const SessionOptions o = OptionsToRun(c);
@@ -176,6 +192,7 @@ void RunSession(const SessionCommandLine& c)
   const std::string stopped = WatchUntilStopped(session, c, log);
   session.Stop();
   log.ShowNew(*session.Status());
+  WriteReportAtStop(o.outputFolder);
   PrintSummary(o, stopped, *session.Status());
 }
 

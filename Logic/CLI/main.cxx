@@ -24,6 +24,7 @@ int main(int argc, char** argv)
   neuroglow::cli::AddReceiveCommand(app);
   neuroglow::cli::AddSendIgtlCommand(app);
   neuroglow::cli::AddSessionCommand(app);
+  neuroglow::cli::AddReportCommand(app);
   const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
   const bool known = argc > 1 &&
     std::any_of(commands.begin(), commands.end(), [&](const CLI::App* c) { return c->get_name() == argv[1]; });

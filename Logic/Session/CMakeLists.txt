@@ -7,7 +7,8 @@ add_library(NeuroGlowSession STATIC
   TimingsLog.cxx
   RunQuality.cxx
   LiveSession.cxx
-  SessionOptions.cxx)
+  SessionOptions.cxx
+  GlowGrading.cxx)
 target_include_directories(NeuroGlowSession PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(NeuroGlowSession PRIVATE ${NEUROGLOW_WARNINGS})
 target_link_libraries(NeuroGlowSession

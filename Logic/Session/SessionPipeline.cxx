@@ -1,6 +1,7 @@
 #include "SessionPipeline.h"
 
 #include "AnatomyReader.h"
+#include "GlowGrading.h"
 #include "InputError.h"
 #include "NiftiIO.h"
 #include "Significance.h"
@@ -221,51 +222,16 @@ double SessionPipeline::StatisticThreshold() const
 
 void SessionPipeline::Grade(const ActivityMap& map, VolumeProcessing& p, Volume& shown) const
 {
-  const GlowThreshold& threshold = this->Settings.glowThreshold;
+  // The one rule the report and the DICOM export apply too (GlowGrading.h).
   const auto& mask = this->Window->Mask();
-  const auto& values = map.value.Data();
-  const auto& pvalues = map.pvalue.Data();
-  // Which voxels pass: positive (task-locked) and significant, or over the statistic.
-  const bool byStatistic = threshold.kind == ThresholdKind::Statistic;
-  if (threshold.kind == ThresholdKind::Fdr)
-  {
-    std::vector<double> tested;
-    for (std::size_t v = 0; v < mask.size(); ++v)
-    {
-      if (mask[v])
-      {
-        tested.push_back(pvalues[v]);
-      }
-    }
-    p.fdrThreshold = FdrThreshold(std::move(tested), threshold.value);
-  }
-  else if (threshold.kind == ThresholdKind::P)
-  {
-    p.fdrThreshold = threshold.value;
-  }
-  const double above = byStatistic ? this->StatisticThreshold() : 0.0, below = p.fdrThreshold;
-  std::vector<std::size_t> passing;
-  double from = byStatistic ? above : std::numeric_limits<double>::infinity();
-  for (std::size_t v = 0; v < values.size(); ++v)
-  {
-    const bool passes =
-      byStatistic ? values[v] >= above : below > 0.0 && mask[v] && values[v] > 0.0f && pvalues[v] <= below;
-    if (passes)
-    {
-      passing.push_back(v);
-      from = byStatistic ? from : std::min(from, static_cast<double>(values[v]));
-    }
-  }
-  p.showThreshold = from;
-  p.glowTop = this->Settings.activity.method == ActivityMethod::Glm ? 3.0 * from : 1.0;
-  const double span = p.glowTop - from;
-  auto& levels = shown.Data();
-  for (std::size_t v : passing)
-  {
-    const double f = span > 0.0 ? std::clamp((values[v] - from) / span, 0.0, 1.0) : 1.0;
-    levels[v] = static_cast<float>(GlowFloor + (1.0 - GlowFloor) * f);
-  }
-  p.shownVoxels = static_cast<long>(passing.size());
+  const PassingVoxels passing = FindPassingVoxels(map.value, map.pvalue, std::vector<char>(mask.begin(), mask.end()),
+    this->Settings.glowThreshold, this->Settings.activity.method);
+  const bool byStatistic = this->Settings.glowThreshold.kind == ThresholdKind::Statistic;
+  p.fdrThreshold = passing.pThreshold;
+  p.showThreshold = passing.count > 0 || byStatistic ? passing.statisticFrom : std::numeric_limits<double>::infinity();
+  p.glowTop = this->Settings.activity.method == ActivityMethod::Glm ? 3.0 * p.showThreshold : 1.0;
+  shown = GradedGlow(map.value, passing, this->Settings.activity.method);
+  p.shownVoxels = passing.count;
 }
 
 double SessionPipeline::AcquisitionS(long index) const

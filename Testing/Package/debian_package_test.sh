@@ -21,7 +21,7 @@ pass "built $(basename "$deb") ($(du -k "$deb" | cut -f1) kB)"
 libdir=usr/lib/$(dpkg-architecture -qDEB_HOST_MULTIARCH 2>/dev/null || gcc -print-multiarch)
 contents=$(dpkg-deb -c "$deb")
 missing=""
-for f in usr/bin/neuroglow usr/bin/paraview.conf "$libdir/paraview-5.11/plugins/NeuroGlow/NeuroGlow.so" \
+for f in usr/bin/neuroglow usr/bin/neuroglow-report-pdf usr/bin/paraview.conf "$libdir/paraview-5.11/plugins/NeuroGlow/NeuroGlow.so" \
   "$libdir/paraview-5.11/plugins/neuroglow.plugins.xml" usr/share/neuroglow/Presets/T1Brain.json \
   usr/share/neuroglow/Presets/EmissionRamp.json; do
   grep -q " \./$f\$" <<< "$contents" || missing="$missing $f"
