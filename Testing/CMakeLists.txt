@@ -30,6 +30,13 @@ add_test(NAME CLI.RenderWithBrainExtractionShowsTheGlowThatTheScalpHides
 set_tests_properties(CLI.RenderWithBrainExtractionShowsTheGlowThatTheScalpHides PROPERTIES RESOURCE_LOCK xvfb)
 add_test(NAME CLI.HeadlessSessionExtractsTheBrainOfItsT1AndExportsItsMask
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/session_brain_cli_test.py $<TARGET_FILE:neuroglow> ${data})
+# The DICOM export in the T1's frame of reference against dcm2niix, and C-STORE to a real
+# Orthanc on loopback (Debian's `orthanc`, started and stopped by the test); Xvfb for the 3D captures.
+add_test(NAME CLI.DicomExportArrivesInOrthancInTheT1sFrameOfReferenceAndResendsAfterAnOutage
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh ${python}
+    ${CMAKE_CURRENT_SOURCE_DIR}/CLI/dicom_export_test.py $<TARGET_FILE:neuroglow> ${data})
+set_tests_properties(CLI.DicomExportArrivesInOrthancInTheT1sFrameOfReferenceAndResendsAfterAnOutage
+  PROPERTIES RESOURCE_LOCK xvfb TIMEOUT 300)
 add_test(NAME CLI.MotionCorrectionAndCoregistrationRecoverTheSimulatedTruth
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/registration_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.IntakeRecordsFolderAndIgtlInputInOrderBitForBit

@@ -30,6 +30,8 @@ packages=(
   mricron-data
   # peers the benchmarks run side by side (registration; DICOM conversion), DICOM fixtures
   elastix mrtrix3 dcm2niix python3-pydicom
+  # a real PACS on loopback for the DICOM export's C-STORE test and benchmark; DICOM writing and sending
+  orthanc libdcmtk-dev
   # the session report's test: a real browser for its screenshot, poppler's pdftotext for its PDF
   chromium poppler-utils
 )

@@ -5,6 +5,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include <ostream>
+#include <stdexcept>
+#include <string>
+
 namespace neuroglow::cli
 {
 
@@ -19,6 +23,39 @@ void AddCoregisterCommand(CLI::App& app);
 void AddReceiveCommand(CLI::App& app);
 void AddSendIgtlCommand(CLI::App& app);
 void AddSessionCommand(CLI::App& app);
+void AddDicomExportCommand(CLI::App& app);
+void AddDicomSendCommand(CLI::App& app);
+
+/// A command whose work is kept but whose last step failed (a PACS that did not take an
+/// export, which stays on disk to resend): main() prints the line and returns `exitCode` (3).
+struct StepFailed : std::runtime_error
+{
+  StepFailed(const std::string& message, int code)
+    : std::runtime_error(message)
+    , exitCode(code)
+  {
+  }
+  int exitCode;
+};
+
+/// The DICOM export of a finished session and its C-STORE, as `dicom-export` and `session
+/// --dicom-export/--pacs` run them (DicomExportCommand.cxx).
+struct DicomExportRequest
+{
+  // The export folder; AET@HOST:PORT ("": no send); the T1 instead of the session's recorded
+  // one ("": its own); the patient for a NIfTI T1 only.
+  std::string exportFolder, pacs;
+  std::string callingAeTitle = "NEUROGLOW";
+  std::string t1;
+  std::string patientName = "Anonymous", patientId = "NEUROGLOW";
+  int timeoutS = 10;
+  bool captures3d = true;
+};
+/// Parses `pacs` before any work starts (a typo fails at once); throws InputError.
+void CheckDicomExportRequest(const DicomExportRequest& request);
+/// Exports `sessionFolder` and sends it when a PACS is named; prints a JSON summary on `out`. Throws
+/// StepFailed (exit code 3) when the send did not complete: the export stays to resend.
+void ExportSessionAndSend(const std::string& sessionFolder, const DicomExportRequest& request, std::ostream& out);
 void AddReportCommand(CLI::App& app);
 
 } // namespace neuroglow::cli

@@ -33,6 +33,9 @@ struct SessionCommandLine
   bool headless = false;
   long count = 0;        // stop after this many volumes (0: no limit)
   double timeoutS = 0.0; // stop after this long without a volume (0: never)
+  // At the stop: OUT/dicom/ (DicomExportCommand.cxx), sent when dicom.pacs is set.
+  bool dicomExport = false;
+  DicomExportRequest dicom;
 };
 
 constexpr const char* SettingsFileName = "session_command.json";
@@ -180,6 +183,7 @@ void WriteReportAtStop(const std::string& folder)
 void RunSession(const SessionCommandLine& c)
 {
   const SessionOptions o = OptionsToRun(c);
+  CheckDicomExportRequest(c.dicom);
   LiveSession session(SessionSettingsFrom(o, FlagNames("session")), SessionSourceUri(o), o.outputFolder,
     o.resume ? RecordingStart::Resume : RecordingStart::New);
   if (!o.resume)
@@ -194,6 +198,12 @@ void RunSession(const SessionCommandLine& c)
   log.ShowNew(*session.Status());
   WriteReportAtStop(o.outputFolder);
   PrintSummary(o, stopped, *session.Status());
+  if (c.dicomExport || !c.dicom.pacs.empty())
+  {
+    DicomExportRequest request = c.dicom;
+    request.exportFolder = (std::filesystem::path(o.outputFolder) / "dicom").string();
+    ExportSessionAndSend(o.outputFolder, request, std::cerr); // stdout holds the session's summary
+  }
 }
 
 // The flags that set the session's options (not the analysis'), onto `o`; returns them.
@@ -266,6 +276,11 @@ void AddSessionCommand(CLI::App& app)
   c->add_option("--count", line->count, "stop after this many volumes (0: no limit)")->check(CLI::NonNegativeNumber);
   c->add_option("--timeout", line->timeoutS, "stop after this many seconds without a volume (0: never)")
     ->check(CLI::NonNegativeNumber);
+  c->add_flag(
+    "--dicom-export", line->dicomExport, "at the stop, write the results as DICOM in OUT/dicom/ (see dicom-export)");
+  c->add_option("--pacs", line->dicom.pacs, "at the stop, export and send to AET@HOST:PORT (C-STORE)");
+  c->add_option("--calling-aet", line->dicom.callingAeTitle, "this workstation's AE title")->capture_default_str();
+  c->add_option("--pacs-timeout", line->dicom.timeoutS, "seconds to wait for the PACS")->check(CLI::Range(1, 3600));
   c->callback([line] { RunSession(*line); });
 }
 

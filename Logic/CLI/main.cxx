@@ -24,6 +24,8 @@ int main(int argc, char** argv)
   neuroglow::cli::AddReceiveCommand(app);
   neuroglow::cli::AddSendIgtlCommand(app);
   neuroglow::cli::AddSessionCommand(app);
+  neuroglow::cli::AddDicomExportCommand(app);
+  neuroglow::cli::AddDicomSendCommand(app);
   neuroglow::cli::AddReportCommand(app);
   const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
   const bool known = argc > 1 &&
@@ -45,6 +47,11 @@ int main(int argc, char** argv)
     }
     std::cerr << "neuroglow: " << e.what() << " (see --help)\n";
     return 2;
+  }
+  catch (const neuroglow::cli::StepFailed& e)
+  {
+    std::cerr << "neuroglow: " << e.what() << "\n";
+    return e.exitCode;
   }
   catch (const neuroglow::InputError& e)
   {
