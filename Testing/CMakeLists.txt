@@ -49,6 +49,10 @@ add_test(NAME CLI.SessionReportHoldsEveryItemOpensInABrowserAndPrintsToPdf
     $<TARGET_FILE:neuroglow> $<TARGET_FILE:neuroglow-report-pdf> ${data})
 set_tests_properties(CLI.SessionReportHoldsEveryItemOpensInABrowserAndPrintsToPdf PROPERTIES RESOURCE_LOCK xvfb
   ENVIRONMENT "NEUROGLOW_SCREENSHOTS=${CMAKE_BINARY_DIR}/Testing/Screenshots/report")
+# Neurofeedback (issue #21): a UDP client here gets one value per acquisition that tracks the
+# simulated activation, through a dropped volume, a spike and a head jump.
+add_test(NAME CLI.FeedbackSendsOneValuePerVolumeThatTracksTheActivation
+  COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/feedback_session_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.ActivityMapsFindTheSimulatedActivation
   COMMAND ${python} ${CMAKE_CURRENT_SOURCE_DIR}/CLI/activity_cli_test.py $<TARGET_FILE:neuroglow> ${data})
 add_test(NAME CLI.ActivityCensorsHighFdVolumesOutOfTheMap
@@ -83,16 +87,16 @@ if(NEUROGLOW_BUILD_PLUGIN)
   add_test(NAME Plugin.PvbatchReaderMatchesInfo
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/reader_test.py
       ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data})
-  add_test(NAME Plugin.SessionWithAScalpedT1ShowsTheGlowInItsExtractedBrain
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/session_brain_view_test.py
-      ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data} ${PROJECT_SOURCE_DIR}
-      ${CMAKE_BINARY_DIR}/Testing/Screenshots/session_brain)
   add_test(NAME Plugin.PvbatchReaderReadsADicomT1AtDcm2niixsPositionWithItsPatient
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/dicom_t1_reader_test.py
       ${plugin_dir}/NeuroGlow.so ${data})
   add_test(NAME Plugin.PvbatchSessionReplayFindsTheActivationAndRecordsEverything
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/session_source_test.py
       ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data})
+  add_test(NAME Plugin.SessionWithAScalpedT1ShowsTheGlowInItsExtractedBrain
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/session_brain_view_test.py
+      ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data} ${PROJECT_SOURCE_DIR}
+      ${CMAKE_BINARY_DIR}/Testing/Screenshots/session_brain)
   add_test(NAME Plugin.GlowRepresentationLightsThePrecentralGyri
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/glow_representation_test.py
       ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow> ${data} ${PROJECT_SOURCE_DIR}

@@ -245,6 +245,41 @@ std::vector<CLI::Option*> AddSessionFlags(CLI::App& c, SessionOptions& o)
        "template (the scalp would hide the glow); off: the whole T1")
       ->check(CLI::IsMember({ "auto", "off" }))
       ->capture_default_str(),
+    c.add_option_function<std::vector<std::string>>(
+       "--roi",
+       [&o](const std::vector<std::string>& specs) {
+         for (const std::string& spec : specs)
+         {
+           o.feedback.regions.push_back(ParseRoiSpec(spec));
+         }
+       },
+       "neurofeedback region MASK.nii.gz[,NAME] (fMRI grid: fMRI world; else T1 world) or aal:LABEL[,NAME]; "
+       "the first is the target, a second the reference (docs/feedback.md)")
+      ->take_all(),
+    c.add_option("--roi-top", o.feedback.topFraction,
+       "the target becomes its top fraction of voxels by the newest map, re-chosen at each rest block")
+      ->check(CLI::Range(0.0, 1.0)),
+    c.add_option("--feedback", o.feedback.destination,
+      "send each volume's value: udp://127.0.0.1:PORT or tcp://127.0.0.1:PORT (default: record and show only)"),
+    c.add_option_function<std::string>(
+      "--feedback-kind", [&o](const std::string& k) { o.feedback.settings.kind = ParseFeedbackKind(k); },
+      "psc (percent signal change, default), stat (the ROI's map mean), difference (target - reference PSC)"),
+    c.add_option_function<std::string>(
+      "--baseline", [&o](const std::string& b) { ParseBaseline(b, o.feedback.settings); },
+      "rest (the most recent rest block, default) or first:SECONDS"),
+    c.add_option_function<std::string>(
+      "--feedback-smoothing", [&o](const std::string& m) { ParseSmoothing(m, o.feedback.settings); },
+      "none (default), ema:ALPHA or kalman:RATIO"),
+    c.add_option_function<std::string>(
+      "--feedback-range", [&o](const std::string& r) { ParseRange(r, o.feedback.settings); },
+      "clamp the value into LOW,HIGH"),
+    c.add_option("--feedback-fd-limit", o.feedback.settings.fdLimitMm,
+       "hold the value (flagged censored) for volumes moved more than this, mm (0: never)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str(),
+    c.add_option("--feedback-sham", o.feedbackSham, "show the subject another session's values (its feedback.jsonl)"),
+    c.add_option("--trigger-device", o.triggerDevice,
+      "serial device of the scanner's trigger (each '5' is one acquisition's start): timings count from it"),
     c.add_option("--brain-template", o.brainTemplate,
       "folder with the template ch2.nii.gz and ch2bet.nii.gz (default $NEUROGLOW_BRAIN_TEMPLATE, else "
       "/usr/share/mricron/templates from Debian's mricron-data)"),

@@ -60,11 +60,11 @@ FeedbackSignal::FeedbackSignal(FeedbackSettings settings, TaskDesign design, std
   }
 }
 
-void FeedbackSignal::SetTarget(RegionOfInterest target)
+void FeedbackSignal::SetNextTarget(RegionOfInterest target)
 {
   if (!target.voxels.empty())
   {
-    this->TargetRegion = std::move(target);
+    this->PendingTarget = std::move(target);
   }
 }
 
@@ -177,9 +177,6 @@ std::optional<double> FeedbackSignal::Raw(
 
 FeedbackValue FeedbackSignal::Next(const FeedbackInput& volume)
 {
-  const double target = RegionMean(this->TargetRegion, volume.voxels);
-  const double reference = this->ReferenceRegion ? RegionMean(*this->ReferenceRegion, volume.voxels)
-                                                 : std::numeric_limits<double>::quiet_NaN();
   std::vector<std::string> flags;
   if (this->Settings.fdLimitMm > 0.0 && volume.fdMm > this->Settings.fdLimitMm)
   {
@@ -189,6 +186,17 @@ FeedbackValue FeedbackSignal::Next(const FeedbackInput& volume)
   {
     flags.emplace_back("spike");
   }
+  // A new target takes over with the first usable volume of a rest block, which starts a new
+  // baseline: a value and its baseline always average the same voxels.
+  if (this->PendingTarget && flags.empty() && !this->InRest && this->Settings.baselineFirstS == 0.0 &&
+    this->IsRest(volume.acquisitionS))
+  {
+    this->TargetRegion = std::move(*this->PendingTarget);
+    this->PendingTarget.reset();
+  }
+  const double target = RegionMean(this->TargetRegion, volume.voxels);
+  const double reference = this->ReferenceRegion ? RegionMean(*this->ReferenceRegion, volume.voxels)
+                                                 : std::numeric_limits<double>::quiet_NaN();
   std::optional<double> raw;
   if (flags.empty())
   {

@@ -74,8 +74,10 @@ struct FeedbackValue
   double raw = 0.0;    // before smoothing and clamping (NaN when held)
   double target = 0.0; // the target ROI's mean signal (MapMean: map mean)
   double reference = std::numeric_limits<double>::quiet_NaN();
-  std::vector<std::string> flags; // "censored", "spike", "missing", "unusable", "clamped",
-                                  // "baseline_pending", "map_pending", "map_late"
+  double arrivalS = std::numeric_limits<double>::quiet_NaN(); // when the volume arrived and the value
+  double sentS = std::numeric_limits<double>::quiet_NaN();    // went out (s, session clock; LiveFeedback)
+  std::vector<std::string> flags;                             // "censored", "spike", "missing", "unusable", "clamped",
+                                                              // "baseline_pending", "map_pending", "map_late"
 };
 
 class FeedbackSignal
@@ -92,8 +94,10 @@ public:
   /// flagged `why` ("missing", "unusable").
   FeedbackValue Missing(long index, double acquisitionS, const std::string& why = "missing");
 
-  /// The region whose mean drives the value (a dynamic ROI is replaced between volumes).
-  void SetTarget(RegionOfInterest target);
+  /// The region whose mean drives the value from the next rest block on (a dynamic ROI,
+  /// re-chosen by the newest map; with a first-seconds baseline it is never replaced, as
+  /// that baseline was taken over the first region's voxels).
+  void SetNextTarget(RegionOfInterest target);
   const RegionOfInterest& Target() const { return this->TargetRegion; }
 
   /// Whether t (s) counts as rest for the baseline (see the header).
@@ -118,6 +122,7 @@ private:
   TaskDesign Design;
   std::vector<double> Weights;
   RegionOfInterest TargetRegion;
+  std::optional<RegionOfInterest> PendingTarget;
   std::optional<RegionOfInterest> ReferenceRegion;
   Block Current, LastComplete; // rest blocks: the one running (if any) and the last ended
   bool InRest = false;

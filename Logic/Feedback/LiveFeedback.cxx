@@ -80,6 +80,8 @@ FeedbackValue LiveFeedback::Send(const FeedbackValue& sent, double arrivalS)
   }
   const double sentS = this->Seconds(Clock::now());
   const double unixS = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  value.arrivalS = arrivalS;
+  value.sentS = sentS;
   const std::string line = FeedbackJsonLine(value, this->Run, arrivalS, sentS, unixS);
   if (this->Sender)
   {

@@ -8,11 +8,12 @@ add_library(NeuroGlowSession STATIC
   RunQuality.cxx
   LiveSession.cxx
   SessionOptions.cxx
+  SessionFeedback.cxx
   GlowGrading.cxx)
 target_include_directories(NeuroGlowSession PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(NeuroGlowSession PRIVATE ${NEUROGLOW_WARNINGS})
 target_link_libraries(NeuroGlowSession
-  PUBLIC NeuroGlowIntake NeuroGlowRegistration NeuroGlowActivity NeuroGlowIllumination
+  PUBLIC NeuroGlowIntake NeuroGlowRegistration NeuroGlowActivity NeuroGlowIllumination NeuroGlowFeedback
   PRIVATE nlohmann_json::nlohmann_json VTK::IOImage)
 # The presets SessionOptions default to (NEUROGLOW_PRESETS: the source tree, or share/neuroglow in a package).
 target_compile_definitions(NeuroGlowSession PRIVATE NEUROGLOW_PRESET_DIR="${NEUROGLOW_PRESETS}")

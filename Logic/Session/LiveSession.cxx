@@ -114,6 +114,8 @@ LiveSession::LiveSession(
   {
     // Nothing to compare the fMRI's patient with; the T1 itself was read.
   }
+  this->Feedback = std::make_unique<SessionFeedback>(this->Settings, outFolder, this->Started,
+    [this](LogLevel level, const std::string& message) { this->Report(level, message); });
   auto first = std::make_shared<SessionStatus>();
   first->design = settings.activity.design;
   first->contrast = settings.activity.contrast;
@@ -604,6 +606,7 @@ bool LiveSession::PrepareOn(const AcquiredVolume& volume)
     return false;
   }
   const Eigen::Matrix4d fmriToT1 = this->Pipeline.FmriToT1();
+  this->Feedback->Prepare(this->Pipeline);
   this->Publish([&](SessionStatus& s) {
     s.phase = SessionStatus::Phase::Live;
     s.fmriToT1 = fmriToT1;
@@ -723,7 +726,23 @@ void LiveSession::ProcessOne(AcquiredVolume volume, bool newestInQueue, bool ref
     this->SkipUnusable(volume, std::move(line));
     return;
   }
-  const VolumeProcessing p = this->Pipeline.Process(volume, newestInQueue);
+  std::optional<FeedbackValue> feedback;
+  const VolumeProcessing p =
+    this->Pipeline.Process(volume, newestInQueue, [&](const VolumeProcessing& corrected, const Volume& voxels) {
+      feedback = this->Feedback->Deliver(corrected, voxels, volume.arrival, line);
+    });
+  if (p.mapComputed)
+  {
+    this->Feedback->NewMap(this->Pipeline.LatestMap(), volume.index);
+  }
+  if (!p.processed && this->Pipeline.Prepared())
+  {
+    feedback = this->Feedback->DeliverUnusable(volume.index, p.acquisitionS, volume.arrival, line);
+  }
+  if (feedback)
+  {
+    this->Publish([&](SessionStatus& s) { s.feedback = feedback; });
+  }
   line["processed_s"] = this->Seconds(std::chrono::steady_clock::now());
   this->Describe(p, line);
   const auto mosaic = p.mapComputed ? this->ShowNewMap(volume.index, line) : nullptr;
@@ -764,6 +783,15 @@ void LiveSession::SkipUnusable(const AcquiredVolume& volume, nlohmann::json line
       "acquisition " + std::to_string(volume.index) + " came late: recorded, not processed (the window has moved on)");
   }
   line["skipped"] = volume.late ? "late" : "not a usable reference";
+  if (this->Pipeline.Prepared())
+  {
+    const auto feedback =
+      this->Feedback->DeliverUnusable(volume.index, this->Pipeline.AcquisitionS(volume.index), volume.arrival, line);
+    if (feedback)
+    {
+      this->Publish([&](SessionStatus& s) { s.feedback = feedback; });
+    }
+  }
   this->Publish([](SessionStatus& s) { ++s.skipped; });
   this->TimingLines->Processed(volume.index, std::move(line), volume.arrival, false);
 }

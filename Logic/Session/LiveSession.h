@@ -21,6 +21,7 @@
 #include "DicomIdentity.h"
 #include "GlowLightingWorker.h"
 #include "Recorder.h"
+#include "SessionFeedback.h"
 #include "SessionPipeline.h"
 #include "SliceMosaic.h"
 #include "Source.h"
@@ -106,6 +107,8 @@ struct SessionStatus
   /// The first fMRI volume's Patient ID differs from the DICOM T1's (PatientMismatch): the
   /// line to show in red; empty when they agree or there is nothing to compare.
   std::string patientMismatch;
+  /// The newest neurofeedback value sent (none without --roi, or before the first).
+  std::optional<FeedbackValue> feedback;
 };
 
 const char* PhaseName(SessionStatus::Phase phase);
@@ -148,6 +151,9 @@ public:
   /// or, with none, the latest map's peak. Taken by the worker at once, also between volumes.
   /// Call from the thread that starts and stops the session.
   void SetProbe(const std::optional<Eigen::Vector3d>& t1WorldMm);
+  /// A scanner trigger pulse now (the operator's trigger key, or a USB trigger box typing
+  /// "5"): the timings of that acquisition count from it. Any thread.
+  void PulseTrigger() { this->Feedback->Triggers().Pulse(); }
 
   // From the recorder (on the source's thread):
   void Deliver(AcquiredVolume volume) override;
@@ -223,6 +229,7 @@ private:
   std::atomic<bool> BrainReady{ false };             // its T1 is handed out (or the whole T1's, with a warning)
   std::shared_ptr<const SliceMosaic> Mosaic;         // when sliceMosaic or framesFolder is set
   bool FrameFailed = false, MapExportFailed = false; // said once each
+  std::unique_ptr<SessionFeedback> Feedback;         // every call a no-op without regions
   std::optional<DicomIdentity> T1Identity;           // a DICOM T1's (AnatomyIdentity)
   bool PatientCompared = false;                      // the source thread's
 

@@ -105,6 +105,12 @@ void ReadLaterKeys(const nlohmann::json& j, SessionOptions& o)
   o.brain = j.value("brain", std::string("off")); // folders recorded before brain extraction showed the whole T1
   o.brainTemplate = j.value("brain_template", o.brainTemplate);
   o.series = j.value("series", o.series);
+  if (j.contains("feedback")) // before neurofeedback: none
+  {
+    o.feedback = FeedbackOptionsFromJson(j["feedback"], "session_command.json");
+  }
+  o.feedbackSham = j.value("feedback_sham", o.feedbackSham);
+  o.triggerDevice = j.value("trigger_device", o.triggerDevice);
 }
 } // namespace
 
@@ -163,6 +169,9 @@ SessionSettings SessionSettingsFrom(const SessionOptions& o, const OptionNames& 
   s.sliceMosaic = o.sliceMosaic || !o.framesFolder.empty();
   s.framesFolder = o.framesFolder;
   s.exportEachMap = o.exportEachMap;
+  s.feedback = o.feedback;
+  s.feedbackSham = o.feedbackSham;
+  s.triggerDevice = o.triggerDevice;
   return s;
 }
 
@@ -202,6 +211,9 @@ std::string SessionOptionsJson(const SessionOptions& o)
   j["brain"] = o.brain;
   j["brain_template"] = o.brainTemplate;
   j["series"] = o.series;
+  j["feedback"] = FeedbackOptionsJson(o.feedback);
+  j["feedback_sham"] = o.feedbackSham;
+  j["trigger_device"] = o.triggerDevice;
   return ToJsonText(j, 2);
 }
 

@@ -9,6 +9,7 @@
 // that a resumed session continues with exactly them.
 // Times in seconds, displacements in mm.
 
+#include "FeedbackOptions.h"
 #include "SessionPipeline.h"
 
 #include <optional>
@@ -64,6 +65,11 @@ struct SessionOptions
   bool sliceMosaic = true;  // the map as a slice mosaic (the GUI's 2D view; frames need it too)
   std::string framesFolder; // when set: that mosaic as frame_NNNNNN.png per map
   bool exportEachMap = false;
+  /// Neurofeedback (docs/feedback.md): regions, value, destination; the feedback.jsonl a sham
+  /// session shows; the serial device the scanner's trigger comes on ("": none).
+  FeedbackOptions feedback;
+  std::string feedbackSham;
+  std::string triggerDevice;
 
   /// A preset that comes with NeuroGlow (Resources/Presets, or the package's share folder).
   static std::string PresetPath(const std::string& name);

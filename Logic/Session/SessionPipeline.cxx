@@ -116,7 +116,8 @@ MapRequest SessionPipeline::LiveRequest(bool windowFull) const
   return request;
 }
 
-VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool computeMap)
+VolumeProcessing SessionPipeline::Process(
+  const AcquiredVolume& volume, bool computeMap, const CorrectedVolume& corrected)
 {
   if (!this->Prepared())
   {
@@ -131,19 +132,23 @@ VolumeProcessing SessionPipeline::Process(const AcquiredVolume& volume, bool com
     p.motion = this->Corrector->Correct(volume.volume);
     p.motionMs = MsSince(start);
     start = std::chrono::steady_clock::now();
-    const Volume corrected = Realign(volume.volume, p.motion.motion);
-    p.quality = this->QualityOfRun.Add(volume.index, p.acquisitionS, corrected, p.motion.fdMm);
+    const Volume realigned = Realign(volume.volume, p.motion.motion);
+    p.quality = this->QualityOfRun.Add(volume.index, p.acquisitionS, realigned, p.motion.fdMm);
     p.realignMs = MsSince(start);
     start = std::chrono::steady_clock::now();
     p.censored = this->Settings.censorHighMotion && p.quality.highMotion;
     if (!p.censored)
     {
       const RealignmentParameters motion = RealignmentOf(p.motion.parameters);
-      this->Window->AddVolume(corrected, p.acquisitionS, motion);
-      this->WholeRun->AddVolume(corrected, p.acquisitionS, motion);
+      this->Window->AddVolume(realigned, p.acquisitionS, motion);
+      this->WholeRun->AddVolume(realigned, p.acquisitionS, motion);
     }
     p.windowMs = MsSince(start);
     p.processed = true;
+    if (corrected)
+    {
+      corrected(p, realigned);
+    }
   }
   catch (const InputError& e)
   {

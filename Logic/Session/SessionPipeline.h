@@ -11,6 +11,7 @@
 #include "AcquiredVolume.h"
 #include "BrainExtraction.h"
 #include "Coregistration.h"
+#include "FeedbackOptions.h"
 #include "LaoSettings.h"
 #include "MotionCorrector.h"
 #include "RunQuality.h"
@@ -98,6 +99,11 @@ struct SessionSettings
   /// as their recorded files. 8 fMRI volumes are a few MB; a scanner paced at its TR leaves
   /// only the pre-live steps' backlog (a few volumes).
   std::size_t queuedInMemory = 8;
+  /// Neurofeedback (docs/feedback.md): the regions and the value's settings (none: off), the
+  /// feedback.jsonl whose values a sham session shows, the serial trigger device ("": none).
+  FeedbackOptions feedback;
+  std::string feedbackSham;
+  std::string triggerDevice;
 };
 
 /// The run's TR (s): the first volume's when it carries one, else the settings', else their default.
@@ -148,8 +154,11 @@ public:
   void Prepare(const AcquiredVolume& first, const Progress& progress = {}, long runStartIndex = -1);
   bool Prepared() const { return this->Corrector != nullptr; }
 
+  /// Called with each motion-corrected volume before its map is computed (the neurofeedback,
+  /// which must not wait for the map).
+  using CorrectedVolume = std::function<void(const VolumeProcessing&, const Volume& corrected)>;
   /// Motion correction and the window; with `computeMap` also the map and the map as shown.
-  VolumeProcessing Process(const AcquiredVolume& volume, bool computeMap);
+  VolumeProcessing Process(const AcquiredVolume& volume, bool computeMap, const CorrectedVolume& corrected = {});
   /// The map from the current window, exact everywhere (p-values when asked; the exports');
   /// empty before the window is ready. The live map (LatestMap) is exact only where it can be shown.
   std::optional<ActivityMap> Map(bool pvalues) const;

@@ -181,3 +181,45 @@ TEST(FeedbackSignal, MapMeanSaysWhenTheMapIsLateOrMissing)
 }
 
 } // namespace neuroglow
+
+namespace neuroglow
+{
+
+TEST(FeedbackSignal, ANewTargetTakesOverWhenTheNextRestBlockBegins)
+{
+  const TaskDesign design = TaskDesign::Periodic(BlockParadigm::EqualBlocks(40.0, false)); // rest 0-20 s
+  FeedbackSignal feedback({}, design, {}, RegionOfInterest{ "first", { 0 } });
+  // Voxel 0 at 100, voxel 1 at 200 (+2% during the task).
+  const auto at = [&](long a) {
+    const bool task = design.IsTask({ 1.0 }, a * 2.0);
+    return std::vector<float>{ task ? 102.0f : 100.0f, task ? 204.0f : 200.0f };
+  };
+  for (long a = 0; a < 12; ++a)
+  {
+    std::vector<float> v = at(a);
+    FeedbackInput in;
+    in.index = a;
+    in.acquisitionS = 2.0 * a;
+    in.voxels = v.data();
+    feedback.Next(in);
+    if (a == 11) // in the task block: the next target waits for the next rest block
+    {
+      feedback.SetNextTarget(RegionOfInterest{ "second", { 1 } });
+    }
+  }
+  EXPECT_EQ(feedback.Target().name, "first");
+  for (long a = 12; a < 40; ++a)
+  {
+    std::vector<float> v = at(a);
+    FeedbackInput in;
+    in.index = a;
+    in.acquisitionS = 2.0 * a;
+    in.voxels = v.data();
+    const FeedbackValue value = feedback.Next(in);
+    // Never a mix: PSC of one voxel against its own baseline, 0 at rest or 2% in the task.
+    EXPECT_TRUE(std::abs(value.value) < 1e-9 || std::abs(value.value - 2.0) < 1e-9) << a << " " << value.value;
+  }
+  EXPECT_EQ(feedback.Target().name, "second");
+}
+
+} // namespace neuroglow
