@@ -2,7 +2,7 @@
 set(CMAKE_AUTOMOC ON)
 add_library(NeuroGlowWidgets STATIC SessionPanel.cxx SessionPanel.h MotionPlot.cxx MotionPlot.h
   TimeCoursePlot.cxx TimeCoursePlot.h DesignPlot.cxx DesignPlot.h SliceMosaicView.cxx SliceMosaicView.h
-  SubjectDisplay.cxx SubjectDisplay.h)
+  SubjectDisplay.cxx SubjectDisplay.h BrowseField.cxx BrowseField.h FeedbackControls.cxx FeedbackControls.h)
 target_include_directories(NeuroGlowWidgets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(NeuroGlowWidgets PRIVATE ${NEUROGLOW_WARNINGS})
 target_link_libraries(NeuroGlowWidgets PUBLIC Qt5::Widgets)

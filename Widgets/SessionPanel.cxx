@@ -1,5 +1,6 @@
 #include "SessionPanel.h"
 
+#include "BrowseField.h"
 #include "DesignPlot.h"
 #include "MotionPlot.h"
 #include "SliceMosaicView.h"
@@ -29,55 +30,6 @@ namespace neuroglow
 {
 namespace
 {
-// What a browse button asks for: a folder (empty filter), or a file of the filter's kinds.
-struct BrowseFor
-{
-  BrowseFor(
-    QString title, QString filter, QString button = "…", int maxWidthPx = 28, std::function<void()> picked = nullptr)
-    : title(std::move(title))
-    , filter(std::move(filter))
-    , button(std::move(button))
-    , maxWidthPx(maxWidthPx)
-    , picked(std::move(picked))
-  {
-  }
-  QString title, filter;
-  QString button;
-  int maxWidthPx;               // 0: as wide as its text
-  std::function<void()> picked; // after the edit took the pick
-};
-
-// A line edit with a browse button beside it.
-QWidget* WithBrowse(QLineEdit* edit, const BrowseFor& what, QWidget* parent)
-{
-  auto* row = new QWidget(parent);
-  row->setObjectName(edit->objectName() + "Row"); // a stable path for GUI test scripts
-  auto* layout = new QHBoxLayout(row);
-  layout->setContentsMargins(0, 0, 0, 0);
-  auto* browse = new QPushButton(what.button, row);
-  browse->setObjectName(edit->objectName() + "Browse");
-  if (what.maxWidthPx > 0)
-  {
-    browse->setMaximumWidth(what.maxWidthPx);
-  }
-  QObject::connect(browse, &QPushButton::clicked, row, [edit, what, row] {
-    const QString picked = what.filter.isEmpty()
-      ? QFileDialog::getExistingDirectory(row, what.title, edit->text())
-      : QFileDialog::getOpenFileName(row, what.title, edit->text(), what.filter);
-    if (!picked.isEmpty())
-    {
-      edit->setText(picked);
-      if (what.picked)
-      {
-        what.picked();
-      }
-    }
-  });
-  layout->addWidget(edit, 1);
-  layout->addWidget(browse);
-  return row;
-}
-
 // The motion tab: the plot under its units.
 QWidget* MotionTab(MotionPlot* plot, QWidget* parent)
 {
@@ -105,16 +57,20 @@ QWidget* TimeCourseTab(TimeCoursePlot* course, QWidget* parent)
 SessionPanel::SessionPanel(QWidget* parent)
   : QWidget(parent)
   , SourceEdit(new QLineEdit(this))
+  , SeriesEdit(new QLineEdit(this))
   , T1Edit(new QLineEdit(this))
   , OutputEdit(new QLineEdit(this))
   , EventsEdit(new QLineEdit(this))
   , ContrastEdit(new QLineEdit(this))
+  , T1Identity(new QLabel(this))
+  , PatientWarning(new QLabel(this))
   , EventsRow(nullptr)
   , PeriodBox(new QDoubleSpinBox(this))
   , WindowBox(new QDoubleSpinBox(this))
   , MethodBox(new QComboBox(this))
   , TaskFirstBox(new QCheckBox(tr("task block first"), this))
   , ResumeBox(new QCheckBox(tr("continue the session recorded in this folder (after a crash)"), this))
+  , BrainBox(new QCheckBox(tr("show the brain alone (extracted from the T1: the scalp would hide the glow)"), this))
   , StartButton(new QPushButton(tr("Start"), this))
   , StatusLabel(new QLabel(this))
   , CountsLabel(new QLabel(this))
@@ -131,6 +87,7 @@ SessionPanel::SessionPanel(QWidget* parent)
   , SubjectCueBox(new QCheckBox(tr("paradigm cue (green task, red rest)"), this))
   , SubjectScreenBox(new QComboBox(this))
   , SubjectCameraBox(new QComboBox(this))
+  , Feedback(new FeedbackControls(this))
   , Log(new QPlainTextEdit(this))
 {
   this->setObjectName("NeuroGlowSessionPanel");
@@ -149,11 +106,15 @@ SessionPanel::SessionPanel(QWidget* parent)
 
   this->SetUpStatusLines();
   layout->addWidget(this->StatusLabel);
+  layout->addWidget(this->PatientWarning);
   layout->addWidget(this->StepBar);
   layout->addWidget(this->CountsLabel);
   layout->addWidget(this->LegendLabel);
   layout->addWidget(this->MakeViewTabs(), 2);
+  layout->addWidget(this->Feedback);
   layout->addWidget(this->MakeSubjectControls());
+  connect(this->Feedback, &FeedbackControls::ThermometerChanged, this,
+    [this] { Q_EMIT this->SubjectDisplayChanged(this->SubjectDisplay()); });
   this->Log->setObjectName("LogView");
   this->Log->setReadOnly(true);
   this->Log->setMaximumBlockCount(200);
@@ -167,7 +128,14 @@ QLayout* SessionPanel::MakeSessionForm()
   this->SetUpDesignFields();
   auto* form = new QFormLayout();
   form->addRow(tr("Source"), this->SourceEdit);
-  form->addRow(tr("T1"), WithBrowse(this->T1Edit, { tr("T1 image"), tr("NIfTI (*.nii *.nii.gz)") }, this));
+  form->addRow(tr("Series"), this->SeriesEdit);
+  const BrowseFor t1{ tr("T1 image"),
+    tr("T1: NIfTI or DICOM (*.nii *.nii.gz *.dcm *.DCM *.ima *.IMA DICOMDIR);;All files (*)"), "…", 28,
+    [this] { this->ShowChosenT1Identity(); } };
+  form->addRow(tr("T1"), WithBrowse(this->T1Edit, t1, this));
+  form->addRow(this->T1Identity);
+  this->BrainBox->setObjectName("BrainBox");
+  form->addRow(QString(), this->BrainBox);
   form->addRow(tr("Session folder"), WithBrowse(this->OutputEdit, { tr("Session folder"), QString() }, this));
   BrowseFor events{ tr("Task design"), tr("BIDS events (*.tsv);;BrainVoyager protocol (*.prt);;All files (*)"),
     tr("Browse…"), 0, [this] { this->ShowChosenDesign(); } };
@@ -244,7 +212,16 @@ void SessionPanel::SetUpSessionFields()
   // The object names are the paths GUI test scripts find the fields by.
   this->SourceEdit->setObjectName("SourceEdit");
   this->SourceEdit->setPlaceholderText("igtl://127.0.0.1:18944, folder:/path, replay:run.nii.gz");
+  this->SeriesEdit->setObjectName("SeriesEdit");
+  this->SeriesEdit->setPlaceholderText(tr("folder: number or description; empty: the acquisition"));
+  this->SeriesEdit->setToolTip(tr("The DICOM series to take from the watched folder. Without one, the scanner's "
+                                  "motion-corrected copies, phase images and localisers are left out."));
   this->T1Edit->setObjectName("T1Edit");
+  this->T1Edit->setToolTip(tr("NIfTI, a DICOM file of the series (or its folder), or a DICOMDIR"));
+  this->T1Identity->setObjectName("T1IdentityLabel");
+  this->T1Identity->setWordWrap(true);
+  this->T1Identity->setVisible(false);
+  connect(this->T1Edit, &QLineEdit::editingFinished, this, &SessionPanel::ShowChosenT1Identity);
   this->OutputEdit->setObjectName("OutputEdit");
   this->PeriodBox->setObjectName("PeriodBox");
   this->PeriodBox->setRange(2.0, 600.0);
@@ -260,8 +237,50 @@ void SessionPanel::SetUpSessionFields()
                                  "its recorded volumes refill the window, and the source goes on."));
 }
 
+void SessionPanel::SetT1IdentityReader(T1IdentityReader reader)
+{
+  this->T1IdentityFileReader = std::move(reader);
+  this->ShowChosenT1Identity();
+}
+
+void SessionPanel::ShowChosenT1Identity()
+{
+  const QString t1 = this->T1Edit->text().trimmed();
+  const T1IdentityView id =
+    t1.isEmpty() || !this->T1IdentityFileReader ? T1IdentityView{} : this->T1IdentityFileReader(t1);
+  QString text = id.error;
+  if (text.isEmpty() && (!id.patientName.isEmpty() || !id.patientId.isEmpty() || !id.seriesDescription.isEmpty()))
+  {
+    text = tr("Patient: %1 (ID %2), series").arg(id.patientName, id.patientId);
+    text += id.seriesNumber >= 0 ? QStringLiteral(" %1").arg(id.seriesNumber) : QString();
+    text += id.seriesDescription.isEmpty() ? QString() : QStringLiteral(" \"%1\"").arg(id.seriesDescription);
+  }
+  QPalette palette = this->T1Identity->palette();
+  palette.setColor(QPalette::WindowText, id.error.isEmpty() ? this->palette().color(QPalette::WindowText) : Qt::red);
+  this->T1Identity->setPalette(palette);
+  this->T1Identity->setText(text);
+  this->T1Identity->setVisible(!text.isEmpty());
+}
+
+QString SessionPanel::ShownT1Identity() const
+{
+  return this->T1Identity->isVisibleTo(this) ? this->T1Identity->text() : QString();
+}
+
+QString SessionPanel::ShownPatientWarning() const
+{
+  return this->PatientWarning->isVisibleTo(this) ? this->PatientWarning->text() : QString();
+}
+
 void SessionPanel::SetUpStatusLines()
 {
+  // The fMRI's patient is not the T1's: loud, in red, above the counts.
+  this->PatientWarning->setObjectName("PatientWarningLabel");
+  this->PatientWarning->setWordWrap(true);
+  QPalette red = this->PatientWarning->palette();
+  red.setColor(QPalette::WindowText, Qt::red);
+  this->PatientWarning->setPalette(red);
+  this->PatientWarning->setVisible(false);
   this->StatusLabel->setObjectName("StatusLabel");
   this->StatusLabel->setWordWrap(true);
   this->CountsLabel->setObjectName("CountsLabel");
@@ -317,7 +336,9 @@ QString SessionPanel::Status() const
 void SessionPanel::SetRequest(const SessionRequest& r)
 {
   this->SourceEdit->setText(r.source);
+  this->SeriesEdit->setText(r.series);
   this->T1Edit->setText(r.t1);
+  this->ShowChosenT1Identity();
   this->OutputEdit->setText(r.outputFolder);
   this->EventsEdit->setText(r.eventsFile);
   this->ContrastEdit->setText(r.contrast);
@@ -325,6 +346,8 @@ void SessionPanel::SetRequest(const SessionRequest& r)
   this->WindowBox->setValue(r.windowS);
   this->MethodBox->setCurrentIndex(r.glm ? 1 : 0);
   this->TaskFirstBox->setChecked(r.taskFirst);
+  this->BrainBox->setChecked(r.brainExtraction);
+  this->Feedback->SetRequest(r.feedback);
   this->ShowChosenDesign();
 }
 
@@ -332,6 +355,7 @@ SessionRequest SessionPanel::Request() const
 {
   SessionRequest r;
   r.source = this->SourceEdit->text().trimmed();
+  r.series = this->SeriesEdit->text().trimmed();
   r.t1 = this->T1Edit->text().trimmed();
   r.outputFolder = this->OutputEdit->text().trimmed();
   r.eventsFile = this->EventsEdit->text().trimmed();
@@ -341,13 +365,17 @@ SessionRequest SessionPanel::Request() const
   r.glm = this->MethodBox->currentIndex() == 1;
   r.taskFirst = this->TaskFirstBox->isChecked();
   r.resume = this->ResumeBox->isChecked();
+  r.brainExtraction = this->BrainBox->isChecked();
+  r.feedback = this->Feedback->Request();
   return r;
 }
 
 void SessionPanel::ShowRequest(const SessionRequest& r)
 {
   this->SourceEdit->setText(r.source);
+  this->SeriesEdit->setText(r.series);
   this->T1Edit->setText(r.t1);
+  this->ShowChosenT1Identity();
   this->OutputEdit->setText(r.outputFolder);
   this->EventsEdit->setText(r.eventsFile);
   this->ContrastEdit->setText(r.contrast);
@@ -356,6 +384,8 @@ void SessionPanel::ShowRequest(const SessionRequest& r)
   this->MethodBox->setCurrentIndex(r.glm ? 1 : 0);
   this->TaskFirstBox->setChecked(r.taskFirst);
   this->ResumeBox->setChecked(r.resume);
+  this->BrainBox->setChecked(r.brainExtraction);
+  this->Feedback->SetRequest(r.feedback);
   this->ShowChosenDesign();
 }
 
@@ -363,12 +393,14 @@ void SessionPanel::SetRunning(bool running)
 {
   this->Running = running;
   this->StartButton->setText(running ? tr("Stop") : tr("Start"));
-  for (QWidget* w : { static_cast<QWidget*>(this->SourceEdit), static_cast<QWidget*>(this->T1Edit),
-         static_cast<QWidget*>(this->OutputEdit), static_cast<QWidget*>(this->WindowBox),
-         static_cast<QWidget*>(this->MethodBox), static_cast<QWidget*>(this->ResumeBox) })
+  for (QWidget* w : { static_cast<QWidget*>(this->SourceEdit), static_cast<QWidget*>(this->SeriesEdit),
+         static_cast<QWidget*>(this->T1Edit), static_cast<QWidget*>(this->OutputEdit),
+         static_cast<QWidget*>(this->WindowBox), static_cast<QWidget*>(this->MethodBox),
+         static_cast<QWidget*>(this->ResumeBox), static_cast<QWidget*>(this->BrainBox) })
   {
     w->setEnabled(!running);
   }
+  this->Feedback->SetSessionRunning(running);
   this->EnableDesignFields(); // the design's fields also depend on whether a file is chosen
 }
 
@@ -404,6 +436,7 @@ void SessionPanel::OnStartStop()
     return;
   }
   this->Log->clear();
+  this->PatientWarning->setVisible(false); // said again by the new session if it applies
   this->LogShown = 0;
   Q_EMIT this->StartRequested(r);
 }
@@ -437,7 +470,10 @@ void SessionPanel::ShowStatus(const SessionView& v)
     counts += tr("; %1 NOT RECORDED").arg(v.notRecorded);
   }
   this->CountsLabel->setText(counts);
+  this->PatientWarning->setText(v.patientMismatch);
+  this->PatientWarning->setVisible(!v.patientMismatch.isEmpty());
   this->LegendLabel->setText(v.glowLegend);
+  this->Feedback->ShowValue(v.feedback);
   const long firstKept = v.logLines - v.log.size();
   for (long n = std::max(this->LogShown, firstKept); n < v.logLines; ++n)
   {
@@ -508,6 +544,7 @@ SubjectDisplaySettings SessionPanel::SubjectDisplay() const
   s.fullScreen = this->SubjectFullScreenBox->isChecked();
   s.camera = static_cast<SubjectDisplaySettings::Camera>(std::max(0, this->SubjectCameraBox->currentIndex()));
   s.cue = this->SubjectCueBox->isChecked();
+  s.thermometer = this->Feedback->Thermometer();
   return s;
 }
 

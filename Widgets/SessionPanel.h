@@ -6,9 +6,12 @@
 // is missing, so the operator never starts a session that cannot run. The task design is the
 // block shortcut (period, block order) or an events file with a contrast; the host reads that
 // file (SetDesignReader: Widgets know no file format) and the panel plots it under the picker,
-// or says in red why it cannot be used, and then does not start.
+// or says in red why it cannot be used, and then does not start. The T1's patient and series
+// are shown under its picker, as the host reads them (SetT1IdentityReader), and a session's
+// warning that the fMRI is another patient's is shown in red (SessionView::patientMismatch).
 
 #include "DesignPlot.h"
+#include "FeedbackControls.h"
 #include "TimeCoursePlot.h"
 
 #include <QImage>
@@ -41,13 +44,16 @@ class SliceMosaicView;
 struct SessionRequest
 {
   QString source;       // replay:..., folder:..., igtl://HOST:PORT
-  QString t1;           // T1 NIfTI
+  QString series;       // folder: the DICOM series to take (number or description); empty: the acquisition
+  QString t1;           // T1: NIfTI, a DICOM file of the series, its folder or a DICOMDIR
   QString outputFolder; // the session folder (recording, exports)
   QString eventsFile;   // BIDS events.tsv or BrainVoyager .prt; empty: blocks of periodS
   QString contrast;     // e.g. "A-B"; empty: every condition +1 (always empty without eventsFile)
   double periodS = 0.0, windowS = 0.0;
   bool glm = false, taskFirst = true; // taskFirst: the blocks' order (unused with eventsFile)
   bool resume = false;                // continue the session recorded in outputFolder itself (after a crash)
+  bool brainExtraction = true;        // show and light the brain alone (the scalp would hide the glow)
+  FeedbackRequest feedback;           // neurofeedback (no region: none)
 };
 
 /// The host's reading of an events file weighed by a contrast: the design to plot, or the one
@@ -58,6 +64,16 @@ struct DesignReading
   QString error; // empty: the design is usable
 };
 using DesignReader = std::function<DesignReading(const QString& eventsFile, const QString& contrast)>;
+
+/// The host's reading of the chosen T1's identity (a DICOM T1's patient and series; all empty
+/// for NIfTI), or the one line saying why it cannot be read.
+struct T1IdentityView
+{
+  QString patientName, patientId, seriesDescription;
+  long seriesNumber = -1;
+  QString error; // empty: read
+};
+using T1IdentityReader = std::function<T1IdentityView(const QString& t1)>;
 
 /// What the session says, for the panel to show.
 struct SessionView
@@ -72,6 +88,8 @@ struct SessionView
   QString glowLegend;         // which voxels glow and the glow's scale (empty before the first map)
   QVector<QString> log;       // the newest lines, newest last
   long logLines = 0;          // lines ever logged (log holds the last of them)
+  QString patientMismatch;    // the fMRI is another patient's than the T1 (shown in red); empty: not seen
+  QString feedback;           // the newest neurofeedback value sent, as shown; empty: none
 };
 
 /// One row of the motion plot: translations (mm), rotations (degrees), FD (mm).
@@ -97,7 +115,8 @@ struct SubjectDisplaySettings
   int screen = 0; // index into the screens the panel lists
   bool fullScreen = true;
   Camera camera = Camera::Mirror;
-  bool cue = true; // the paradigm cue (green task, red rest)
+  bool cue = true;                 // the paradigm cue (green task, red rest)
+  ThermometerSettings thermometer; // the neurofeedback value beside the view
 };
 
 class SessionPanel : public QWidget
@@ -117,6 +136,13 @@ public:
   /// How the panel reads a chosen events file (the host's Logic). Without one an events file
   /// is passed on unread: not plotted, and checked only by the session.
   void SetDesignReader(DesignReader reader);
+  /// How the panel reads a chosen T1's patient and series (the host's Logic). Without one
+  /// nothing is shown under the T1.
+  void SetT1IdentityReader(T1IdentityReader reader);
+  /// The T1's patient and series line as shown ("Patient: Doe^Jane (ID NG0001), series 2 "T1"").
+  QString ShownT1Identity() const;
+  /// The red warning about the fMRI's patient as shown (empty: none).
+  QString ShownPatientWarning() const;
   /// Fills the form (the demo, or the last session's settings).
   void SetRequest(const SessionRequest& request);
   SessionRequest Request() const;
@@ -156,16 +182,22 @@ private:
   /// Reads the chosen events file through the host and shows its plot, or why not in red;
   /// false when a file is chosen that cannot be used.
   bool ShowChosenDesign();
+  /// Reads the chosen T1's identity through the host and shows it under the T1.
+  void ShowChosenT1Identity();
   void SetUpStatusLines();
   QWidget* MakeViewTabs();
   QWidget* MakeSubjectControls();
 
-  QLineEdit *SourceEdit, *T1Edit, *OutputEdit, *EventsEdit, *ContrastEdit;
+  QLineEdit *SourceEdit, *SeriesEdit, *T1Edit, *OutputEdit, *EventsEdit, *ContrastEdit;
+  QLabel* T1Identity;     // the T1's patient and series (or why they cannot be read, red)
+  QLabel* PatientWarning; // the fMRI is another patient's (red)
+  T1IdentityReader T1IdentityFileReader;
   QWidget* EventsRow; // the events file's edit and its Browse button
   QDoubleSpinBox *PeriodBox, *WindowBox;
   QComboBox* MethodBox;
   QCheckBox* TaskFirstBox;
   QCheckBox* ResumeBox;
+  QCheckBox* BrainBox;
   QPushButton* StartButton;
   QLabel *StatusLabel, *CountsLabel, *LegendLabel;
   DesignPlot* Design;
@@ -178,6 +210,7 @@ private:
   QTabWidget* Views;
   QCheckBox *SubjectShowBox, *SubjectFullScreenBox, *SubjectCueBox;
   QComboBox *SubjectScreenBox, *SubjectCameraBox;
+  FeedbackControls* Feedback;
   QPlainTextEdit* Log;
   bool Running = false;
   long LogShown = 0; // of SessionView::logLines

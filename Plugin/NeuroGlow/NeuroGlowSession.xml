@@ -100,6 +100,31 @@
         <Documentation>Folder with the template ch2.nii.gz and ch2bet.nii.gz; empty: $NEUROGLOW_BRAIN_TEMPLATE,
           else /usr/share/mricron/templates (Debian's mricron-data). Without it the whole T1 is shown.</Documentation>
       </StringVectorProperty>
+      <StringVectorProperty name="FeedbackRegion" command="SetFeedbackRegion" number_of_elements="1" default_values="">
+        <FileListDomain name="files"/>
+        <Documentation>Neurofeedback's target region: a mask (.nii.gz; on the fMRI grid it is taken in fMRI
+          world, else in T1 world) or aal:LABEL (an AAL region through the T1's registration to Colin27).
+          Empty: no feedback. One value per acquisition is recorded (feedback.jsonl) and sent.</Documentation>
+      </StringVectorProperty>
+      <StringVectorProperty name="FeedbackReference" command="SetFeedbackReference" number_of_elements="1" default_values="">
+        <FileListDomain name="files"/>
+        <Documentation>A reference region (a mask or aal:LABEL) for FeedbackKind 2, target minus reference.</Documentation>
+      </StringVectorProperty>
+      <StringVectorProperty name="FeedbackDestination" command="SetFeedbackDestination" number_of_elements="1" default_values="">
+        <Documentation>Where the values go: udp://127.0.0.1:PORT or tcp://127.0.0.1:PORT (another address only
+          when named in ?allow=); empty: recorded and shown only.</Documentation>
+      </StringVectorProperty>
+      <IntVectorProperty name="FeedbackKind" command="SetFeedbackKind" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="percent signal change"/>
+          <Entry value="1" text="the map's mean in the region"/>
+          <Entry value="2" text="target minus reference"/>
+        </EnumerationDomain>
+        <Documentation>The feedback value; percent signal change is against the most recent rest block.</Documentation>
+      </IntVectorProperty>
+      <Property name="PulseTrigger" command="PulseTrigger" panel_visibility="never">
+        <Documentation>A scanner trigger pulse now: the running session's timings count from it.</Documentation>
+      </Property>
       <IntVectorProperty name="Resume" command="SetResume" number_of_elements="1" default_values="0">
         <BooleanDomain name="bool"/>
         <Documentation>Continue the session recorded in OutputFolder (after a crash): its recorded volumes refill the window first, then the source goes on; a volume recorded already is not taken twice.</Documentation>

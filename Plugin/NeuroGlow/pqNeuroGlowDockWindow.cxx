@@ -1,5 +1,8 @@
 #include "pqNeuroGlowDockWindow.h"
 
+#include "DicomIdentity.h"
+#include "FolderSource.h"
+#include "InputError.h"
 #include "LiveSession.h"
 #include "PanelDesign.h"
 #include "SessionOptions.h"
@@ -99,10 +102,36 @@ QString RecordingFolder(const neuroglow::SessionRequest& r)
         .filePath(QStringLiteral("session-%1").arg(QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss")));
 }
 
-// The request as the NeuroGlowSession's properties, recording into `folder`.
+// The chosen T1's patient and series, read as the session will read the T1 (AnatomyIdentity).
+neuroglow::T1IdentityView ReadT1Identity(const QString& t1)
+{
+  neuroglow::T1IdentityView view;
+  try
+  {
+    if (const auto id = neuroglow::AnatomyIdentity(t1.toStdString()))
+    {
+      view.patientName = QString::fromStdString(id->patientName);
+      view.patientId = QString::fromStdString(id->patientId);
+      view.seriesDescription = QString::fromStdString(id->seriesDescription);
+      view.seriesNumber = id->seriesNumber;
+    }
+  }
+  catch (const neuroglow::InputError& e)
+  {
+    view.error = QString::fromStdString(e.what());
+  }
+  return view;
+}
+
+// The panel's names of the FeedbackKind property's values, in its order.
+const QStringList FeedbackKinds{ "psc", "stat", "difference" };
+
+// The request as the NeuroGlowSession's properties, recording into `folder`. The chosen
+// series goes into the source's URI (folder:DIR?series=N), where the folder source takes it.
 void SetSessionProperties(vtkSMProxy* proxy, const neuroglow::SessionRequest& r, const QString& folder)
 {
-  vtkSMPropertyHelper(proxy, "Source").Set(r.source.toUtf8().constData());
+  const std::string source = neuroglow::ChooseSeriesInUri(r.source.toStdString(), r.series.toStdString());
+  vtkSMPropertyHelper(proxy, "Source").Set(source.c_str());
   vtkSMPropertyHelper(proxy, "T1FileName").Set(r.t1.toUtf8().constData());
   vtkSMPropertyHelper(proxy, "OutputFolder").Set(folder.toUtf8().constData());
   vtkSMPropertyHelper(proxy, "Resume").Set(r.resume ? 1 : 0);
@@ -112,6 +141,12 @@ void SetSessionProperties(vtkSMProxy* proxy, const neuroglow::SessionRequest& r,
   vtkSMPropertyHelper(proxy, "Window").Set(r.windowS);
   vtkSMPropertyHelper(proxy, "Method").Set(r.glm ? 1 : 0);
   vtkSMPropertyHelper(proxy, "TaskFirst").Set(r.taskFirst ? 1 : 0);
+  vtkSMPropertyHelper(proxy, "BrainExtraction").Set(r.brainExtraction ? 1 : 0);
+  vtkSMPropertyHelper(proxy, "FeedbackRegion").Set(r.feedback.region.toUtf8().constData());
+  vtkSMPropertyHelper(proxy, "FeedbackReference").Set(r.feedback.reference.toUtf8().constData());
+  vtkSMPropertyHelper(proxy, "FeedbackDestination").Set(r.feedback.destination.toUtf8().constData());
+  vtkSMPropertyHelper(proxy, "FeedbackKind")
+    .Set(FeedbackKinds.indexOf(r.feedback.kind) < 0 ? 0 : FeedbackKinds.indexOf(r.feedback.kind));
   proxy->UpdateVTKObjects();
 }
 
@@ -128,6 +163,7 @@ neuroglow::SessionRequest DefaultRequest()
   r.glm = defaults.analysis.method == neuroglow::ActivityMethod::Glm;
   r.taskFirst = defaults.analysis.taskFirst;
   r.resume = defaults.resume;
+  r.brainExtraction = defaults.brain == "auto";
   return r;
 }
 
@@ -145,6 +181,11 @@ neuroglow::SessionRequest RequestOf(vtkSMProxy* proxy)
   shown.glm = vtkSMPropertyHelper(proxy, "Method").GetAsInt() == 1;
   shown.taskFirst = vtkSMPropertyHelper(proxy, "TaskFirst").GetAsInt() != 0;
   shown.resume = vtkSMPropertyHelper(proxy, "Resume").GetAsInt() != 0;
+  shown.brainExtraction = vtkSMPropertyHelper(proxy, "BrainExtraction").GetAsInt() != 0;
+  shown.feedback.region = QString::fromUtf8(vtkSMPropertyHelper(proxy, "FeedbackRegion").GetAsString());
+  shown.feedback.reference = QString::fromUtf8(vtkSMPropertyHelper(proxy, "FeedbackReference").GetAsString());
+  shown.feedback.destination = QString::fromUtf8(vtkSMPropertyHelper(proxy, "FeedbackDestination").GetAsString());
+  shown.feedback.kind = FeedbackKinds.value(vtkSMPropertyHelper(proxy, "FeedbackKind").GetAsInt(), "psc");
   return shown;
 }
 
@@ -179,6 +220,7 @@ pqNeuroGlowDockWindow::pqNeuroGlowDockWindow(QWidget* parent)
   // (before the session, no TR is known: the session's default, 0).
   this->Panel->SetDesignReader([trS = neuroglow::SessionOptions().analysis.trS](const QString& file,
                                  const QString& contrast) { return neuroglow::ReadPanelDesign(file, contrast, trS); });
+  this->Panel->SetT1IdentityReader(ReadT1Identity);
   this->Panel->ShowRequest(DefaultRequest());
   connect(this->Panel, &neuroglow::SessionPanel::StartRequested, this, &pqNeuroGlowDockWindow::Start);
   connect(this->Panel, &neuroglow::SessionPanel::StopRequested, this, &pqNeuroGlowDockWindow::Stop);
@@ -245,6 +287,7 @@ void pqNeuroGlowDockWindow::ShowSubjectDisplay(const neuroglow::SubjectDisplaySe
 {
   using Camera = neuroglow::SubjectDisplaySettings::Camera;
   this->CueShown = settings.cue;
+  this->Thermometer = settings.thermometer;
   if (!settings.shown)
   {
     if (this->Subject)
@@ -277,6 +320,10 @@ void pqNeuroGlowDockWindow::ShowSubjectDisplay(const neuroglow::SubjectDisplaySe
   this->Subject->ShowOn(settings.screen, settings.fullScreen);
   this->SubjectView->render();
   this->ShowCue();
+  if (this->LastStatus)
+  {
+    this->ShowFeedback(*this->LastStatus);
+  }
 }
 
 void pqNeuroGlowDockWindow::CreateSubjectView()
@@ -364,6 +411,26 @@ void pqNeuroGlowDockWindow::ShowCue()
   this->Subject->SetCue(cue == neuroglow::Cue::Task ? neuroglow::SubjectCue::Task
       : cue == neuroglow::Cue::Rest                 ? neuroglow::SubjectCue::Rest
                                                     : neuroglow::SubjectCue::None);
+}
+
+void pqNeuroGlowDockWindow::ShowFeedback(const neuroglow::SessionStatus& status)
+{
+  if (!this->Subject)
+  {
+    return;
+  }
+  if (!this->Thermometer.shown || !status.feedback)
+  {
+    this->Subject->SetFeedback(std::nullopt);
+    return;
+  }
+  neuroglow::FeedbackBar bar;
+  bar.value = status.feedback->value;
+  bar.low = this->Thermometer.low;
+  bar.high = this->Thermometer.high;
+  bar.target = this->Thermometer.target;
+  bar.held = !std::isfinite(status.feedback->raw); // censored, spike, missing: the last value again
+  this->Subject->SetFeedback(bar);
 }
 
 void pqNeuroGlowDockWindow::FollowVoxel(QPoint pixel)
@@ -464,7 +531,16 @@ pqPipelineSource* pqNeuroGlowDockWindow::StartSession(
   pqObjectBuilder* builder = pqApplicationCore::instance()->getObjectBuilder();
   pqPipelineSource* session = builder->createSource("sources", "NeuroGlowSession", server);
   vtkSMProxy* proxy = session->getProxy();
-  SetSessionProperties(proxy, r, folder);
+  try
+  {
+    SetSessionProperties(proxy, r, folder);
+  }
+  catch (const neuroglow::InputError& e) // a series that cannot be put in the source's URI
+  {
+    this->Panel->ShowError(tr("Not started: %1").arg(QString::fromStdString(e.what())));
+    builder->destroy(session);
+    return nullptr;
+  }
   vtkSMPropertyHelper(proxy, "Running").Set(1);
   proxy->UpdateVTKObjects();
   if (auto* s = ClientSide(session); !s || !s->GetRunning())
@@ -589,6 +665,19 @@ void pqNeuroGlowDockWindow::ShowInPanel(const neuroglow::SessionStatus& status)
   v.latencyMs = status.lastLatencyMs;
   v.lightFraction = status.lightFraction;
   v.glowLegend = QString::fromStdString(status.glowLegend);
+  v.patientMismatch = QString::fromStdString(status.patientMismatch);
+  if (status.feedback)
+  {
+    QStringList flags;
+    for (const std::string& flag : status.feedback->flags)
+    {
+      flags << QString::fromStdString(flag);
+    }
+    const double latencyMs = 1e3 * (status.feedback->sentS - status.feedback->arrivalS);
+    v.feedback = tr("%1 at acquisition %2").arg(status.feedback->value, 0, 'f', 2).arg(status.feedback->index) +
+      (std::isfinite(latencyMs) ? tr(", sent %1 ms after it arrived").arg(latencyMs, 0, 'f', 0) : QString()) +
+      (flags.isEmpty() ? QString() : tr(" (%1)").arg(flags.join(", ")));
+  }
   for (const std::string& line : status.log)
   {
     v.log.push_back(QString::fromStdString(line));
@@ -616,6 +705,7 @@ void pqNeuroGlowDockWindow::ShowInPanel(const neuroglow::SessionStatus& status)
   }
   this->Panel->ShowMotion(rows, status.fdThresholdMm);
   this->ShowMosaicAndTimeCourse(status);
+  this->ShowFeedback(status);
 }
 
 void pqNeuroGlowDockWindow::ShowMosaicAndTimeCourse(const neuroglow::SessionStatus& status)

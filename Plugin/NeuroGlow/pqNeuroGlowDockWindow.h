@@ -10,6 +10,8 @@
 // its camera mirrors the operator's view, stays fixed, or the window goes blank, and a fast timer sets its paradigm cue
 // from the session's acquisition clock.
 
+#include "FeedbackControls.h"
+
 #include <QDockWidget>
 #include <QMetaObject>
 #include <QPoint>
@@ -65,6 +67,8 @@ private:
   void RenderNewOwnLighting();
   void RecordShownCounts();
   void ShowCue();
+  /// The newest feedback value on the subject's thermometer (when it is shown).
+  void ShowFeedback(const neuroglow::SessionStatus& status);
   void FollowVoxel(QPoint mosaicPixel);
   void ShowSubjectDisplay(const neuroglow::SubjectDisplaySettings& settings);
   /// The subject's render view (when ParaView has a server), showing the lit T1 if there is one.
@@ -88,7 +92,8 @@ private:
   QMetaObject::Connection Mirror;                     // operator view rendered -> subject camera
   std::vector<double> MirroredValues;                 // the camera last copied to the subject
   bool CueShown = true;
-  const void* LastMosaic = nullptr; // of the image last drawn
+  neuroglow::ThermometerSettings Thermometer; // as the panel set it
+  const void* LastMosaic = nullptr;           // of the image last drawn
   double LastMatrix[16] = { 0 };
   std::shared_ptr<const neuroglow::SessionStatus> LastStatus; // the snapshot last shown
   long LastMaps = -1;                                         // of the snapshot last drawn

@@ -13,7 +13,10 @@
 #  4. Start again on a source that fails mid-run (a folder replay with a truncated volume in
 #     the middle): live again, the failure logged and skipped, Stop: "Session stopped" — the
 #     GUI stays usable through a stop/start and a source error;
-#  5. the panel's display latency figures (recorded as shown, NEUROGLOW_PANEL_RECORD) are the
+#  5. neurofeedback on the simulated activation (its mask as the region) with the subject's
+#     thermometer on: the screenshots must show the thermometer's bar at two different heights
+#     (the value moving with the paradigm), and feedback.jsonl one value per acquisition;
+#  6. the panel's display latency figures (recorded as shown, NEUROGLOW_PANEL_RECORD) are the
 #     first session's arrival -> displayed times in its timings.jsonl, where displayed is
 #     when the view held the map's glow, and the session kept up at 4x (no backlog after acquisition 5).
 # Usage: session_gui_test.sh PLUGIN_DIR NEUROGLOW DATA_DIR OUT_DIR
@@ -39,6 +42,9 @@ for t in range(16):
         size = os.path.getsize(path)
         with open(path, "r+b") as f: f.truncate(size // 2)
 PY
+/usr/bin/python3 -c "import sys, nibabel as nib, numpy as np; t = nib.load(sys.argv[1]);
+nib.save(nib.Nifti1Image((t.get_fdata() > 0).astype(np.uint8), t.affine), sys.argv[2])" \
+  "$work/sim/truth/activation.nii.gz" "$work/motor.nii.gz" || { echo "FAIL: mask"; exit 1; }
 panel="pqClientMainWindow/pqNeuroGlowDockWindow/NeuroGlowSessionPanel"
 pauses() { for _ in $(seq "$1"); do echo '  <pqevent object="pqClientMainWindow" command="pause" arguments="1000" />'; done; }
 cat > "$work/events.xml" <<XML
@@ -47,6 +53,8 @@ cat > "$work/events.xml" <<XML
   <pqevent object="$panel/SourceEdit" command="set_string" arguments="replay:$work/sim/run.nii.gz?speed=4" />
   <pqevent object="$panel/T1EditRow/T1Edit" command="set_string" arguments="$data/ch2bet.nii.gz" />
   <pqevent object="$panel/OutputEditRow/OutputEdit" command="set_string" arguments="$work/sessions" />
+  <pqevent object="$panel/FeedbackGroup/FeedbackRegionEditRow/FeedbackRegionEdit" command="set_string" arguments="$work/motor.nii.gz" />
+  <pqevent object="$panel/FeedbackGroup/FeedbackThermometerBox" command="set_boolean" arguments="true" />
   <pqevent object="$panel/SubjectGroup/SubjectWindowRow/SubjectFullScreenBox" command="set_boolean" arguments="false" />
   <pqevent object="$panel/SubjectGroup/SubjectWindowRow/SubjectShowBox" command="set_boolean" arguments="true" />
   <pqevent object="$panel/StartButton" command="activate" arguments="" />
@@ -149,11 +157,25 @@ for shot in "$work"/shot-*.png; do
   if awk -v g="$g" -v b="$best_operator" 'BEGIN { exit !(g > b) }'; then best_operator=$g; cp "$shot" "$out/session-gui.png"; fi
   # The subject's window at the screen's corner: the cue is its border, the glow inside.
   border=$(convert "$shot" -crop 600x20+20+10 +repage -fx "((g>0.7 && r<0.2) || (r>0.8 && g<0.2)) ? 1 : 0" -format "%[fx:mean]" info:)
-  g=$(glow "$shot" 540x380+50+50)
+  g=$(glow "$shot" 490x380+50+50) # the view, left of the thermometer's column
   if awk -v b="$border" -v g="$g" -v s="$best_subject" 'BEGIN { exit !(b > 0.9 && g > s) }'; then
     best_subject=$g best_border=$border; cp "$shot" "$out/subject-display.png"
   fi
 done
+# The thermometer (the subject's window is 640x480 at the corner: its bar is 28 px wide at
+# x 559-586, y 54-425): the height of its orange (or grey, held) fill from the bottom.
+heights=$(for shot in "$work"/shot-*.png; do
+  [ -s "$shot" ] && convert "$shot" -crop 20x372+563+54 +repage \
+    -fx "(r>0.9 && g>0.5 && g<0.75 && b<0.1) || (abs(r-0.5)<0.03 && abs(g-0.5)<0.03 && abs(b-0.5)<0.03) ? 1 : 0" \
+    -format "%[fx:round(mean*h)]\n" info:
+done | grep -vx 0 | sort -n | uniq | tr '\n' ' ')
+distinct=$(wc -w <<< "$heights")
+values=$(grep -c '"index"' "${sessions[0]:-none}/feedback.jsonl" 2>/dev/null || echo 0)
+if [ "$distinct" -ge 2 ] && [ "$values" -ge 40 ]; then
+  pass "the subject's thermometer moved with the feedback (fill heights $heights px; $values values in feedback.jsonl)"
+else
+  fail "thermometer: fill heights '$heights' (need two different), $values values in feedback.jsonl"
+fi
 if awk -v g="$best_operator" 'BEGIN { exit !(g > 50) }'; then pass "the operator's view shows the glow ($best_operator pixels): $out/session-gui.png"
 else fail "no glow in the operator's screenshots (at most $best_operator pixels)"; fi
 if awk -v g="$best_subject" 'BEGIN { exit !(g > 20) }'; then

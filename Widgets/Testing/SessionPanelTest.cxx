@@ -72,6 +72,43 @@ TEST(SessionPanel, AsksForASessionWithWhatTheOperatorEntered)
   EXPECT_EQ(asked.size(), 1);
 }
 
+// Neurofeedback: the region, destination and value go with the request; the thermometer's
+// scale goes to the subject display at once; the newest value is shown.
+TEST(SessionPanel, AsksForFeedbackAndSetsTheSubjectsThermometer)
+{
+  neuroglow::SessionPanel panel;
+  ShowHostDefaults(panel);
+  QVector<neuroglow::SessionRequest> asked;
+  QVector<neuroglow::SubjectDisplaySettings> displays;
+  QObject::connect(
+    &panel, &neuroglow::SessionPanel::StartRequested, [&](const neuroglow::SessionRequest& r) { asked.push_back(r); });
+  QObject::connect(&panel, &neuroglow::SessionPanel::SubjectDisplayChanged,
+    [&](const neuroglow::SubjectDisplaySettings& s) { displays.push_back(s); });
+  panel.findChild<QLineEdit*>("SourceEdit")->setText("igtl://127.0.0.1:18944");
+  panel.findChild<QLineEdit*>("T1Edit")->setText("/data/t1.nii.gz");
+  panel.findChild<QLineEdit*>("OutputEdit")->setText("/data/session1");
+  panel.findChild<QLineEdit*>("FeedbackRegionEdit")->setText("aal:Precentral_L");
+  panel.findChild<QLineEdit*>("FeedbackDestinationEdit")->setText("udp://127.0.0.1:5005");
+  panel.findChild<QComboBox*>("FeedbackKindBox")->setCurrentIndex(2);
+  panel.findChild<QCheckBox*>("FeedbackThermometerBox")->setChecked(true);
+  panel.findChild<QDoubleSpinBox*>("FeedbackTargetBox")->setValue(2.5);
+  ASSERT_FALSE(displays.isEmpty());
+  EXPECT_TRUE(displays.back().thermometer.shown);
+  EXPECT_EQ(displays.back().thermometer.target, 2.5);
+  QTest::mouseClick(panel.findChild<QPushButton*>("StartButton"), Qt::LeftButton);
+  ASSERT_EQ(asked.size(), 1);
+  EXPECT_EQ(asked[0].feedback.region, "aal:Precentral_L");
+  EXPECT_EQ(asked[0].feedback.destination, "udp://127.0.0.1:5005");
+  EXPECT_EQ(asked[0].feedback.kind, "difference");
+  panel.SetRunning(true);
+  EXPECT_FALSE(panel.findChild<QLineEdit*>("FeedbackRegionEdit")->isEnabled());
+  EXPECT_TRUE(panel.findChild<QDoubleSpinBox*>("FeedbackTargetBox")->isEnabled());
+  neuroglow::SessionView view;
+  view.feedback = "+1.20 at acquisition 57";
+  panel.ShowStatus(view);
+  EXPECT_EQ(panel.findChild<QLabel*>("FeedbackValueLabel")->text(), "+1.20 at acquisition 57");
+}
+
 // A session a script started (the live demo) is followed by the panel, which shows its settings.
 TEST(SessionPanel, ShowsTheSettingsOfASessionItFollows)
 {
@@ -202,4 +239,74 @@ int main(int argc, char** argv)
   QApplication app(argc, argv);
   ::testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();
+}
+
+TEST(SessionPanel, ShowsTheChosenT1sPatientAndSeriesAsTheHostReadsThem)
+{
+  neuroglow::SessionPanel panel;
+  ShowHostDefaults(panel);
+  QVector<QString> read;
+  panel.SetT1IdentityReader([&](const QString& t1) {
+    read.push_back(t1);
+    neuroglow::T1IdentityView id;
+    if (t1 == "/data/t1-dicom")
+    {
+      id.patientName = "Doe^Jane";
+      id.patientId = "NG0001";
+      id.seriesDescription = "T1 MPRAGE";
+      id.seriesNumber = 2;
+    }
+    else if (t1 == "/data/two-series")
+    {
+      id.error = "/data/two-series: 2 DICOM series in this folder";
+    }
+    return id;
+  });
+  auto* t1 = panel.findChild<QLineEdit*>("T1Edit");
+  auto* label = panel.findChild<QLabel*>("T1IdentityLabel");
+  ASSERT_NE(label, nullptr);
+  t1->setText("/data/t1-dicom");
+  Q_EMIT t1->editingFinished();
+  EXPECT_EQ(read.back(), "/data/t1-dicom");
+  EXPECT_EQ(panel.ShownT1Identity(), "Patient: Doe^Jane (ID NG0001), series 2 \"T1 MPRAGE\"");
+  EXPECT_NE(label->palette().color(QPalette::WindowText), QColor(Qt::red));
+  t1->setText("/data/two-series");
+  Q_EMIT t1->editingFinished();
+  EXPECT_EQ(panel.ShownT1Identity(), "/data/two-series: 2 DICOM series in this folder");
+  EXPECT_EQ(label->palette().color(QPalette::WindowText), QColor(Qt::red));
+  t1->setText("/data/t1.nii.gz"); // NIfTI: no identity, nothing shown
+  Q_EMIT t1->editingFinished();
+  EXPECT_EQ(panel.ShownT1Identity(), "");
+}
+
+TEST(SessionPanel, WarnsInRedWhenTheSessionSaysTheFmriIsAnotherPatients)
+{
+  neuroglow::SessionPanel panel;
+  neuroglow::SessionView v;
+  v.phase = "live";
+  panel.ShowStatus(v);
+  EXPECT_EQ(panel.ShownPatientWarning(), "");
+  v.patientMismatch = "patient ID of the fMRI (X) differs from the T1's (Y): check you have the right patient";
+  panel.ShowStatus(v);
+  EXPECT_EQ(panel.ShownPatientWarning(), v.patientMismatch);
+  auto* label = panel.findChild<QLabel*>("PatientWarningLabel");
+  ASSERT_NE(label, nullptr);
+  EXPECT_EQ(label->palette().color(QPalette::WindowText), QColor(Qt::red));
+}
+
+TEST(SessionPanel, AsksForTheSeriesTheOperatorChose)
+{
+  neuroglow::SessionPanel panel;
+  ShowHostDefaults(panel);
+  QVector<neuroglow::SessionRequest> asked;
+  QObject::connect(
+    &panel, &neuroglow::SessionPanel::StartRequested, [&](const neuroglow::SessionRequest& r) { asked.push_back(r); });
+  panel.findChild<QLineEdit*>("SourceEdit")->setText("folder:/data/export");
+  panel.findChild<QLineEdit*>("SeriesEdit")->setText(" 12 ");
+  panel.findChild<QLineEdit*>("T1Edit")->setText("/data/t1/IM0001.dcm");
+  panel.findChild<QLineEdit*>("OutputEdit")->setText("/data/session1");
+  QTest::mouseClick(panel.findChild<QPushButton*>("StartButton"), Qt::LeftButton);
+  ASSERT_EQ(asked.size(), 1);
+  EXPECT_EQ(asked[0].series, "12");
+  EXPECT_EQ(asked[0].t1, "/data/t1/IM0001.dcm");
 }

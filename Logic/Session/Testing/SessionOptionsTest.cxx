@@ -51,6 +51,9 @@ std::map<std::string, ExpectedDefault> OptionDefaults()
     { "Resume", Number(d.resume) }, { "MotionRegressors", Number(a.motionRegressors) },
     { "MotionDerivatives", Number(a.motionDerivatives) }, { "PolynomialDrift", Number(a.polynomialDrift) },
     { "BrainExtraction", Number(d.brain == "auto") }, { "BrainTemplate", Text(d.brainTemplate) },
+    { "FeedbackRegion", Text(d.feedback.regions.empty() ? "" : d.feedback.regions[0].source) },
+    { "FeedbackReference", Text("") }, { "FeedbackDestination", Text(d.feedback.destination) },
+    { "FeedbackKind", Number(d.feedback.settings.kind == FeedbackKind::PercentSignalChange ? 0 : -1) },
     { "Running", Number(0) } };
 }
 

@@ -1,6 +1,7 @@
 #include "vtkNeuroGlowSession.h"
 
 #include "GlowLight.h"
+#include "InputError.h"
 #include "LiveSession.h"
 #include "ParallelBackend.h"
 #include "SessionOptions.h"
@@ -19,6 +20,9 @@
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
+
+#include <algorithm>
+#include <vector>
 
 vtkStandardNewMacro(vtkNeuroGlowSession);
 
@@ -295,6 +299,93 @@ void vtkNeuroGlowSession::SetBrainTemplate(const char* folder)
 const char* vtkNeuroGlowSession::GetBrainTemplate()
 {
   return this->Options->brainTemplate.c_str();
+}
+
+void vtkNeuroGlowSession::SetFeedbackRegions()
+{
+  std::vector<neuroglow::RoiSpec> regions;
+  try
+  {
+    for (const std::string* spec : { &this->FeedbackRegion, &this->FeedbackReference })
+    {
+      if (!spec->empty() && (spec == &this->FeedbackRegion || !regions.empty()))
+      {
+        regions.push_back(neuroglow::ParseRoiSpec(*spec));
+      }
+    }
+  }
+  catch (const neuroglow::InputError& e)
+  {
+    vtkErrorMacro(<< e.what());
+    return;
+  }
+  if (regions.size() != this->Options->feedback.regions.size() ||
+    !std::equal(regions.begin(), regions.end(), this->Options->feedback.regions.begin(),
+      [](
+        const neuroglow::RoiSpec& a, const neuroglow::RoiSpec& b) { return a.source == b.source && a.name == b.name; }))
+  {
+    this->Options->feedback.regions = std::move(regions);
+    this->Modified();
+  }
+}
+
+void vtkNeuroGlowSession::SetFeedbackRegion(const char* region)
+{
+  this->FeedbackRegion = TextOf(region);
+  this->SetFeedbackRegions();
+}
+
+const char* vtkNeuroGlowSession::GetFeedbackRegion()
+{
+  return this->FeedbackRegion.c_str();
+}
+
+void vtkNeuroGlowSession::SetFeedbackReference(const char* region)
+{
+  this->FeedbackReference = TextOf(region);
+  this->SetFeedbackRegions();
+}
+
+const char* vtkNeuroGlowSession::GetFeedbackReference()
+{
+  return this->FeedbackReference.c_str();
+}
+
+void vtkNeuroGlowSession::SetFeedbackDestination(const char* uri)
+{
+  SetOption(this, this->Options->feedback.destination, TextOf(uri));
+}
+
+const char* vtkNeuroGlowSession::GetFeedbackDestination()
+{
+  return this->Options->feedback.destination.c_str();
+}
+
+void vtkNeuroGlowSession::SetFeedbackKind(int kind)
+{
+  const neuroglow::FeedbackKind k = kind == 1 ? neuroglow::FeedbackKind::MapMean
+    : kind == 2                               ? neuroglow::FeedbackKind::Difference
+                                              : neuroglow::FeedbackKind::PercentSignalChange;
+  SetOption(this, this->Options->feedback.settings.kind, k);
+}
+
+int vtkNeuroGlowSession::GetFeedbackKind()
+{
+  switch (this->Options->feedback.settings.kind)
+  {
+    case neuroglow::FeedbackKind::MapMean: return 1;
+    case neuroglow::FeedbackKind::Difference: return 2;
+    case neuroglow::FeedbackKind::PercentSignalChange: break;
+  }
+  return 0;
+}
+
+void vtkNeuroGlowSession::PulseTrigger()
+{
+  if (this->Session)
+  {
+    this->Session->PulseTrigger();
+  }
 }
 
 int vtkNeuroGlowSession::FillOutputPortInformation(int port, vtkInformation* info)

@@ -85,6 +85,19 @@ public:
   int GetBrainExtraction();
   void SetBrainTemplate(const char* folder); // ch2.nii.gz + ch2bet.nii.gz ("": the default folder)
   const char* GetBrainTemplate();
+  /// Neurofeedback (docs/feedback.md): the target region (a mask, or aal:LABEL; "": none), a
+  /// reference region, where the values go (udp:// or tcp://; "": recorded and shown only),
+  /// the value (0 percent signal change, 1 the map's mean, 2 target minus reference).
+  void SetFeedbackRegion(const char* region);
+  const char* GetFeedbackRegion();
+  void SetFeedbackReference(const char* region);
+  const char* GetFeedbackReference();
+  void SetFeedbackDestination(const char* uri);
+  const char* GetFeedbackDestination();
+  void SetFeedbackKind(int kind);
+  int GetFeedbackKind();
+  /// A scanner trigger pulse now (the trigger key): the running session's timings count from it.
+  void PulseTrigger();
   void SetResume(int resume); // 1: continue the session recorded in OutputFolder
   int GetResume();            //    (after a crash) instead of starting one there
 
@@ -124,6 +137,8 @@ private:
   void FillShownT1(vtkImageData* output, const neuroglow::SessionStatus* status);
 
   std::unique_ptr<neuroglow::SessionOptions> Options; // what the properties set
+  std::string FeedbackRegion, FeedbackReference;      // as given: Options->feedback.regions from them
+  void SetFeedbackRegions();
   std::string LastError;
   int Running = 0;
   std::unique_ptr<neuroglow::LiveSession> Session;
