@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 namespace neuroglow
@@ -116,6 +117,19 @@ float Volume::NearestIndex(const Eigen::Vector3d& ijk, int c, float outside) con
     return outside;
   }
   return this->At(static_cast<int>(i), static_cast<int>(j), static_cast<int>(k), c);
+}
+
+float RobustMaximum(const std::vector<float>& voxels)
+{
+  std::vector<float> positive;
+  std::copy_if(voxels.begin(), voxels.end(), std::back_inserter(positive), [](float v) { return v > 0.0f; });
+  if (positive.empty())
+  {
+    return 0.0f;
+  }
+  const auto at = positive.begin() + static_cast<std::ptrdiff_t>(0.98 * static_cast<double>(positive.size() - 1));
+  std::nth_element(positive.begin(), at, positive.end());
+  return *at;
 }
 
 } // namespace neuroglow

@@ -72,6 +72,10 @@ private:
   std::vector<float> Voxels;
 };
 
+/// The 98th percentile of the positive voxels: a robust "white" level (bright outliers and the
+/// empty background do not move it); 0 when no voxel is positive.
+float RobustMaximum(const std::vector<float>& voxels);
+
 /// A time series of volumes on one grid (an fMRI run). TR in seconds.
 struct VolumeSeries
 {

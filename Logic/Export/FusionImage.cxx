@@ -9,22 +9,6 @@
 
 namespace neuroglow
 {
-namespace
-{
-// 98th percentile of the positive voxels: the grey scale's white (as the slice mosaic's).
-float RobustMaximum(const std::vector<float>& voxels)
-{
-  std::vector<float> positive;
-  std::copy_if(voxels.begin(), voxels.end(), std::back_inserter(positive), [](float v) { return v > 0.0f; });
-  if (positive.empty())
-  {
-    return 1.0f;
-  }
-  const auto at = positive.begin() + static_cast<std::ptrdiff_t>(0.98 * static_cast<double>(positive.size() - 1));
-  std::nth_element(positive.begin(), at, positive.end());
-  return *at > 0.0f ? *at : 1.0f;
-}
-} // namespace
 
 Volume ResampleNearest(
   const Volume& source, const Geometry& target, const Eigen::Matrix4d& targetToSource, float outside)
@@ -55,7 +39,8 @@ Volume FuseOnT1(const Volume& t1, const Volume& mapOnT1)
   {
     throw InputError("fusion: the map is not on the T1 grid");
   }
-  const float white = RobustMaximum(t1.Data());
+  const float robust = RobustMaximum(t1.Data()); // the grey scale's white, as the slice mosaic's
+  const float white = robust > 0.0f ? robust : 1.0f;
   float lowest = std::numeric_limits<float>::max(), highest = 0.0f;
   for (float v : mapOnT1.Data())
   {

@@ -54,25 +54,15 @@ bool IsRegistrable(const Volume& volume, std::string* why)
 namespace
 {
 
-// A quarter of the robust maximum: the 98th percentile of the positive voxels.
+// A quarter of the robust maximum (RobustMaximum: the 98th percentile of the positive voxels).
 float TissueThreshold(const std::vector<float>& v)
 {
-  std::vector<float> positive;
-  positive.reserve(v.size());
-  for (float x : v)
-  {
-    if (x > 0.0f)
-    {
-      positive.push_back(x);
-    }
-  }
-  if (positive.empty())
+  const float top = RobustMaximum(v);
+  if (!(top > 0.0f))
   {
     throw InputError("cannot make a brain mask: no voxel is above zero");
   }
-  const auto p98 = positive.begin() + static_cast<std::ptrdiff_t>(0.98 * (positive.size() - 1));
-  std::nth_element(positive.begin(), p98, positive.end());
-  return 0.25f * *p98;
+  return 0.25f * top;
 }
 
 // 1 where the voxel is above `threshold`; too few such voxels is an error.

@@ -16,22 +16,6 @@
 
 namespace neuroglow
 {
-namespace
-{
-// 98th percentile of the positive voxels: a robust white-matter level for the grey scale.
-float RobustMaximum(const std::vector<float>& voxels)
-{
-  std::vector<float> positive;
-  std::copy_if(voxels.begin(), voxels.end(), std::back_inserter(positive), [](float v) { return v > 0.0f; });
-  if (positive.empty())
-  {
-    return 0.0f;
-  }
-  const auto at = positive.begin() + static_cast<std::ptrdiff_t>(0.98 * static_cast<double>(positive.size() - 1));
-  std::nth_element(positive.begin(), at, positive.end());
-  return *at;
-}
-} // namespace
 
 SliceMosaic::SliceMosaic(const Volume& t1, int slices, int columns)
   : T1Grid(t1.GetGeometry())

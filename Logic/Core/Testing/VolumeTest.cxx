@@ -109,3 +109,22 @@ TEST(VolumeImageData, MatricesKeepRowsAndColumnsBetweenEigenAndVtk)
   EXPECT_EQ(v->GetElement(2, 1), 10.0);
   EXPECT_EQ(neuroglow::ToEigen(v), m);
 }
+
+namespace neuroglow
+{
+
+TEST(RobustMaximum, IsThe98thPercentileOfThePositiveVoxelsAlone)
+{
+  std::vector<float> voxels(500, 0.0f); // background
+  for (int v = 1; v <= 100; ++v)
+  {
+    voxels.push_back(static_cast<float>(v));
+    voxels.push_back(-static_cast<float>(v)); // not counted
+  }
+  voxels.push_back(1e6f); // one bright outlier moves it by one rank only
+  // 101 positive values: the one at rank floor(0.98 x 100) = 98 (0-based) of 1..100, 1e6 is 99.
+  EXPECT_EQ(RobustMaximum(voxels), 99.0f);
+  EXPECT_EQ(RobustMaximum(std::vector<float>(10, 0.0f)), 0.0f);
+}
+
+} // namespace neuroglow
