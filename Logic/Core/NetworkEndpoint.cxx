@@ -3,6 +3,13 @@
 #include "InputError.h"
 
 #include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <cstdlib>
 #include <sstream>
@@ -51,6 +58,53 @@ std::set<std::string> ParseAllowList(const std::string& list, const std::string&
     allowed.insert(ip);
   }
   return allowed;
+}
+
+int ListenTcp(const NetworkEndpoint& endpoint, int backlog, const std::string& what, int& boundPort)
+{
+  const int listener = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  if (listener < 0)
+  {
+    throw InputError(what + ": cannot create a socket (" + std::strerror(errno) + ")");
+  }
+  const int yes = 1;
+  setsockopt(listener, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(endpoint.port));
+  inet_pton(AF_INET, endpoint.host.c_str(), &address.sin_addr);
+  if (bind(listener, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0 || listen(listener, backlog) != 0)
+  {
+    const std::string reason = std::strerror(errno);
+    close(listener);
+    throw InputError(what + ": cannot listen (" + reason + ")");
+  }
+  socklen_t length = sizeof(address);
+  getsockname(listener, reinterpret_cast<sockaddr*>(&address), &length);
+  boundPort = ntohs(address.sin_port);
+  return listener;
+}
+
+AcceptedClient AcceptWithin(int listener, int pollMs)
+{
+  AcceptedClient client;
+  pollfd p{ listener, POLLIN, 0 };
+  if (poll(&p, 1, pollMs) <= 0)
+  {
+    return client;
+  }
+  sockaddr_in peerAddress{};
+  socklen_t length = sizeof(peerAddress);
+  client.socket = accept4(listener, reinterpret_cast<sockaddr*>(&peerAddress), &length, SOCK_CLOEXEC);
+  if (client.socket < 0)
+  {
+    return client;
+  }
+  char ip[INET_ADDRSTRLEN] = {};
+  inet_ntop(AF_INET, &peerAddress.sin_addr, ip, sizeof(ip));
+  client.ip = ip;
+  client.peer = client.ip + ":" + std::to_string(ntohs(peerAddress.sin_port));
+  return client;
 }
 
 bool IsLoopback(const std::string& ipv4)

@@ -26,4 +26,17 @@ std::set<std::string> ParseAllowList(const std::string& list, const std::string&
 /// 127.0.0.0/8.
 bool IsLoopback(const std::string& ipv4);
 
+/// A TCP socket listening on `endpoint` (SO_REUSEADDR, close-on-exec); `boundPort` gets the
+/// port it took (useful with port 0). Throws InputError "<what>: cannot listen (reason)".
+int ListenTcp(const NetworkEndpoint& endpoint, int backlog, const std::string& what, int& boundPort);
+
+/// A client of `listener` that connected within `pollMs` ms (socket -1 when none did).
+struct AcceptedClient
+{
+  int socket = -1;
+  std::string ip;   // dotted IPv4, for an allow list
+  std::string peer; // "IP:port", for the log
+};
+AcceptedClient AcceptWithin(int listener, int pollMs);
+
 } // namespace neuroglow

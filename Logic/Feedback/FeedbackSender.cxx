@@ -84,23 +84,8 @@ public:
     : Host(bind.host)
     , Allowed(std::move(allowed))
   {
-    this->Listener = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    const int yes = 1;
-    setsockopt(this->Listener, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
-    sockaddr_in a = Address(bind);
-    if (this->Listener < 0 || ::bind(this->Listener, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0 ||
-      listen(this->Listener, MaxClients) != 0)
-    {
-      const std::string reason = std::strerror(errno);
-      if (this->Listener >= 0)
-      {
-        close(this->Listener);
-      }
-      throw InputError("tcp://" + bind.host + ":" + std::to_string(bind.port) + ": cannot listen (" + reason + ")");
-    }
-    socklen_t length = sizeof(a);
-    getsockname(this->Listener, reinterpret_cast<sockaddr*>(&a), &length);
-    this->BoundPort = ntohs(a.sin_port);
+    this->Listener =
+      ListenTcp(bind, MaxClients, "tcp://" + bind.host + ":" + std::to_string(bind.port), this->BoundPort);
     this->Acceptor = std::thread([this] { this->Accept(); });
   }
   ~TcpFeedbackSender() override
@@ -141,23 +126,15 @@ private:
   {
     while (this->Running)
     {
-      pollfd p{ this->Listener, POLLIN, 0 };
-      if (poll(&p, 1, PollMs) <= 0)
+      const AcceptedClient accepted = AcceptWithin(this->Listener, PollMs);
+      if (accepted.socket < 0)
       {
         continue;
       }
-      sockaddr_in peerAddress{};
-      socklen_t length = sizeof(peerAddress);
-      const int client = accept4(this->Listener, reinterpret_cast<sockaddr*>(&peerAddress), &length, SOCK_CLOEXEC);
-      if (client < 0)
-      {
-        continue;
-      }
-      char ip[INET_ADDRSTRLEN] = {};
-      inet_ntop(AF_INET, &peerAddress.sin_addr, ip, sizeof(ip));
-      const std::string peer = std::string(ip) + ":" + std::to_string(ntohs(peerAddress.sin_port));
+      const int client = accepted.socket;
+      const std::string& peer = accepted.peer;
       std::lock_guard<std::mutex> lock(this->ClientsMutex);
-      if ((!this->Allowed.empty() && !this->Allowed.count(ip)) || this->Clients.size() >= MaxClients)
+      if ((!this->Allowed.empty() && !this->Allowed.count(accepted.ip)) || this->Clients.size() >= MaxClients)
       {
         this->Problem(this->Describe() + ": connection from " + peer + " refused (" +
           (this->Clients.size() >= MaxClients ? "too many clients" : "not in the allow list") + ")");

@@ -111,28 +111,7 @@ std::string IgtlServerSource::Describe() const
 
 void IgtlServerSource::Prepare()
 {
-  this->Listener = socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  if (this->Listener < 0)
-  {
-    throw InputError(this->Describe() + ": cannot create a socket (" + std::strerror(errno) + ")");
-  }
-  const int yes = 1;
-  setsockopt(this->Listener, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(this->RequestedPort));
-  inet_pton(AF_INET, this->Host.c_str(), &address.sin_addr);
-  if (bind(this->Listener, reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0 ||
-    listen(this->Listener, MaxClients) != 0)
-  {
-    const std::string reason = std::strerror(errno);
-    close(this->Listener);
-    this->Listener = -1;
-    throw InputError(this->Describe() + ": cannot listen (" + reason + ")");
-  }
-  socklen_t length = sizeof(address);
-  getsockname(this->Listener, reinterpret_cast<sockaddr*>(&address), &length);
-  this->BoundPort = ntohs(address.sin_port);
+  this->Listener = ListenTcp({ this->Host, this->RequestedPort }, MaxClients, this->Describe(), this->BoundPort);
 }
 
 void IgtlServerSource::Finish()
@@ -149,22 +128,14 @@ void IgtlServerSource::Run(VolumeSink& sink)
   std::atomic<int> active{ 0 };
   while (this->KeepRunning())
   {
-    pollfd p{ this->Listener, POLLIN, 0 };
-    if (poll(&p, 1, PollMs) <= 0)
+    const AcceptedClient accepted = AcceptWithin(this->Listener, PollMs);
+    if (accepted.socket < 0)
     {
       continue;
     }
-    sockaddr_in peerAddress{};
-    socklen_t length = sizeof(peerAddress);
-    const int client = accept4(this->Listener, reinterpret_cast<sockaddr*>(&peerAddress), &length, SOCK_CLOEXEC);
-    if (client < 0)
-    {
-      continue;
-    }
-    char ip[INET_ADDRSTRLEN] = {};
-    inet_ntop(AF_INET, &peerAddress.sin_addr, ip, sizeof(ip));
-    const std::string peer = std::string(ip) + ":" + std::to_string(ntohs(peerAddress.sin_port));
-    if (!this->Allowed.empty() && !this->Allowed.count(ip))
+    const int client = accepted.socket;
+    const std::string& peer = accepted.peer;
+    if (!this->Allowed.empty() && !this->Allowed.count(accepted.ip))
     {
       sink.Report(
         LogLevel::Warning, this->Describe() + ": connection from " + peer + " refused (not in the allow list)");
