@@ -18,7 +18,7 @@
 #     (the value moving with the paradigm), and feedback.jsonl one value per acquisition;
 #  6. the panel's display latency figures (recorded as shown, NEUROGLOW_PANEL_RECORD) are the
 #     first session's arrival -> displayed times in its timings.jsonl, where displayed is
-#     when the view held the map's glow, and the session kept up at 4x (no backlog after acquisition 5).
+#     when the view held the map's glow, and the session kept up at 4x (no backlog after acquisition 10).
 # Usage: session_gui_test.sh PLUGIN_DIR NEUROGLOW DATA_DIR OUT_DIR
 set -u
 plugin_dir=$1 ng=$2 data=$3 out=$4
@@ -103,8 +103,9 @@ first=${sessions[0]:-none} second=${sessions[1]:-none}
 recorded=$(ls "$first"/recording/vol_*.nii 2>/dev/null | wc -l)
 cp "$first/session.log" "$first/timings.jsonl" "$out/" 2>/dev/null
 if [ "$recorded" -ge 40 ] && [ -s "$first/timings.jsonl" ] && [ -s "$first/motion.tsv" ] && [ -s "$first/events.tsv" ] &&
-   [ -s "$first/activity.nii.gz" ] && [ -s "$first/activity_mosaic.png" ] && grep -q "the window is full" "$first/session.log"; then
-  pass "the first session folder holds $recorded recorded volumes, timings, log, exports and the slice mosaic PNG"
+   [ -s "$first/activity.nii.gz" ] && [ -s "$first/activity_mosaic.png" ] && grep -q "the window is full" "$first/session.log" &&
+   [ -s "$first/session_command.json" ] && grep -q "Not for diagnosis alone" "$first/report.html"; then
+  pass "the first session folder holds $recorded recorded volumes, timings, log, exports, the slice mosaic PNG and the report"
 else
   fail "first session folder incomplete: '$first', $recorded volumes"; ls -la "$first" 2>/dev/null | head -20
 fi
@@ -123,16 +124,18 @@ truth = {round(1000 * (t["displayed_s"] - t["arrival_s"])) for t in shown}
 figures = [int(m.group(1)) for m in re.finditer(r"display latency (\d+) ms", open(panel).read())]
 figures = [f for f in figures if f > 0]
 unmatched = [f for f in figures if not any(abs(f - t) <= 1 for t in truth)]
-# Volumes that arrive while the first is co-registered to the T1 (about 2 s here, 4 volumes
-# at 4x) wait for it; from then on (acquisition 5, as the session benchmark counts) there
-# must be no backlog: every "catching up" must be followed by "caught up at acquisition N <= 5".
+# Volumes that arrive while the first is co-registered to the T1 wait for it: about 2 s here,
+# up to 4 s while the T1's brain is extracted on the other core at the same moment (a replay
+# starts with the session; a scanner starts after the operator, when the brain is ready), so
+# 8 volumes at 4x. From then on (acquisition 10) there must be no backlog: every "catching up"
+# must be followed by "caught up at acquisition N <= 10".
 late, behind = [], None
 for l in open(log):
     if "catching up" in l:
         behind = l
     m = re.search(r"caught up at acquisition (\d+)", l)
     if m and behind:
-        if int(m.group(1)) > 5:
+        if int(m.group(1)) > 10:
             late.append(behind)
         behind = None
 late += [behind] if behind else []

@@ -1,4 +1,4 @@
 set(classes vtkNeuroGlowSession)
 vtk_module_add_module(NeuroGlow::Session CLASSES ${classes})
-vtk_module_link(NeuroGlow::Session PRIVATE NeuroGlowSession NeuroGlowCore)
+vtk_module_link(NeuroGlow::Session PRIVATE NeuroGlowSession NeuroGlowReport NeuroGlowCore)
 vtk_module_compile_options(NeuroGlow::Session PRIVATE ${NEUROGLOW_WARNINGS})

@@ -1,6 +1,7 @@
 #include "vtkNeuroGlowSession.h"
 
 #include "GlowLight.h"
+#include "HtmlReportWriter.h"
 #include "InputError.h"
 #include "LiveSession.h"
 #include "ParallelBackend.h"
@@ -22,6 +23,8 @@
 #include "vtkTable.h"
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <vector>
 
 vtkStandardNewMacro(vtkNeuroGlowSession);
@@ -380,6 +383,24 @@ int vtkNeuroGlowSession::GetFeedbackKind()
   return 0;
 }
 
+void vtkNeuroGlowSession::WriteReport()
+{
+  // The session report (report.html), as `neuroglow session` writes it at its stop, without
+  // the two 3D views: drawing them would need an OpenGL context of its own beside ParaView's;
+  // `neuroglow report DIR` adds them. A report that cannot be written costs the report only.
+  try
+  {
+    neuroglow::ReportInputs inputs;
+    inputs.views = false;
+    std::vector<std::string> missing;
+    neuroglow::WriteSessionReport(this->Options->outputFolder, inputs, missing);
+  }
+  catch (const std::exception& e)
+  {
+    vtkWarningMacro(<< "no session report: " << e.what());
+  }
+}
+
 void vtkNeuroGlowSession::PulseTrigger()
 {
   if (this->Session)
@@ -406,6 +427,7 @@ void vtkNeuroGlowSession::SetRunning(int running)
     if (this->Session)
     {
       this->Session->Stop(); // writes the exports; the last snapshot stays readable
+      this->WriteReport();
     }
     this->Running = 0;
     this->Modified();
@@ -418,6 +440,12 @@ void vtkNeuroGlowSession::SetRunning(int running)
     this->Session =
       std::make_unique<neuroglow::LiveSession>(settings, this->Options->source, this->Options->outputFolder,
         this->Options->resume ? neuroglow::RecordingStart::Resume : neuroglow::RecordingStart::New);
+    if (!this->Options->resume)
+    {
+      // What ran, as `neuroglow session` keeps it: the report and the DICOM export read it.
+      std::ofstream((std::filesystem::path(this->Options->outputFolder) / "session_command.json").string())
+        << neuroglow::SessionOptionsJson(*this->Options) << "\n";
+    }
     this->Session->Start();
     this->LastError.clear();
     this->Running = 1;

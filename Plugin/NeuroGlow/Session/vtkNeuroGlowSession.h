@@ -133,6 +133,8 @@ private:
   vtkNeuroGlowSession(const vtkNeuroGlowSession&) = delete;
   void operator=(const vtkNeuroGlowSession&) = delete;
   int RequestData(vtkInformationVector* outputs);
+  /// report.html in the session folder (Logic/Report), once the session has stopped.
+  void WriteReport();
   /// Output 3 from the snapshot's displayed T1 (converted once per T1, shared after).
   void FillShownT1(vtkImageData* output, const neuroglow::SessionStatus* status);
 
