@@ -34,16 +34,6 @@ std::string DecimalString(double value)
   return text;
 }
 
-std::string Now(const char* format)
-{
-  const std::time_t now = std::time(nullptr);
-  std::tm local{};
-  localtime_r(&now, &local);
-  char text[32];
-  std::strftime(text, sizeof(text), format, &local);
-  return text;
-}
-
 std::string Backslashed(const std::vector<double>& values)
 {
   std::string text;
@@ -96,8 +86,8 @@ void PutIdentity(DcmDataset& data, const DerivedSeries& series, const char* sopC
   Put(data, DCM_SeriesInstanceUID, series.seriesInstanceUid);
   Put(data, DCM_SeriesNumber, std::to_string(series.seriesNumber));
   Put(data, DCM_SeriesDescription, series.seriesDescription);
-  Put(data, DCM_SeriesDate, Now("%Y%m%d"));
-  Put(data, DCM_SeriesTime, Now("%H%M%S"));
+  Put(data, DCM_SeriesDate, LocalNow("%Y%m%d"));
+  Put(data, DCM_SeriesTime, LocalNow("%H%M%S"));
   Put(data, DCM_FrameOfReferenceUID, s.frameOfReferenceUid);
   Put(data, DCM_PositionReferenceIndicator, "");
   Put(data, DCM_Manufacturer, "NeuroGlow");
@@ -107,10 +97,10 @@ void PutIdentity(DcmDataset& data, const DerivedSeries& series, const char* sopC
   Put(data, DCM_InstanceNumber, std::to_string(instanceNumber));
   Put(data, DCM_ImageType, "DERIVED\\SECONDARY");
   Put(data, DCM_DerivationDescription, series.derivationDescription);
-  Put(data, DCM_ContentDate, Now("%Y%m%d"));
-  Put(data, DCM_ContentTime, Now("%H%M%S"));
-  Put(data, DCM_InstanceCreationDate, Now("%Y%m%d"));
-  Put(data, DCM_InstanceCreationTime, Now("%H%M%S"));
+  Put(data, DCM_ContentDate, LocalNow("%Y%m%d"));
+  Put(data, DCM_ContentTime, LocalNow("%H%M%S"));
+  Put(data, DCM_InstanceCreationDate, LocalNow("%Y%m%d"));
+  Put(data, DCM_InstanceCreationTime, LocalNow("%H%M%S"));
   Put(data, DCM_PatientOrientation, "");
   Put(data, DCM_BurnedInAnnotation, "NO");
   Put(data, DCM_LossyImageCompression, "00");
@@ -196,6 +186,16 @@ std::vector<T> SlicePixels(const Volume& v, int k, int components, Convert conve
   return pixels;
 }
 } // namespace
+
+std::string LocalNow(const char* format)
+{
+  const std::time_t now = std::time(nullptr);
+  std::tm local{};
+  localtime_r(&now, &local);
+  char text[32];
+  std::strftime(text, sizeof(text), format, &local);
+  return text;
+}
 
 Volume DisplayOriented(const Volume& volume)
 {

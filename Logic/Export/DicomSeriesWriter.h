@@ -59,6 +59,9 @@ Volume DisplayOriented(const Volume& volume);
 /// A new globally unique DICOM UID (DCMTK's generator under its site root).
 std::string NewDicomUid();
 
+/// The local date or time now in DICOM's DA or TM form (strftime `format`: "%Y%m%d", "%H%M%S").
+std::string LocalNow(const char* format);
+
 class DicomSeriesWriter
 {
 public:

@@ -20,16 +20,6 @@ namespace
 {
 constexpr const char* NotForDiagnosis = " - not for diagnosis alone";
 
-std::string Today(const char* format)
-{
-  const std::time_t now = std::time(nullptr);
-  std::tm local{};
-  localtime_r(&now, &local);
-  char text[32];
-  std::strftime(text, sizeof(text), format, &local);
-  return text;
-}
-
 // The T1's patient, study and frame of reference, or (a NIfTI T1) new ones, said in `notes`.
 DicomIdentity StudyOf(const SessionResult& result, const DicomExportOptions& options, std::vector<std::string>& notes)
 {
@@ -46,8 +36,8 @@ DicomIdentity StudyOf(const SessionResult& result, const DicomExportOptions& opt
   made.patientId = options.patientId;
   made.studyInstanceUid = NewDicomUid();
   made.frameOfReferenceUid = NewDicomUid();
-  made.studyDate = Today("%Y%m%d");
-  made.studyTime = Today("%H%M%S");
+  made.studyDate = LocalNow("%Y%m%d");
+  made.studyTime = LocalNow("%H%M%S");
   made.studyDescription = "NeuroGlow fMRI (T1 from NIfTI)";
   notes.push_back("the T1 is NIfTI: a new Study and Frame of Reference UID were made (patient " + made.patientName +
     ", ID " + made.patientId + "); the export does not share the T1's frame of reference in PACS");
