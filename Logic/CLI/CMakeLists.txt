@@ -13,9 +13,10 @@ add_executable(neuroglow
   SessionCommand.cxx
   DicomExportCommand.cxx
   ReportCommand.cxx
+  StudyCommand.cxx
   Interruption.cxx)
 target_compile_options(neuroglow PRIVATE ${NEUROGLOW_WARNINGS})
-target_link_libraries(neuroglow PRIVATE NeuroGlowCore NeuroGlowSimulation NeuroGlowActivity NeuroGlowIllumination NeuroGlowRendering NeuroGlowRegistration NeuroGlowIntake NeuroGlowSession NeuroGlowReport NeuroGlowExport
+target_link_libraries(neuroglow PRIVATE NeuroGlowCore NeuroGlowSimulation NeuroGlowActivity NeuroGlowIllumination NeuroGlowRendering NeuroGlowRegistration NeuroGlowIntake NeuroGlowSession NeuroGlowReport NeuroGlowExport NeuroGlowStudy NeuroGlowStudyMake
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 # Presets the commands default to (NEUROGLOW_PRESETS: the source tree, or share/neuroglow in a package).
 target_compile_definitions(neuroglow PRIVATE NEUROGLOW_PRESET_DIR="${NEUROGLOW_PRESETS}")

@@ -57,5 +57,9 @@ void CheckDicomExportRequest(const DicomExportRequest& request);
 /// StepFailed (exit code 3) when the send did not complete: the export stays to resend.
 void ExportSessionAndSend(const std::string& sessionFolder, const DicomExportRequest& request, std::ostream& out);
 void AddReportCommand(CLI::App& app);
+void AddStudyCommand(CLI::App& app);
+/// `neuroglow study run ...`: becomes neuroglow-study (execv, the same process) with the
+/// arguments after "study"; returns 2 with one line on stderr when it is missing or fails.
+int RunStudyWindow(int argc, char** argv);
 
 } // namespace neuroglow::cli

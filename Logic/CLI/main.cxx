@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <string>
 
 int main(int argc, char** argv)
 {
@@ -27,6 +28,7 @@ int main(int argc, char** argv)
   neuroglow::cli::AddDicomExportCommand(app);
   neuroglow::cli::AddDicomSendCommand(app);
   neuroglow::cli::AddReportCommand(app);
+  neuroglow::cli::AddStudyCommand(app);
   const auto commands = app.get_subcommands([](const CLI::App*) { return true; });
   const bool known = argc > 1 &&
     std::any_of(commands.begin(), commands.end(), [&](const CLI::App* c) { return c->get_name() == argv[1]; });
@@ -34,6 +36,10 @@ int main(int argc, char** argv)
   {
     std::cerr << "neuroglow: unknown command '" << argv[1] << "' (see neuroglow --help)\n";
     return 2;
+  }
+  if (argc > 2 && std::string(argv[1]) == "study" && std::string(argv[2]) == "run")
+  {
+    return neuroglow::cli::RunStudyWindow(argc, argv); // its arguments are neuroglow-study's
   }
   try
   {

@@ -13,6 +13,7 @@ add_library(NeuroGlowCore STATIC
   TransformFiles.cxx
   Resample.cxx
   NetworkEndpoint.cxx
+  DurableFiles.cxx
   StoredType.cxx)
 target_include_directories(NeuroGlowCore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The ITK boundary is its own object library: ITK's headers carry ITK's private copy of

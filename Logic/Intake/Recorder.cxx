@@ -1,5 +1,6 @@
 #include "Recorder.h"
 
+#include "DurableFiles.h"
 #include "InputError.h"
 #include "JsonText.h"
 #include "NiftiIO.h"
@@ -25,19 +26,6 @@ namespace fs = std::filesystem;
 
 namespace
 {
-// Flushes a file's (or a folder's) data to the disk; false when the system says it could not.
-bool SyncPath(const std::string& path, bool folder)
-{
-  const int fd = open(path.c_str(), folder ? (O_RDONLY | O_DIRECTORY) : O_RDONLY);
-  if (fd < 0)
-  {
-    return false;
-  }
-  const bool ok = fsync(fd) == 0;
-  close(fd);
-  return ok;
-}
-
 double Seconds(std::chrono::steady_clock::duration d)
 {
   return std::chrono::duration<double>(d).count();

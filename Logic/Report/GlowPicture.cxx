@@ -77,24 +77,6 @@ MosaicImage Grab(vtkRenderWindow* window)
   return image;
 }
 
-std::shared_ptr<GlowLightingWorker> Light(const GlowPictureRequest& r, vtkNeuroGlowVolumeMapper& mapper)
-{
-  std::shared_ptr<const Volume> glow;
-  if (r.glow)
-  {
-    const TransferFunction emission = TransferFunction::ReadPreset(r.emissionTransferFunction);
-    mapper.SetEmissionColor(emission.GetColorFunction());
-    mapper.SetEmissionOpacity(emission.GetOpacityFunction());
-    glow = std::make_shared<const Volume>(*r.glow);
-  }
-  auto lighting = GlowLightingWorker::Start();
-  lighting->SetAnatomy(std::make_shared<const Volume>(*r.t1));
-  if (glow)
-  {
-    lighting->SetActivity(glow, r.fmriToT1, 0);
-  }
-  return lighting;
-}
 } // namespace
 
 void RequireDisplayForOpenGL()
@@ -108,58 +90,115 @@ void RequireDisplayForOpenGL()
 
 std::vector<MosaicImage> RenderGlowViews(const GlowPictureRequest& r, const std::vector<GlowViewAngle>& angles)
 {
+  GlowPictureSeries series(r);
+  return series.Render(r.glow, r.fmriToT1, angles);
+}
+
+// The scene kept between pictures: the mapper, its lighting worker (which keeps the T1's AL),
+// the window and the camera every angle starts from.
+struct GlowPictureSeries::Scene
+{
+  vtkNew<vtkNeuroGlowVolumeMapper> mapper;
+  std::shared_ptr<GlowLightingWorker> lighting;
+  vtkNew<vtkVolume> volume;
+  vtkNew<vtkRenderer> renderer;
+  vtkNew<vtkRenderWindow> window;
+  vtkNew<vtkCamera> start; // looking down from superior, anterior up, the head in view
+  FirstError failure;
+  vtkNew<vtkCallbackCommand> onError;
+  long maps = 0;
+  bool emission = false;  // an emission transfer function is set
+  bool requested = false; // a frame was drawn: the lighting knows what the mapper draws with
+  ~Scene()
+  {
+    if (lighting)
+    {
+      lighting->Stop();
+    }
+  }
+};
+
+GlowPictureSeries::GlowPictureSeries(const GlowPictureRequest& r, const GlowPictureLook& look)
+  : S(std::make_unique<Scene>())
+{
   RequireDisplayForOpenGL();
   const TransferFunction tf = TransferFunction::ReadPreset(r.t1TransferFunction);
   vtkSmartPointer<vtkImageData> image = ToImageData(*r.t1, "T1");
-  vtkNew<vtkNeuroGlowVolumeMapper> mapper;
+  vtkNeuroGlowVolumeMapper* mapper = this->S->mapper;
   mapper->InteractiveAdjustSampleDistancesOff();
   mapper->SetAutoAdjustSampleDistances(0);
   const double* spacing = image->GetSpacing();
   mapper->SetSampleDistance(std::min({ spacing[0], spacing[1], spacing[2] }));
-  const std::shared_ptr<GlowLightingWorker> lighting = Light(r, *mapper);
-  mapper->SetLight(lighting->Current());
+  mapper->SetAmbientOcclusion(look.ambientOcclusion);
+  mapper->SetAmbientEmission(look.ambientEmission);
+  mapper->SetVisibilityEnhancement(look.visibilityEnhancement);
+  if (r.glow || !r.emissionTransferFunction.empty()) // the T1 alone needs no emission preset
+  {
+    const TransferFunction emission = TransferFunction::ReadPreset(r.emissionTransferFunction);
+    mapper->SetEmissionColor(emission.GetColorFunction());
+    mapper->SetEmissionOpacity(emission.GetOpacityFunction());
+    this->S->emission = true;
+  }
+  this->S->lighting = GlowLightingWorker::Start();
+  this->S->lighting->SetAnatomy(std::make_shared<const Volume>(*r.t1));
+  mapper->SetLight(this->S->lighting->Current());
   mapper->SetInputData(image);
-  vtkNew<vtkVolume> volume;
-  volume->SetMapper(mapper);
-  volume->SetProperty(T1Property(tf));
-  vtkNew<vtkRenderer> renderer;
-  renderer->AddVolume(volume);
-  renderer->SetBackground(0.0, 0.0, 0.0);
-  vtkNew<vtkRenderWindow> window;
-  window->SetOffScreenRendering(1);
-  window->SetSize(r.width, r.height);
-  window->AddRenderer(renderer);
-  FirstError failure;
-  vtkNew<vtkCallbackCommand> onError;
-  onError->SetClientData(&failure);
-  onError->SetCallback(&FirstError::Keep);
-  mapper->AddObserver(vtkCommand::ErrorEvent, onError);
-  window->AddObserver(vtkCommand::ErrorEvent, onError);
-  renderer->ResetCamera();
-  vtkNew<vtkCamera> start; // looking down from superior, anterior up, the head in view
-  start->DeepCopy(renderer->GetActiveCamera());
-  window->Render(); // the mapper tells the lighting what it draws with: the glow is lit now
-  if (!lighting->WaitUntilIdle(600.0))
+  this->S->volume->SetMapper(mapper);
+  this->S->volume->SetProperty(T1Property(tf));
+  this->S->renderer->AddVolume(this->S->volume);
+  this->S->renderer->SetBackground(0.0, 0.0, 0.0);
+  this->S->window->SetOffScreenRendering(1);
+  this->S->window->SetSize(r.width, r.height);
+  this->S->window->AddRenderer(this->S->renderer);
+  this->S->onError->SetClientData(&this->S->failure);
+  this->S->onError->SetCallback(&FirstError::Keep);
+  mapper->AddObserver(vtkCommand::ErrorEvent, this->S->onError);
+  this->S->window->AddObserver(vtkCommand::ErrorEvent, this->S->onError);
+  this->S->renderer->ResetCamera();
+  this->S->start->DeepCopy(this->S->renderer->GetActiveCamera());
+}
+
+GlowPictureSeries::~GlowPictureSeries() = default;
+
+std::vector<MosaicImage> GlowPictureSeries::Render(
+  const Volume* glow, const Eigen::Matrix4d& fmriToT1, const std::vector<GlowViewAngle>& angles)
+{
+  Scene& s = *this->S;
+  if (glow && !s.emission)
+  {
+    throw InputError("a glow picture needs an emission transfer function");
+  }
+  if (glow)
+  {
+    s.lighting->SetActivity(std::make_shared<const Volume>(*glow), fmriToT1, s.maps++);
+  }
+  if (!s.requested) // the first frame tells the lighting what the mapper draws with; it keeps it
+  {
+    s.renderer->GetActiveCamera()->DeepCopy(s.start);
+    s.window->Render(); // the glow is lit now
+    s.requested = true;
+  }
+  if (!s.lighting->WaitUntilIdle(600.0))
   {
     throw InputError("the lighting did not finish within 10 minutes");
   }
-  mapper->SetLight(lighting->Current());
+  s.mapper->SetLight(s.lighting->Current());
   std::vector<MosaicImage> pictures;
   for (const auto& angle : angles)
   {
-    vtkCamera* camera = renderer->GetActiveCamera();
-    camera->DeepCopy(start);
+    vtkCamera* camera = s.renderer->GetActiveCamera();
+    camera->DeepCopy(s.start);
     camera->Azimuth(angle.azimuthDeg);
     camera->Elevation(angle.elevationDeg);
     camera->Roll(angle.rollDeg);
     camera->OrthogonalizeViewUp();
-    renderer->ResetCamera(); // the head in view from this side too (the direction is kept)
-    window->Render();
-    if (!failure.message.empty())
+    s.renderer->ResetCamera(); // the head in view from this side too (the direction is kept)
+    s.window->Render();
+    if (!s.failure.message.empty())
     {
-      throw InputError("the renderer failed: " + failure.message);
+      throw InputError("the renderer failed: " + s.failure.message);
     }
-    pictures.push_back(Grab(window));
+    pictures.push_back(Grab(s.window));
   }
   return pictures;
 }

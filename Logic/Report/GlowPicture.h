@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -38,5 +39,35 @@ void RequireDisplayForOpenGL();
 
 /// One RGB picture per angle. Throws InputError when there is no display or the renderer fails.
 std::vector<MosaicImage> RenderGlowViews(const GlowPictureRequest& request, const std::vector<GlowViewAngle>& angles);
+
+/// The mapper's switches a picture is drawn with (RenderGlowViews: `neuroglow render`'s defaults).
+struct GlowPictureLook
+{
+  bool ambientOcclusion = true;       // LAO's AL (the T1 lit by its own occlusion)
+  bool ambientEmission = true;        // LAO's AE (the T1 lit by the glow)
+  bool visibilityEnhancement = false; // the glow seen through the tissue in front of it
+};
+
+/// Many maps in one T1, one lighting of the T1 for all (a user study's stimuli): the T1's
+/// AL is computed once, with the first picture; each map then costs its cE and AE and the
+/// frames. The request's `glow` is ignored: each Render names its own.
+class GlowPictureSeries
+{
+public:
+  /// Throws InputError when there is no display.
+  GlowPictureSeries(const GlowPictureRequest& request, const GlowPictureLook& look = {});
+  ~GlowPictureSeries();
+  GlowPictureSeries(const GlowPictureSeries&) = delete;
+  GlowPictureSeries& operator=(const GlowPictureSeries&) = delete;
+
+  /// One RGB picture per angle of `glow` (levels on the fMRI grid; null: the T1 alone, only
+  /// before any map). Throws InputError when the renderer fails.
+  std::vector<MosaicImage> Render(
+    const Volume* glow, const Eigen::Matrix4d& fmriToT1, const std::vector<GlowViewAngle>& angles);
+
+private:
+  struct Scene;
+  std::unique_ptr<Scene> S;
+};
 
 } // namespace neuroglow
