@@ -2,7 +2,8 @@
 set(CMAKE_AUTOMOC ON)
 add_library(NeuroGlowWidgets STATIC SessionPanel.cxx SessionPanel.h MotionPlot.cxx MotionPlot.h
   TimeCoursePlot.cxx TimeCoursePlot.h DesignPlot.cxx DesignPlot.h SliceMosaicView.cxx SliceMosaicView.h
-  SubjectDisplay.cxx SubjectDisplay.h BrowseField.cxx BrowseField.h FeedbackControls.cxx FeedbackControls.h)
+  SubjectDisplay.cxx SubjectDisplay.h ScreenPlacement.cxx ScreenPlacement.h BrowseField.cxx BrowseField.h FeedbackControls.cxx FeedbackControls.h
+  StudyWindow.cxx StudyWindow.h StudySetupDialog.cxx StudySetupDialog.h)
 target_include_directories(NeuroGlowWidgets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(NeuroGlowWidgets PRIVATE ${NEUROGLOW_WARNINGS})
 target_link_libraries(NeuroGlowWidgets PUBLIC Qt5::Widgets)
@@ -23,7 +24,7 @@ install(TARGETS neuroglow-report-pdf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
 if(NEUROGLOW_BUILD_TESTING)
   find_package(Qt5 REQUIRED COMPONENTS Test)
   add_executable(NeuroGlowWidgetsTests Testing/SessionPanelTest.cxx Testing/SessionViewsTest.cxx
-    Testing/DesignPlotTest.cxx Testing/SubjectFeedbackTest.cxx)
+    Testing/DesignPlotTest.cxx Testing/SubjectFeedbackTest.cxx Testing/StudyWindowTest.cxx)
   target_compile_options(NeuroGlowWidgetsTests PRIVATE ${NEUROGLOW_WARNINGS})
   target_link_libraries(NeuroGlowWidgetsTests PRIVATE NeuroGlowWidgets Qt5::Test GTest::gtest)
   gtest_discover_tests(NeuroGlowWidgetsTests DISCOVERY_TIMEOUT 60)

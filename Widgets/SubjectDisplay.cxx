@@ -1,9 +1,8 @@
 #include "SubjectDisplay.h"
 
-#include <QGuiApplication>
+#include "ScreenPlacement.h"
+
 #include <QPainter>
-#include <QScreen>
-#include <QWindow>
 
 #include <algorithm>
 
@@ -99,16 +98,7 @@ QRect SubjectDisplay::ThermometerRect() const
 
 void SubjectDisplay::ShowOn(int screen, bool fullScreen)
 {
-  const auto screens = QGuiApplication::screens();
-  QScreen* target = screen >= 0 && screen < screens.size() ? screens[screen] : QGuiApplication::primaryScreen();
-  this->show(); // a native window exists from here, so that it can be moved to its screen
-  if (target && this->windowHandle())
-  {
-    this->windowHandle()->setScreen(target);
-    this->move(target->geometry().topLeft());
-  }
-  fullScreen ? this->showFullScreen() : this->showNormal();
-  this->raise();
+  ShowOnScreen(this, screen, fullScreen);
 }
 
 int SubjectDisplay::CueWidth() const
