@@ -108,6 +108,23 @@ if(NEUROGLOW_BUILD_PLUGIN)
   add_test(NAME Plugin.GuiPanelRunsSessionsWithTheSubjectDisplayAndSurvivesASourceFault
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/session_gui_test.sh
       ${plugin_dir} $<TARGET_FILE:neuroglow> ${data} ${CMAKE_BINARY_DIR}/Testing/Screenshots/session)
+  # Client-server (issue #23): a pvserver on loopback, one process or two under MPI, each with
+  # an Xvfb of its own; the client pvpython, then the real ParaView window.
+  add_test(NAME Plugin.PvserverRunsTheSessionAndDrawsTheGlowForAPvpythonClient
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/client_server_test.sh 1 pvpython
+      ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/client_server_test.py ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow>
+      ${data} ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/Testing/Screenshots/client_server)
+  add_test(NAME Plugin.MpiPvserverOfTwoProcessesDrawsTheGlowAndRefusesASplitT1
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/client_server_test.sh 2 pvpython
+      ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/client_server_test.py ${plugin_dir}/NeuroGlow.so $<TARGET_FILE:neuroglow>
+      ${data} ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/Testing/Screenshots/client_server)
+  add_test(NAME Plugin.GuiPanelConnectedToAPvserverDrivesASessionThere
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/Plugin/client_server_gui_test.sh
+      ${plugin_dir} $<TARGET_FILE:neuroglow> ${data} ${CMAKE_BINARY_DIR}/Testing/Screenshots/client_server)
+  set_tests_properties(Plugin.PvserverRunsTheSessionAndDrawsTheGlowForAPvpythonClient
+    Plugin.MpiPvserverOfTwoProcessesDrawsTheGlowAndRefusesASplitT1 PROPERTIES TIMEOUT 600)
+  # The window's session must keep up while the server draws on the same two cores: alone.
+  set_tests_properties(Plugin.GuiPanelConnectedToAPvserverDrivesASessionThere PROPERTIES RUN_SERIAL ON TIMEOUT 600)
   add_test(NAME Plugin.HeadlessDemoRendersColin27
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/with-xvfb.sh pvbatch
       ${CMAKE_CURRENT_SOURCE_DIR}/Scripts/neuroglow_scene.py --png ${CMAKE_BINARY_DIR}/Testing/Screenshots/demo.png)
@@ -122,7 +139,8 @@ if(NEUROGLOW_BUILD_PLUGIN)
     Plugin.SessionWithAScalpedT1ShowsTheGlowInItsExtractedBrain
     Plugin.GlowRepresentationLightsThePrecentralGyri
     Plugin.GuiWindowShowsDockPanelAndScene Plugin.GuiPanelRunsSessionsWithTheSubjectDisplayAndSurvivesASourceFault
-    Plugin.HeadlessDemoRendersColin27 PROPERTIES RESOURCE_LOCK xvfb)
+    Plugin.HeadlessDemoRendersColin27 Plugin.PvserverRunsTheSessionAndDrawsTheGlowForAPvpythonClient
+    Plugin.MpiPvserverOfTwoProcessesDrawsTheGlowAndRefusesASplitT1 PROPERTIES RESOURCE_LOCK xvfb)
   set_tests_properties(Plugin.GuiWindowShowsDockPanelAndScene PROPERTIES TIMEOUT 400)
   # Its screenshots must catch the glow while the cue is on: drawn from the GUI thread between
   # the played events, slowed by a second render-heavy test beside it; so it runs alone.

@@ -573,4 +573,9 @@ void SessionPanel::ShowError(const QString& message)
   this->Log->appendPlainText(message);
 }
 
+void SessionPanel::ShowNote(const QString& line)
+{
+  this->Log->appendPlainText(line);
+}
+
 } // namespace neuroglow

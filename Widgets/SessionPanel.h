@@ -158,6 +158,8 @@ public:
   void ShowMotion(const QVector<MotionRow>& rows, double fdThresholdMm = 0.0);
   /// A failure to show loudly (in the status line and the log).
   void ShowError(const QString& message);
+  /// A line for the log alone (how a render server draws, say).
+  void ShowNote(const QString& line);
   /// The slice mosaic (the conventional 2D display), with the followed voxel's pixel marked.
   void ShowMosaic(const QImage& mosaic, const std::optional<QPoint>& marker);
   void ShowTimeCourse(const TimeCourseView& course);

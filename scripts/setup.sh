@@ -34,6 +34,8 @@ packages=(
   orthanc libdcmtk-dev
   # the session report's test: a real browser for its screenshot, poppler's pdftotext for its PDF
   chromium poppler-utils
+  # the client-server tests: mpiexec, for a pvserver of two MPI processes
+  mpi-default-bin
 )
 
 missing=()

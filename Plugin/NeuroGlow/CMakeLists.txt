@@ -39,6 +39,7 @@ paraview_add_plugin(NeuroGlow
   SERVER_MANAGER_XML NeuroGlowReader.xml NeuroGlowRepresentation.xml NeuroGlowSession.xml
   UI_INTERFACES ${dock_interfaces} ${study_interfaces}
   SOURCES ${dock_sources} pqNeuroGlowDockWindow.cxx pqNeuroGlowDockWindow.h
+    SessionProxyOutputs.cxx SessionProxyOutputs.h
     ${study_sources} pqNeuroGlowStudyActions.cxx pqNeuroGlowStudyActions.h
   XML_DOCUMENTATION ON)
 target_link_libraries(NeuroGlow PRIVATE NeuroGlowWidgets NeuroGlowPanelDesign NeuroGlowStudyRun NeuroGlowSession NeuroGlow::Session

@@ -5,7 +5,7 @@
         Runs NeuroGlow's live pipeline on a source (replay:FILE, folder:DIR or igtl://HOST:PORT):
         every volume is recorded to the output folder first, motion-corrected, windowed, and
         the activity map computed and lit. Output 0 is the activity map as shown (the glow
-        level, 0 where it does not pass the threshold), output 1 the motion table, output 2 the status, output 3 the T1 as shown (the brain alone with BrainExtraction). Set
+        level, 0 where it does not pass the threshold), output 1 the motion table, output 2 the status, output 3 the T1 as shown (the brain alone with BrainExtraction), output 4 the slice mosaic. Set
         Running to start; unset it to stop and write the exports.
       </Documentation>
       <StringVectorProperty name="Source" command="SetSource" number_of_elements="1" default_values="igtl://127.0.0.1:18944">
@@ -133,10 +133,35 @@
         <BooleanDomain name="bool"/>
         <Documentation>Start (on) or stop (off: the exports are written) the session.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="RunningInfo" command="GetRunning" information_only="1" panel_visibility="never">
+        <SimpleIntInformationHelper/>
+        <Documentation>1 while the session runs (on the server: a client reads it here).</Documentation>
+      </IntVectorProperty>
+      <StringVectorProperty name="LastError" command="GetLastError" information_only="1" panel_visibility="never">
+        <SimpleStringInformationHelper/>
+        <Documentation>Why the last start failed, or empty.</Documentation>
+      </StringVectorProperty>
+      <IntVectorProperty name="SnapshotVersion" command="GetSnapshotVersion" information_only="1" panel_visibility="never">
+        <SimpleIntInformationHelper/>
+        <Documentation>Counts the status snapshots taken in: a client updates and fetches the outputs when it changes.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="Cue" command="GetCue" information_only="1" panel_visibility="never">
+        <SimpleIntInformationHelper/>
+        <Documentation>The subject's cue now on the acquisition clock: 0 none, 1 task, 2 rest.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="FollowMosaicPixel" command="FollowMosaicPixel" number_of_elements="2"
+        default_values="-1 -1" panel_visibility="never">
+        <Documentation>The time course follows the voxel the slice mosaic (output 4) shows at this pixel (x, y, rows
+          from the top); between the slices, the map's most active voxel.</Documentation>
+      </IntVectorProperty>
+      <Property name="FollowPeak" command="FollowPeak" panel_visibility="never">
+        <Documentation>The time course follows the map's most active voxel again.</Documentation>
+      </Property>
       <OutputPort name="Activity" index="0"/>
       <OutputPort name="Motion" index="1"/>
       <OutputPort name="Status" index="2"/>
       <OutputPort name="T1" index="3"/>
+      <OutputPort name="Mosaic" index="4"/>
     </SourceProxy>
   </ProxyGroup>
 </ServerManagerConfiguration>

@@ -7,9 +7,9 @@
 #include "PanelDesign.h"
 #include "SessionOptions.h"
 #include "SessionPanel.h"
+#include "SessionProxyOutputs.h"
 #include "SubjectDisplay.h"
-#include "vtkNeuroGlowSession.h"
-#include "vtkNeuroGlowVolumeRepresentation.h"
+#include "vtkNeuroGlowRenderingInformation.h"
 
 #include <pqActiveObjects.h>
 #include <pqApplicationCore.h>
@@ -18,11 +18,20 @@
 #include <pqObjectBuilder.h>
 #include <pqPipelineSource.h>
 #include <pqRenderView.h>
+#include <pqServer.h>
 #include <pqServerManagerModel.h>
+#include <pqServerResource.h>
 #include <pqView.h>
-#include <vtkCompositeRepresentation.h>
+#include <vtkDataArray.h>
 #include <vtkDataObject.h>
+#include <vtkFieldData.h>
+#include <vtkImageData.h>
 #include <vtkPVDataInformation.h>
+#include <vtkPVSession.h>
+#include <vtkPointData.h>
+#include <vtkStringArray.h>
+#include <vtkTable.h>
+#include <vtkUnsignedCharArray.h>
 #include <vtkSMPVRepresentationProxy.h>
 #include <vtkSMProperty.h>
 #include <vtkSMPropertyHelper.h>
@@ -30,6 +39,8 @@
 #include <vtkSMTransferFunctionManager.h>
 #include <vtkSMTransferFunctionPresets.h>
 #include <vtkSMTransferFunctionProxy.h>
+#include <vtkSMSession.h>
+#include <vtkSMSessionClient.h>
 #include <vtkSMSessionProxyManager.h>
 #include <vtkSMRenderViewProxy.h>
 #include <vtkSMViewLayoutProxy.h>
@@ -39,11 +50,14 @@
 #include <QFile>
 #include <QImage>
 #include <QDir>
+#include <QScopedValueRollback>
 #include <QSet>
 #include <QTimer>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <vector>
 
@@ -54,9 +68,72 @@ constexpr double Degrees = 180.0 / 3.14159265358979323846;
 constexpr const char* MirroredCamera[] = { "CameraPosition", "CameraFocalPoint", "CameraViewUp", "CameraViewAngle",
   "CameraParallelScale" };
 
-vtkNeuroGlowSession* ClientSide(pqPipelineSource* source)
+// The session's status as delivered to the client (SessionProxyOutputs): a column's value in
+// the one-row status table, or a field data array of it.
+double Number(vtkTable* table, const char* name, double fallback = 0.0)
 {
-  return source ? vtkNeuroGlowSession::SafeDownCast(source->getProxy()->GetClientSideObject()) : nullptr;
+  vtkAbstractArray* column = table ? table->GetColumnByName(name) : nullptr;
+  return column && column->GetNumberOfTuples() > 0 ? column->GetVariantValue(0).ToDouble() : fallback;
+}
+
+QString Text(vtkTable* table, const char* name)
+{
+  vtkAbstractArray* column = table ? table->GetColumnByName(name) : nullptr;
+  return column && column->GetNumberOfTuples() > 0 ? QString::fromStdString(column->GetVariantValue(0).ToString())
+                                                   : QString();
+}
+
+std::vector<double> Field(vtkTable* table, const char* name)
+{
+  vtkDataArray* a = table ? table->GetFieldData()->GetArray(name) : nullptr;
+  std::vector<double> values;
+  for (vtkIdType n = 0; a && n < a->GetNumberOfTuples(); ++n)
+  {
+    values.push_back(a->GetTuple1(n));
+  }
+  return values;
+}
+
+QStringList FieldText(vtkTable* table, const char* name)
+{
+  auto* a = table ? vtkStringArray::SafeDownCast(table->GetFieldData()->GetAbstractArray(name)) : nullptr;
+  QStringList lines;
+  for (vtkIdType n = 0; a && n < a->GetNumberOfValues(); ++n)
+  {
+    lines << QString::fromStdString(a->GetValue(n));
+  }
+  return lines;
+}
+
+// True while ParaView waits on a server: its progress events run the Qt event loop, and a
+// timer's request sent then would interleave with the pending reply (the client aborts on the
+// wrong tag). The next tick does the work instead.
+bool ServerBusy()
+{
+  pqServer* server = pqActiveObjects::instance().activeServer();
+  vtkSMSession* session = server ? server->session() : nullptr;
+  if (!session)
+  {
+    return false;
+  }
+  auto* client = vtkSMSessionClient::SafeDownCast(session);
+  return session->GetPendingProgress() || (client && !client->IsNotBusy());
+}
+
+bool IsSession(pqPipelineSource* source)
+{
+  return source && source->getProxy()->GetXMLName() == std::string("NeuroGlowSession");
+}
+
+bool IsRunningSession(pqPipelineSource* source)
+{
+  if (!IsSession(source))
+  {
+    return false;
+  }
+  vtkSMProxy* proxy = source->getProxy();
+  proxy->UpdatePropertyInformation(proxy->GetProperty("RunningInfo"));
+  return vtkSMPropertyHelper(proxy, "RunningInfo").GetAsInt() != 0;
 }
 
 // Colours a representation's array with a preset from the project's preset folder.
@@ -258,14 +335,11 @@ pqDataRepresentation* pqNeuroGlowDockWindow::ShowGlowingT1(
   vtkSMPropertyHelper(repProxy, "ScalarOpacityUnitDistance").Set(1.0);
   vtkSMPropertyHelper(repProxy, "Activity").Set(session->getProxy(), 0);
   vtkSMPropertyHelper(repProxy, "EmissionLookupTable").Set(emission);
-  if (auto* s = ClientSide(session); s && s->GetSnapshot())
+  if (const std::vector<double> matrix =
+        Field(this->Outputs && session == this->Session ? this->Outputs->Status() : nullptr, "fmri_to_t1");
+      matrix.size() == 16)
   {
-    double matrix[16];
-    for (int n = 0; n < 16; ++n)
-    {
-      matrix[n] = s->GetSnapshot()->fmriToT1(n / 4, n % 4);
-    }
-    vtkSMPropertyHelper(repProxy, "FmriToT1Matrix").Set(matrix, 16);
+    vtkSMPropertyHelper(repProxy, "FmriToT1Matrix").Set(matrix.data(), 16);
   }
   repProxy->UpdateVTKObjects();
   return rep;
@@ -320,10 +394,7 @@ void pqNeuroGlowDockWindow::ShowSubjectDisplay(const neuroglow::SubjectDisplaySe
   this->Subject->ShowOn(settings.screen, settings.fullScreen);
   this->SubjectView->render();
   this->ShowCue();
-  if (this->LastStatus)
-  {
-    this->ShowFeedback(*this->LastStatus);
-  }
+  this->ShowFeedback();
 }
 
 void pqNeuroGlowDockWindow::CreateSubjectView()
@@ -400,56 +471,51 @@ void pqNeuroGlowDockWindow::MirrorCamera()
 
 void pqNeuroGlowDockWindow::ShowCue()
 {
-  if (!this->Subject || !this->Subject->isVisible())
+  if (!this->Subject || !this->Subject->isVisible() || ServerBusy())
   {
     return;
   }
-  auto* source = ClientSide(this->Session);
-  const auto status = source ? source->GetSnapshot() : nullptr;
-  const neuroglow::Cue cue =
-    status && this->CueShown ? neuroglow::ParadigmCue(*status, std::chrono::steady_clock::now()) : neuroglow::Cue::None;
-  this->Subject->SetCue(cue == neuroglow::Cue::Task ? neuroglow::SubjectCue::Task
-      : cue == neuroglow::Cue::Rest                 ? neuroglow::SubjectCue::Rest
-                                                    : neuroglow::SubjectCue::None);
+  // Read from the session's process each time: the cue runs on its acquisition clock.
+  const int cue = this->Outputs && this->CueShown ? this->Outputs->Cue() : 0;
+  this->Subject->SetCue(cue == 1 ? neuroglow::SubjectCue::Task
+      : cue == 2                 ? neuroglow::SubjectCue::Rest
+                                 : neuroglow::SubjectCue::None);
 }
 
-void pqNeuroGlowDockWindow::ShowFeedback(const neuroglow::SessionStatus& status)
+void pqNeuroGlowDockWindow::ShowFeedback()
 {
   if (!this->Subject)
   {
     return;
   }
-  if (!this->Thermometer.shown || !status.feedback)
+  vtkTable* status = this->Outputs ? this->Outputs->Status() : nullptr;
+  if (!this->Thermometer.shown || Number(status, "feedback_index", -1.0) < 0.0)
   {
     this->Subject->SetFeedback(std::nullopt);
     return;
   }
   neuroglow::FeedbackBar bar;
-  bar.value = status.feedback->value;
+  bar.value = Number(status, "feedback_value");
   bar.low = this->Thermometer.low;
   bar.high = this->Thermometer.high;
   bar.target = this->Thermometer.target;
-  bar.held = !std::isfinite(status.feedback->raw); // censored, spike, missing: the last value again
+  bar.held = !std::isfinite(Number(status, "feedback_raw")); // censored, spike, missing: the last value again
   this->Subject->SetFeedback(bar);
 }
 
 void pqNeuroGlowDockWindow::FollowVoxel(QPoint pixel)
 {
-  auto* source = ClientSide(this->Session);
-  const auto status = source ? source->GetSnapshot() : nullptr;
-  if (!status || !status->mosaicLayout)
+  if (!this->Session)
   {
     return;
   }
-  if (const auto world = status->mosaicLayout->WorldAt(pixel.x(), pixel.y()))
-  {
-    source->FollowVoxelAt(world->x(), world->y(), world->z());
-  }
-  else
-  {
-    source->FollowPeak(); // a click between the slices: back to the most active voxel
-  }
-  this->LastMosaic = nullptr; // redraw the marker
+  // The session's process knows the mosaic's layout: it follows the voxel under the pixel, or
+  // the peak again for a click between the slices.
+  vtkSMProxy* proxy = this->Session->getProxy();
+  const int xy[2] = { pixel.x(), pixel.y() };
+  vtkSMPropertyHelper(proxy, "FollowMosaicPixel").Set(xy, 2);
+  proxy->UpdateVTKObjects();
+  this->LastVersion = -1; // show the new voxel's marker and time course
 }
 
 pqPipelineSource* pqNeuroGlowDockWindow::WatchedSession()
@@ -461,9 +527,10 @@ pqPipelineSource* pqNeuroGlowDockWindow::WatchedSession()
   auto* model = pqApplicationCore::instance()->getServerManagerModel();
   for (pqPipelineSource* source : model->findItems<pqPipelineSource*>())
   {
-    if (auto* s = ClientSide(source); s && s->GetRunning())
+    if (IsRunningSession(source))
     {
       this->Session = source; // one a script started (the live demo): followed, and Stop stops it
+      this->Follow(source);
       this->Panel->ShowRequest(RequestOf(source->getProxy()));
       this->Panel->SetRunning(true);
       return source;
@@ -485,7 +552,8 @@ void pqNeuroGlowDockWindow::Start(const neuroglow::SessionRequest& r)
     this->Panel->ShowError(tr("Not started: ParaView has no active server or render view."));
     return;
   }
-  if (!QDir(r.outputFolder).exists() && !QDir().mkpath(r.outputFolder))
+  // Connected to a pvserver, the folders are the server's: the session makes them there.
+  if (!server->isRemote() && !QDir(r.outputFolder).exists() && !QDir().mkpath(r.outputFolder))
   {
     this->Panel->ShowError(tr("Not started: cannot create the session folder %1.").arg(r.outputFolder));
     return;
@@ -506,9 +574,10 @@ void pqNeuroGlowDockWindow::Start(const neuroglow::SessionRequest& r)
   this->Session = session;
   std::fill(std::begin(this->LastMatrix), std::end(this->LastMatrix), 0.0);
   this->LastMaps = -1;
-  this->LastMosaic = nullptr;
   this->Panel->SetRunning(true);
-  this->Panel->SetStatus(tr("Session starting: recording into %1").arg(folder));
+  this->Panel->SetStatus(server->isRemote()
+      ? tr("Session starting on the server %1: recording into %2 on its disk").arg(server->getResource().host(), folder)
+      : tr("Session starting: recording into %1").arg(folder));
 }
 
 pqPipelineSource* pqNeuroGlowDockWindow::ReadT1(const QString& path, pqServer* server)
@@ -543,12 +612,15 @@ pqPipelineSource* pqNeuroGlowDockWindow::StartSession(
   }
   vtkSMPropertyHelper(proxy, "Running").Set(1);
   proxy->UpdateVTKObjects();
-  if (auto* s = ClientSide(session); !s || !s->GetRunning())
+  if (!IsRunningSession(session))
   {
-    this->Panel->ShowError(tr("Not started: %1").arg(s ? s->GetLastError() : "no session source"));
+    proxy->UpdatePropertyInformation(proxy->GetProperty("LastError"));
+    this->Panel->ShowError(
+      tr("Not started: %1").arg(QString::fromUtf8(vtkSMPropertyHelper(proxy, "LastError").GetAsString())));
     builder->destroy(session);
     return nullptr;
   }
+  this->Follow(session);
   return session;
 }
 
@@ -608,14 +680,31 @@ void pqNeuroGlowDockWindow::RecordShownCounts()
 void pqNeuroGlowDockWindow::RenderNewOwnLighting()
 {
   // A NeuroGlow Volume without a session lights itself in the background: draw it when done.
+  // Asked through its information property, so that a server's representation answers too
+  // (each ask is a round trip there: four times a second is soon enough for a lighting that
+  // takes seconds).
+  using Clock = std::chrono::steady_clock;
+  if (Clock::now() - this->LastOwnLightingAsk < std::chrono::milliseconds(250))
+  {
+    return;
+  }
+  this->LastOwnLightingAsk = Clock::now();
   QSet<pqView*> views;
   auto* model = pqApplicationCore::instance()->getServerManagerModel();
   for (pqDataRepresentation* rep : model->findItems<pqDataRepresentation*>())
   {
-    auto* composite = vtkCompositeRepresentation::SafeDownCast(rep->getProxy()->GetClientSideObject());
-    auto* object =
-      composite ? vtkNeuroGlowVolumeRepresentation::SafeDownCast(composite->GetActiveRepresentation()) : nullptr;
-    if (object && object->GetLightingToDraw() && rep->getView())
+    vtkSMProxy* repProxy = rep->getProxy();
+    if (!rep->getView() || !repProxy->GetProperty("Representation") ||
+      vtkSMPropertyHelper(repProxy, "Representation").GetAsString() != std::string("NeuroGlow Volume"))
+    {
+      continue;
+    }
+    // Gathered from the processes that draw: the representation's information properties
+    // would be answered by its client-side copy, which holds no lighting on a pvserver.
+    vtkNew<vtkNeuroGlowRenderingInformation> info;
+    repProxy->GatherInformation(info, vtkPVSession::RENDER_SERVER);
+    this->ShowRenderingNote(QString::fromUtf8(info->GetRenderingNote()));
+    if (info->GetLightingToDraw() != 0)
     {
       views.insert(rep->getView());
     }
@@ -626,170 +715,198 @@ void pqNeuroGlowDockWindow::RenderNewOwnLighting()
   }
 }
 
+void pqNeuroGlowDockWindow::ShowRenderingNote(const QString& note)
+{
+  // How an MPI pvserver draws the glow (the first process, whole), or why it cannot (loudly):
+  // said once, not per poll.
+  if (!note.isEmpty() && note != this->LastRenderingNote)
+  {
+    const QString line = tr("NeuroGlow Volume %1").arg(note);
+    note.contains("not drawn") ? this->Panel->ShowError(line) : this->Panel->ShowNote(line);
+  }
+  this->LastRenderingNote = note;
+}
+
 void pqNeuroGlowDockWindow::Poll()
 {
-  this->RenderNewOwnLighting();
-  pqPipelineSource* session = this->WatchedSession();
-  vtkNeuroGlowSession* source = ClientSide(session);
-  const auto status = source ? source->GetSnapshot() : nullptr;
-  if (!status)
+  if (ServerBusy() || this->Polling) // a poll from inside a poll's own wait for the server
   {
     return;
   }
-  if (status != this->LastStatus)
+  const QScopedValueRollback<bool> polling(this->Polling, true);
+  this->RenderNewOwnLighting();
+  pqPipelineSource* session = this->WatchedSession();
+  if (!session || !this->Outputs)
   {
-    this->LastStatus = status;
-    vtkSMSourceProxy::SafeDownCast(session->getProxy())->UpdatePipeline(); // the newest snapshot
-    this->ShowInPanel(*status);
-    this->TakeLighting(*status, session);
+    return;
+  }
+  // One round trip when nothing changed; on a new snapshot the session's outputs are updated
+  // (the views' map too) and its status, motion and (when new) mosaic delivered to the panel.
+  const int version = this->Outputs->SnapshotVersion();
+  if (version != this->LastVersion)
+  {
+    this->LastVersion = version;
+    this->Outputs->Fetch();
+    vtkTable* status = this->Outputs->Status();
+    if (!status || Text(status, "phase").isEmpty())
+    {
+      return;
+    }
+    this->ShowInPanel(status, this->Outputs->Motion());
+    this->TakeLighting(status, session);
   }
   this->RenderSessionViews(session);
-  if (status->phase == neuroglow::SessionStatus::Phase::Stopped)
+  if (Text(this->Outputs->Status(), "phase") == neuroglow::PhaseName(neuroglow::SessionStatus::Phase::Stopped))
   {
     this->Panel->SetRunning(false);
   }
 }
 
-void pqNeuroGlowDockWindow::ShowInPanel(const neuroglow::SessionStatus& status)
+void pqNeuroGlowDockWindow::ShowInPanel(vtkTable* status, vtkTable* motion)
 {
   neuroglow::SessionView v;
-  v.phase = neuroglow::PhaseName(status.phase);
-  v.step = QString::fromStdString(status.step);
-  v.stepFraction = status.stepFraction;
-  v.received = status.received;
-  v.recorded = status.recorded;
-  v.notRecorded = status.notRecorded;
-  v.processed = status.processed;
-  v.flagged = status.flagged;
-  v.processingMs = status.lastProcessingMs;
-  v.latencyMs = status.lastLatencyMs;
-  v.lightFraction = status.lightFraction;
-  v.glowLegend = QString::fromStdString(status.glowLegend);
-  v.patientMismatch = QString::fromStdString(status.patientMismatch);
-  if (status.feedback)
+  v.phase = Text(status, "phase");
+  v.step = Text(status, "step");
+  v.stepFraction = Number(status, "step_fraction");
+  v.received = static_cast<long>(Number(status, "received"));
+  v.recorded = static_cast<long>(Number(status, "recorded"));
+  v.notRecorded = static_cast<long>(Number(status, "not_recorded"));
+  v.processed = static_cast<long>(Number(status, "processed"));
+  v.flagged = static_cast<long>(Number(status, "flagged"));
+  v.processingMs = Number(status, "processing_ms");
+  v.latencyMs = Number(status, "latency_ms");
+  v.lightFraction = Number(status, "light_fraction", 1.0);
+  v.glowLegend = Text(status, "glow_legend");
+  v.patientMismatch = Text(status, "patient_mismatch");
+  if (const long index = static_cast<long>(Number(status, "feedback_index", -1.0)); index >= 0)
   {
-    QStringList flags;
-    for (const std::string& flag : status.feedback->flags)
-    {
-      flags << QString::fromStdString(flag);
-    }
-    const double latencyMs = 1e3 * (status.feedback->sentS - status.feedback->arrivalS);
-    v.feedback = tr("%1 at acquisition %2").arg(status.feedback->value, 0, 'f', 2).arg(status.feedback->index) +
+    const QString flags = Text(status, "feedback_flags");
+    const double latencyMs = Number(status, "feedback_latency_ms", std::nan(""));
+    v.feedback = tr("%1 at acquisition %2").arg(Number(status, "feedback_value"), 0, 'f', 2).arg(index) +
       (std::isfinite(latencyMs) ? tr(", sent %1 ms after it arrived").arg(latencyMs, 0, 'f', 0) : QString()) +
-      (flags.isEmpty() ? QString() : tr(" (%1)").arg(flags.join(", ")));
+      (flags.isEmpty() ? QString() : tr(" (%1)").arg(QString(flags).replace(",", ", ")));
   }
-  for (const std::string& line : status.log)
+  for (const QString& line : FieldText(status, "log"))
   {
-    v.log.push_back(QString::fromStdString(line));
+    v.log.push_back(line);
   }
-  v.logLines = status.logLines;
+  v.logLines = static_cast<long>(Number(status, "log_lines"));
   this->Panel->ShowStatus(v);
   this->RecordShownCounts();
   QVector<neuroglow::MotionRow> rows;
-  for (std::size_t n = 0; n < status.motion.size(); ++n)
+  for (vtkIdType n = 0; motion && n < motion->GetNumberOfRows(); ++n)
   {
-    const neuroglow::MotionEstimate& e = status.motion[n].second;
+    auto value = [&](const char* name) { return motion->GetValueByName(n, name).ToDouble(); };
     neuroglow::MotionRow row;
-    if (n < status.quality.size())
-    {
-      row.censored = status.quality[n].highMotion;
-      row.spike = status.quality[n].spike;
-    }
+    row.censored = value("censored") != 0.0;
+    row.spike = value("spike") != 0.0;
+    const char* translations[] = { "tx_mm", "ty_mm", "tz_mm" };
+    const char* rotations[] = { "rx_rad", "ry_rad", "rz_rad" };
     for (int a = 0; a < 3; ++a)
     {
-      row.t[a] = e.parameters.translationMm[a];
-      row.rDeg[a] = e.parameters.rotationRad[a] * Degrees;
+      row.t[a] = value(translations[a]);
+      row.rDeg[a] = value(rotations[a]) * Degrees;
     }
-    row.fdMm = e.fdMm;
+    row.fdMm = value("fd_mm");
     rows.push_back(row);
   }
-  this->Panel->ShowMotion(rows, status.fdThresholdMm);
+  this->Panel->ShowMotion(rows, Number(status, "fd_threshold_mm", 0.9));
   this->ShowMosaicAndTimeCourse(status);
-  this->ShowFeedback(status);
+  this->ShowFeedback();
 }
 
-void pqNeuroGlowDockWindow::ShowMosaicAndTimeCourse(const neuroglow::SessionStatus& status)
+void pqNeuroGlowDockWindow::ShowMosaicAndTimeCourse(vtkTable* status)
 {
   // The slice mosaic (a new image per map) with the followed voxel marked, and its time course.
-  const auto& probe = status.probe;
-  if (status.mosaic && status.mosaic.get() != this->LastMosaic)
+  vtkImageData* mosaic = this->Outputs->Mosaic();
+  auto* rgb = mosaic ? vtkUnsignedCharArray::SafeDownCast(mosaic->GetPointData()->GetScalars()) : nullptr;
+  const QPoint markerAt(
+    static_cast<int>(Number(status, "marker_x", -1)), static_cast<int>(Number(status, "marker_y", -1)));
+  if (rgb && rgb->GetNumberOfComponents() == 3 && (this->Outputs->NewMosaic() || markerAt != this->LastMarker))
   {
-    this->LastMosaic = status.mosaic.get();
-    const neuroglow::MosaicImage& m = *status.mosaic;
-    const QImage image = QImage(m.rgb.data(), m.width, m.height, 3 * m.width, QImage::Format_RGB888).copy();
-    std::optional<QPoint> marker;
-    if (status.mosaicLayout && probe.voxel[0] >= 0)
+    this->LastMarker = markerAt;
+    int dims[3];
+    mosaic->GetDimensions(dims);
+    QImage image(dims[0], dims[1], QImage::Format_RGB888);
+    for (int y = 0; y < dims[1]; ++y) // VTK's rows run from the bottom, the picture's from the top
     {
-      if (const auto pixel = status.mosaicLayout->PixelAt(probe.t1WorldMm))
-      {
-        marker = QPoint((*pixel)[0], (*pixel)[1]);
-      }
+      std::memcpy(image.scanLine(y), rgb->GetPointer(3 * static_cast<vtkIdType>(dims[0]) * (dims[1] - 1 - y)),
+        3 * static_cast<std::size_t>(dims[0]));
+    }
+    std::optional<QPoint> marker;
+    if (markerAt.x() >= 0)
+    {
+      marker = markerAt;
     }
     this->Panel->ShowMosaic(image, marker);
   }
   neuroglow::TimeCourseView course;
-  for (std::size_t n = 0; n < probe.timeS.size(); ++n)
+  const std::vector<double> timeS = Field(status, "probe_time_s"), value = Field(status, "probe_value");
+  for (std::size_t n = 0; n < timeS.size() && n < value.size(); ++n)
   {
-    course.timeS.push_back(probe.timeS[n]);
-    course.value.push_back(probe.value[n]);
+    course.timeS.push_back(timeS[n]);
+    course.value.push_back(value[n]);
   }
-  if (!probe.timeS.empty())
+  const std::vector<double> onsets = Field(status, "task_onset_s"), offsets = Field(status, "task_offset_s");
+  for (std::size_t n = 0; n < onsets.size() && n < offsets.size(); ++n)
   {
-    const std::vector<double> weights = status.design.Weights(status.contrast);
-    for (const neuroglow::DesignEvent& e : status.design.Events(probe.timeS.front(), probe.timeS.back()))
-    {
-      if (weights[e.condition] > 0.0)
-      {
-        course.task.push_back({ e.onsetS, e.onsetS + std::max(e.durationS, 1.0) });
-      }
-    }
+    course.task.push_back({ onsets[n], offsets[n] });
   }
-  if (probe.voxel[0] >= 0)
+  if (Number(status, "probe_i", -1.0) >= 0.0)
   {
     // 0 in the live map can mean "not solved: its bound is below the display threshold".
-    const QString value = probe.mapExactFrom > 0.0 && std::isfinite(probe.mapExactFrom)
-      ? tr("below %1").arg(probe.mapExactFrom, 0, 'f', 2)
-      : QString::number(probe.mapValue, 'f', 2);
+    const double exactFrom = Number(status, "probe_exact_from");
+    const QString mapValue = exactFrom > 0.0 && std::isfinite(exactFrom)
+      ? tr("below %1").arg(exactFrom, 0, 'f', 2)
+      : QString::number(Number(status, "probe_map"), 'f', 2);
     course.caption = tr("%1 voxel (%2, %3, %4), RAS (%5, %6, %7) mm, map %8")
-                       .arg(probe.picked ? tr("picked") : tr("most active"))
-                       .arg(probe.voxel[0])
-                       .arg(probe.voxel[1])
-                       .arg(probe.voxel[2])
-                       .arg(probe.t1WorldMm.x(), 0, 'f', 0)
-                       .arg(probe.t1WorldMm.y(), 0, 'f', 0)
-                       .arg(probe.t1WorldMm.z(), 0, 'f', 0)
-                       .arg(value);
+                       .arg(Number(status, "probe_picked") != 0.0 ? tr("picked") : tr("most active"))
+                       .arg(Number(status, "probe_i"))
+                       .arg(Number(status, "probe_j"))
+                       .arg(Number(status, "probe_k"))
+                       .arg(Number(status, "probe_x_mm"), 0, 'f', 0)
+                       .arg(Number(status, "probe_y_mm"), 0, 'f', 0)
+                       .arg(Number(status, "probe_z_mm"), 0, 'f', 0)
+                       .arg(mapValue);
   }
   this->Panel->ShowTimeCourse(course);
 }
 
-void pqNeuroGlowDockWindow::TakeLighting(const neuroglow::SessionStatus& status, pqPipelineSource* session)
+void pqNeuroGlowDockWindow::TakeLighting(vtkTable* status, pqPipelineSource* session)
 {
   // The NeuroGlow Volumes lit by this session: the matrix once co-registered, and a new
   // lighting (AL, or a map's glow), which the session publishes when it is finished.
-  double matrix[16];
-  bool matrixChanged = false;
-  for (int n = 0; n < 16; ++n)
+  const std::vector<double> matrix = Field(status, "fmri_to_t1");
+  const bool matrixChanged = matrix.size() == 16 && !std::equal(matrix.begin(), matrix.end(), this->LastMatrix);
+  if (matrixChanged)
   {
-    matrix[n] = status.fmriToT1(n / 4, n % 4);
-    matrixChanged = matrixChanged || matrix[n] != this->LastMatrix[n];
+    std::copy(matrix.begin(), matrix.end(), this->LastMatrix);
   }
-  std::copy(matrix, matrix + 16, this->LastMatrix);
-  const bool newLight = status.light.get() != this->LastLight;
-  this->LastLight = status.light.get();
-  const bool newMap = status.maps != this->LastMaps || static_cast<int>(status.phase) != this->LastPhase;
-  this->LastMaps = status.maps;
-  this->LastPhase = static_cast<int>(status.phase);
+  const double light = Number(status, "light_version") + 1e6 * Number(status, "lit_map");
+  const bool newLight = light != this->LastLight;
+  this->LastLight = light;
+  const long maps = static_cast<long>(Number(status, "maps"));
+  const QString phase = Text(status, "phase");
+  const bool newMap = maps != this->LastMaps || phase != this->LastPhase;
+  this->LastMaps = maps;
+  this->LastPhase = phase;
   if (matrixChanged)
   {
     for (pqDataRepresentation* rep : LitBy(session))
     {
       vtkSMProxy* repProxy = rep->getProxy();
-      vtkSMPropertyHelper(repProxy, "FmriToT1Matrix").Set(matrix, 16);
+      vtkSMPropertyHelper(repProxy, "FmriToT1Matrix").Set(matrix.data(), 16);
       repProxy->UpdateVTKObjects();
     }
   }
   this->RenderPending = this->RenderPending || newMap || newLight || matrixChanged;
+}
+
+void pqNeuroGlowDockWindow::Follow(pqPipelineSource* session)
+{
+  this->Outputs = std::make_unique<SessionProxyOutputs>(vtkSMSourceProxy::SafeDownCast(session->getProxy()));
+  this->LastVersion = -1;
+  this->LastMarker = QPoint(-2, -2);
 }
 
 void pqNeuroGlowDockWindow::RenderSessionViews(pqPipelineSource* session)

@@ -1,14 +1,14 @@
 #pragma once
 // ParaView dock window "Real-time fMRI": glue between the Qt SessionPanel (Widgets/) and
-// ParaView's proxies. Start builds the scene (the T1 through the NeuroGlow reader as a
-// "NeuroGlow Volume" in the active view, lit by a NeuroGlowSession source as its activity)
-// and sets the session running; a timer then takes the session's newest snapshot into the
-// panel (status, log, motion plot) and the views (the map with its finished lighting, the
-// fMRI->T1 matrix) without ever waiting for processing or lighting. A NeuroGlow Volume
-// lit by its own representation (no session) is redrawn when its lighting is done. A NeuroGlowSession made by a script
-// is watched the same way. The subject display is a second render view, in no layout, inside the SubjectDisplay window;
-// its camera mirrors the operator's view, stays fixed, or the window goes blank, and a fast timer sets its paradigm cue
-// from the session's acquisition clock.
+// ParaView's proxies, wherever the session runs (in ParaView's own process or on a pvserver:
+// it reads the session through its proxy's outputs and information alone). Start builds the scene (the T1 through the
+// NeuroGlow reader as a "NeuroGlow Volume" in the active view, lit by a NeuroGlowSession source as its activity) and
+// sets the session running; a timer then takes the session's newest snapshot into the panel (status, log, motion plot)
+// and the views (the map with its finished lighting, the fMRI->T1 matrix) without ever waiting for processing or
+// lighting. A NeuroGlow Volume lit by its own representation (no session) is redrawn when its lighting is done. A
+// NeuroGlowSession made by a script is watched the same way. The subject display is a second render view, in no layout,
+// inside the SubjectDisplay window; its camera mirrors the operator's view, stays fixed, or the window goes blank, and
+// a fast timer sets its paradigm cue from the session's acquisition clock.
 
 #include "FeedbackControls.h"
 
@@ -23,6 +23,8 @@
 #include <vector>
 
 class QTimer;
+class SessionProxyOutputs;
+class vtkTable;
 class pqDataRepresentation;
 class pqPipelineSource;
 class pqServer;
@@ -58,17 +60,21 @@ private:
   void ShowScene(pqPipelineSource* t1, pqPipelineSource* session, pqView* view);
   void Stop();
   void Poll();
-  void ShowInPanel(const neuroglow::SessionStatus& status);
-  void ShowMosaicAndTimeCourse(const neuroglow::SessionStatus& status);
+  /// From here on the panel follows `session` (its outputs delivered: SessionProxyOutputs).
+  void Follow(pqPipelineSource* session);
+  /// The delivered status (one row, with field data) and motion tables in the panel.
+  void ShowInPanel(vtkTable* status, vtkTable* motion);
+  void ShowMosaicAndTimeCourse(vtkTable* status);
   /// Notes what of a new snapshot the views must draw (a new lighting, map or matrix).
-  void TakeLighting(const neuroglow::SessionStatus& status, pqPipelineSource* session);
+  void TakeLighting(vtkTable* status, pqPipelineSource* session);
   /// Draws the session's views when something new waits and the last frame's time has passed.
   void RenderSessionViews(pqPipelineSource* session);
   void RenderNewOwnLighting();
+  void ShowRenderingNote(const QString& note);
   void RecordShownCounts();
   void ShowCue();
   /// The newest feedback value on the subject's thermometer (when it is shown).
-  void ShowFeedback(const neuroglow::SessionStatus& status);
+  void ShowFeedback();
   void FollowVoxel(QPoint mosaicPixel);
   void ShowSubjectDisplay(const neuroglow::SubjectDisplaySettings& settings);
   /// The subject's render view (when ParaView has a server), showing the lit T1 if there is one.
@@ -86,6 +92,7 @@ private:
   QTimer* Timer;
   QTimer* CueTimer;
   QPointer<pqPipelineSource> Session;
+  std::unique_ptr<SessionProxyOutputs> Outputs;       // the followed session's, as delivered
   QPointer<pqView> OperatorView;                      // where the session was started (the active view then)
   QPointer<pqView> SubjectView;                       // the subject's render view, shown in Subject
   std::unique_ptr<neuroglow::SubjectDisplay> Subject; // a top-level window of its own
@@ -93,14 +100,17 @@ private:
   std::vector<double> MirroredValues;                 // the camera last copied to the subject
   bool CueShown = true;
   neuroglow::ThermometerSettings Thermometer; // as the panel set it
-  const void* LastMosaic = nullptr;           // of the image last drawn
+  QPoint LastMarker{ -2, -2 };                // the followed voxel's pixel last drawn on the mosaic
   double LastMatrix[16] = { 0 };
-  std::shared_ptr<const neuroglow::SessionStatus> LastStatus; // the snapshot last shown
-  long LastMaps = -1;                                         // of the snapshot last drawn
-  const void* LastLight = nullptr;                            // the lighting last drawn
-  QString LastCounts;                                         // the panel's counts line last recorded
-  bool RenderPending = false;                                 // a new lighting, map or matrix not drawn yet
+  int LastVersion = -1;       // the session's SnapshotVersion last shown
+  long LastMaps = -1;         // of the snapshot last drawn
+  double LastLight = -1;      // the lighting last drawn (its map and version)
+  QString LastCounts;         // the panel's counts line last recorded
+  bool RenderPending = false; // a new lighting, map or matrix not drawn yet
   std::chrono::steady_clock::time_point LastRenderEnd{};
   std::chrono::steady_clock::duration LastRenderTook{};
-  int LastPhase = -1;
+  std::chrono::steady_clock::time_point LastOwnLightingAsk{};
+  QString LastPhase;
+  QString LastRenderingNote;
+  bool Polling = false;
 };

@@ -37,7 +37,8 @@ ExpectedDefault Number(double value)
 }
 
 // Each property of the NeuroGlowSession source and the default of the option it sets
-// (vtkNeuroGlowSession's setters). Running is the source's state, not an option.
+// (vtkNeuroGlowSession's setters). Running and FollowMosaicPixel are commands to the running
+// source, not options; the information properties (what it reports) set nothing and are left out.
 std::map<std::string, ExpectedDefault> OptionDefaults()
 {
   const SessionOptions d;
@@ -54,7 +55,7 @@ std::map<std::string, ExpectedDefault> OptionDefaults()
     { "FeedbackRegion", Text(d.feedback.regions.empty() ? "" : d.feedback.regions[0].source) },
     { "FeedbackReference", Text("") }, { "FeedbackDestination", Text(d.feedback.destination) },
     { "FeedbackKind", Number(d.feedback.settings.kind == FeedbackKind::PercentSignalChange ? 0 : -1) },
-    { "Running", Number(0) } };
+    { "Running", Number(0) }, { "FollowMosaicPixel", Number(-1) } };
 }
 
 std::string Attribute(const std::string& attributes, const std::string& name)
@@ -74,6 +75,10 @@ std::vector<std::string> PropertiesDefaultingOtherwise(const std::string& xml)
   for (std::sregex_iterator i(xml.begin(), xml.end(), property), end; i != end; ++i)
   {
     const std::string attributes = (*i)[2].str();
+    if (Attribute(attributes, "information_only") == "1")
+    {
+      continue;
+    }
     const std::string name = Attribute(attributes, "name"), given = Attribute(attributes, "default_values");
     const auto option = expected.find(name);
     const bool same = option != expected.end() &&

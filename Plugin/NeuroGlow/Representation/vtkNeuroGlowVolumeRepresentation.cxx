@@ -13,11 +13,15 @@
 #include <vtkInformation.h>
 #include <vtkInformationVector.h>
 #include <vtkMatrix4x4.h>
+#include <vtkMultiProcessController.h>
 #include <vtkObjectFactory.h>
 #include <vtkPiecewiseFunction.h>
+#include <vtkPVRenderView.h>
 #include <vtkPVView.h>
+#include <vtkStreamingDemandDrivenPipeline.h>
 #include <vtkPointData.h>
 
+#include <algorithm>
 #include <cmath>
 
 vtkStandardNewMacro(vtkNeuroGlowVolumeRepresentation);
@@ -73,7 +77,48 @@ int vtkNeuroGlowVolumeRepresentation::RequestData(
   }
   const int done = this->Superclass::RequestData(request, inputVector, outputVector);
   this->DrawSessionT1();
+  if (this->RefuseSplitT1(inputVector[0]->GetInformationObject(0)))
+  {
+    this->Cache = vtkSmartPointer<vtkImageData>::New(); // nothing drawn rather than a wrong picture
+  }
   return done;
+}
+
+bool vtkNeuroGlowVolumeRepresentation::RefuseSplitT1(vtkInformation* inInfo)
+{
+  // With an MPI pvserver each process draws its piece of the T1 and ParaView composites them.
+  // The glow cannot be drawn from pieces: a voxel's ambient light (AL) and glow (AE) gather
+  // from up to the LAO radius around it, across a piece's border, and the session lights the
+  // whole T1 on the first process. So the T1 must be whole on one process and empty on the
+  // others (the NeuroGlow Reader and the session's T1 are: ParaView cannot split them); a T1
+  // that arrives split is refused, in one line, instead of drawn wrong at the seams.
+  vtkMultiProcessController* controller = vtkMultiProcessController::GetGlobalController();
+  const int processes = controller ? controller->GetNumberOfProcesses() : 1;
+  auto* input = vtkImageData::SafeDownCast(this->Cache);
+  this->RenderingNote.clear();
+  if (processes <= 1 || !input || input->GetNumberOfPoints() == 0 || !inInfo ||
+    !inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+  {
+    return false;
+  }
+  int whole[6], extent[6];
+  inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+  input->GetExtent(extent);
+  if (std::equal(whole, whole + 6, extent))
+  {
+    this->RenderingNote = "drawn whole by server process " + std::to_string(controller->GetLocalProcessId()) + " of " +
+      std::to_string(processes) + " (the glow's lighting needs the whole T1 in one process)";
+    return false;
+  }
+  this->RenderingNote = "not drawn: the T1 arrives split across the server's " + std::to_string(processes) +
+    " processes, and the glow's lighting (AL, AE) needs the whole T1 in one process; read it with the NeuroGlow "
+    "Reader, which keeps it whole on the first, or run pvserver without mpiexec";
+  if (!this->SplitRefused)
+  {
+    this->SplitRefused = true;
+    vtkErrorMacro(<< "NeuroGlow Volume " << this->RenderingNote);
+  }
+  return true;
 }
 
 void vtkNeuroGlowVolumeRepresentation::DrawSessionT1()
@@ -143,6 +188,13 @@ vtkTypeBool vtkNeuroGlowVolumeRepresentation::ProcessViewRequest(
   vtkInformationRequestKey* request, vtkInformation* inInfo, vtkInformation* outInfo)
 {
   const vtkTypeBool result = this->Superclass::ProcessViewRequest(request, inInfo, outInfo);
+  if (request == vtkPVView::REQUEST_UPDATE())
+  {
+    // Connected to a pvserver the frame is drawn there, never from data delivered to the
+    // client: the session's lighting lives in the server's process and is not data ParaView
+    // can deliver (so the glow would be missing from a frame the client drew).
+    vtkPVRenderView::SetRequiresDistributedRendering(inInfo, this, true);
+  }
   if (request == vtkPVView::REQUEST_RENDER())
   {
     // The mapper's input and array are set for this frame now: light what it draws.

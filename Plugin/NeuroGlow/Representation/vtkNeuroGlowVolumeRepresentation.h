@@ -11,7 +11,9 @@
 // brings the T1 the session lit (the brain alone when it extracted the brain): on the same
 // grid as the first input, that T1's voxels are drawn in place of the input's, so what is
 // lit is what is shown and the scalp does not hide the glow.
-// The activity is taken in this process: builtin sessions (the GUI, pvbatch, pvpython).
+// The activity and the lighting are taken in this process: the frame is drawn where the
+// data is (the server, when connected to a pvserver; with MPI, the first process, which
+// holds the whole T1: RefuseSplitT1).
 
 #include "NeuroGlowRepresentationModule.h" // for export macro
 
@@ -19,6 +21,7 @@
 #include <vtkSmartPointer.h>
 
 #include <memory>
+#include <string>
 
 class vtkDataArray;
 class vtkImageData;
@@ -70,6 +73,8 @@ public:
   void WaitForLighting();
   /// 1 when a newer lighting than the one drawn is ready (the view should render).
   int GetLightingToDraw();
+  /// With several server processes (MPI), how this process draws: whole, or nothing and why.
+  const char* GetRenderingNote() const { return this->RenderingNote.c_str(); }
 
   vtkTypeBool ProcessViewRequest(
     vtkInformationRequestKey* request, vtkInformation* inInfo, vtkInformation* outInfo) override;
@@ -103,6 +108,10 @@ private:
   std::shared_ptr<const neuroglow::Volume> SessionT1Converted;
   std::shared_ptr<const neuroglow::Volume> SessionT1Refused; // not on the input's grid (warned)
   vtkSmartPointer<vtkDataArray> SessionT1Voxels;
+  /// True (and the T1 not drawn) when it arrives split across MPI processes; RenderingNote says so.
+  bool RefuseSplitT1(vtkInformation* inInfo);
+  std::string RenderingNote;
+  bool SplitRefused = false; // said once
   bool ClipOn = false;
   double ClipPlane[4] = { 0.0, 0.0, -1.0, 0.0 };
 };

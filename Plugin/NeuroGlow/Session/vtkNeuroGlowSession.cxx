@@ -6,6 +6,7 @@
 #include "LiveSession.h"
 #include "ParallelBackend.h"
 #include "SessionOptions.h"
+#include "SessionOutputs.h"
 #include "VolumeImageData.h"
 #include "vtkNeuroGlowMap.h"
 
@@ -15,6 +16,7 @@
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkMultiProcessController.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
@@ -23,9 +25,12 @@
 #include "vtkTable.h"
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <vector>
+
+#include <unistd.h>
 
 vtkStandardNewMacro(vtkNeuroGlowSession);
 
@@ -62,6 +67,21 @@ neuroglow::OptionNames PropertyNames()
   names.censorFd = "CensorFd";
   return names;
 }
+
+// With an MPI pvserver every process has this source. One session records into one folder, so
+// the first process alone runs it; the others' outputs stay empty, as a reader's that ParaView
+// cannot split, and ParaView delivers the first's data to the client and the views.
+bool IsFirstServerProcess()
+{
+  vtkMultiProcessController* controller = vtkMultiProcessController::GetGlobalController();
+  return !controller || controller->GetLocalProcessId() == 0;
+}
+
+int ServerProcesses()
+{
+  vtkMultiProcessController* controller = vtkMultiProcessController::GetGlobalController();
+  return controller ? controller->GetNumberOfProcesses() : 1;
+}
 } // namespace
 
 vtkNeuroGlowSession::vtkNeuroGlowSession()
@@ -69,7 +89,7 @@ vtkNeuroGlowSession::vtkNeuroGlowSession()
 {
   neuroglow::EnableParallelBackend(); // ParaView's VTK runs vtkSMPTools on one core by default
   this->SetNumberOfInputPorts(0);
-  this->SetNumberOfOutputPorts(4);
+  this->SetNumberOfOutputPorts(5);
 }
 
 vtkNeuroGlowSession::~vtkNeuroGlowSession()
@@ -411,7 +431,7 @@ void vtkNeuroGlowSession::PulseTrigger()
 
 int vtkNeuroGlowSession::FillOutputPortInformation(int port, vtkInformation* info)
 {
-  info->Set(vtkDataObject::DATA_TYPE_NAME(), port == 0 || port == 3 ? "vtkImageData" : "vtkTable");
+  info->Set(vtkDataObject::DATA_TYPE_NAME(), port == 1 || port == 2 ? "vtkTable" : "vtkImageData");
   return 1;
 }
 
@@ -420,6 +440,12 @@ void vtkNeuroGlowSession::SetRunning(int running)
   running = running ? 1 : 0;
   if (running == this->Running)
   {
+    return;
+  }
+  if (!IsFirstServerProcess())
+  {
+    this->Running = running; // the first process runs the session; this one only mirrors its state
+    this->Modified();
     return;
   }
   if (!running)
@@ -481,6 +507,51 @@ void vtkNeuroGlowSession::FollowPeak()
   }
 }
 
+void vtkNeuroGlowSession::FollowMosaicPixel(int x, int y)
+{
+  const auto status = this->GetSnapshot();
+  if (!status || !status->mosaicLayout)
+  {
+    return;
+  }
+  if (const auto world = status->mosaicLayout->WorldAt(x, y))
+  {
+    this->FollowVoxelAt(world->x(), world->y(), world->z());
+  }
+  else
+  {
+    this->FollowPeak(); // a click between the slices: back to the most active voxel
+  }
+}
+
+int vtkNeuroGlowSession::GetSnapshotVersion()
+{
+  this->GetMTime(); // takes in the newest snapshot
+  return static_cast<int>(this->SnapshotVersion);
+}
+
+int vtkNeuroGlowSession::GetCue()
+{
+  const auto status = this->GetSnapshot();
+  switch (status ? neuroglow::ParadigmCue(*status, std::chrono::steady_clock::now()) : neuroglow::Cue::None)
+  {
+    case neuroglow::Cue::Task: return 1;
+    case neuroglow::Cue::Rest: return 2;
+    case neuroglow::Cue::None: break;
+  }
+  return 0;
+}
+
+std::string vtkNeuroGlowSession::Where() const
+{
+  char host[256] = {};
+  if (gethostname(host, sizeof(host) - 1) != 0)
+  {
+    host[0] = '\0';
+  }
+  return std::string(host) + ":" + this->Options->outputFolder;
+}
+
 bool vtkNeuroGlowSession::IsDrained() const
 {
   return this->Session && this->Session->Drained();
@@ -498,10 +569,22 @@ vtkMTimeType vtkNeuroGlowSession::GetMTime()
     const bool drained = this->IsDrained();
     if (status != this->Seen || drained != this->SeenDrained)
     {
+      if (status && (!this->Seen || status->mosaic != this->Seen->mosaic))
+      {
+        ++this->MosaicVersion;
+      }
       this->Seen = std::move(status);
       this->SeenDrained = drained;
       this->SnapshotTime.Modified();
+      ++this->SnapshotVersion;
     }
+  }
+  if (ServerProcesses() > 1)
+  {
+    // With several server processes only the first has the snapshots, but ParaView updates
+    // and delivers the outputs collectively (its reduction gathers from every process): each
+    // process must re-execute at every update alike, or the first waits for the others forever.
+    this->SnapshotTime.Modified();
   }
   return std::max(this->Superclass::GetMTime(), this->SnapshotTime.GetMTime());
 }
@@ -540,6 +623,14 @@ vtkTypeBool vtkNeuroGlowSession::ProcessRequest(
       t1Extent[5] = d[2] - 1;
     }
     outputs->GetInformationObject(3)->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), t1Extent, 6);
+    int mosaicExtent[6] = { 0, -1, 0, -1, 0, -1 };
+    if (this->Seen && this->Seen->mosaic)
+    {
+      mosaicExtent[1] = this->Seen->mosaic->width - 1;
+      mosaicExtent[3] = this->Seen->mosaic->height - 1;
+      mosaicExtent[5] = 0;
+    }
+    outputs->GetInformationObject(4)->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), mosaicExtent, 6);
     return 1;
   }
   if (request->Has(vtkDemandDrivenPipeline::REQUEST_DATA_NOT_GENERATED()))
@@ -560,126 +651,6 @@ vtkTypeBool vtkNeuroGlowSession::ProcessRequest(
   return this->Superclass::ProcessRequest(request, inputs, outputs);
 }
 
-namespace
-{
-// Output 0: the map as shown ("activity", with "pvalue"), fMRI world -> T1 world as field
-// data "fmri_to_t1" (row-major, for the representation), and the session's lighting.
-void FillMap(vtkNeuroGlowMap* image, const neuroglow::SessionStatus* status)
-{
-  if (status && status->shown)
-  {
-    neuroglow::ToImageData(*status->shown, "activity", image);
-    if (status->map)
-    {
-      vtkSmartPointer<vtkImageData> p = neuroglow::ToImageData(status->map->pvalue, "pvalue");
-      image->GetPointData()->AddArray(p->GetPointData()->GetArray("pvalue"));
-    }
-    image->GetPointData()->SetActiveScalars("activity");
-    vtkNew<vtkDoubleArray> matrix;
-    matrix->SetName("fmri_to_t1");
-    for (int r = 0; r < 4; ++r)
-    {
-      for (int c = 0; c < 4; ++c)
-      {
-        matrix->InsertNextValue(status->fmriToT1(r, c));
-      }
-    }
-    image->GetFieldData()->AddArray(matrix);
-  }
-  if (status)
-  {
-    image->SetLight(status->light); // the views draw the session's lighting, not their own
-    image->SetShownT1(status->t1);  // and in the T1 it was lit on (the brain alone, extracted)
-  }
-}
-
-// Output 1: one row per processed volume (translations mm, rotations radians, FD mm, flags).
-void FillMotionTable(vtkTable* motion, const neuroglow::SessionStatus* status)
-{
-  const char* names[] = { "acquisition", "volumes_since_first", "tx_mm", "ty_mm", "tz_mm", "rx_rad", "ry_rad", "rz_rad",
-    "fd_mm" };
-  std::vector<vtkSmartPointer<vtkDoubleArray>> columns;
-  for (const char* name : names)
-  {
-    columns.push_back(vtkSmartPointer<vtkDoubleArray>::New());
-    columns.back()->SetName(name);
-    motion->AddColumn(columns.back());
-  }
-  vtkNew<vtkStringArray> flags;
-  flags->SetName("flags");
-  motion->AddColumn(flags);
-  if (!status)
-  {
-    return;
-  }
-  for (const auto& [index, e] : status->motion)
-  {
-    const auto& r = e.parameters;
-    const double values[] = { double(index), double(index - status->motion.front().first), r.translationMm[0],
-      r.translationMm[1], r.translationMm[2], r.rotationRad[0], r.rotationRad[1], r.rotationRad[2], e.fdMm };
-    for (std::size_t c = 0; c < columns.size(); ++c)
-    {
-      columns[c]->InsertNextValue(values[c]);
-    }
-    flags->InsertNextValue(neuroglow::MotionFlagNames(e.flags));
-  }
-}
-
-// The one-row status table's columns, added in order.
-class StatusRow
-{
-public:
-  explicit StatusRow(vtkTable* table)
-    : Table(table)
-  {
-  }
-  void Number(const char* name, double value)
-  {
-    vtkNew<vtkDoubleArray> a;
-    a->SetName(name);
-    a->InsertNextValue(value);
-    this->Table->AddColumn(a);
-  }
-  void Text(const char* name, const std::string& value)
-  {
-    vtkNew<vtkStringArray> a;
-    a->SetName(name);
-    a->InsertNextValue(value);
-    this->Table->AddColumn(a);
-  }
-
-private:
-  vtkTable* Table;
-};
-
-// Output 2: the running session's phase, counts, times (ms) and last log line.
-void FillStatusTable(vtkTable* table, const neuroglow::SessionStatus& status, bool drained)
-{
-  StatusRow row(table);
-  row.Text("phase", neuroglow::PhaseName(status.phase));
-  row.Text("step", status.step);
-  row.Number("step_fraction", status.stepFraction);
-  row.Number("received", status.received);
-  row.Number("recorded", status.recorded);
-  row.Number("not_recorded", status.notRecorded);
-  row.Number("processed", status.processed);
-  row.Number("skipped", status.skipped);
-  row.Number("flagged", status.flagged);
-  row.Number("maps", status.maps);
-  row.Number("queued", status.queued);
-  row.Number("refilled", status.refilled);
-  row.Number("processing_ms", status.lastProcessingMs);
-  row.Number("latency_ms", status.lastLatencyMs); // arrival -> displayed, the last map shown
-  row.Number("shown_map", status.lastShownMap);
-  row.Number("lit_map", status.light ? status.light->mapId : -1);
-  row.Number("light_version", status.light ? status.light->lightVersion + status.light->glowVersion : 0);
-  row.Number("light_fraction", status.lightFraction);
-  row.Number("brain_fraction", status.brainFraction); // < 1 while the brain is being extracted
-  row.Number("drained", drained ? 1 : 0);
-  row.Text("last_log", status.log.empty() ? std::string() : status.log.back());
-}
-} // namespace
-
 int vtkNeuroGlowSession::RequestData(vtkInformationVector* outputs)
 {
   const auto status = this->Seen;
@@ -694,19 +665,30 @@ int vtkNeuroGlowSession::RequestData(vtkInformationVector* outputs)
   image->Initialize();
   motion->Initialize();
   table->Initialize();
-  FillMap(image, status.get());
-  FillMotionTable(motion, status.get());
+  neuroglow::FillMap(image, status.get());
+  neuroglow::FillMotionTable(motion, status.get());
+  if (vtkImageData* mosaic = vtkImageData::GetData(outputs, 4))
+  {
+    mosaic->Initialize();
+    neuroglow::FillMosaic(mosaic, status.get());
+  }
   if (!outputs->GetInformationObject(3)->Has(vtkDemandDrivenPipeline::DATA_NOT_GENERATED()))
   {
     this->FillShownT1(vtkImageData::GetData(outputs, 3), status.get());
   }
   if (status && this->Session)
   {
-    FillStatusTable(table, *status, this->SeenDrained);
+    neuroglow::FillStatusTable(table, *status, this->SeenDrained, this->MosaicVersion, this->Where());
   }
   else
   {
-    StatusRow(table).Text("phase", this->LastError.empty() ? "not started" : "failed: " + this->LastError);
+    if (IsFirstServerProcess()) // the others' outputs stay empty: the first process has the session
+    {
+      vtkNew<vtkStringArray> phase;
+      phase->SetName("phase");
+      phase->InsertNextValue(this->LastError.empty() ? "not started" : "failed: " + this->LastError);
+      table->AddColumn(phase);
+    }
   }
   return 1;
 }

@@ -11,6 +11,12 @@
 //   output 3: the T1 as the session shows and lights it, array "intensity", T1 grid: the brain
 //             alone once extracted (BrainExtraction on), else the whole T1; empty before a
 //             session starts. A view draws the glow in this one (the session's AL is lit on it).
+//   output 4: the slice mosaic (RGB "rgb", pixels; the T1 alone before the first map)
+// The status table also carries, as field data, what the operator's panel shows (the log, the
+// followed voxel's time course, the task blocks, the fMRI->T1 matrix; SessionOutputs.h), and
+// information properties tell a client what changed: the panel reads a session through its
+// proxy alone, builtin or on a pvserver. With an MPI pvserver the first process runs the
+// session and the others' outputs are empty.
 // With `Resume`, starting continues the session recorded in the output folder: its recorded
 // volumes refill the window first (LiveSession, RecordingStart::Resume).
 // The GUI polls it (the Real-time fMRI panel, or a script calling UpdatePipeline()).
@@ -114,6 +120,14 @@ public:
   void FollowVoxelAt(double x, double y, double z);
   /// ... or the map's most active voxel (the default).
   void FollowPeak();
+  /// Follows the voxel the slice mosaic (output 4) shows at pixel (x, y), rows from the top;
+  /// between the slices, the peak again.
+  void FollowMosaicPixel(int x, int y);
+  /// Counts the snapshots taken in (and the end of a finite source): a client compares it
+  /// with the last it saw before updating and fetching the outputs.
+  int GetSnapshotVersion();
+  /// The subject's cue now, on the acquisition clock of this process: 0 none, 1 task, 2 rest.
+  int GetCue();
 
 #ifndef __VTK_WRAP__
   /// The newest snapshot (null before a session started), for the operator panel (builtin).
@@ -147,6 +161,9 @@ private:
   std::shared_ptr<const neuroglow::SessionStatus> Seen; // the snapshot the outputs show
   bool SeenDrained = false;                             // and whether the source had ended
   vtkTimeStamp SnapshotTime;
+  long SnapshotVersion = 0, MosaicVersion = 0;
+  /// The session folder with this host's name: "host:/folder".
+  std::string Where() const;
   /// Output 3's image, remade only when the session's displayed T1 changes (not per map), so
   /// that a view does not upload the T1 again with every map.
   std::shared_ptr<const neuroglow::Volume> ShownT1Source;
