@@ -20,6 +20,12 @@ int InformationInt(vtkSMSourceProxy* proxy, const char* name)
 }
 } // namespace
 
+double StatusNumber(vtkTable* status, const char* name, double fallback)
+{
+  vtkAbstractArray* column = status ? status->GetColumnByName(name) : nullptr;
+  return column && column->GetNumberOfTuples() > 0 ? column->GetVariantValue(0).ToDouble() : fallback;
+}
+
 SessionProxyOutputs::SessionProxyOutputs(vtkSMSourceProxy* session)
   : Source(session)
 {
@@ -92,8 +98,7 @@ void SessionProxyOutputs::Fetch()
   this->StatusTable = vtkTable::SafeDownCast(this->Deliver(2, VTK_TABLE));
   this->MotionTable = vtkTable::SafeDownCast(this->Deliver(1, VTK_TABLE));
   // The mosaic (megabytes) only when the status counts a new one.
-  vtkAbstractArray* column = this->StatusTable ? this->StatusTable->GetColumnByName("mosaic_version") : nullptr;
-  const long version = column && column->GetNumberOfTuples() > 0 ? column->GetVariantValue(0).ToLong() : -1;
+  const long version = static_cast<long>(StatusNumber(this->StatusTable, "mosaic_version", -1.0));
   this->MosaicChanged = version != this->MosaicVersion;
   if (this->MosaicChanged)
   {

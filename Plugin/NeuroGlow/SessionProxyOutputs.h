@@ -15,6 +15,9 @@ class vtkImageData;
 class vtkSMSourceProxy;
 class vtkTable;
 
+/// A number of the delivered one-row status table, or `fallback` when it has no such column.
+double StatusNumber(vtkTable* status, const char* name, double fallback = 0.0);
+
 class SessionProxyOutputs
 {
 public:

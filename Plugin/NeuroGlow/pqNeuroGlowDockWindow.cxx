@@ -69,13 +69,7 @@ constexpr const char* MirroredCamera[] = { "CameraPosition", "CameraFocalPoint",
   "CameraParallelScale" };
 
 // The session's status as delivered to the client (SessionProxyOutputs): a column's value in
-// the one-row status table, or a field data array of it.
-double Number(vtkTable* table, const char* name, double fallback = 0.0)
-{
-  vtkAbstractArray* column = table ? table->GetColumnByName(name) : nullptr;
-  return column && column->GetNumberOfTuples() > 0 ? column->GetVariantValue(0).ToDouble() : fallback;
-}
-
+// the one-row status table (numbers: StatusNumber), or a field data array of it.
 QString Text(vtkTable* table, const char* name)
 {
   vtkAbstractArray* column = table ? table->GetColumnByName(name) : nullptr;
@@ -127,13 +121,7 @@ bool IsSession(pqPipelineSource* source)
 
 bool IsRunningSession(pqPipelineSource* source)
 {
-  if (!IsSession(source))
-  {
-    return false;
-  }
-  vtkSMProxy* proxy = source->getProxy();
-  proxy->UpdatePropertyInformation(proxy->GetProperty("RunningInfo"));
-  return vtkSMPropertyHelper(proxy, "RunningInfo").GetAsInt() != 0;
+  return IsSession(source) && SessionProxyOutputs(vtkSMSourceProxy::SafeDownCast(source->getProxy())).Running();
 }
 
 // Colours a representation's array with a preset from the project's preset folder.
@@ -489,17 +477,17 @@ void pqNeuroGlowDockWindow::ShowFeedback()
     return;
   }
   vtkTable* status = this->Outputs ? this->Outputs->Status() : nullptr;
-  if (!this->Thermometer.shown || Number(status, "feedback_index", -1.0) < 0.0)
+  if (!this->Thermometer.shown || StatusNumber(status, "feedback_index", -1.0) < 0.0)
   {
     this->Subject->SetFeedback(std::nullopt);
     return;
   }
   neuroglow::FeedbackBar bar;
-  bar.value = Number(status, "feedback_value");
+  bar.value = StatusNumber(status, "feedback_value");
   bar.low = this->Thermometer.low;
   bar.high = this->Thermometer.high;
   bar.target = this->Thermometer.target;
-  bar.held = !std::isfinite(Number(status, "feedback_raw")); // censored, spike, missing: the last value again
+  bar.held = !std::isfinite(StatusNumber(status, "feedback_raw")); // censored, spike, missing: the last value again
   this->Subject->SetFeedback(bar);
 }
 
@@ -612,15 +600,14 @@ pqPipelineSource* pqNeuroGlowDockWindow::StartSession(
   }
   vtkSMPropertyHelper(proxy, "Running").Set(1);
   proxy->UpdateVTKObjects();
-  if (!IsRunningSession(session))
+  this->Follow(session);
+  if (!this->Outputs->Running())
   {
-    proxy->UpdatePropertyInformation(proxy->GetProperty("LastError"));
-    this->Panel->ShowError(
-      tr("Not started: %1").arg(QString::fromUtf8(vtkSMPropertyHelper(proxy, "LastError").GetAsString())));
+    this->Panel->ShowError(tr("Not started: %1").arg(QString::fromStdString(this->Outputs->LastError())));
+    this->Outputs.reset();
     builder->destroy(session);
     return nullptr;
   }
-  this->Follow(session);
   return session;
 }
 
@@ -767,22 +754,22 @@ void pqNeuroGlowDockWindow::ShowInPanel(vtkTable* status, vtkTable* motion)
   neuroglow::SessionView v;
   v.phase = Text(status, "phase");
   v.step = Text(status, "step");
-  v.stepFraction = Number(status, "step_fraction");
-  v.received = static_cast<long>(Number(status, "received"));
-  v.recorded = static_cast<long>(Number(status, "recorded"));
-  v.notRecorded = static_cast<long>(Number(status, "not_recorded"));
-  v.processed = static_cast<long>(Number(status, "processed"));
-  v.flagged = static_cast<long>(Number(status, "flagged"));
-  v.processingMs = Number(status, "processing_ms");
-  v.latencyMs = Number(status, "latency_ms");
-  v.lightFraction = Number(status, "light_fraction", 1.0);
+  v.stepFraction = StatusNumber(status, "step_fraction");
+  v.received = static_cast<long>(StatusNumber(status, "received"));
+  v.recorded = static_cast<long>(StatusNumber(status, "recorded"));
+  v.notRecorded = static_cast<long>(StatusNumber(status, "not_recorded"));
+  v.processed = static_cast<long>(StatusNumber(status, "processed"));
+  v.flagged = static_cast<long>(StatusNumber(status, "flagged"));
+  v.processingMs = StatusNumber(status, "processing_ms");
+  v.latencyMs = StatusNumber(status, "latency_ms");
+  v.lightFraction = StatusNumber(status, "light_fraction", 1.0);
   v.glowLegend = Text(status, "glow_legend");
   v.patientMismatch = Text(status, "patient_mismatch");
-  if (const long index = static_cast<long>(Number(status, "feedback_index", -1.0)); index >= 0)
+  if (const long index = static_cast<long>(StatusNumber(status, "feedback_index", -1.0)); index >= 0)
   {
     const QString flags = Text(status, "feedback_flags");
-    const double latencyMs = Number(status, "feedback_latency_ms", std::nan(""));
-    v.feedback = tr("%1 at acquisition %2").arg(Number(status, "feedback_value"), 0, 'f', 2).arg(index) +
+    const double latencyMs = StatusNumber(status, "feedback_latency_ms", std::nan(""));
+    v.feedback = tr("%1 at acquisition %2").arg(StatusNumber(status, "feedback_value"), 0, 'f', 2).arg(index) +
       (std::isfinite(latencyMs) ? tr(", sent %1 ms after it arrived").arg(latencyMs, 0, 'f', 0) : QString()) +
       (flags.isEmpty() ? QString() : tr(" (%1)").arg(QString(flags).replace(",", ", ")));
   }
@@ -790,7 +777,7 @@ void pqNeuroGlowDockWindow::ShowInPanel(vtkTable* status, vtkTable* motion)
   {
     v.log.push_back(line);
   }
-  v.logLines = static_cast<long>(Number(status, "log_lines"));
+  v.logLines = static_cast<long>(StatusNumber(status, "log_lines"));
   this->Panel->ShowStatus(v);
   this->RecordShownCounts();
   QVector<neuroglow::MotionRow> rows;
@@ -810,7 +797,7 @@ void pqNeuroGlowDockWindow::ShowInPanel(vtkTable* status, vtkTable* motion)
     row.fdMm = value("fd_mm");
     rows.push_back(row);
   }
-  this->Panel->ShowMotion(rows, Number(status, "fd_threshold_mm", 0.9));
+  this->Panel->ShowMotion(rows, StatusNumber(status, "fd_threshold_mm", 0.9));
   this->ShowMosaicAndTimeCourse(status);
   this->ShowFeedback();
 }
@@ -821,7 +808,7 @@ void pqNeuroGlowDockWindow::ShowMosaicAndTimeCourse(vtkTable* status)
   vtkImageData* mosaic = this->Outputs->Mosaic();
   auto* rgb = mosaic ? vtkUnsignedCharArray::SafeDownCast(mosaic->GetPointData()->GetScalars()) : nullptr;
   const QPoint markerAt(
-    static_cast<int>(Number(status, "marker_x", -1)), static_cast<int>(Number(status, "marker_y", -1)));
+    static_cast<int>(StatusNumber(status, "marker_x", -1)), static_cast<int>(StatusNumber(status, "marker_y", -1)));
   if (rgb && rgb->GetNumberOfComponents() == 3 && (this->Outputs->NewMosaic() || markerAt != this->LastMarker))
   {
     this->LastMarker = markerAt;
@@ -852,21 +839,21 @@ void pqNeuroGlowDockWindow::ShowMosaicAndTimeCourse(vtkTable* status)
   {
     course.task.push_back({ onsets[n], offsets[n] });
   }
-  if (Number(status, "probe_i", -1.0) >= 0.0)
+  if (StatusNumber(status, "probe_i", -1.0) >= 0.0)
   {
     // 0 in the live map can mean "not solved: its bound is below the display threshold".
-    const double exactFrom = Number(status, "probe_exact_from");
+    const double exactFrom = StatusNumber(status, "probe_exact_from");
     const QString mapValue = exactFrom > 0.0 && std::isfinite(exactFrom)
       ? tr("below %1").arg(exactFrom, 0, 'f', 2)
-      : QString::number(Number(status, "probe_map"), 'f', 2);
+      : QString::number(StatusNumber(status, "probe_map"), 'f', 2);
     course.caption = tr("%1 voxel (%2, %3, %4), RAS (%5, %6, %7) mm, map %8")
-                       .arg(Number(status, "probe_picked") != 0.0 ? tr("picked") : tr("most active"))
-                       .arg(Number(status, "probe_i"))
-                       .arg(Number(status, "probe_j"))
-                       .arg(Number(status, "probe_k"))
-                       .arg(Number(status, "probe_x_mm"), 0, 'f', 0)
-                       .arg(Number(status, "probe_y_mm"), 0, 'f', 0)
-                       .arg(Number(status, "probe_z_mm"), 0, 'f', 0)
+                       .arg(StatusNumber(status, "probe_picked") != 0.0 ? tr("picked") : tr("most active"))
+                       .arg(StatusNumber(status, "probe_i"))
+                       .arg(StatusNumber(status, "probe_j"))
+                       .arg(StatusNumber(status, "probe_k"))
+                       .arg(StatusNumber(status, "probe_x_mm"), 0, 'f', 0)
+                       .arg(StatusNumber(status, "probe_y_mm"), 0, 'f', 0)
+                       .arg(StatusNumber(status, "probe_z_mm"), 0, 'f', 0)
                        .arg(mapValue);
   }
   this->Panel->ShowTimeCourse(course);
@@ -882,10 +869,10 @@ void pqNeuroGlowDockWindow::TakeLighting(vtkTable* status, pqPipelineSource* ses
   {
     std::copy(matrix.begin(), matrix.end(), this->LastMatrix);
   }
-  const double light = Number(status, "light_version") + 1e6 * Number(status, "lit_map");
+  const double light = StatusNumber(status, "light_version") + 1e6 * StatusNumber(status, "lit_map");
   const bool newLight = light != this->LastLight;
   this->LastLight = light;
-  const long maps = static_cast<long>(Number(status, "maps"));
+  const long maps = static_cast<long>(StatusNumber(status, "maps"));
   const QString phase = Text(status, "phase");
   const bool newMap = maps != this->LastMaps || phase != this->LastPhase;
   this->LastMaps = maps;
